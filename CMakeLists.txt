@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.25)
+project(semcage VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(SEMCAGE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SEMCAGE_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(SEMCAGE_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(SEMCAGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+if(SEMCAGE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# The core: geometry, coordinates, parts, selection, edits, scripts. Eigen and the standard
+# library only -- no GL, XR, audio or GUI library may ever be linked here.
+add_library(semcage_core
+  src/core/mesh.cpp
+  src/core/cage_check.cpp
+  src/core/mean_value_coordinates.cpp
+  src/core/parts.cpp
+  src/core/control_points.cpp
+  src/core/edit_session.cpp
+  src/core/command.cpp
+)
+target_include_directories(semcage_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(semcage_core PUBLIC Eigen3::Eigen Threads::Threads)
+
+# Readers and writers: meshes (OBJ, OFF, PLY), weights (.coord, .scw), annotations (.triant).
+add_library(semcage_io
+  src/io/text_reader.cpp
+  src/io/mesh_io.cpp
+  src/io/weights_io.cpp
+  src/io/annotations_io.cpp
+  src/io/hash.cpp
+)
+target_link_libraries(semcage_io PUBLIC semcage_core PRIVATE nlohmann_json::nlohmann_json)
+
+add_subdirectory(apps/cli)
+
+if(SEMCAGE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SEMCAGE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(SEMCAGE_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,35 @@
+#pragma once
+// Errors that come from the user's input (files, scripts, commands), as opposed to programmer
+// errors, which are asserts. Every message names where the problem is: "file:line: what".
+
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+
+namespace semcage {
+
+/// Bad input: a file, a script line or a command the user gave. `where()` is "file:line" (or just
+/// "file" when no line applies); `what()` is the whole message, "file:line: detail".
+class InputError : public std::runtime_error {
+public:
+  InputError(std::string file, std::size_t line, const std::string& detail)
+      : std::runtime_error(format(file, line, detail)), file_(std::move(file)), line_(line),
+        detail_(detail) {}
+  InputError(std::string file, const std::string& detail) : InputError(std::move(file), 0, detail) {}
+
+  const std::string& file() const { return file_; }
+  std::size_t line() const { return line_; }  ///< 1-based; 0 when no line applies
+  const std::string& detail() const { return detail_; }
+
+private:
+  static std::string format(const std::string& file, std::size_t line, const std::string& detail) {
+    std::string s = file.empty() ? std::string("<input>") : file;
+    if (line > 0) s += ":" + std::to_string(line);
+    return s + ": " + detail;
+  }
+  std::string file_;
+  std::size_t line_;
+  std::string detail_;
+};
+
+}  // namespace semcage

@@ -1,0 +1,45 @@
+#pragma once
+// Small helpers shared by the text readers: whole-stream loading, line splitting with 1-based line
+// numbers, and strict number parsing (std::from_chars: no locale, no silent partial parses).
+
+#include <cstddef>
+#include <cstdint>
+#include <istream>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace semcage::io {
+
+/// Reads the rest of `in` into a string. Throws InputError(name) when the stream fails.
+std::string read_all(std::istream& in, const std::string& name);
+
+/// Iterates over the lines of a buffer, stripping "\r\n" / "\n". line_number() is 1-based and
+/// refers to the line last returned by next().
+class LineCursor {
+public:
+  explicit LineCursor(std::string_view text) : text_(text) {}
+  bool next(std::string_view& line);
+  std::size_t line_number() const { return line_; }
+  std::size_t offset() const { return pos_; }  ///< byte offset just past the last line returned
+  std::size_t remaining_bytes() const { return text_.size() - pos_; }
+
+private:
+  std::string_view text_;
+  std::size_t pos_ = 0;
+  std::size_t line_ = 0;
+};
+
+/// Splits on spaces and tabs; empty tokens are dropped.
+std::vector<std::string_view> split_whitespace(std::string_view s);
+std::string_view trim(std::string_view s);
+
+/// Strict parses: the whole token must be a number. Doubles must also be finite.
+std::optional<double> parse_double(std::string_view token);
+std::optional<std::int64_t> parse_int(std::string_view token);
+
+/// "'tok'" with non-printable bytes escaped and long tokens shortened, for error messages.
+std::string quote(std::string_view token);
+
+}  // namespace semcage::io
