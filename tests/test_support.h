@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -35,6 +36,45 @@ inline Mesh box(double lo = -1.0, double hi = 1.0) {
       2, 6, 3, 3, 6, 7,     // y = hi
       0, 4, 2, 2, 4, 6,     // x = lo
       1, 3, 5, 3, 7, 5;     // x = hi
+  return m;
+}
+
+}  // namespace semcage::test
+
+namespace semcage::test {
+
+/// A concave, closed bipyramid over an n-pointed star (radii r_out, r_in alternating), apexes
+/// at z = +-h. Faces outward. 2n + 2 vertices, 4n faces.
+inline Mesh star_bipyramid(int points = 5, double r_out = 1.0, double r_in = 0.4, double h = 0.8) {
+  const int n = 2 * points;
+  Mesh m;
+  m.V.resize(n + 2, 3);
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * 3.14159265358979323846 * i / n, r = (i % 2) ? r_in : r_out;
+    m.V.row(i) << r * std::cos(a), r * std::sin(a), 0.0;
+  }
+  m.V.row(n) << 0, 0, h;
+  m.V.row(n + 1) << 0, 0, -h;
+  m.F.resize(2 * n, 3);
+  for (int i = 0; i < n; ++i) {
+    m.F.row(i) << n, i, (i + 1) % n;
+    m.F.row(n + i) << n + 1, (i + 1) % n, i;
+  }
+  return m;
+}
+
+/// The regular icosahedron of circumradius r (12 vertices, 20 faces), faces outward.
+inline Mesh icosahedron(double r = 1.0) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0, s = r / std::sqrt(1.0 + t * t);
+  Mesh m;
+  m.V.resize(12, 3);
+  m.V << -1, t, 0, 1, t, 0, -1, -t, 0, 1, -t, 0, 0, -1, t, 0, 1, t, 0, -1, -t, 0, 1, -t, t, 0, -1,
+      t, 0, 1, -t, 0, -1, -t, 0, 1;
+  m.V *= s;
+  m.F.resize(20, 3);
+  m.F << 0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4, 11, 10, 2, 10, 7, 6,
+      7, 1, 8, 3, 9, 4, 3, 4, 2, 3, 2, 6, 3, 6, 8, 3, 8, 9, 4, 9, 5, 2, 4, 11, 6, 2, 10, 8, 6, 7,
+      9, 8, 1;
   return m;
 }
 
