@@ -51,6 +51,7 @@ add_library(semcage_io
   src/io/weights_io.cpp
   src/io/annotations_io.cpp
   src/io/hash.cpp
+  src/io/project.cpp
 )
 target_link_libraries(semcage_io PUBLIC semcage_core PRIVATE nlohmann_json::nlohmann_json)
 

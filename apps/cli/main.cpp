@@ -1,1 +1,288 @@
-int main() { return 0; }
+// semcage: the command-line front end. A thin shell over the core: it loads a project, runs
+// commands and prints what happened.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <unistd.h>
+
+#include "core/error.h"
+#include "io/annotations_io.h"
+#include "io/project.h"
+
+namespace {
+
+using namespace semcage;
+
+/// A progress bar on stderr, silent when stderr is not a terminal.
+class ProgressBar {
+public:
+  explicit ProgressBar(std::string label) : label_(std::move(label)), enabled_(isatty(2) != 0) {}
+  ~ProgressBar() {
+    if (enabled_ && drawn_) std::fprintf(stderr, "\n");
+  }
+  void operator()(std::int64_t done, std::int64_t total) {
+    if (!enabled_ || total <= 0) return;
+    const int percent = static_cast<int>(100 * done / total);
+    if (percent == last_) return;
+    last_ = percent;
+    drawn_ = true;
+    const int width = 30, filled = width * percent / 100;
+    std::fprintf(stderr, "\r%s [%.*s%*s] %3d%%", label_.c_str(), filled, "##############################",
+                 width - filled, "", percent);
+    std::fflush(stderr);
+  }
+
+private:
+  std::string label_;
+  bool enabled_;
+  bool drawn_ = false;
+  int last_ = -1;
+};
+
+struct Inputs {
+  io::ProjectPaths paths;
+  unsigned threads = 0;
+};
+
+void add_inputs(CLI::App* cmd, Inputs& in, bool annotations_required) {
+  cmd->add_option("mesh", in.paths.mesh, "triangle mesh (.obj, .off, .ply)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("cage", in.paths.cage, "closed triangle cage (.obj, .off, .ply)")->required()->check(CLI::ExistingFile);
+  auto* a = cmd->add_option("-a,--annotations", in.paths.annotations, "part annotations (.triant)")->check(CLI::ExistingFile);
+  if (annotations_required) a->required();
+  cmd->add_option("-w,--weights", in.paths.weights, "weights (.scw or .coord); computed (MVC) when absent")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("-j,--threads", in.threads, "worker threads (0: all cores)");
+}
+
+io::Project load(const Inputs& in) {
+  ProgressBar bar("mean value coordinates");
+  io::LoadOptions opt;
+  opt.threads = in.threads;
+  opt.progress = [&bar](std::int64_t d, std::int64_t t) { bar(d, t); };
+  return io::load_project(in.paths, opt);
+}
+
+nlohmann::json rgb(const Rgb& c) { return {c[0], c[1], c[2]}; }
+
+nlohmann::json info_json(const io::Project& p) {
+  const CageReport& r = p.cage_report;
+  auto edges = [](const std::vector<Edge>& es) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const auto& e : es) j.push_back({e[0], e[1]});
+    return j;
+  };
+  const Eigen::VectorXd sums = p.weights.W.rowwise().sum();
+  const double diag = bounding_box_diagonal(p.mesh.V);
+  const double repro = diag > 0 ? ((p.weights.W * p.cage.V - p.mesh.V).rowwise().norm().maxCoeff() / diag) : 0.0;
+  return {
+      {"mesh", {{"path", p.paths.mesh}, {"vertices", p.mesh.num_vertices()}, {"faces", p.mesh.num_faces()},
+                {"polygons_triangulated", p.mesh_info.polygons_triangulated}, {"bounding_box_diagonal", diag}}},
+      {"cage",
+       {{"path", p.paths.cage}, {"vertices", p.cage.num_vertices()}, {"faces", p.cage.num_faces()},
+        {"closed", r.closed()}, {"manifold", r.manifold()}, {"consistently_oriented", r.oriented()},
+        {"inside_out", r.inside_out()}, {"boundary_edges", edges(r.boundary_edges)},
+        {"nonmanifold_edges", edges(r.nonmanifold_edges)}, {"nonmanifold_vertices", r.nonmanifold_vertices},
+        {"misoriented_edges", edges(r.misoriented_edges)}, {"degenerate_faces", r.degenerate_faces},
+        {"unreferenced_vertices", r.unreferenced_vertices}, {"ok", r.ok()}}},
+      {"enclosure", {{"vertices_outside", p.enclosure.outside.size()}, {"outside", p.enclosure.outside}}},
+      {"weights",
+       {{"name", p.weights.coordinate_name}, {"computed", p.weights_computed}, {"rows", p.weights.W.rows()},
+        {"cols", p.weights.W.cols()}, {"min", p.weights.W.size() ? p.weights.W.minCoeff() : 0.0},
+        {"max", p.weights.W.size() ? p.weights.W.maxCoeff() : 0.0},
+        {"max_row_sum_error", sums.size() ? (sums.array() - 1.0).abs().maxCoeff() : 0.0},
+        {"max_reproduction_error_over_diagonal", repro},
+        {"automatic_threshold", automatic_threshold(p.weights.W)}}},
+      {"parts", {{"count", p.parts.parts.size()}, {"levels", p.parts.max_level() + 1}}},
+      {"notes", p.notes},
+  };
+}
+
+void print_info(const io::Project& p) {
+  const nlohmann::json j = info_json(p);
+  std::cout << "mesh   " << p.paths.mesh << ": " << p.mesh.num_vertices() << " vertices, " << p.mesh.num_faces()
+            << " faces\n";
+  std::cout << "cage   " << p.paths.cage << ": " << p.cage.num_vertices() << " vertices, " << p.cage.num_faces()
+            << " faces; " << (p.cage_report.ok() ? "closed, manifold, consistently oriented, no degenerate faces"
+                                                  : "HAS DEFECTS (see notes)")
+            << "\n";
+  std::cout << "         encloses the mesh: "
+            << (p.enclosure.outside.empty() ? std::string("yes, every vertex inside")
+                                            : "no, " + std::to_string(p.enclosure.outside.size()) +
+                                                  " vertices outside")
+            << "\n";
+  if (!p.enclosure.outside.empty()) {
+    std::cout << "         outside:";
+    for (std::size_t k = 0; k < p.enclosure.outside.size() && k < 20; ++k) std::cout << " " << p.enclosure.outside[k];
+    if (p.enclosure.outside.size() > 20) std::cout << " ... (--json lists all)";
+    std::cout << "\n";
+  }
+  const auto& w = j["weights"];
+  std::cout << "weights " << w["name"].get<std::string>() << (p.weights_computed ? " (computed)" : " (from file)")
+            << ": " << w["rows"] << " x " << w["cols"] << ", range [" << w["min"] << ", " << w["max"]
+            << "], max |row sum - 1| " << w["max_row_sum_error"] << ", max |W C - V| / diagonal "
+            << w["max_reproduction_error_over_diagonal"] << "\n";
+  std::cout << "parts  " << p.parts.parts.size() << " on " << p.parts.max_level() + 1
+            << " levels; automatic threshold " << w["automatic_threshold"] << "\n";
+  for (const auto& n : p.notes) std::cout << "note   " << n << "\n";
+}
+
+int cmd_parts(const io::Project& p, std::optional<double> tau, std::optional<int> level, bool json) {
+  EditSession s(p.mesh, p.cage, p.weights.W, p.parts);
+  if (tau) s.apply(parse_command("threshold " + std::to_string(*tau)));
+  nlohmann::json out = nlohmann::json::array();
+  for (std::size_t i = 0; i < p.parts.parts.size(); ++i) {
+    const Part& part = p.parts.parts[i];
+    if (level && part.level != *level) continue;
+    const auto cps = s.control_points_of(static_cast<int>(i));
+    if (json) {
+      out.push_back({{"index", i}, {"tag", part.tag}, {"path", part.path}, {"level", part.level},
+                     {"parent", part.parent}, {"annotation", part.annotation}, {"color", rgb(part.color)},
+                     {"triangles", part.triangles.size()}, {"vertices", part.vertices.size()},
+                     {"threshold", s.thresholds().of(static_cast<int>(i))}, {"control_points", cps}});
+      continue;
+    }
+    std::cout << std::string(2 * static_cast<std::size_t>(part.level), ' ') << "#" << i << " " << part.tag
+              << "  (level " << part.level << ", " << part.triangles.size() << " triangles): "
+              << cps.size() << " control points:";
+    for (const int j : cps) std::cout << " " << j;
+    std::cout << "\n";
+  }
+  if (json)
+    std::cout << nlohmann::json{{"threshold", s.thresholds().global},
+                                {"automatic_threshold", s.automatic_threshold()},
+                                {"parts", out}}.dump(2)
+              << "\n";
+  else
+    std::cout << "threshold " << s.thresholds().global << " (automatic " << s.automatic_threshold() << ")\n";
+  return 0;
+}
+
+/// Runs the script line by line so the edits before a bad line are kept; returns the 1-based
+/// line that failed, or 0.
+std::size_t run_script(EditSession& s, const io::Project& p, const std::string& script_path, bool verbose) {
+  std::ifstream in(script_path);
+  if (!in) throw InputError(script_path, "cannot open file");
+  std::string text;
+  for (std::size_t n = 1; std::getline(in, text); ++n) {
+    const auto first = text.find_first_not_of(" \t\r");
+    if (first == std::string::npos || text[first] == '#') continue;
+    try {
+      const Command c = parse_command(text, script_path, n);
+      const CommandResult r = io::run_command(s, p, c, script_path, n);
+      if (verbose) std::cerr << script_path << ":" << n << ": " << r.message << "\n";
+    } catch (const InputError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return n;
+    }
+  }
+  return 0;
+}
+
+int cmd_edit(const io::Project& p, const std::string& script, const std::string& out_mesh,
+             const std::string& out_annotations, const std::string& out_cage, bool verbose) {
+  EditSession s(p.mesh, p.cage, p.weights.W, p.parts);
+  const std::size_t failed = run_script(s, p, script, verbose);
+  // Whatever happened, the edits that did apply are written: the user's work is kept.
+  if (!out_mesh.empty()) io::write_mesh(out_mesh, s.deformed_mesh());
+  if (!out_cage.empty()) io::write_mesh(out_cage, s.deformed_cage());
+  if (!out_annotations.empty()) {
+    if (!p.annotations) throw InputError(out_annotations, "no annotations were loaded (-a) to write back");
+    io::write_annotations(out_annotations, *p.annotations, p.mesh.num_faces());
+  }
+  const std::size_t edits = s.history_position();
+  if (failed) {
+    std::cerr << "stopped at " << script << ":" << failed << "; the " << edits
+              << " edit(s) before it were applied" << (out_mesh.empty() ? "" : " and saved to " + out_mesh) << "\n";
+    return 1;
+  }
+  std::cerr << edits << " edit(s) applied" << (out_mesh.empty() ? "" : "; wrote " + out_mesh) << "\n";
+  return 0;
+}
+
+int cmd_demo(const std::string& sample_dir, const std::string& out_dir) {
+  io::ProjectPaths paths{sample_dir + "/bunny.off", sample_dir + "/bunny_cage.off", sample_dir + "/bunny.triant", ""};
+  for (const auto* f : {&paths.mesh, &paths.cage, &paths.annotations})
+    if (!std::filesystem::exists(*f)) throw InputError(*f, "bundled sample not found (use --sample-dir)");
+  const io::Project p = load({paths, 0});
+  print_info(p);
+  std::cout << "\n";
+  cmd_parts(p, std::nullopt, std::nullopt, false);
+  std::filesystem::create_directories(out_dir);
+  const std::string script = sample_dir + "/demo.script";
+  std::cout << "\nrunning " << script << "\n";
+  const int rc = cmd_edit(p, script, out_dir + "/bunny_edited.obj", out_dir + "/bunny_edited.triant",
+                          out_dir + "/bunny_cage_edited.obj", true);
+  if (rc == 0) std::cout << "wrote " << out_dir << "/bunny_edited.obj, bunny_edited.triant, bunny_cage_edited.obj\n";
+  return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"semcage: reshape annotated 3D models by their parts through a cage"};
+  app.require_subcommand(1);
+  Inputs in;
+  bool json = false;
+
+  auto* info = app.add_subcommand("info", "summary of the inputs and every check: cage, enclosure, weights, parts");
+  add_inputs(info, in, false);
+  info->add_flag("--json", json, "machine-readable output");
+
+  auto* weights = app.add_subcommand("weights", "compute mean value coordinates and save them");
+  add_inputs(weights, in, false);
+  std::string weights_out;
+  weights->add_option("-o,--output", weights_out, "output (.scw binary, or .coord text)")->required();
+
+  auto* parts = app.add_subcommand("parts", "the part hierarchy with each part's control points");
+  add_inputs(parts, in, true);
+  std::optional<double> tau;
+  std::optional<int> level;
+  parts->add_option("-t,--threshold", tau, "threshold tau (default: automatic)")->check(CLI::Range(0.0, 1.0));
+  parts->add_option("-l,--level", level, "only parts at this level");
+  parts->add_flag("--json", json, "machine-readable output");
+
+  auto* edit = app.add_subcommand("edit", "apply an edit script; write the deformed mesh and annotations");
+  add_inputs(edit, in, false);
+  std::string script, out_mesh, out_annotations, out_cage;
+  bool verbose = false;
+  edit->add_option("-s,--script", script, "edit script, one command per line")->required()->check(CLI::ExistingFile);
+  edit->add_option("-o,--output", out_mesh, "deformed mesh (.obj, .off, .ply)")->required();
+  edit->add_option("--annotations-out", out_annotations, "annotations, triangle ids unchanged");
+  edit->add_option("--cage-out", out_cage, "deformed cage");
+  edit->add_flag("-v,--verbose", verbose, "print what each command did");
+
+  auto* demo = app.add_subcommand("demo", "the whole pipeline on the bundled sample");
+  std::string sample_dir = SEMCAGE_SAMPLE_DIR, out_dir = "semcage-demo";
+  demo->add_option("--sample-dir", sample_dir, "where the bundled sample is");
+  demo->add_option("-o,--output-dir", out_dir, "where to write the results");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*demo) return cmd_demo(sample_dir, out_dir);
+    const io::Project p = load(in);
+    if (*info) {
+      if (json) std::cout << info_json(p).dump(2) << "\n";
+      else print_info(p);
+      return 0;
+    }
+    if (*weights) {
+      io::save_weights(weights_out, p.weights, p.mesh, p.cage);
+      std::cerr << "wrote " << weights_out << " (" << p.weights.W.rows() << " x " << p.weights.W.cols() << ")\n";
+      return 0;
+    }
+    if (*parts) return cmd_parts(p, tau, level, json);
+    if (*edit) return cmd_edit(p, script, out_mesh, out_annotations, out_cage, verbose);
+  } catch (const InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}

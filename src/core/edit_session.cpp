@@ -1,1 +1,249 @@
-// placeholder
+#include "core/edit_session.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/error.h"
+
+namespace semcage {
+
+void translate_points(MatrixX3d& C, const std::vector<int>& selected, const Eigen::Vector3d& d) {
+  for (const int j : selected) C.row(j) += d.transpose();
+}
+
+Eigen::Matrix3d rotation_between(const Eigen::Vector3d& a_s, const Eigen::Vector3d& a_e) {
+  const Eigen::Vector3d s = a_s.normalized(), e = a_e.normalized();
+  const Eigen::Vector3d axis = s.cross(e);
+  const double sin_angle = axis.norm(), cos_angle = s.dot(e);
+  if (sin_angle > 1e-12) return Eigen::AngleAxisd(std::atan2(sin_angle, cos_angle), axis / sin_angle).toRotationMatrix();
+  if (cos_angle > 0.0) return Eigen::Matrix3d::Identity();
+  // Opposite axes: any perpendicular axis gives the half turn; take the most stable one.
+  Eigen::Vector3d perp = s.unitOrthogonal();
+  return Eigen::AngleAxisd(std::numbers::pi, perp).toRotationMatrix();
+}
+
+void transform_points(MatrixX3d& C, const std::vector<int>& selected, const Eigen::Matrix3d& M,
+                      const Eigen::Vector3d& centre) {
+  for (const int j : selected) {
+    const Eigen::Vector3d p = C.row(j).transpose();
+    C.row(j) = (centre + M * (p - centre)).transpose();
+  }
+}
+
+Eigen::Matrix3d stretch_matrix(double s, const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d a = axis.normalized();
+  return Eigen::Matrix3d::Identity() + (s - 1.0) * a * a.transpose();
+}
+
+EditSession::EditSession(Mesh rest_mesh, Mesh rest_cage, Weights weights, PartHierarchy parts)
+    : rest_mesh_(std::move(rest_mesh)), rest_cage_(std::move(rest_cage)), W_(std::move(weights)),
+      parts_(std::move(parts)) {
+  if (W_.rows() != rest_mesh_.num_vertices() || W_.cols() != rest_cage_.num_vertices())
+    throw std::invalid_argument("EditSession: weights are " + std::to_string(W_.rows()) + " by " +
+                                std::to_string(W_.cols()) + ", mesh has " +
+                                std::to_string(rest_mesh_.num_vertices()) + " vertices, cage " +
+                                std::to_string(rest_cage_.num_vertices()));
+  influence_ = part_influence(W_, parts_);
+  auto_threshold_ = semcage::automatic_threshold(W_);
+  thresholds_.global = auto_threshold_;
+  thresholds_.per_part.assign(parts_.parts.size(), std::nullopt);
+  level_ = std::min(1, parts_.max_level());
+  C_ = rest_cage_.V;
+  update_deformation();
+  history_.push_back({"load", C_});
+}
+
+void EditSession::update_deformation() { V_ = W_ * C_; }
+
+void EditSession::commit(const std::string& label) {
+  history_.resize(position_ + 1);  // a new edit drops the redo branch
+  history_.push_back({label, C_});
+  position_ = history_.size() - 1;
+  update_deformation();
+}
+
+std::vector<int> EditSession::control_points_of(int part) const {
+  return control_points(influence_, part, thresholds_.of(part));
+}
+
+int EditSession::resolve_part(const std::string& reference, const std::string& source,
+                              std::size_t line) const {
+  const std::vector<int> matches = find_parts(parts_, reference);
+  auto describe = [&](int p) {
+    const Part& part = parts_.parts[static_cast<std::size_t>(p)];
+    return "#" + std::to_string(p) + " " + part.path + " (level " + std::to_string(part.level) + ")";
+  };
+  if (matches.size() == 1) return matches[0];
+  if (matches.empty()) {
+    std::ostringstream s;
+    s << "no part '" << reference << "'; parts are: ";
+    for (std::size_t p = 0; p < parts_.parts.size(); ++p) s << (p ? ", " : "") << describe(static_cast<int>(p));
+    throw InputError(source, line, s.str());
+  }
+  std::vector<int> at_level;
+  for (const int p : matches)
+    if (parts_.parts[static_cast<std::size_t>(p)].level == level_) at_level.push_back(p);
+  if (at_level.size() == 1) return at_level[0];
+  std::ostringstream s;
+  s << "part '" << reference << "' is ambiguous: " << matches.size() << " parts match (";
+  for (std::size_t k = 0; k < matches.size(); ++k) s << (k ? ", " : "") << describe(matches[k]);
+  const std::string& tag = parts_.parts[static_cast<std::size_t>(matches[0])].tag;
+  s << "); name one as '" << tag << "[k]' (k from 1), by path, or by '#index'";
+  throw InputError(source, line, s.str());
+}
+
+std::vector<int> EditSession::target_points(const Command& c, const std::string& source,
+                                            std::size_t line, std::string* what) const {
+  const auto nc = static_cast<int>(rest_cage_.num_vertices());
+  switch (c.target) {
+    case Target::Point:
+      if (c.point >= nc)
+        throw InputError(source, line, "control point " + std::to_string(c.point) +
+                                           " out of range (the cage has " + std::to_string(nc) +
+                                           " control points, 0.." + std::to_string(nc - 1) + ")");
+      *what = "control point " + std::to_string(c.point);
+      return {c.point};
+    case Target::Part: {
+      const int p = resolve_part(c.part, source, line);
+      *what = "the control points of " + parts_.parts[static_cast<std::size_t>(p)].path;
+      return control_points_of(p);
+    }
+    case Target::All: {
+      std::vector<int> all(static_cast<std::size_t>(nc));
+      for (int j = 0; j < nc; ++j) all[static_cast<std::size_t>(j)] = j;
+      *what = "all control points";
+      return all;
+    }
+    case Target::Hovered:
+      if (hover_.kind == Hover::Kind::Point) {
+        *what = "control point " + std::to_string(hover_.index);
+        return {hover_.index};
+      }
+      if (hover_.kind == Hover::Kind::Part) {
+        *what = "the control points of " + parts_.parts[static_cast<std::size_t>(hover_.index)].path;
+        return control_points_of(hover_.index);
+      }
+      throw InputError(source, line, "nothing is hovered: look or point at a part or a control point, "
+                                     "or name one ('select part NAME', 'select point N')");
+    default:
+      throw std::logic_error("bad selection target");
+  }
+}
+
+void EditSession::select(const std::vector<int>& points, bool add) {
+  std::vector<int> out;
+  if (add) std::set_union(selection_.begin(), selection_.end(), points.begin(), points.end(), std::back_inserter(out));
+  else std::set_difference(selection_.begin(), selection_.end(), points.begin(), points.end(), std::back_inserter(out));
+  selection_ = std::move(out);
+}
+
+CommandResult EditSession::apply(const Command& c, const std::string& source, std::size_t line) {
+  auto need_selection = [&] {
+    if (selection_.empty())
+      throw InputError(source, line, "nothing is selected: select control points first ('" + to_string(c) + "')");
+  };
+  const std::string label = to_string(c);
+  switch (c.kind) {
+    case CommandKind::Select:
+    case CommandKind::Discard: {
+      std::string what;
+      const std::vector<int> pts = target_points(c, source, line, &what);
+      const std::size_t before = selection_.size();
+      select(pts, c.kind == CommandKind::Select);
+      const std::size_t changed = before > selection_.size() ? before - selection_.size() : selection_.size() - before;
+      return {(c.kind == CommandKind::Select ? "selected " : "discarded ") + what + ": " +
+                  std::to_string(changed) + " changed, " + std::to_string(selection_.size()) + " selected",
+              false};
+    }
+    case CommandKind::Level:
+      if (c.level > parts_.max_level())
+        throw InputError(source, line, "level " + std::to_string(c.level) + " does not exist (levels 0.." +
+                                           std::to_string(parts_.max_level()) + ")");
+      level_ = c.level;
+      return {"level " + std::to_string(level_), false};
+    case CommandKind::NextLevel:
+      level_ = std::min(level_ + 1, parts_.max_level());
+      return {"level " + std::to_string(level_), false};
+    case CommandKind::PreviousLevel:
+      level_ = std::max(level_ - 1, 0);
+      return {"level " + std::to_string(level_), false};
+    case CommandKind::Threshold: {
+      const double tau = c.automatic ? auto_threshold_ : c.value;
+      if (c.target == Target::Part) {
+        const int p = resolve_part(c.part, source, line);
+        thresholds_.per_part[static_cast<std::size_t>(p)] =
+            c.automatic ? std::nullopt : std::optional<double>(tau);
+        return {"threshold of " + parts_.parts[static_cast<std::size_t>(p)].path + " " +
+                    (c.automatic ? "follows the global one" : std::to_string(tau)),
+                false};
+      }
+      thresholds_.global = tau;
+      return {"threshold " + std::to_string(tau), false};
+    }
+    case CommandKind::Translate:
+      need_selection();
+      translate_points(C_, selection_, c.a);
+      commit(label);
+      return {"translated " + std::to_string(selection_.size()) + " control points", true};
+    case CommandKind::Rotate: {
+      need_selection();
+      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+      for (const int j : selection_) centre += C_.row(j).transpose();
+      centre /= static_cast<double>(selection_.size());
+      transform_points(C_, selection_, rotation_between(c.a, c.b), centre);
+      commit(label);
+      return {"rotated " + std::to_string(selection_.size()) + " control points", true};
+    }
+    case CommandKind::Scale:
+    case CommandKind::Stretch: {
+      const Eigen::Matrix3d M = c.kind == CommandKind::Scale ? Eigen::Matrix3d(c.value * Eigen::Matrix3d::Identity())
+                                                             : stretch_matrix(c.value, c.a);
+      if (c.target == Target::Selection) {
+        need_selection();
+        Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+        for (const int j : selection_) centre += C_.row(j).transpose();
+        centre /= static_cast<double>(selection_.size());
+        transform_points(C_, selection_, M, centre);
+      } else {
+        // The whole model about the deformed mesh's centroid: scaling every cage vertex scales
+        // the mesh the same way because each row of W sums to 1.
+        std::vector<int> all(static_cast<std::size_t>(C_.rows()));
+        for (std::size_t j = 0; j < all.size(); ++j) all[j] = static_cast<int>(j);
+        transform_points(C_, all, M, surface_centroid(deformed_mesh()));
+      }
+      commit(label);
+      return {c.target == Target::Selection ? "scaled the selection" : "scaled the model", true};
+    }
+    case CommandKind::Undo:
+      if (!can_undo()) throw InputError(source, line, "nothing to undo");
+      C_ = history_[--position_].cage;
+      update_deformation();
+      return {"undid " + history_[position_ + 1].label, true};
+    case CommandKind::Redo:
+      if (!can_redo()) throw InputError(source, line, "nothing to redo");
+      C_ = history_[++position_].cage;
+      update_deformation();
+      return {"redid " + history_[position_].label, true};
+    case CommandKind::Reset:
+      C_ = rest_cage_.V;
+      commit(label);
+      return {"reset the cage to its rest pose", true};
+    case CommandKind::Show:
+    case CommandKind::Hide: {
+      const bool show = c.kind == CommandKind::Show;
+      (c.view == ViewItem::Cage ? view_.cage_visible : view_.control_points_visible) = show;
+      return {label, false};
+    }
+    case CommandKind::Stop:
+      return {"stop", false};
+    case CommandKind::Save:
+      throw std::logic_error("EditSession::apply: save is run by the front end (io::run_command)");
+  }
+  return {};
+}
+
+}  // namespace semcage

@@ -1,1 +1,210 @@
-// placeholder
+#include "io/weights_io.h"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <charconv>
+#include <cstring>
+#include <fstream>
+#include <limits>
+
+#include "core/error.h"
+#include "io/hash.h"
+#include "io/text_reader.h"
+
+namespace semcage::io {
+namespace {
+
+constexpr char kMagic[8] = {'S', 'C', 'W', 'G', 'H', 'T', '\r', '\n'};
+constexpr std::uint32_t kVersion = 1;
+static_assert(std::endian::native == std::endian::little, "weights_io assumes a little-endian host");
+
+std::string lower_extension(const std::string& path) {
+  const auto dot = path.find_last_of('.');
+  std::string ext = dot == std::string::npos ? "" : path.substr(dot);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+void check_sizes(const std::string& name, const Weights& W, const Mesh& mesh, const Mesh& cage) {
+  if (W.rows() != mesh.num_vertices() || W.cols() != cage.num_vertices())
+    throw InputError(name, "weights are " + std::to_string(W.rows()) + " by " +
+                               std::to_string(W.cols()) + " but the mesh has " +
+                               std::to_string(mesh.num_vertices()) + " vertices and the cage " +
+                               std::to_string(cage.num_vertices()));
+}
+
+class ByteReader {
+public:
+  ByteReader(const std::string& data, const std::string& name) : data_(data), name_(name) {}
+  template <class T>
+  T read(const char* what) {
+    T v;
+    need(sizeof v, what);
+    std::memcpy(&v, data_.data() + pos_, sizeof v);
+    pos_ += sizeof v;
+    return v;
+  }
+  void need(std::size_t n, const char* what) const {
+    if (n > data_.size() - pos_)
+      throw InputError(name_, "truncated at byte " + std::to_string(pos_) + ": " + what + " needs " +
+                                  std::to_string(n) + " bytes, " +
+                                  std::to_string(data_.size() - pos_) + " left");
+  }
+  const char* take(std::size_t n, const char* what) {
+    need(n, what);
+    const char* p = data_.data() + pos_;
+    pos_ += n;
+    return p;
+  }
+  std::size_t remaining() const { return data_.size() - pos_; }
+
+private:
+  const std::string& data_;
+  const std::string& name_;
+  std::size_t pos_ = 0;
+};
+
+}  // namespace
+
+WeightsData read_coord(std::istream& in, const std::string& name) {
+  const std::string text = read_all(in, name);
+  LineCursor lines(text);
+  std::string_view line;
+  WeightsData out;
+  if (!lines.next(line)) throw InputError(name, 1, "empty file: expected the coordinate name");
+  out.coordinate_name = std::string(trim(line));
+  if (!lines.next(line)) throw InputError(name, 2, "missing 'nModelVerts nCageVerts'");
+  const auto sizes = split_whitespace(line);
+  const auto nv = sizes.size() == 2 ? parse_int(sizes[0]) : std::nullopt;
+  const auto nc = sizes.size() == 2 ? parse_int(sizes[1]) : std::nullopt;
+  if (!nv || !nc || *nv < 0 || *nc < 0)
+    throw InputError(name, 2, "expected 'nModelVerts nCageVerts', got " + quote(line));
+  // Each weight takes at least two bytes ("0 "), so the file bounds the allocation.
+  const auto bytes_left = static_cast<std::int64_t>(lines.remaining_bytes());
+  if (*nc > 0 && *nv > (bytes_left / 2) / *nc)
+    throw InputError(name, 2, std::to_string(*nv) + " x " + std::to_string(*nc) +
+                                  " weights cannot fit in the " + std::to_string(bytes_left) +
+                                  " bytes that follow");
+  out.W.resize(*nv, *nc);
+  for (std::int64_t i = 0; i < *nv; ++i) {
+    if (!lines.next(line))
+      throw InputError(name, lines.line_number() + 1,
+                       "truncated: expected " + std::to_string(*nv) + " rows of weights, found " +
+                           std::to_string(i));
+    std::int64_t j = 0;
+    for (const auto token : split_whitespace(line)) {
+      if (j == *nc)
+        throw InputError(name, lines.line_number(), "more than " + std::to_string(*nc) + " weights in row " + std::to_string(i));
+      const auto v = parse_double(token);
+      if (!v) throw InputError(name, lines.line_number(), "bad weight " + quote(token));
+      out.W(i, j++) = *v;
+    }
+    if (j != *nc)
+      throw InputError(name, lines.line_number(),
+                       "row " + std::to_string(i) + " has " + std::to_string(j) + " weights, expected " +
+                           std::to_string(*nc));
+  }
+  while (lines.next(line))
+    if (!trim(line).empty())
+      throw InputError(name, lines.line_number(), "unexpected data after the last row: " + quote(line));
+  return out;
+}
+
+void write_coord(std::ostream& out, const WeightsData& weights) {
+  out << weights.coordinate_name << "\n" << weights.W.rows() << " " << weights.W.cols() << "\n";
+  std::array<char, 32> buf;
+  std::string row;
+  for (Eigen::Index i = 0; i < weights.W.rows(); ++i) {
+    row.clear();
+    for (Eigen::Index j = 0; j < weights.W.cols(); ++j) {
+      const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), weights.W(i, j));
+      if (j) row += ' ';
+      row.append(buf.data(), r.ptr);
+    }
+    row += '\n';
+    out.write(row.data(), static_cast<std::streamsize>(row.size()));
+  }
+}
+
+WeightsData read_weights_binary(std::istream& in, const Mesh& rest_mesh, const Mesh& rest_cage,
+                                const std::string& name) {
+  const std::string data = read_all(in, name);
+  ByteReader r(data, name);
+  if (std::memcmp(r.take(8, "the magic number"), kMagic, 8) != 0)
+    throw InputError(name, "not a semcage weights file (bad magic number)");
+  const auto version = r.read<std::uint32_t>("the version");
+  if (version != kVersion)
+    throw InputError(name, "format version " + std::to_string(version) + " is not supported (this build reads " +
+                               std::to_string(kVersion) + ")");
+  const auto name_len = r.read<std::uint32_t>("the name length");
+  WeightsData out;
+  out.coordinate_name.assign(r.take(name_len, "the coordinate name"), name_len);
+  const auto nv = r.read<std::uint64_t>("#V"), nc = r.read<std::uint64_t>("#C");
+  const auto mesh_h = r.read<std::uint64_t>("the mesh hash"), cage_h = r.read<std::uint64_t>("the cage hash");
+  if (nv != static_cast<std::uint64_t>(rest_mesh.num_vertices()) ||
+      nc != static_cast<std::uint64_t>(rest_cage.num_vertices()))
+    throw InputError(name, "stale: computed for " + std::to_string(nv) + " mesh vertices and " +
+                               std::to_string(nc) + " cage vertices, but the mesh has " +
+                               std::to_string(rest_mesh.num_vertices()) + " and the cage " +
+                               std::to_string(rest_cage.num_vertices()) + "; recompute with `semcage weights`");
+  const auto mh = mesh_hash(rest_mesh), ch = mesh_hash(rest_cage);
+  if (mesh_h != mh)
+    throw InputError(name, "stale: computed for another rest mesh (hash " + hash_hex(mesh_h) + ", this mesh is " +
+                               hash_hex(mh) + "); recompute with `semcage weights`");
+  if (cage_h != ch)
+    throw InputError(name, "stale: computed for another rest cage (hash " + hash_hex(cage_h) + ", this cage is " +
+                               hash_hex(ch) + "); recompute with `semcage weights`");
+  // Sizes now match real meshes, so nv * nc cannot be hostile; the byte count still must match.
+  const std::size_t count = static_cast<std::size_t>(nv * nc);
+  if (r.remaining() != count * sizeof(double))
+    throw InputError(name, "expected " + std::to_string(count * sizeof(double)) + " bytes of weights, found " +
+                               std::to_string(r.remaining()));
+  out.W.resize(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nc));
+  std::memcpy(out.W.data(), r.take(count * sizeof(double), "the weights"), count * sizeof(double));
+  if (!out.W.allFinite()) throw InputError(name, "weights contain NaN or Inf");
+  return out;
+}
+
+void write_weights_binary(std::ostream& out, const WeightsData& weights, const Mesh& rest_mesh,
+                          const Mesh& rest_cage) {
+  auto put = [&](const auto& v) { out.write(reinterpret_cast<const char*>(&v), sizeof v); };
+  out.write(kMagic, 8);
+  put(kVersion);
+  put(static_cast<std::uint32_t>(weights.coordinate_name.size()));
+  out.write(weights.coordinate_name.data(), static_cast<std::streamsize>(weights.coordinate_name.size()));
+  put(static_cast<std::uint64_t>(weights.W.rows()));
+  put(static_cast<std::uint64_t>(weights.W.cols()));
+  put(mesh_hash(rest_mesh));
+  put(mesh_hash(rest_cage));
+  out.write(reinterpret_cast<const char*>(weights.W.data()),
+            static_cast<std::streamsize>(weights.W.size() * sizeof(double)));
+}
+
+WeightsData load_weights(const std::string& path, const Mesh& rest_mesh, const Mesh& rest_cage) {
+  const std::string ext = lower_extension(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot open file");
+  if (ext == ".scw") return read_weights_binary(in, rest_mesh, rest_cage, path);
+  if (ext == ".coord") {
+    WeightsData w = read_coord(in, path);
+    check_sizes(path, w.W, rest_mesh, rest_cage);
+    return w;
+  }
+  throw InputError(path, "unknown weights format '" + ext + "' (expected .coord or .scw)");
+}
+
+void save_weights(const std::string& path, const WeightsData& weights, const Mesh& rest_mesh,
+                  const Mesh& rest_cage) {
+  const std::string ext = lower_extension(path);
+  if (ext != ".scw" && ext != ".coord")
+    throw std::runtime_error(path + ": unknown weights format '" + ext + "' (expected .coord or .scw)");
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw std::runtime_error(path + ": cannot open for writing");
+  if (ext == ".scw") write_weights_binary(out, weights, rest_mesh, rest_cage);
+  else write_coord(out, weights);
+  out.flush();
+  if (!out) throw std::runtime_error(path + ": write failed");
+}
+
+}  // namespace semcage::io

@@ -1,0 +1,83 @@
+#pragma once
+// The one command type of semcage. Typed commands, edit scripts, the mouse, voice and gestures
+// all produce these, in the words a user would say:
+//
+//   select                         confirm the hovered target (a control point or a part)
+//   discard                        remove the hovered target from the selection
+//   select point 17 | discard point 17
+//   select part "Index finger" | select part Flower[2] | select part #7 | discard part Nail
+//   select all | discard all
+//   level 2 | next level | previous level
+//   threshold 0.3 | threshold auto | threshold 0.3 part Thumb | threshold auto part Thumb
+//   translate dx dy dz             move the selected control points by d
+//   rotate ax ay az  bx by bz      rotate the selection from axis a_s to axis a_e about its centroid
+//   scale s                        scale the whole model about its centroid
+//   scale s selection              scale the selected control points about their centroid
+//   stretch s ax ay az [selection] scale by s along an axis (the model, or the selection)
+//   undo | redo | reset
+//   save out.obj | save cage c.obj | save annotations a.triant | save weights w.scw
+//   hide cage | show cage | hide control points | show control points
+//   stop                           end the current gesture or listening
+//
+// One command per line in scripts; '#' starts a comment; words are case-insensitive; part names
+// may be quoted ("Index finger") or given bare up to the end of the line.
+
+#include <Eigen/Core>
+#include <istream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace semcage {
+
+enum class CommandKind {
+  Select, Discard, Level, NextLevel, PreviousLevel, Threshold,
+  Translate, Rotate, Scale, Stretch, Undo, Redo, Reset, Save, Show, Hide, Stop,
+};
+
+enum class Target {
+  Hovered,    ///< select / discard with no object: what the user looks or points at
+  Point,      ///< a control point by index
+  Part,       ///< a part by reference (see find_parts)
+  All,        ///< every control point
+  Selection,  ///< scale / stretch the selection about its centroid
+  Model,      ///< scale / stretch the whole model about its centroid
+};
+
+enum class SaveWhat { Mesh, Cage, Annotations, Weights };
+enum class ViewItem { Cage, ControlPoints };
+
+struct Command {
+  CommandKind kind = CommandKind::Stop;
+  Target target = Target::Model;
+  int point = -1;                       ///< Target::Point
+  std::string part;                     ///< Target::Part, and Threshold with a part
+  int level = 0;                        ///< Level
+  double value = 0.0;                   ///< Threshold (unless automatic), Scale, Stretch factor
+  bool automatic = false;               ///< threshold auto
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();  ///< Translate d; Rotate a_s; Stretch axis
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();  ///< Rotate a_e
+  SaveWhat save = SaveWhat::Mesh;
+  std::string path;                     ///< Save
+  ViewItem view = ViewItem::Cage;       ///< Show, Hide
+};
+
+/// Parses one command. Throws InputError(source, line, ...) naming the word that is wrong and
+/// what was expected (e.g. the list of commands for an unknown one).
+Command parse_command(std::string_view text, const std::string& source = "<command>",
+                      std::size_t line = 0);
+
+/// The canonical text of a command; parse_command(to_string(c)) == c.
+std::string to_string(const Command& command);
+
+struct ScriptLine {
+  std::size_t line = 0;  ///< 1-based line in the script
+  Command command;
+};
+
+/// Parses a whole script (blank lines and '#' comments skipped). Stops at the first bad line.
+std::vector<ScriptLine> parse_script(std::istream& in, const std::string& source = "<script>");
+
+bool operator==(const Command& a, const Command& b);
+
+}  // namespace semcage

@@ -1,0 +1,118 @@
+#pragma once
+// The editing session: a mesh bound to a cage by weights, its parts, the selection of control
+// points, the edits and their history (Scalas et al. 2020, §4.2.3 and §4.4). Every front end
+// drives one of these with Commands; the deformed mesh is W * C after every edit.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/command.h"
+#include "core/control_points.h"
+#include "core/mean_value_coordinates.h"
+#include "core/mesh.h"
+#include "core/parts.h"
+
+namespace semcage {
+
+/// Pure geometric edits of cage positions C (#C by 3); `selected` lists cage vertex indices.
+/// Translation by d.
+void translate_points(MatrixX3d& C, const std::vector<int>& selected, const Eigen::Vector3d& d);
+/// The rotation taking direction a_s to a_e: axis a_s x a_e, angle between them (identity when
+/// they are parallel; a half turn about a perpendicular axis when opposite).
+Eigen::Matrix3d rotation_between(const Eigen::Vector3d& a_s, const Eigen::Vector3d& a_e);
+/// p -> centre + M (p - centre) for the selected rows.
+void transform_points(MatrixX3d& C, const std::vector<int>& selected, const Eigen::Matrix3d& M,
+                      const Eigen::Vector3d& centre);
+/// Scaling by s along a unit axis: I + (s - 1) a a^T.
+Eigen::Matrix3d stretch_matrix(double s, const Eigen::Vector3d& axis);
+
+struct ViewState {
+  bool cage_visible = true;
+  bool control_points_visible = true;
+};
+
+/// What the front end hovers: a control point, a part, or nothing.
+struct Hover {
+  enum class Kind { None, Point, Part } kind = Kind::None;
+  int index = -1;
+};
+
+struct HistoryEntry {
+  std::string label;  ///< the command's text
+  MatrixX3d cage;     ///< cage positions after it
+};
+
+/// The outcome of one command, for display ("selected 9 control points of Index finger").
+struct CommandResult {
+  std::string message;
+  bool geometry_changed = false;
+};
+
+class EditSession {
+public:
+  /// `weights` is #V by #C for mesh (V #V by 3) and cage (#C by 3). The threshold starts at the
+  /// authors' automatic value.
+  EditSession(Mesh rest_mesh, Mesh rest_cage, Weights weights, PartHierarchy parts);
+
+  /// Applies one command. Save commands are not the core's business (it does no I/O): they
+  /// throw std::logic_error here; front ends run them (see io/command_runner.h). Throws
+  /// InputError(source, line, ...) for commands that cannot apply: unknown or ambiguous part
+  /// (naming the parts that exist or match), index out of range, empty selection, nothing to undo.
+  CommandResult apply(const Command& command, const std::string& source = "<command>",
+                      std::size_t line = 0);
+
+  // Views of the state. All matrices are kept current after every command.
+  const Mesh& rest_mesh() const { return rest_mesh_; }
+  const Mesh& rest_cage() const { return rest_cage_; }
+  const Weights& weights() const { return W_; }
+  const PartHierarchy& parts() const { return parts_; }
+  const MatrixX3d& cage_positions() const { return C_; }  ///< #C by 3, current
+  const MatrixX3d& deformed_vertices() const { return V_; }  ///< #V by 3, W * C
+  Mesh deformed_mesh() const { return {V_, rest_mesh_.F}; }
+  Mesh deformed_cage() const { return {C_, rest_cage_.F}; }
+  const std::vector<int>& selection() const { return selection_; }  ///< ascending cage indices
+  int level() const { return level_; }
+  const Thresholds& thresholds() const { return thresholds_; }
+  double automatic_threshold() const { return auto_threshold_; }
+  const ViewState& view() const { return view_; }
+  /// Control points of a part at its current threshold, ascending.
+  std::vector<int> control_points_of(int part) const;
+  const Eigen::MatrixXd& influence() const { return influence_; }  ///< #parts by #C
+
+  // History: entries_[0] is the rest state; position() the current one.
+  const std::vector<HistoryEntry>& history() const { return history_; }
+  std::size_t history_position() const { return position_; }
+  bool can_undo() const { return position_ > 0; }
+  bool can_redo() const { return position_ + 1 < history_.size(); }
+
+  void set_hover(Hover hover) { hover_ = hover; }
+  const Hover& hover() const { return hover_; }
+
+  /// Resolves a part reference to one part, preferring a unique match at the current level.
+  /// Throws InputError listing the candidates when it is ambiguous or unknown.
+  int resolve_part(const std::string& reference, const std::string& source, std::size_t line) const;
+
+private:
+  void commit(const std::string& label);
+  void update_deformation();
+  void select(const std::vector<int>& points, bool add);
+  std::vector<int> target_points(const Command& c, const std::string& source, std::size_t line,
+                                 std::string* what) const;
+
+  Mesh rest_mesh_, rest_cage_;
+  Weights W_;
+  PartHierarchy parts_;
+  Eigen::MatrixXd influence_;
+  double auto_threshold_ = 0.0;
+  Thresholds thresholds_;
+  MatrixX3d C_, V_;
+  std::vector<int> selection_;
+  int level_ = 1;
+  ViewState view_;
+  Hover hover_;
+  std::vector<HistoryEntry> history_;
+  std::size_t position_ = 0;
+};
+
+}  // namespace semcage

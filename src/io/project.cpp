@@ -1,0 +1,85 @@
+#include "io/project.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.h"
+#include "io/annotations_io.h"
+
+namespace semcage::io {
+
+std::string file_stem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+
+Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
+  Project p;
+  p.paths = paths;
+  p.mesh = read_mesh(paths.mesh, &p.mesh_info);
+  p.cage = read_mesh(paths.cage, &p.cage_info);
+  if (p.mesh_info.polygons_triangulated > 0)
+    p.notes.push_back(paths.mesh + ": " + std::to_string(p.mesh_info.polygons_triangulated) +
+                      " polygons were fan-triangulated (face indices after them shift)");
+  if (p.cage.num_vertices() < 4 || p.cage.num_faces() < 4)
+    throw InputError(paths.cage, "a cage needs at least 4 vertices and 4 faces, this one has " +
+                                     std::to_string(p.cage.num_vertices()) + " and " +
+                                     std::to_string(p.cage.num_faces()));
+  p.cage_report = check_cage(p.cage);
+  for (const auto& problem : p.cage_report.problems()) p.notes.push_back(paths.cage + ": " + problem);
+  p.enclosure = check_enclosure(p.mesh.V, p.cage, options.threads);
+  if (!p.enclosure.outside.empty())
+    p.notes.push_back(paths.cage + ": " + std::to_string(p.enclosure.outside.size()) + " of " +
+                      std::to_string(p.mesh.num_vertices()) +
+                      " mesh vertices lie outside the cage (deformation still works; they follow it less predictably)");
+
+  std::vector<Annotation> annotations;
+  if (!paths.annotations.empty()) {
+    p.annotations = read_annotations(paths.annotations);
+    const TriangleOrderGuess guess = guess_triangle_order(p.annotations->annotations, p.mesh);
+    if (guess.order == TriangleOrder::Reversed) {
+      apply_triangle_order(p.annotations->annotations, TriangleOrder::Reversed, p.mesh.num_faces());
+      p.annotations->order = TriangleOrder::Reversed;
+      p.notes.push_back(paths.annotations + ": triangles are numbered from the last face (older annotation tool); "
+                        "detected by adjacency (" + std::to_string(static_cast<int>(100 * guess.reversed_coherence)) +
+                        "% coherent reversed vs " + std::to_string(static_cast<int>(100 * guess.forward_coherence)) +
+                        "% as written); they are written back the same way");
+    }
+    annotations = p.annotations->annotations;
+  }
+  p.parts = build_part_hierarchy(annotations, p.mesh, file_stem(paths.mesh),
+                                 paths.annotations.empty() ? paths.mesh : paths.annotations);
+  for (const auto& n : p.parts.notes) p.notes.push_back((paths.annotations.empty() ? paths.mesh : paths.annotations) + ": " + n);
+
+  if (!paths.weights.empty()) {
+    p.weights = load_weights(paths.weights, p.mesh, p.cage);
+  } else {
+    MvcOptions mvc;
+    mvc.threads = options.threads;
+    mvc.progress = options.progress;
+    p.weights = {"Mean Value Coordinates", mean_value_coordinates(p.mesh.V, p.cage, mvc)};
+    p.weights_computed = true;
+  }
+  return p;
+}
+
+CommandResult run_command(EditSession& session, const Project& project, const Command& c,
+                          const std::string& source, std::size_t line) {
+  if (c.kind != CommandKind::Save) return session.apply(c, source, line);
+  switch (c.save) {
+    case SaveWhat::Mesh:
+      write_mesh(c.path, session.deformed_mesh());
+      return {"saved the deformed mesh to " + c.path, false};
+    case SaveWhat::Cage:
+      write_mesh(c.path, session.deformed_cage());
+      return {"saved the deformed cage to " + c.path, false};
+    case SaveWhat::Annotations:
+      if (!project.annotations)
+        throw InputError(source, line, "no annotations were loaded, so there are none to save");
+      write_annotations(c.path, *project.annotations, session.rest_mesh().num_faces());
+      return {"saved the annotations to " + c.path, false};
+    case SaveWhat::Weights:
+      save_weights(c.path, project.weights, session.rest_mesh(), session.rest_cage());
+      return {"saved the weights to " + c.path, false};
+  }
+  return {};
+}
+
+}  // namespace semcage::io

@@ -1,0 +1,57 @@
+#pragma once
+// Loading the inputs of an editing session from files (mesh, cage, annotations, weights) and
+// running commands that need files (save). Shared by every front end.
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/cage_check.h"
+#include "core/edit_session.h"
+#include "io/mesh_io.h"
+#include "io/weights_io.h"
+
+namespace semcage::io {
+
+struct ProjectPaths {
+  std::string mesh;
+  std::string cage;
+  std::string annotations;  ///< optional: empty for none
+  std::string weights;      ///< optional: empty to compute mean value coordinates
+};
+
+struct Project {
+  ProjectPaths paths;
+  Mesh mesh, cage;
+  MeshReadInfo mesh_info, cage_info;
+  std::optional<AnnotationFile> annotations;
+  PartHierarchy parts;
+  WeightsData weights;
+  bool weights_computed = false;  ///< true when no weights file was given
+  CageReport cage_report;
+  EnclosureReport enclosure;
+  std::vector<std::string> notes;  ///< what the loader inferred or warns about
+};
+
+struct LoadOptions {
+  unsigned threads = 0;
+  std::function<void(std::int64_t, std::int64_t)> progress;  ///< weights computation progress
+};
+
+/// Reads and checks everything. Throws InputError for unreadable or invalid input; a cage with
+/// defects or one that leaves mesh vertices outside is reported in cage_report / enclosure /
+/// notes, not thrown: the user decides.
+Project load_project(const ProjectPaths& paths, const LoadOptions& options = {});
+
+/// The file stem of a path: "data/hand.obj" -> "hand".
+std::string file_stem(const std::string& path);
+
+/// Runs one command on the session; save commands write files from the session's state (mesh
+/// and cage by extension, annotations with their triangle ids unchanged, weights). Throws
+/// InputError for commands that cannot apply and std::runtime_error for write failures.
+CommandResult run_command(EditSession& session, const Project& project, const Command& command,
+                          const std::string& source = "<command>", std::size_t line = 0);
+
+}  // namespace semcage::io
