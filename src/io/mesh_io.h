@@ -40,7 +40,7 @@ Mesh read_ply(std::istream& in, const std::string& name = "<ply>", MeshReadInfo*
 
 enum class PlyEncoding { Ascii, BinaryLittleEndian };
 
-/// Writers: doubles written with 17 significant digits (text) or as float64 (binary PLY) so a
+/// Writers: doubles written as shortest round-trip text (std::to_chars) or float64 (binary PLY), so a
 /// write-read round trip is exact. Throw std::runtime_error naming the path on I/O failure.
 void write_mesh(const std::string& path, const Mesh& mesh);  ///< by extension; PLY binary
 void write_obj(std::ostream& out, const Mesh& mesh);

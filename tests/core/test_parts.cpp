@@ -135,8 +135,8 @@ TEST(Parts, ContainmentFraction) {
   const Mesh m = grid(10);  // 200 triangles of equal area
   std::vector<int> in95 = range(80, 99);  // 19 inside the parent, 1 outside
   in95.push_back(150);
-  std::vector<int> in80 = range(84, 100);  // 16 inside, 4 outside
-  for (int t : {150, 151, 152, 153}) in80.push_back(t);
+  std::vector<int> in80 = range(60, 76);  // 16 inside, 4 outside (and disjoint from In95)
+  for (int t : {151, 152, 153, 154}) in80.push_back(t);
   const std::vector<Annotation> a = {ann("Parent", range(0, 100)), ann("In95", in95),
                                      ann("In80", in80)};
   const PartHierarchy h = build_part_hierarchy(a, m, "grid", "grid.triant");
@@ -152,10 +152,10 @@ TEST(Parts, ContainmentFraction) {
 
 TEST(Parts, ContainmentPicksSmallestContainerAndIsAreaWeighted) {
   Mesh m = grid(10);
-  // Make triangle 150 huge, so a child holding it lies mostly outside by area even though 19 of
-  // its 20 triangles are inside.
-  m.V.row(m.F(150, 2)) << 5.0, 500.0, 0.0;
-  std::vector<int> child = range(80, 99);
+  // Stretch triangle 150 to area 5 (the others have 0.5), so a child holding it and 19 triangles
+  // of Mid lies 95% inside Mid by count but only 66% by area.
+  m.V.row(m.F(150, 2)) << 6.0, 17.0, 0.0;
+  std::vector<int> child = range(60, 79);
   child.push_back(150);
   const std::vector<Annotation> a = {ann("Big", range(0, 100)), ann("Mid", range(50, 100)),
                                      ann("Small", range(80, 99)), ann("Child", child),
@@ -166,7 +166,7 @@ TEST(Parts, ContainmentPicksSmallestContainerAndIsAreaWeighted) {
   };
   EXPECT_EQ(parent_tag(1), "Big");
   EXPECT_EQ(parent_tag(2), "Mid");
-  EXPECT_EQ(parent_tag(3), "grid");  // by count 95% inside Mid, by area far from it
+  EXPECT_EQ(parent_tag(3), "grid");  // 95% inside Mid by count, 66% by area
   EXPECT_EQ(parent_tag(4), "Small");  // the smallest of Big, Mid, Small that contains it
   EXPECT_EQ(h.parts[h.annotation_part[4]].path, "grid/Big/Mid/Small/Leaf");
 }
@@ -502,7 +502,8 @@ TEST(PartsSeed, ContainmentReproducesFatherLinks) {
   SEMCAGE_REQUIRE_SEED();
   for (const char* model : {"hand", "bob", "teapot"}) {
     const Mesh m = read_seed_obj(std::string(model) + ".obj");
-    const AnnotationFile file = io::read_annotations(test::seed_path(std::string(model) + ".triant"));
+    const AnnotationFile file =
+        io::read_annotations(test::seed_path(std::string(model) + ".triant"));
     std::vector<Annotation> bare = file.annotations;
     for (Annotation& a : bare) a.id.reset(), a.father.reset(), a.level.reset();
     const PartHierarchy linked = build_part_hierarchy(file.annotations, m, model, "x");

@@ -1,0 +1,35 @@
+// libFuzzer target for the mesh readers. Malformed input must surface as InputError; any other
+// exception, a crash, a sanitizer report or a huge allocation is a bug in the reader.
+
+#include <cstddef>
+#include <cstdint>
+#include <sstream>
+#include <string>
+
+#include "core/error.h"
+#include "io/mesh_io.h"
+
+namespace {
+
+template <typename Reader>
+void run(Reader reader, const std::string& bytes) {
+  std::istringstream in(bytes, std::ios::in | std::ios::binary);
+  try {
+    const semcage::Mesh m = reader(in);
+    // A successful read must give indices the rest of the program can trust.
+    for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k)
+        if (m.F(f, k) < 0 || m.F(f, k) >= m.V.rows()) __builtin_trap();
+  } catch (const semcage::InputError&) {
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string bytes(reinterpret_cast<const char*>(data), size);
+  run([](std::istream& in) { return semcage::io::read_obj(in, "fuzz.obj"); }, bytes);
+  run([](std::istream& in) { return semcage::io::read_off(in, "fuzz.off"); }, bytes);
+  run([](std::istream& in) { return semcage::io::read_ply(in, "fuzz.ply"); }, bytes);
+  return 0;
+}

@@ -1,0 +1,134 @@
+#include "io/weights_io.h"
+
+#include <random>
+#include <sstream>
+
+#include "core/error.h"
+#include "io/hash.h"
+#include "test_support.h"
+
+namespace semcage::io {
+namespace {
+
+Mesh mesh_inside() {
+  Mesh m = test::icosahedron(0.5);
+  return m;
+}
+
+WeightsData some_weights() {
+  const Mesh cage = test::box();
+  return {"Mean Value Coordinates", mean_value_coordinates(mesh_inside().V, cage)};
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+}  // namespace
+
+TEST(WeightsIo, CoordRoundTripIsExact) {
+  const WeightsData w = some_weights();
+  std::stringstream s;
+  write_coord(s, w);
+  const WeightsData r = read_coord(s, "w.coord");
+  EXPECT_EQ(r.coordinate_name, "Mean Value Coordinates");
+  EXPECT_EQ(r.W, w.W);
+}
+
+TEST(WeightsIo, CoordReadsTheAuthorsLayout) {
+  std::istringstream s("Mean Value Coordinates\r\n2 3\r\n0.5 0.25 0.25\r\n1 0 0\r\n");
+  const WeightsData r = read_coord(s, "w.coord");
+  ASSERT_EQ(r.W.rows(), 2);
+  ASSERT_EQ(r.W.cols(), 3);
+  EXPECT_EQ(r.W(0, 1), 0.25);
+  EXPECT_EQ(r.W(1, 0), 1.0);
+}
+
+TEST(WeightsIo, CoordErrorsNameLineAndValue) {
+  auto read = [](const std::string& text) {
+    return error_of([&] {
+      std::istringstream s(text);
+      read_coord(s, "w.coord");
+    });
+  };
+  EXPECT_NE(read("MVC\n2 2\n0.5 0.5\n0.5 x\n").find("w.coord:4: bad weight 'x'"), std::string::npos);
+  EXPECT_NE(read("MVC\n2 2\n0.5 0.5\n0.5\n").find("w.coord:4: row 1 has 1 weights, expected 2"), std::string::npos);
+  EXPECT_NE(read("MVC\n2 2\n0.5 0.5\n").find("truncated"), std::string::npos);
+  EXPECT_NE(read("MVC\ntwo 2\n").find("w.coord:2:"), std::string::npos);
+  EXPECT_NE(read("MVC\n1 1\nnan\n").find("bad weight 'nan'"), std::string::npos);
+  EXPECT_NE(read("MVC\n1 2\n0.5 0.5 0.5\n").find("more than 2"), std::string::npos);
+  // A hostile size is refused before anything is allocated.
+  EXPECT_NE(read("MVC\n4000000000 4000000000\n0 0\n").find("cannot fit"), std::string::npos);
+}
+
+TEST(WeightsIo, BinaryRoundTripIsExact) {
+  const Mesh mesh = mesh_inside(), cage = test::box();
+  const WeightsData w = some_weights();
+  std::stringstream s;
+  write_weights_binary(s, w, mesh, cage);
+  const WeightsData r = read_weights_binary(s, mesh, cage, "w.scw");
+  EXPECT_EQ(r.coordinate_name, w.coordinate_name);
+  EXPECT_EQ(r.W, w.W);
+}
+
+TEST(WeightsIo, StaleBinaryIsRefusedSayingWhy) {
+  const Mesh mesh = mesh_inside(), cage = test::box();
+  std::stringstream s;
+  write_weights_binary(s, some_weights(), mesh, cage);
+  const std::string bytes = s.str();
+  auto read = [&](const Mesh& m, const Mesh& c) {
+    return error_of([&] {
+      std::istringstream in(bytes);
+      read_weights_binary(in, m, c, "w.scw");
+    });
+  };
+  Mesh moved_mesh = mesh;
+  moved_mesh.V(3, 1) += 1e-9;
+  EXPECT_NE(read(moved_mesh, cage).find("stale: computed for another rest mesh"), std::string::npos);
+  Mesh moved_cage = cage;
+  moved_cage.V(0, 0) -= 0.5;
+  EXPECT_NE(read(mesh, moved_cage).find("stale: computed for another rest cage"), std::string::npos);
+  Mesh reordered = cage;
+  std::swap(reordered.F(0, 0), reordered.F(0, 1));
+  EXPECT_NE(read(mesh, reordered).find("rest cage"), std::string::npos);
+  EXPECT_NE(read(mesh, test::icosahedron()).find("stale: computed for 12 mesh vertices and 8 cage vertices"),
+            std::string::npos);
+}
+
+TEST(WeightsIo, CorruptBinaryIsRefused) {
+  const Mesh mesh = mesh_inside(), cage = test::box();
+  std::stringstream s;
+  write_weights_binary(s, some_weights(), mesh, cage);
+  const std::string bytes = s.str();
+  auto read = [&](const std::string& b) {
+    return error_of([&] {
+      std::istringstream in(b);
+      read_weights_binary(in, mesh, cage, "w.scw");
+    });
+  };
+  EXPECT_NE(read("not a weights file at all").find("bad magic"), std::string::npos);
+  EXPECT_NE(read(bytes.substr(0, bytes.size() - 8)).find("bytes of weights"), std::string::npos);
+  EXPECT_NE(read(bytes.substr(0, 10)).find("truncated at byte 8"), std::string::npos);
+  std::string hostile = bytes;
+  hostile[12] = hostile[13] = hostile[14] = hostile[15] = '\xff';  // name length 4 GiB
+  EXPECT_NE(read(hostile).find("truncated"), std::string::npos);
+  std::string version = bytes;
+  version[8] = 9;
+  EXPECT_NE(read(version).find("format version 9"), std::string::npos);
+}
+
+TEST(WeightsIo, HashSeesEveryChange) {
+  const Mesh a = test::box();
+  Mesh b = a;
+  EXPECT_EQ(mesh_hash(a), mesh_hash(b));
+  b.V(7, 2) = std::nextafter(b.V(7, 2), 2.0);
+  EXPECT_NE(mesh_hash(a), mesh_hash(b));
+  EXPECT_EQ(hash_hex(0x1234).size(), 18u);
+}
+
+}  // namespace semcage::io
