@@ -4,7 +4,8 @@ include(GoogleTest)
 # One test program; files mirror src/ (tests/core/test_x.cpp tests src/core/x.*).
 file(GLOB_RECURSE SEMCAGE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(semcage_tests ${SEMCAGE_TEST_SOURCES})
-target_link_libraries(semcage_tests PRIVATE semcage_io semcage_core GTest::gtest GTest::gtest_main)
+target_link_libraries(semcage_tests PRIVATE semcage_io semcage_core GTest::gtest GTest::gtest_main
+  nlohmann_json::nlohmann_json)
 target_include_directories(semcage_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 # The authors' seed models live outside the repository; tests that need them skip, loudly.

@@ -198,3 +198,21 @@ TEST(MeanValueCoordinates, FarAwayPointsAreFinite) {
 }
 
 }  // namespace semcage
+
+#include "io/mesh_io.h"
+
+namespace semcage {
+
+TEST(MeanValueCoordinates, SeedModelsReproduceTheirRestPose) {
+  SEMCAGE_REQUIRE_SEED();
+  for (const char* model : {"hand", "bob", "teapot"}) {
+    const Mesh mesh = io::read_mesh(test::seed_path(std::string(model) + ".obj"));
+    const Mesh cage = io::read_mesh(test::seed_path(std::string(model) + "_cage.obj"));
+    const Weights W = mean_value_coordinates(mesh.V, cage);
+    ASSERT_TRUE(W.allFinite()) << model;
+    EXPECT_LT((W.rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-12) << model;
+    EXPECT_LT((W * cage.V - mesh.V).rowwise().norm().maxCoeff(), 1e-9 * bounding_box_diagonal(mesh.V)) << model;
+  }
+}
+
+}  // namespace semcage

@@ -1,0 +1,242 @@
+// End-to-end tests of the `semcage` command line: run the real binary, read what it wrote.
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <nlohmann/json.hpp>
+
+#include "core/mean_value_coordinates.h"
+#include "io/annotations_io.h"
+#include "io/mesh_io.h"
+#include "test_support.h"
+
+namespace semcage {
+namespace {
+
+struct CliRun {
+  int status = -1;
+  std::string out;  // stdout and stderr together
+};
+
+CliRun run(const std::string& args) {
+  const std::string cmd = std::string(SEMCAGE_CLI) + " " + args + " 2>&1";
+  CliRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int rc = pclose(p);
+  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return r;
+}
+
+class TempDir {
+public:
+  TempDir() {
+    path_ = std::filesystem::temp_directory_path() /
+            ("semcage-cli-" + std::to_string(::getpid()) + "-" + std::to_string(counter_++));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  std::string file(const std::string& name, const std::string& content = "") const {
+    const std::string p = (path_ / name).string();
+    if (!content.empty()) std::ofstream(p) << content;
+    return p;
+  }
+
+private:
+  std::filesystem::path path_;
+  static inline int counter_ = 0;
+};
+
+std::string seed(const char* f) { return test::seed_path(f); }
+
+}  // namespace
+
+TEST(Cli, HelpListsTheSubcommands) {
+  const CliRun r = run("--help");
+  EXPECT_EQ(r.status, 0);
+  for (const char* sub : {"info", "weights", "parts", "edit", "demo"}) EXPECT_NE(r.out.find(sub), std::string::npos) << sub;
+}
+
+TEST(Cli, EditTheHandIndexFingerEndToEnd) {
+  SEMCAGE_REQUIRE_SEED();
+  TempDir dir;
+  const std::string script = dir.file("edit.script",
+                                      "# move and bend the index finger\n"
+                                      "select part \"Index finger\"\n"
+                                      "translate 0 0.1 0\n"
+                                      "rotate 1 0 0  0 1 0\n"
+                                      "save " + dir.file("saved.obj") + "\n");
+  const std::string out = dir.file("out.obj"), out_triant = dir.file("out.triant");
+  const CliRun r = run("edit " + seed("hand.obj") + " " + seed("hand_cage.obj") + " -a " + seed("hand.triant") +
+                    " -s " + script + " -o " + out + " --annotations-out " + out_triant);
+  ASSERT_EQ(r.status, 0) << r.out;
+
+  // The test's own expectation: weights, the automatic threshold, the index finger's control
+  // points by the paper's definition, and the two edits, all computed here.
+  const Mesh mesh = io::read_mesh(seed("hand.obj")), cage = io::read_mesh(seed("hand_cage.obj"));
+  const Weights W = mean_value_coordinates(mesh.V, cage);
+  double min_max = std::numeric_limits<double>::infinity();
+  for (Eigen::Index j = 0; j < W.cols(); ++j) min_max = std::min(min_max, W.col(j).maxCoeff());
+  const AnnotationFile ann = io::read_annotations(seed("hand.triant"));
+  const Annotation* index = nullptr;
+  for (const auto& a : ann.annotations)
+    if (a.tag == "Index finger") index = &a;
+  ASSERT_NE(index, nullptr);
+  std::vector<int> cps;
+  for (Eigen::Index j = 0; j < W.cols(); ++j) {
+    bool in = false;
+    for (const int t : index->triangles)
+      for (int k = 0; k < 3; ++k) in = in || W(mesh.F(t, k), j) >= min_max;
+    if (in) cps.push_back(static_cast<int>(j));
+  }
+  ASSERT_GT(cps.size(), 3u);
+  ASSERT_LT(cps.size(), 30u);
+  MatrixX3d C = cage.V;
+  for (const int j : cps) C(j, 1) += 0.1;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const int j : cps) centre += C.row(j).transpose();
+  centre /= static_cast<double>(cps.size());
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (const int j : cps) C.row(j) = (centre + R * (C.row(j).transpose() - centre)).transpose();
+  const MatrixX3d expected = W * C;
+
+  const Mesh result = io::read_mesh(out);
+  ASSERT_EQ(result.num_vertices(), mesh.num_vertices());
+  EXPECT_EQ(result.F, mesh.F);
+  const double diag = bounding_box_diagonal(mesh.V);
+  EXPECT_LT((result.V - expected).rowwise().norm().maxCoeff(), 1e-9 * diag);
+  // The finger moved, the wrist stayed.
+  EXPECT_GT((result.V - mesh.V).rowwise().norm().maxCoeff(), 0.05 * diag);
+  const Mesh saved = io::read_mesh(dir.file("saved.obj"));
+  EXPECT_EQ(saved.V, result.V);
+
+  // Annotations written back with their triangle ids unchanged.
+  const AnnotationFile back = io::read_annotations(out_triant);
+  ASSERT_EQ(back.annotations.size(), ann.annotations.size());
+  for (std::size_t a = 0; a < ann.annotations.size(); ++a) {
+    EXPECT_EQ(back.annotations[a].tag, ann.annotations[a].tag);
+    EXPECT_EQ(back.annotations[a].triangles, ann.annotations[a].triangles);
+  }
+}
+
+TEST(Cli, InfoReportsTheBobVerticesOutsideTheCage) {
+  SEMCAGE_REQUIRE_SEED();
+  const CliRun r = run("info --json " + seed("bob.obj") + " " + seed("bob_cage.obj") + " -a " + seed("bob.triant"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["cage"]["ok"].get<bool>());
+  const auto outside = j["enclosure"]["outside"].get<std::vector<int>>();
+  EXPECT_GT(outside.size(), 0u);
+  EXPECT_EQ(j["enclosure"]["vertices_outside"].get<std::size_t>(), outside.size());
+  EXPECT_LT(j["weights"]["max_reproduction_error_over_diagonal"].get<double>(), 1e-9);
+  // Independent check by ray casting (crossing parity), not by winding numbers.
+  const Mesh mesh = io::read_mesh(seed("bob.obj")), cage = io::read_mesh(seed("bob_cage.obj"));
+  auto inside = [&](const Eigen::Vector3d& o) {
+    const Eigen::Vector3d d = Eigen::Vector3d(0.5377, 0.8313, -0.1411).normalized();
+    int crossings = 0;
+    for (Eigen::Index f = 0; f < cage.num_faces(); ++f) {
+      const Eigen::Vector3d a = cage.V.row(cage.F(f, 0)), b = cage.V.row(cage.F(f, 1)), c = cage.V.row(cage.F(f, 2));
+      const Eigen::Vector3d e1 = b - a, e2 = c - a, p = d.cross(e2);
+      const double det = e1.dot(p);
+      if (std::abs(det) < 1e-14) continue;
+      const Eigen::Vector3d t = o - a;
+      const double u = t.dot(p) / det, v = d.dot(t.cross(e1)) / det, dist = e2.dot(t.cross(e1)) / det;
+      crossings += u >= 0 && v >= 0 && u + v <= 1 && dist > 0;
+    }
+    return crossings % 2 == 1;
+  };
+  std::vector<char> is_outside(static_cast<std::size_t>(mesh.num_vertices()), 0);
+  for (const int i : outside) is_outside[static_cast<std::size_t>(i)] = 1;
+  int disagreements = 0;
+  for (Eigen::Index i = 0; i < mesh.num_vertices(); ++i)
+    disagreements += inside(mesh.V.row(i).transpose()) == static_cast<bool>(is_outside[static_cast<std::size_t>(i)]);
+  EXPECT_EQ(disagreements, 0);
+  const CliRun text = run("info " + seed("bob.obj") + " " + seed("bob_cage.obj"));
+  EXPECT_NE(text.out.find(std::to_string(outside.size()) + " vertices outside"), std::string::npos) << text.out;
+}
+
+TEST(Cli, PartsJsonOfTheHand) {
+  SEMCAGE_REQUIRE_SEED();
+  const CliRun r = run("parts --json " + seed("hand.obj") + " " + seed("hand_cage.obj") + " -a " + seed("hand.triant"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& parts = j["parts"];
+  ASSERT_EQ(parts.size(), 13u);
+  int level1 = 0, nails = 0;
+  for (const auto& p : parts) {
+    level1 += p["level"] == 1;
+    nails += p["tag"] == "Nail" && p["level"] == 2;
+  }
+  EXPECT_EQ(level1, 7);
+  EXPECT_EQ(nails, 5);
+  EXPECT_EQ(parts[0]["control_points"].size(), 70u);  // automatic threshold: all in the root
+}
+
+TEST(Cli, WeightsRoundTripAndStaleRefusal) {
+  TempDir dir;
+  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off", c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off";
+  const std::string w = dir.file("w.scw");
+  ASSERT_EQ(run("weights " + m + " " + c + " -o " + w).status, 0);
+  const CliRun ok = run("info --json " + m + " " + c + " -w " + w);
+  ASSERT_EQ(ok.status, 0) << ok.out;
+  EXPECT_FALSE(nlohmann::json::parse(ok.out)["weights"]["computed"].get<bool>());
+  // Another cage: the file is refused, with the reason.
+  Mesh cage = io::read_mesh(c);
+  cage.V *= 1.01;
+  const std::string c2 = dir.file("cage2.off");
+  io::write_mesh(c2, cage);
+  const CliRun stale = run("info " + m + " " + c2 + " -w " + w);
+  EXPECT_EQ(stale.status, 2);
+  EXPECT_NE(stale.out.find("stale: computed for another rest cage"), std::string::npos) << stale.out;
+}
+
+TEST(Cli, BadScriptLineKeepsTheEditsBeforeIt) {
+  TempDir dir;
+  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off", c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off",
+                    a = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.triant";
+  const std::string script = dir.file("s.script", "select part Snout\ntranslate 0 0 0.2\nselect part Tail\ntranslate 1 0 0\n");
+  const std::string out = dir.file("out.obj");
+  const CliRun r = run("edit " + m + " " + c + " -a " + a + " -s " + script + " -o " + out);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("s.script:3: no part 'Tail'; parts are:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Critter/Head/Snout"), std::string::npos);
+  EXPECT_NE(r.out.find("the 1 edit(s) before it were applied"), std::string::npos);
+  const Mesh before = io::read_mesh(m), after = io::read_mesh(out);
+  EXPECT_GT((after.V - before.V).cwiseAbs().maxCoeff(), 0.01);  // the snout edit is there
+
+  const std::string ambiguous = dir.file("a.script", "select part Ear\n");
+  const CliRun amb = run("edit " + m + " " + c + " -a " + a + " -s " + ambiguous + " -o " + out);
+  EXPECT_NE(amb.out.find("a.script:1: part 'Ear' is ambiguous: 2 parts match"), std::string::npos) << amb.out;
+}
+
+TEST(Cli, BadInputFilesAreNamed) {
+  TempDir dir;
+  const std::string c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off";
+  const std::string bad = dir.file("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
+  const CliRun r = run("info " + bad + " " + c);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("bad.obj:4:"), std::string::npos) << r.out;
+  const CliRun missing = run("info " + dir.file("nope.obj") + " " + c);
+  EXPECT_NE(missing.status, 0);
+  EXPECT_NE(missing.out.find("nope.obj"), std::string::npos) << missing.out;
+}
+
+TEST(Cli, DemoRunsOnTheBundledSample) {
+  TempDir dir;
+  const std::string out = dir.file("demo");
+  const CliRun r = run("demo -o " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const Mesh rest = io::read_mesh(std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off");
+  const Mesh edited = io::read_mesh(out + "/critter_edited.obj");
+  EXPECT_EQ(edited.F, rest.F);
+  EXPECT_GT((edited.V - rest.V).cwiseAbs().maxCoeff(), 0.1);
+  EXPECT_TRUE(std::filesystem::exists(out + "/critter_edited.triant"));
+}
+
+}  // namespace semcage
