@@ -99,8 +99,8 @@ struct PartHierarchy {
 /// Details:
 ///  - Root: the first annotation (file order) whose father is absent or -1 and whose distinct
 ///    triangles are all #F faces. Otherwise a part is created: tag `mesh_name` ("root" if empty),
-///    annotation -1, colour 200,200,200, every face; a note says so. Further whole-mesh
-///    annotations are ordinary parts (under the root, or by containment under the first).
+///    annotation -1, colour 200,200,200, every face; a note says so. Any other whole-mesh
+///    annotation is an ordinary part (under the root unless its father says otherwise).
 ///  - Father links: father -1 (or absent) puts an annotation under the root; so does naming the
 ///    root annotation's id. Duplicate ids are an error in both modes. When some fathers are
 ///    given but an id is missing, the links are ignored (with a note) and containment is used.
