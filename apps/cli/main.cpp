@@ -205,7 +205,7 @@ int cmd_edit(const io::Project& p, const std::string& script, const std::string&
 }
 
 int cmd_demo(const std::string& sample_dir, const std::string& out_dir) {
-  io::ProjectPaths paths{sample_dir + "/bunny.off", sample_dir + "/bunny_cage.off", sample_dir + "/bunny.triant", ""};
+  io::ProjectPaths paths{sample_dir + "/critter.off", sample_dir + "/critter_cage.off", sample_dir + "/critter.triant", ""};
   for (const auto* f : {&paths.mesh, &paths.cage, &paths.annotations})
     if (!std::filesystem::exists(*f)) throw InputError(*f, "bundled sample not found (use --sample-dir)");
   const io::Project p = load({paths, 0});
@@ -215,9 +215,9 @@ int cmd_demo(const std::string& sample_dir, const std::string& out_dir) {
   std::filesystem::create_directories(out_dir);
   const std::string script = sample_dir + "/demo.script";
   std::cout << "\nrunning " << script << "\n";
-  const int rc = cmd_edit(p, script, out_dir + "/bunny_edited.obj", out_dir + "/bunny_edited.triant",
-                          out_dir + "/bunny_cage_edited.obj", true);
-  if (rc == 0) std::cout << "wrote " << out_dir << "/bunny_edited.obj, bunny_edited.triant, bunny_cage_edited.obj\n";
+  const int rc = cmd_edit(p, script, out_dir + "/critter_edited.obj", out_dir + "/critter_edited.triant",
+                          out_dir + "/critter_cage_edited.obj", true);
+  if (rc == 0) std::cout << "wrote " << out_dir << "/critter_edited.obj, critter_edited.triant, critter_cage_edited.obj\n";
   return rc;
 }
 
