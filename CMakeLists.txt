@@ -55,7 +55,16 @@ add_library(semcage_io
 )
 target_link_libraries(semcage_io PUBLIC semcage_core PRIVATE nlohmann_json::nlohmann_json)
 
+# What the front ends show and how pointers pick, without GL: colours, camera, trackball, picking.
+add_library(semcage_view
+  src/view/appearance.cpp
+  src/view/camera.cpp
+)
+target_link_libraries(semcage_view PUBLIC semcage_core)
+
+add_subdirectory(src/render_cpu)
 add_subdirectory(apps/cli)
+add_subdirectory(apps/snapshot)
 
 if(SEMCAGE_BUILD_TESTS)
   enable_testing()
