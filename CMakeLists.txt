@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(semcage VERSION 0.1.0 LANGUAGES CXX)
+project(semcage VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -12,6 +12,7 @@ endif()
 option(SEMCAGE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SEMCAGE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SEMCAGE_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(SEMCAGE_BUILD_GL "Build the OpenGL renderer, headless screenshots and the desktop editor" ON)
 option(SEMCAGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
@@ -24,7 +25,7 @@ if(SEMCAGE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-add_compile_options(-Wall -Wextra -Wpedantic)
+add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wall> $<$<COMPILE_LANGUAGE:CXX>:-Wextra> $<$<COMPILE_LANGUAGE:CXX>:-Wpedantic>)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
@@ -62,7 +63,12 @@ add_library(semcage_view
 )
 target_link_libraries(semcage_view PUBLIC semcage_core)
 
+add_subdirectory(src/image)
 add_subdirectory(src/render_cpu)
+if(SEMCAGE_BUILD_GL)
+  add_subdirectory(src/render_gl)
+  add_subdirectory(apps/editor)
+endif()
 add_subdirectory(apps/cli)
 add_subdirectory(apps/snapshot)
 

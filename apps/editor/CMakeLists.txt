@@ -1,0 +1,9 @@
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GLFW3 REQUIRED IMPORTED_TARGET glfw3)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+
+add_executable(semcage-editor main.cpp headless.cpp)
+target_link_libraries(semcage-editor PRIVATE semcage_render_gl semcage_io semcage_view semcage_core
+  CLI11::CLI11 PkgConfig::GLFW3 PkgConfig::IMGUI)
+install(TARGETS semcage-editor)

@@ -1,0 +1,62 @@
+#include <fstream>
+#include <iostream>
+
+#include "core/error.h"
+#include "options.h"
+#include "render_gl/headless.h"
+#include "render_gl/session_renderer.h"
+#include "view/camera.h"
+
+namespace semcage::editor {
+
+int run_headless(const Options& o) {
+  try {
+    const io::Project project = io::load_project(o.paths);
+    for (const auto& n : project.notes) std::cerr << "note: " << n << "\n";
+    EditSession session(project.mesh, project.cage, project.weights.W, project.parts);
+    if (o.level) session.apply(parse_command("level " + std::to_string(*o.level)));
+    if (!o.script.empty()) {
+      std::ifstream in(o.script);
+      if (!in) throw InputError(o.script, "cannot open file");
+      std::string line;
+      for (std::size_t n = 1; std::getline(in, line); ++n) {
+        const auto first = line.find_first_not_of(" \t\r");
+        if (first == std::string::npos || line[first] == '#') continue;
+        io::run_command(session, project, parse_command(line, o.script, n), o.script, n);
+      }
+    }
+    if (!o.hover_part.empty()) session.set_hover({Hover::Kind::Part, session.resolve_part(o.hover_part, "--hover-part", 0)});
+
+    render::HeadlessContext context;
+    render::SessionRenderer renderer(session);
+    renderer.options.point_radius = static_cast<float>(o.point_size * bounding_box_diagonal(project.mesh.V));
+    renderer.options.show_cage = session.view().cage_visible && !o.hide_cage;
+    renderer.options.show_control_points = session.view().control_points_visible && !o.hide_points;
+    if (o.heat_map >= 0) {
+      if (o.heat_map >= project.cage.num_vertices())
+        throw InputError("--heat-map", "control point " + std::to_string(o.heat_map) + " out of range (0.." +
+                                           std::to_string(project.cage.num_vertices() - 1) + ")");
+      renderer.set_heat_map(session, o.heat_map);
+    }
+    view::OrbitCamera camera;
+    camera.yaw = o.yaw_deg * 3.14159265358979 / 180.0;
+    camera.pitch = o.pitch_deg * 3.14159265358979 / 180.0;
+    camera.frame(project.mesh.V);
+    camera.zoom(1.0 / o.zoom);
+    render::OffscreenTarget target(o.width, o.height);
+    renderer.draw(target.target(), render::to_float(camera.view()),
+                  render::to_float(camera.projection(double(o.width) / o.height)));
+    write_png(o.screenshot, target.read());
+    std::cerr << "wrote " << o.screenshot << " (" << o.width << "x" << o.height << ", " << context.renderer_name()
+              << ")\n";
+    return 0;
+  } catch (const InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 3;
+  }
+}
+
+}  // namespace semcage::editor

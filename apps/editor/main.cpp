@@ -1,0 +1,39 @@
+// semcage-editor: the desktop editor (GLFW + OpenGL 3.3 + Dear ImGui), and headless screenshots.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "options.h"
+
+int main(int argc, char** argv) {
+  using namespace semcage::editor;
+  Options o;
+  CLI::App app{"semcage-editor: see and edit annotated shapes through their cage"};
+  app.add_option("mesh", o.paths.mesh, "triangle mesh (.obj, .off, .ply)")->check(CLI::ExistingFile);
+  app.add_option("cage", o.paths.cage, "closed triangle cage")->check(CLI::ExistingFile);
+  app.add_option("-a,--annotations", o.paths.annotations, "part annotations (.triant)")->check(CLI::ExistingFile);
+  app.add_option("-w,--weights", o.paths.weights, "weights (.scw, .coord); computed when absent")->check(CLI::ExistingFile);
+  app.add_option("-s,--script", o.script, "edit script to run after loading")->check(CLI::ExistingFile);
+  app.add_option("--screenshot", o.screenshot, "render headless (EGL, no window) to this PNG and exit");
+  app.add_option("--width", o.width, "image or window width")->check(CLI::Range(16, 8192));
+  app.add_option("--height", o.height, "image or window height")->check(CLI::Range(16, 8192));
+  app.add_option("--yaw", o.yaw_deg, "camera yaw in degrees");
+  app.add_option("--pitch", o.pitch_deg, "camera pitch in degrees");
+  app.add_option("--zoom", o.zoom, "zoom factor (> 1 nearer)")->check(CLI::PositiveNumber);
+  app.add_option("-l,--level", o.level, "hierarchy level to show");
+  app.add_option("--heat-map", o.heat_map, "show this control point's weights");
+  app.add_option("--point-size", o.point_size, "control point radius, fraction of the diagonal")->check(CLI::PositiveNumber);
+  app.add_flag("--hide-cage", o.hide_cage, "do not draw the cage");
+  app.add_flag("--hide-control-points", o.hide_points, "do not draw the control points");
+  app.add_option("--hover-part", o.hover_part, "headless: render as if the pointer were over this part");
+  CLI11_PARSE(app, argc, argv);
+  if (!o.screenshot.empty()) {
+    if (o.paths.mesh.empty() || o.paths.cage.empty()) {
+      std::cerr << "error: --screenshot needs a mesh and a cage\n";
+      return 2;
+    }
+    return run_headless(o);
+  }
+  std::cerr << "error: the interactive window is not built yet; use --screenshot\n";
+  return 2;
+}

@@ -1,0 +1,30 @@
+#pragma once
+// Command-line options of semcage-editor, shared by the window and headless modes.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/project.h"
+
+namespace semcage::editor {
+
+struct Options {
+  io::ProjectPaths paths;
+  std::string script;       ///< edit script to run after loading
+  std::string screenshot;   ///< headless: render to this PNG and exit
+  std::string session;      ///< a saved session to reopen
+  int width = 1280, height = 720;
+  double yaw_deg = 25.0, pitch_deg = 15.0, zoom = 1.0;
+  std::optional<int> level;
+  int heat_map = -1;        ///< control point whose weights to show, -1 for parts
+  double point_size = 0.02; ///< control point radius, fraction of the mesh diagonal
+  bool hide_cage = false, hide_points = false;
+  std::string hover_part;   ///< headless: pretend the pointer is over this part
+};
+
+/// Renders one frame offscreen with EGL (no window, no display) and writes a PNG. Returns the
+/// exit code; prints what went wrong.
+int run_headless(const Options& options);
+
+}  // namespace semcage::editor

@@ -1,0 +1,31 @@
+#pragma once
+// Every GL call that can fail goes through SEMCAGE_GL(call): on error it throws GlError naming
+// the call, the error name and file:line (the hello_xr CHECK_XRCMD habit, for GL).
+
+#include <glad/gl.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace semcage::render {
+
+struct GlError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+const char* gl_error_name(GLenum e);
+
+inline void check_gl(const char* call, const char* file, int line) {
+  const GLenum e = glGetError();
+  if (e != GL_NO_ERROR)
+    throw GlError(std::string(call) + " failed with " + gl_error_name(e) + " at " + file + ":" +
+                  std::to_string(line));
+}
+
+}  // namespace semcage::render
+
+#define SEMCAGE_GL(call)                                          \
+  do {                                                            \
+    call;                                                         \
+    ::semcage::render::check_gl(#call, __FILE__, __LINE__);      \
+  } while (0)

@@ -1,0 +1,429 @@
+#include "render_gl/renderer.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <map>
+#include <numeric>
+#include <string>
+
+#include "render_gl/gl_check.h"
+
+namespace semcage::render {
+
+const char* gl_error_name(GLenum e) {
+  switch (e) {
+    case GL_INVALID_ENUM: return "GL_INVALID_ENUM";
+    case GL_INVALID_VALUE: return "GL_INVALID_VALUE";
+    case GL_INVALID_OPERATION: return "GL_INVALID_OPERATION";
+    case GL_INVALID_FRAMEBUFFER_OPERATION: return "GL_INVALID_FRAMEBUFFER_OPERATION";
+    case GL_OUT_OF_MEMORY: return "GL_OUT_OF_MEMORY";
+    default: return "an unknown GL error";
+  }
+}
+
+namespace {
+
+constexpr const char* kMeshVs = R"(#version 330 core
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+layout(location = 2) in vec3 color;
+uniform mat4 view;
+uniform mat4 projection;
+out vec3 v_normal;
+out vec3 v_color;
+void main() {
+  v_normal = mat3(view) * normal;
+  v_color = color;
+  gl_Position = projection * view * vec4(position, 1.0);
+})";
+
+constexpr const char* kMeshFs = R"(#version 330 core
+in vec3 v_normal;
+in vec3 v_color;
+uniform samplerBuffer face_colors;
+uniform bool heat_map;
+out vec4 frag;
+void main() {
+  vec3 base = heat_map ? v_color : texelFetch(face_colors, gl_PrimitiveID).rgb;
+  vec3 n = normalize(v_normal);
+  float diffuse = abs(n.z);  // a headlight, two-sided
+  frag = vec4(base * (0.28 + 0.72 * diffuse), 1.0);
+})";
+
+constexpr const char* kLineVs = R"(#version 330 core
+layout(location = 0) in vec3 position;
+uniform mat4 view;
+uniform mat4 projection;
+void main() { gl_Position = projection * view * vec4(position, 1.0); })";
+
+// Core profiles draw 1-pixel lines only; the geometry shader widens each edge into a quad.
+constexpr const char* kLineGs = R"(#version 330 core
+layout(lines) in;
+layout(triangle_strip, max_vertices = 4) out;
+uniform vec2 viewport;
+uniform float width;
+void main() {
+  vec4 a = gl_in[0].gl_Position, b = gl_in[1].gl_Position;
+  if (a.w <= 0.0 || b.w <= 0.0) return;  // behind the eye: skip rather than clip
+  vec2 sa = a.xy / a.w * viewport, sb = b.xy / b.w * viewport;
+  vec2 dir = sb - sa;
+  if (dot(dir, dir) < 1e-12) return;
+  vec2 off = normalize(vec2(-dir.y, dir.x)) * width / viewport;
+  gl_Position = vec4(a.xy + off * a.w, a.zw); EmitVertex();
+  gl_Position = vec4(a.xy - off * a.w, a.zw); EmitVertex();
+  gl_Position = vec4(b.xy + off * b.w, b.zw); EmitVertex();
+  gl_Position = vec4(b.xy - off * b.w, b.zw); EmitVertex();
+  EndPrimitive();
+})";
+
+constexpr const char* kFlatFs = R"(#version 330 core
+uniform vec4 color;
+out vec4 frag;
+void main() { frag = color; })";
+
+constexpr const char* kPointVs = R"(#version 330 core
+layout(location = 0) in vec3 unit;      // sphere vertex, also its normal
+layout(location = 1) in vec3 centre;    // per instance
+layout(location = 2) in vec3 color;     // per instance
+uniform mat4 view;
+uniform mat4 projection;
+uniform float radius;
+out vec3 v_normal;
+out vec3 v_color;
+void main() {
+  v_normal = mat3(view) * unit;
+  v_color = color;
+  gl_Position = projection * view * vec4(centre + radius * unit, 1.0);
+})";
+
+constexpr const char* kPointFs = R"(#version 330 core
+in vec3 v_normal;
+in vec3 v_color;
+uniform bool flat_color;
+uniform vec4 override_color;
+out vec4 frag;
+void main() {
+  if (flat_color) { frag = override_color; return; }
+  float d = max(normalize(v_normal).z, 0.0);
+  frag = vec4(v_color * (0.35 + 0.65 * d), 1.0);
+})";
+
+GLuint compile(GLenum type, const char* source) {
+  const GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &source, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetShaderInfoLog(s, sizeof log, nullptr, log);
+    throw GlError(std::string("shader compilation failed: ") + log);
+  }
+  return s;
+}
+
+GLuint link(std::initializer_list<std::pair<GLenum, const char*>> stages) {
+  const GLuint p = glCreateProgram();
+  std::vector<GLuint> shaders;
+  for (const auto& [type, src] : stages) {
+    shaders.push_back(compile(type, src));
+    glAttachShader(p, shaders.back());
+  }
+  glLinkProgram(p);
+  for (const GLuint s : shaders) glDeleteShader(s);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetProgramInfoLog(p, sizeof log, nullptr, log);
+    throw GlError(std::string("shader link failed: ") + log);
+  }
+  return p;
+}
+
+void set_matrices(GLuint program, const Eigen::Matrix4f& view, const Eigen::Matrix4f& projection) {
+  glUniformMatrix4fv(glGetUniformLocation(program, "view"), 1, GL_FALSE, view.data());
+  glUniformMatrix4fv(glGetUniformLocation(program, "projection"), 1, GL_FALSE, projection.data());
+}
+
+void set_color(GLuint program, const char* name, const Rgb& c, float alpha) {
+  glUniform4f(glGetUniformLocation(program, name), c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f, alpha);
+}
+
+/// A unit icosphere, subdivided twice (162 vertices): smooth enough at 2 % of the diagonal.
+void icosphere(std::vector<float>& vertices, std::vector<GLuint>& indices) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  std::vector<Eigen::Vector3d> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                                    {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  for (auto& p : v) p.normalize();
+  std::vector<std::array<GLuint, 3>> f = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11},
+                                          {1, 5, 9}, {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                          {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8}, {3, 8, 9},
+                                          {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  for (int level = 0; level < 2; ++level) {
+    std::map<std::pair<GLuint, GLuint>, GLuint> mid;
+    auto midpoint = [&](GLuint a, GLuint b) {
+      const auto key = std::minmax(a, b);
+      const auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      v.push_back((v[a] + v[b]).normalized());
+      return mid[key] = static_cast<GLuint>(v.size() - 1);
+    };
+    std::vector<std::array<GLuint, 3>> next;
+    for (const auto& [a, b, c] : f) {
+      const GLuint ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
+      next.insert(next.end(), {{a, ab, ca}, {b, bc, ab}, {c, ca, bc}, {ab, bc, ca}});
+    }
+    f = std::move(next);
+  }
+  for (const auto& p : v) vertices.insert(vertices.end(), {float(p.x()), float(p.y()), float(p.z())});
+  for (const auto& tri : f) indices.insert(indices.end(), tri.begin(), tri.end());
+}
+
+}  // namespace
+
+Eigen::Matrix4f to_float(const Eigen::Matrix4d& m) { return m.cast<float>(); }
+
+Renderer::Renderer() {
+  mesh_program_ = link({{GL_VERTEX_SHADER, kMeshVs}, {GL_FRAGMENT_SHADER, kMeshFs}});
+  line_program_ = link({{GL_VERTEX_SHADER, kLineVs}, {GL_GEOMETRY_SHADER, kLineGs}, {GL_FRAGMENT_SHADER, kFlatFs}});
+  point_program_ = link({{GL_VERTEX_SHADER, kPointVs}, {GL_FRAGMENT_SHADER, kPointFs}});
+
+  SEMCAGE_GL(glGenVertexArrays(1, &mesh_vao_));
+  glGenBuffers(1, &mesh_positions_);
+  glGenBuffers(1, &mesh_normals_);
+  glGenBuffers(1, &mesh_colors_);
+  glGenBuffers(1, &mesh_indices_);
+  glGenBuffers(1, &face_color_buffer_);
+  glGenTextures(1, &face_color_texture_);
+  glBindVertexArray(mesh_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, mesh_positions_);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glEnableVertexAttribArray(0);
+  glBindBuffer(GL_ARRAY_BUFFER, mesh_normals_);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glEnableVertexAttribArray(1);
+  glBindBuffer(GL_ARRAY_BUFFER, mesh_colors_);
+  glVertexAttribPointer(2, 3, GL_UNSIGNED_BYTE, GL_TRUE, 0, nullptr);
+  glEnableVertexAttribArray(2);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, mesh_indices_);
+
+  SEMCAGE_GL(glGenVertexArrays(1, &cage_vao_));
+  glGenBuffers(1, &cage_positions_);
+  glGenBuffers(1, &cage_edges_);
+  glBindVertexArray(cage_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, cage_positions_);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glEnableVertexAttribArray(0);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, cage_edges_);
+
+  std::vector<float> sv;
+  std::vector<GLuint> si;
+  icosphere(sv, si);
+  sphere_index_count_ = static_cast<GLsizei>(si.size());
+  SEMCAGE_GL(glGenVertexArrays(1, &sphere_vao_));
+  glGenBuffers(1, &sphere_vertices_);
+  glGenBuffers(1, &sphere_indices_);
+  glGenBuffers(1, &instances_);
+  glBindVertexArray(sphere_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, sphere_vertices_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(sv.size() * sizeof(float)), sv.data(), GL_STATIC_DRAW);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glEnableVertexAttribArray(0);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, sphere_indices_);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(si.size() * sizeof(GLuint)), si.data(), GL_STATIC_DRAW);
+  glBindBuffer(GL_ARRAY_BUFFER, instances_);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+  glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+  glEnableVertexAttribArray(1);
+  glEnableVertexAttribArray(2);
+  glVertexAttribDivisor(1, 1);
+  glVertexAttribDivisor(2, 1);
+  SEMCAGE_GL(glBindVertexArray(0));
+}
+
+Renderer::~Renderer() {
+  const GLuint buffers[] = {mesh_positions_, mesh_normals_, mesh_colors_, mesh_indices_, face_color_buffer_,
+                            cage_positions_, cage_edges_, sphere_vertices_, sphere_indices_, instances_};
+  glDeleteBuffers(static_cast<GLsizei>(std::size(buffers)), buffers);
+  glDeleteTextures(1, &face_color_texture_);
+  const GLuint vaos[] = {mesh_vao_, cage_vao_, sphere_vao_};
+  glDeleteVertexArrays(3, vaos);
+  glDeleteProgram(mesh_program_);
+  glDeleteProgram(line_program_);
+  glDeleteProgram(point_program_);
+}
+
+void Renderer::set_topology(const MatrixX3i& mesh_faces, const MatrixX3i& cage_faces) {
+  faces_ = mesh_faces;
+  const Eigen::Matrix<GLuint, Eigen::Dynamic, 3, Eigen::RowMajor> idx = mesh_faces.cast<GLuint>();
+  mesh_index_count_ = static_cast<GLsizei>(idx.size());
+  glBindVertexArray(mesh_vao_);
+  SEMCAGE_GL(glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(GLuint)),
+                          idx.data(), GL_STATIC_DRAW));
+  // Unique cage edges, drawn once each.
+  std::vector<GLuint> edges;
+  std::vector<std::pair<int, int>> seen;
+  for (Eigen::Index f = 0; f < cage_faces.rows(); ++f)
+    for (int k = 0; k < 3; ++k) seen.push_back(std::minmax(cage_faces(f, k), cage_faces(f, (k + 1) % 3)));
+  std::sort(seen.begin(), seen.end());
+  seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+  for (const auto& [a, b] : seen) edges.insert(edges.end(), {GLuint(a), GLuint(b)});
+  cage_edge_count_ = static_cast<GLsizei>(edges.size());
+  glBindVertexArray(cage_vao_);
+  SEMCAGE_GL(glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(edges.size() * sizeof(GLuint)),
+                          edges.data(), GL_STATIC_DRAW));
+  glBindVertexArray(0);
+}
+
+void Renderer::update_mesh(const MatrixX3d& V) {
+  const auto nv = static_cast<std::size_t>(V.rows());
+  scratch_positions_.resize(3 * nv);
+  scratch_normals_.assign(3 * nv, 0.0f);
+  for (std::size_t i = 0; i < nv; ++i)
+    for (int k = 0; k < 3; ++k) scratch_positions_[3 * i + k] = static_cast<float>(V(static_cast<Eigen::Index>(i), k));
+  // Area-weighted vertex normals: the unnormalised face normal carries twice the area.
+  for (Eigen::Index f = 0; f < faces_.rows(); ++f) {
+    const Eigen::Vector3d a = V.row(faces_(f, 0)), b = V.row(faces_(f, 1)), c = V.row(faces_(f, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    for (int k = 0; k < 3; ++k)
+      for (int d = 0; d < 3; ++d) scratch_normals_[3 * static_cast<std::size_t>(faces_(f, k)) + d] += static_cast<float>(n(d));
+  }
+  glBindBuffer(GL_ARRAY_BUFFER, mesh_positions_);
+  SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(scratch_positions_.size() * sizeof(float)),
+                          scratch_positions_.data(), GL_DYNAMIC_DRAW));
+  glBindBuffer(GL_ARRAY_BUFFER, mesh_normals_);
+  SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(scratch_normals_.size() * sizeof(float)),
+                          scratch_normals_.data(), GL_DYNAMIC_DRAW));
+  // Keep a colour array of the right size so the attribute never reads past its buffer.
+  GLint colour_bytes = 0;
+  glBindBuffer(GL_ARRAY_BUFFER, mesh_colors_);
+  glGetBufferParameteriv(GL_ARRAY_BUFFER, GL_BUFFER_SIZE, &colour_bytes);
+  if (static_cast<std::size_t>(colour_bytes) != 3 * nv) {
+    const std::vector<std::uint8_t> grey(3 * nv, 200);
+    SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(grey.size()), grey.data(), GL_DYNAMIC_DRAW));
+  }
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+}
+
+void Renderer::update_face_colors(const Colors& colors) {
+  const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 4, Eigen::RowMajor> rgba =
+      (Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 4>(colors.rows(), 4) << colors,
+       Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>::Constant(colors.rows(), 255))
+          .finished();
+  glBindBuffer(GL_TEXTURE_BUFFER, face_color_buffer_);
+  SEMCAGE_GL(glBufferData(GL_TEXTURE_BUFFER, static_cast<GLsizeiptr>(rgba.size()), rgba.data(), GL_DYNAMIC_DRAW));
+  glBindTexture(GL_TEXTURE_BUFFER, face_color_texture_);
+  SEMCAGE_GL(glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA8, face_color_buffer_));
+  glBindBuffer(GL_TEXTURE_BUFFER, 0);
+}
+
+void Renderer::update_vertex_colors(const Colors& colors) {
+  const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 3, Eigen::RowMajor> rgb = colors;
+  glBindBuffer(GL_ARRAY_BUFFER, mesh_colors_);
+  SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(rgb.size()), rgb.data(), GL_DYNAMIC_DRAW));
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+}
+
+void Renderer::update_cage(const MatrixX3d& C, const std::vector<view::ControlPointLook>& looks,
+                           const view::AppearanceOptions& appearance) {
+  std::vector<float> positions(3 * static_cast<std::size_t>(C.rows()));
+  for (Eigen::Index j = 0; j < C.rows(); ++j)
+    for (int k = 0; k < 3; ++k) positions[3 * static_cast<std::size_t>(j) + k] = static_cast<float>(C(j, k));
+  glBindBuffer(GL_ARRAY_BUFFER, cage_positions_);
+  SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(positions.size() * sizeof(float)),
+                          positions.data(), GL_DYNAMIC_DRAW));
+  // Instances: the ones to mark when hidden first, so that pass draws a prefix.
+  std::vector<std::size_t> order(looks.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_partition(order.begin(), order.end(), [&](std::size_t j) { return looks[j].mark_occluded; });
+  std::vector<float> inst;
+  inst.reserve(6 * order.size());
+  occluded_instance_count_ = 0;
+  for (const std::size_t j : order) {
+    const auto& look = looks[j];
+    Rgb c = look.color;
+    if (look.state == view::PointState::Selected) c = appearance.selected;
+    if (look.state == view::PointState::Hovered) c = appearance.hovered;
+    occluded_instance_count_ += look.mark_occluded;
+    inst.insert(inst.end(), {positions[3 * j], positions[3 * j + 1], positions[3 * j + 2], c[0] / 255.0f,
+                             c[1] / 255.0f, c[2] / 255.0f});
+  }
+  instance_count_ = static_cast<GLsizei>(order.size());
+  glBindBuffer(GL_ARRAY_BUFFER, instances_);
+  SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(inst.size() * sizeof(float)), inst.data(),
+                          GL_DYNAMIC_DRAW));
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+}
+
+void Renderer::draw(const FrameTarget& target, const Eigen::Matrix4f& view, const Eigen::Matrix4f& projection,
+                    const DrawOptions& o) const {
+  SEMCAGE_GL(glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer));
+  glViewport(target.x, target.y, target.width, target.height);
+  glEnable(GL_DEPTH_TEST);
+  glDepthMask(GL_TRUE);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_CULL_FACE);
+  if (o.clear) {
+    glClearColor(o.background[0] / 255.0f, o.background[1] / 255.0f, o.background[2] / 255.0f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  }
+
+  // 1. The model: the only occluder.
+  glUseProgram(mesh_program_);
+  set_matrices(mesh_program_, view, projection);
+  glUniform1i(glGetUniformLocation(mesh_program_, "heat_map"), o.heat_map ? 1 : 0);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_BUFFER, face_color_texture_);
+  glUniform1i(glGetUniformLocation(mesh_program_, "face_colors"), 0);
+  glBindVertexArray(mesh_vao_);
+  glEnable(GL_POLYGON_OFFSET_FILL);
+  glPolygonOffset(1.0f, 1.0f);  // so cage lines lying on the surface stay visible
+  SEMCAGE_GL(glDrawElements(GL_TRIANGLES, mesh_index_count_, GL_UNSIGNED_INT, nullptr));
+  glDisable(GL_POLYGON_OFFSET_FILL);
+
+  glDepthMask(GL_FALSE);  // nothing else hides anything
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+
+  // 2. The cage: faint where the model hides it, full where seen.
+  if (o.show_cage && cage_edge_count_ > 0) {
+    glUseProgram(line_program_);
+    set_matrices(line_program_, view, projection);
+    glUniform2f(glGetUniformLocation(line_program_, "viewport"), float(target.width), float(target.height));
+    glUniform1f(glGetUniformLocation(line_program_, "width"), o.cage_line_width);
+    glBindVertexArray(cage_vao_);
+    glDepthFunc(GL_GREATER);
+    set_color(line_program_, "color", o.cage_color, 0.18f);
+    glDrawElements(GL_LINES, cage_edge_count_, GL_UNSIGNED_INT, nullptr);
+    glDepthFunc(GL_LEQUAL);
+    set_color(line_program_, "color", o.cage_color, 0.85f);
+    SEMCAGE_GL(glDrawElements(GL_LINES, cage_edge_count_, GL_UNSIGNED_INT, nullptr));
+  }
+  glDisable(GL_BLEND);
+
+  // 3. Control points: selected and hovered ones show through the model in the occluded colour,
+  // then every point is drawn normally where it is visible.
+  if (o.show_control_points && instance_count_ > 0) {
+    glUseProgram(point_program_);
+    set_matrices(point_program_, view, projection);
+    glUniform1f(glGetUniformLocation(point_program_, "radius"), o.point_radius);
+    glBindVertexArray(sphere_vao_);
+    if (occluded_instance_count_ > 0) {
+      glDepthFunc(GL_GREATER);
+      glUniform1i(glGetUniformLocation(point_program_, "flat_color"), 1);
+      set_color(point_program_, "override_color", o.occluded_color, 1.0f);
+      glDrawElementsInstanced(GL_TRIANGLES, sphere_index_count_, GL_UNSIGNED_INT, nullptr, occluded_instance_count_);
+    }
+    glDepthMask(GL_TRUE);
+    glDepthFunc(GL_LESS);
+    glUniform1i(glGetUniformLocation(point_program_, "flat_color"), 0);
+    SEMCAGE_GL(glDrawElementsInstanced(GL_TRIANGLES, sphere_index_count_, GL_UNSIGNED_INT, nullptr, instance_count_));
+  }
+  glDepthMask(GL_TRUE);
+  glDepthFunc(GL_LESS);
+  glBindVertexArray(0);
+  glUseProgram(0);
+}
+
+}  // namespace semcage::render
