@@ -53,6 +53,7 @@ add_library(semcage_io
   src/io/annotations_io.cpp
   src/io/hash.cpp
   src/io/project.cpp
+  src/io/session_file.cpp
 )
 target_link_libraries(semcage_io PUBLIC semcage_core PRIVATE nlohmann_json::nlohmann_json)
 

@@ -111,8 +111,13 @@ private:
     bool in_quote = false;
     for (std::size_t i = 0; i < t.size(); ++i) {
       if (t[i] == '"') in_quote = !in_quote;
-      if (t[i] == '#' && !in_quote && (i == 0 || std::isspace(static_cast<unsigned char>(t[i - 1]))))
-        return i;
+      if (t[i] != '#' || in_quote) continue;
+      // '#' opens a comment at the start of the line or as its own word ("# note"); glued to a
+      // word ("#7") it is a part index.
+      const bool line_start = t.find_first_not_of(" \t") == i;
+      const bool word_start = i > 0 && std::isspace(static_cast<unsigned char>(t[i - 1]));
+      const bool alone = i + 1 == t.size() || std::isspace(static_cast<unsigned char>(t[i + 1]));
+      if (line_start || (word_start && alone)) return i;
     }
     return std::string_view::npos;
   }

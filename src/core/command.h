@@ -19,7 +19,8 @@
 //   hide cage | show cage | hide control points | show control points
 //   stop                           end the current gesture or listening
 //
-// One command per line in scripts; '#' starts a comment; words are case-insensitive; part names
+// One command per line in scripts; '#' at the start of a line or followed by a space starts a
+// comment ('#7' is a part index); words are case-insensitive; part names
 // may be quoted ("Index finger") or given bare up to the end of the line.
 
 #include <Eigen/Core>

@@ -66,6 +66,25 @@ void EditSession::commit(const std::string& label) {
   update_deformation();
 }
 
+void EditSession::restore_history(std::vector<HistoryEntry> entries, std::size_t position) {
+  if (entries.empty() || position >= entries.size())
+    throw std::invalid_argument("restore_history: position " + std::to_string(position) + " outside " +
+                                std::to_string(entries.size()) + " entries");
+  for (const auto& e : entries)
+    if (e.cage.rows() != rest_cage_.num_vertices())
+      throw std::invalid_argument("restore_history: entry '" + e.label + "' has " + std::to_string(e.cage.rows()) +
+                                  " control points, the cage " + std::to_string(rest_cage_.num_vertices()));
+  history_ = std::move(entries);
+  go_to(position);
+}
+
+void EditSession::go_to(std::size_t position) {
+  if (position >= history_.size()) throw std::invalid_argument("go_to: no history entry " + std::to_string(position));
+  position_ = position;
+  C_ = history_[position_].cage;
+  update_deformation();
+}
+
 std::vector<int> EditSession::control_points_of(int part) const {
   return control_points(influence_, part, thresholds_.of(part));
 }

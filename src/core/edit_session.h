@@ -86,6 +86,12 @@ public:
   bool can_undo() const { return position_ > 0; }
   bool can_redo() const { return position_ + 1 < history_.size(); }
 
+  /// Replaces the history (entries[0] must be the rest state) and moves to `position`, as when a
+  /// saved session is reopened. Throws std::invalid_argument when the sizes do not fit the cage.
+  void restore_history(std::vector<HistoryEntry> entries, std::size_t position);
+  /// Moves through the history to `position` (as repeated undo / redo).
+  void go_to(std::size_t position);
+
   void set_hover(Hover hover) { hover_ = hover; }
   const Hover& hover() const { return hover_; }
 

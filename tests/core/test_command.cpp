@@ -52,6 +52,9 @@ TEST(Command, ParsesEveryForm) {
   EXPECT_EQ(parse_command("save cage c.obj").save, SaveWhat::Cage);
   EXPECT_EQ(parse_command("hide control points").view, ViewItem::ControlPoints);
   EXPECT_EQ(parse_command("show cage  # comment").kind, CommandKind::Show);
+  EXPECT_EQ(parse_command("select part #7").part, "#7");
+  EXPECT_EQ(parse_command("threshold 0.2 part #3 # why").part, "#3");
+  EXPECT_THROW(parse_command("  # only a comment"), InputError);
 }
 
 TEST(Command, ToStringRoundTrips) {
