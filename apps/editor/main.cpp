@@ -26,6 +26,9 @@ int main(int argc, char** argv) {
   app.add_flag("--hide-cage", o.hide_cage, "do not draw the cage");
   app.add_flag("--hide-control-points", o.hide_points, "do not draw the control points");
   app.add_option("--hover-part", o.hover_part, "headless: render as if the pointer were over this part");
+  app.add_option("-o,--output", o.output, "where Ctrl+S saves the deformed mesh (a session is saved beside it)");
+  app.add_option("--session", o.session, "reopen a saved session (.semcage)")->check(CLI::ExistingFile);
+  app.add_option("--autosave-dir", o.autosave_dir, "where autosaves go (default ~/.local/state/semcage)");
   CLI11_PARSE(app, argc, argv);
   if (!o.screenshot.empty()) {
     if (o.paths.mesh.empty() || o.paths.cage.empty()) {
@@ -34,6 +37,5 @@ int main(int argc, char** argv) {
     }
     return run_headless(o);
   }
-  std::cerr << "error: the interactive window is not built yet; use --screenshot\n";
-  return 2;
+  return run_window(o);
 }

@@ -21,7 +21,12 @@ struct Options {
   double point_size = 0.02; ///< control point radius, fraction of the mesh diagonal
   bool hide_cage = false, hide_points = false;
   std::string hover_part;   ///< headless: pretend the pointer is over this part
+  std::string output;       ///< where Ctrl+S writes the deformed mesh (and a session beside it)
+  std::string autosave_dir; ///< default $XDG_STATE_HOME/semcage or ~/.local/state/semcage
 };
+
+/// Opens the window and runs the editor until it is closed. Returns the exit code.
+int run_window(const Options& options);
 
 /// Renders one frame offscreen with EGL (no window, no display) and writes a PNG. Returns the
 /// exit code; prints what went wrong.

@@ -12,7 +12,7 @@ namespace semcage::view {
 struct AppearanceOptions {
   Rgb unannotated{90, 90, 96};    ///< surface in no part of the current level
   Rgb selected{230, 30, 30};      ///< selected control points
-  Rgb hovered{255, 255, 255};     ///< the hovered control point(s)
+  Rgb hovered{60, 220, 255};      ///< the hovered control point(s): cyan, unlike any part
   Rgb occluded{255, 220, 0};      ///< selected or hovered control points hidden by the model
   Rgb free_point{160, 160, 160};  ///< control points in no part of the current level
 };

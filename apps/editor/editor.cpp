@@ -1,0 +1,216 @@
+#include "editor.h"
+
+#include <Eigen/Geometry>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "core/error.h"
+
+namespace semcage::editor {
+namespace {
+
+std::string absolute(const std::string& p) {
+  return p.empty() ? p : std::filesystem::absolute(p).lexically_normal().string();
+}
+
+std::string default_autosave_dir() {
+  if (const char* s = std::getenv("XDG_STATE_HOME"); s && *s) return std::string(s) + "/semcage";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.local/state/semcage";
+  return std::filesystem::temp_directory_path().string() + "/semcage";
+}
+
+}  // namespace
+
+Editor::Editor(const Options& o) : options(o) { point_size = o.point_size; }
+
+void Editor::say(const std::string& text, bool error) {
+  log.push_back({text, error});
+  while (log.size() > 200) log.pop_front();
+}
+
+bool Editor::load(const io::ProjectPaths& given) {
+  io::ProjectPaths paths{absolute(given.mesh), absolute(given.cage), absolute(given.annotations),
+                         absolute(given.weights)};
+  try {
+    auto project = std::make_unique<io::Project>(io::load_project(paths));
+    auto session = std::make_unique<EditSession>(project->mesh, project->cage, project->weights.W, project->parts);
+    project_ = std::move(project);
+    session_ = std::move(session);
+    load_errors.clear();
+    for (const auto& n : project_->notes) say("note: " + n);
+    say("loaded " + paths.mesh + " (" + std::to_string(project_->mesh.num_vertices()) + " vertices, " +
+        std::to_string(project_->parts.parts.size()) + " parts)");
+    camera.frame(session_->deformed_vertices());
+    saved_position_ = autosaved_position_ = 0;
+    // One autosave file per set of inputs, so reopening the same model after a crash finds it.
+    const std::string dir = options.autosave_dir.empty() ? default_autosave_dir() : options.autosave_dir;
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    const std::size_t key = std::hash<std::string>{}(paths.mesh + "|" + paths.cage + "|" + paths.annotations);
+    autosave_path_ = dir + "/" + std::filesystem::path(paths.mesh).stem().string() + "-" + std::to_string(key) +
+                     ".semcage";
+    recovery_available_ = std::filesystem::exists(autosave_path_);
+    if (recovery_available_) say("an autosave of these inputs exists: " + autosave_path_);
+    return true;
+  } catch (const std::exception& e) {
+    load_errors.push_back(e.what());
+    say(std::string("error: ") + e.what(), true);
+    return false;
+  }
+}
+
+bool Editor::run(const std::string& text) {
+  if (!loaded()) {
+    say("error: no model is loaded", true);
+    return false;
+  }
+  try {
+    const Command c = parse_command(text, "command");
+    const CommandResult r = io::run_command(*session_, *project_, c, "command");
+    say(r.message);
+    if (c.kind == CommandKind::Save && c.save == SaveWhat::Mesh) saved_position_ = session_->history_position();
+    return true;
+  } catch (const std::exception& e) {
+    say(std::string("error: ") + e.what(), true);
+    return false;
+  }
+}
+
+bool Editor::run_script(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    say("error: " + path + ": cannot open file", true);
+    return false;
+  }
+  std::string line;
+  for (std::size_t n = 1; std::getline(in, line); ++n) {
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    try {
+      io::run_command(*session_, *project_, parse_command(line, path, n), path, n);
+    } catch (const std::exception& e) {
+      say(std::string("error: ") + e.what(), true);
+      return false;
+    }
+  }
+  say("ran " + path);
+  return true;
+}
+
+void Editor::hover(double x, double y, double w, double h) {
+  if (!loaded() || dragging()) return;
+  const view::Ray ray = view::pixel_ray(camera.view(), camera.projection(w / h), x, y, w, h);
+  const double radius = point_size * bounding_box_diagonal(session_->rest_mesh().V);
+  const MatrixX3d none(0, 3);
+  const view::Pick p = view::pick(ray, session_->view().control_points_visible ? session_->cage_positions() : none,
+                                  radius, session_->deformed_vertices(), session_->rest_mesh().F);
+  if (p.kind == view::Pick::Kind::Point) {
+    session_->set_hover({Hover::Kind::Point, p.index});
+  } else if (p.kind == view::Pick::Kind::Face) {
+    int part = -1;
+    for (const int q : session_->parts().parts_at_level(session_->level())) {
+      const auto& tris = session_->parts().parts[static_cast<std::size_t>(q)].triangles;
+      if (std::binary_search(tris.begin(), tris.end(), p.index)) part = q;  // last wins, as drawn
+    }
+    session_->set_hover(part >= 0 ? Hover{Hover::Kind::Part, part} : Hover{});
+  } else {
+    session_->set_hover({});
+  }
+}
+
+void Editor::begin_drag(DragKind kind, double x, double y, double w, double h) {
+  if (!loaded() || session_->selection().empty()) return;
+  Drag d{kind, x, y, w, h, session_->history_position(), false, 0.0, Eigen::Vector3d::Zero()};
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const int j : session_->selection()) centre += session_->cage_positions().row(j).transpose();
+  centre /= static_cast<double>(session_->selection().size());
+  d.depth = std::max(-(camera.view() * centre.homogeneous()).z(), 1e-9);
+  d.a_s = view::trackball_vector(camera.view(), x, y, w, h);
+  drag_ = d;
+}
+
+void Editor::update_drag(double x, double y) {
+  if (!drag_) return;
+  // Each frame replaces the drag's edit with one from the drag's start, so the whole drag is a
+  // single command in the history, and the same command a script would contain.
+  if (drag_->applied && session_->history_position() > drag_->start_position) session_->apply(parse_command("undo"));
+  char buf[256];
+  if (drag_->kind == DragKind::Rotate) {
+    const Eigen::Vector3d a_e = view::trackball_vector(camera.view(), x, y, drag_->w, drag_->h);
+    if ((a_e - drag_->a_s).norm() < 1e-9) return;
+    std::snprintf(buf, sizeof buf, "rotate %.17g %.17g %.17g  %.17g %.17g %.17g", drag_->a_s.x(), drag_->a_s.y(),
+                  drag_->a_s.z(), a_e.x(), a_e.y(), a_e.z());
+  } else {
+    const Eigen::Vector3d d = view::drag_translation(camera.view(), camera.fov_y, drag_->h, drag_->depth,
+                                                     x - drag_->x0, y - drag_->y0,
+                                                     drag_->kind == DragKind::TranslateDepth);
+    if (d.norm() == 0.0) return;
+    std::snprintf(buf, sizeof buf, "translate %.17g %.17g %.17g", d.x(), d.y(), d.z());
+  }
+  session_->apply(parse_command(buf));
+  drag_->applied = true;
+}
+
+void Editor::end_drag() {
+  if (drag_ && drag_->applied) say(session_->history()[session_->history_position()].label);
+  drag_.reset();
+}
+
+bool Editor::save_session(const std::string& path) {
+  if (!loaded()) return false;
+  try {
+    io::write_session(path, io::capture_session(*session_, project_->paths));
+    return true;
+  } catch (const std::exception& e) {
+    say(std::string("error: ") + e.what(), true);
+    return false;
+  }
+}
+
+bool Editor::save_output() {
+  if (!loaded()) return false;
+  if (options.output.empty()) {
+    say("error: no output file: start with -o FILE, or type 'save FILE'", true);
+    return false;
+  }
+  if (!run("save \"" + options.output + "\"")) return false;
+  saved_position_ = session_->history_position();
+  return save_session(options.output + ".semcage");
+}
+
+bool Editor::recover() {
+  recovery_available_ = false;
+  try {
+    io::restore_session(*session_, io::read_session(autosave_path_), autosave_path_);
+    say("restored " + autosave_path_);
+    return true;
+  } catch (const std::exception& e) {
+    say(std::string("error: ") + e.what(), true);
+    return false;
+  }
+}
+
+void Editor::discard_recovery() {
+  recovery_available_ = false;
+  std::error_code ec;
+  std::filesystem::remove(autosave_path_, ec);
+}
+
+void Editor::close_cleanly() {
+  std::error_code ec;
+  if (!autosave_path_.empty()) std::filesystem::remove(autosave_path_, ec);
+}
+
+void Editor::autosave_if_due() {
+  if (!loaded() || recovery_available_ || session_->history_position() == autosaved_position_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_autosave_ < std::chrono::seconds(2)) return;
+  if (save_session(autosave_path_)) {
+    autosaved_position_ = session_->history_position();
+    last_autosave_ = now;
+  }
+}
+
+}  // namespace semcage::editor

@@ -1,0 +1,87 @@
+#pragma once
+// The desktop editor's state and logic, apart from the window system: one EditSession driven by
+// commands (typed, from keys, from mouse gestures), the camera, hover, history of messages,
+// sessions and autosave. The window (window.cpp) feeds it input and draws it.
+
+#include <chrono>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/edit_session.h"
+#include "io/project.h"
+#include "io/session_file.h"
+#include "options.h"
+#include "view/camera.h"
+
+namespace semcage::editor {
+
+struct Message {
+  std::string text;
+  bool error = false;
+};
+
+class Editor {
+public:
+  explicit Editor(const Options& options);
+
+  /// Loads the inputs (or reports why not: the editor keeps running with no model).
+  bool load(const io::ProjectPaths& paths);
+  bool loaded() const { return session_ != nullptr; }
+  EditSession* session() { return session_.get(); }
+  const io::Project* project() const { return project_.get(); }
+
+  /// Runs one command as the user typed or said it; the result or error goes to the log.
+  bool run(const std::string& text);
+  /// Runs a script file line by line, stopping at the first error.
+  bool run_script(const std::string& path);
+
+  /// Pointer over pixel (x, y) of a w x h viewport: updates the hover target.
+  void hover(double x, double y, double w, double h);
+  /// Drags: begin at a pixel, update with the current pixel; one undoable edit per drag.
+  enum class DragKind { Translate, TranslateDepth, Rotate };
+  void begin_drag(DragKind kind, double x, double y, double w, double h);
+  void update_drag(double x, double y);
+  void end_drag();
+  bool dragging() const { return drag_.has_value(); }
+
+  bool unsaved() const { return loaded() && session_->history_position() != saved_position_; }
+  bool save_session(const std::string& path);
+  bool save_output();  ///< the deformed mesh to --output, and the session beside it
+  void autosave_if_due();
+  std::string autosave_path() const { return autosave_path_; }
+  /// An autosave of the same inputs from an earlier run that did not close cleanly.
+  bool recovery_available() const { return recovery_available_; }
+  bool recover();          ///< reopens the autosave
+  void discard_recovery();
+  void close_cleanly();    ///< removes this run's autosave
+
+  view::OrbitCamera camera;
+  double point_size = 0.02;  ///< fraction of the diagonal
+  std::deque<Message> log;
+  std::vector<std::string> load_errors;
+  Options options;
+
+private:
+  void say(const std::string& text, bool error = false);
+  std::unique_ptr<io::Project> project_;
+  std::unique_ptr<EditSession> session_;
+  struct Drag {
+    DragKind kind;
+    double x0, y0, w, h;
+    std::size_t start_position;
+    bool applied = false;
+    double depth = 0.0;
+    Eigen::Vector3d a_s;
+  };
+  std::optional<Drag> drag_;
+  std::size_t saved_position_ = 0;
+  std::size_t autosaved_position_ = 0;
+  std::string autosave_path_;
+  bool recovery_available_ = false;
+  std::chrono::steady_clock::time_point last_autosave_ = std::chrono::steady_clock::now();
+};
+
+}  // namespace semcage::editor

@@ -1,0 +1,419 @@
+// The editor's window: GLFW for the window and input, Dear ImGui for the panels, the shared
+// renderer for the 3D view. Mouse and keys become commands of the command language.
+#include <glad/gl.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+
+#include <array>
+#include <cmath>
+#include <iostream>
+
+#include "editor.h"
+#include "render_gl/session_renderer.h"
+
+namespace semcage::editor {
+namespace {
+
+struct Ui {
+  std::array<char, 512> command{};
+  std::array<char, 512> save_path{};
+  std::array<char, 512> open_paths[4]{};
+  bool focus_command = false;
+  bool confirm_quit = false;
+  bool heat_map = false;
+  int current_part = 0;  ///< the part whose own threshold the panel shows
+  int heat_point = 0;
+};
+
+void copy(std::array<char, 512>& dst, const std::string& s) {
+  std::snprintf(dst.data(), dst.size(), "%s", s.c_str());
+}
+
+void parts_tree(Editor& ed, Ui& ui, int p) {
+  EditSession& s = *ed.session();
+  const Part& part = s.parts().parts[static_cast<std::size_t>(p)];
+  ImGuiTreeNodeFlags flags = ImGuiTreeNodeFlags_OpenOnArrow | ImGuiTreeNodeFlags_DefaultOpen;
+  if (part.children.empty()) flags |= ImGuiTreeNodeFlags_Leaf;
+  if (s.hover().kind == Hover::Kind::Part && s.hover().index == p) flags |= ImGuiTreeNodeFlags_Selected;
+  ImGui::PushID(p);
+  const ImVec4 c(part.color[0] / 255.f, part.color[1] / 255.f, part.color[2] / 255.f, 1.f);
+  ImGui::ColorButton("##c", c, ImGuiColorEditFlags_NoTooltip, ImVec2(12, 12));
+  ImGui::SameLine();
+  const bool open = ImGui::TreeNodeEx("##node", flags, "#%d %s (level %d, %zu points)", p, part.tag.c_str(), part.level,
+                                      s.control_points_of(p).size());
+  if (ImGui::IsItemClicked() && !ImGui::IsItemToggledOpen()) {
+    ed.run("select part #" + std::to_string(p));
+    ui.current_part = p;
+  }
+  if (ImGui::IsItemHovered()) s.set_hover({Hover::Kind::Part, p});
+  if (open) {
+    for (const int c : part.children) parts_tree(ed, ui, c);
+    ImGui::TreePop();
+  }
+  ImGui::PopID();
+}
+
+void panels(Editor& ed, Ui& ui, render::SessionRenderer* renderer) {
+  ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(360, 640), ImGuiCond_FirstUseEver);
+  ImGui::Begin("semcage");
+  if (!ed.loaded()) {
+    ImGui::TextWrapped("No model loaded.");
+    for (const auto& e : ed.load_errors) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", e.c_str());
+    const char* labels[] = {"mesh", "cage", "annotations", "weights"};
+    for (int k = 0; k < 4; ++k) ImGui::InputText(labels[k], ui.open_paths[k].data(), ui.open_paths[k].size());
+    if (ImGui::Button("Load"))
+      ed.load({ui.open_paths[0].data(), ui.open_paths[1].data(), ui.open_paths[2].data(), ui.open_paths[3].data()});
+    ImGui::End();
+    return;
+  }
+  EditSession& s = *ed.session();
+  if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) {
+    int level = s.level();
+    if (ImGui::SliderInt("level", &level, 0, s.parts().max_level())) ed.run("level " + std::to_string(level));
+    bool cage = s.view().cage_visible, points = s.view().control_points_visible;
+    if (ImGui::Checkbox("cage", &cage)) ed.run(cage ? "show cage" : "hide cage");
+    ImGui::SameLine();
+    if (ImGui::Checkbox("control points", &points)) ed.run(points ? "show control points" : "hide control points");
+    float size = static_cast<float>(ed.point_size * 100);
+    if (ImGui::SliderFloat("point size (% of diagonal)", &size, 0.2f, 6.f, "%.1f")) ed.point_size = size / 100;
+    if (ImGui::Checkbox("weights heat map of point", &ui.heat_map) && renderer)
+      renderer->set_heat_map(s, ui.heat_map ? ui.heat_point : -1);
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(80);
+    if (ImGui::InputInt("##hp", &ui.heat_point)) {
+      ui.heat_point = std::clamp(ui.heat_point, 0, static_cast<int>(s.rest_cage().num_vertices()) - 1);
+      if (ui.heat_map && renderer) renderer->set_heat_map(s, ui.heat_point);
+    }
+    if (ui.heat_map) ImGui::TextWrapped("red: positive weight, white: 0, blue: negative (MVC in a concave cage)");
+    if (ImGui::Button("Frame all (F)")) ed.camera.frame(s.deformed_vertices());
+  }
+  if (ImGui::CollapsingHeader("Parts", ImGuiTreeNodeFlags_DefaultOpen)) {
+    float tau = static_cast<float>(s.thresholds().global);
+    if (ImGui::SliderFloat("threshold", &tau, 0.f, 1.f, "%.4f")) ed.run("threshold " + std::to_string(tau));
+    ImGui::SameLine();
+    if (ImGui::SmallButton("auto")) ed.run("threshold auto");
+    ImGui::BeginChild("tree", ImVec2(0, 220), true);
+    parts_tree(ed, ui, 0);
+    ImGui::EndChild();
+    // The last clicked part's own threshold (live recolouring as it moves).
+    const int p = std::clamp(ui.current_part, 0, static_cast<int>(s.parts().parts.size()) - 1);
+    bool own = s.thresholds().per_part[static_cast<std::size_t>(p)].has_value();
+    if (ImGui::Checkbox(("own threshold for " + s.parts().parts[static_cast<std::size_t>(p)].tag).c_str(), &own))
+      ed.run(own ? "threshold " + std::to_string(s.thresholds().global) + " part #" + std::to_string(p)
+                 : "threshold auto part #" + std::to_string(p));
+    if (own) {
+      float part_tau = static_cast<float>(s.thresholds().of(p));
+      if (ImGui::SliderFloat("part threshold", &part_tau, 0.f, 1.f, "%.4f"))
+        ed.run("threshold " + std::to_string(part_tau) + " part #" + std::to_string(p));
+    }
+  }
+  if (ImGui::CollapsingHeader("Selection", ImGuiTreeNodeFlags_DefaultOpen)) {
+    std::string sel;
+    for (const int j : s.selection()) sel += std::to_string(j) + " ";
+    ImGui::TextWrapped("%zu selected: %s", s.selection().size(), sel.c_str());
+    if (ImGui::Button("discard all")) ed.run("discard all");
+    ImGui::SameLine();
+    if (ImGui::Button("select all")) ed.run("select all");
+  }
+  if (ImGui::CollapsingHeader("History", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (ImGui::Button("undo")) ed.run("undo");
+    ImGui::SameLine();
+    if (ImGui::Button("redo")) ed.run("redo");
+    ImGui::SameLine();
+    if (ImGui::Button("reset")) ed.run("reset");
+    ImGui::BeginChild("history", ImVec2(0, 120), true);
+    for (std::size_t k = 0; k < s.history().size(); ++k) {
+      ImGui::PushID(static_cast<int>(k));
+      if (ImGui::Selectable(s.history()[k].label.c_str(), k == s.history_position())) s.go_to(k);
+      ImGui::PopID();
+    }
+    ImGui::EndChild();
+  }
+  if (ImGui::CollapsingHeader("Save")) {
+    ImGui::InputText("file", ui.save_path.data(), ui.save_path.size());
+    if (ImGui::Button("mesh")) ed.run(std::string("save \"") + ui.save_path.data() + "\"");
+    ImGui::SameLine();
+    if (ImGui::Button("cage")) ed.run(std::string("save cage \"") + ui.save_path.data() + "\"");
+    ImGui::SameLine();
+    if (ImGui::Button("annotations")) ed.run(std::string("save annotations \"") + ui.save_path.data() + "\"");
+    ImGui::SameLine();
+    if (ImGui::Button("weights")) ed.run(std::string("save weights \"") + ui.save_path.data() + "\"");
+    if (ImGui::Button("session")) ed.save_session(ui.save_path.data());
+    ImGui::TextDisabled("autosave: %s", ed.autosave_path().c_str());
+  }
+  ImGui::End();
+
+  // The command line and the log.
+  const ImGuiViewport* vp = ImGui::GetMainViewport();
+  ImGui::SetNextWindowPos(ImVec2(vp->Size.x - 8, vp->Size.y - 8), ImGuiCond_Always, ImVec2(1, 1));
+  ImGui::SetNextWindowSize(ImVec2(std::min(640.f, vp->Size.x - 390), 190), ImGuiCond_Always);
+  ImGui::Begin("command", nullptr, ImGuiWindowFlags_NoCollapse);
+  ImGui::BeginChild("log", ImVec2(0, -ImGui::GetFrameHeightWithSpacing()), false);
+  for (const auto& m : ed.log)
+    ImGui::TextColored(m.error ? ImVec4(1, 0.45f, 0.45f, 1) : ImVec4(0.85f, 0.85f, 0.85f, 1), "%s", m.text.c_str());
+  if (ImGui::GetScrollY() >= ImGui::GetScrollMaxY()) ImGui::SetScrollHereY(1.0f);
+  ImGui::EndChild();
+  if (ui.focus_command) {
+    ImGui::SetKeyboardFocusHere();
+    ui.focus_command = false;
+  }
+  ImGui::SetNextItemWidth(-1);
+  if (ImGui::InputText("##cmd", ui.command.data(), ui.command.size(), ImGuiInputTextFlags_EnterReturnsTrue)) {
+    if (ui.command[0]) ed.run(ui.command.data());
+    ui.command[0] = 0;
+    ImGui::SetKeyboardFocusHere(-1);
+  }
+  ImGui::End();
+
+  if (ed.recovery_available()) ImGui::OpenPopup("Recover");
+  if (ImGui::BeginPopupModal("Recover", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::Text("An autosave of these inputs exists:\n%s", ed.autosave_path().c_str());
+    if (ImGui::Button("Restore")) {
+      ed.recover();
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Discard")) {
+      ed.discard_recovery();
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::EndPopup();
+  }
+  if (ui.confirm_quit) ImGui::OpenPopup("Quit");
+  if (ImGui::BeginPopupModal("Quit", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::Text("There are unsaved edits.");
+    if (ImGui::Button("Save and quit")) {
+      if (ed.save_output()) {
+        ui.confirm_quit = false;
+        glfwSetWindowShouldClose(glfwGetCurrentContext(), GLFW_TRUE);
+      }
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Quit without saving")) {
+      ui.confirm_quit = false;
+      ed.close_cleanly();
+      glfwSetWindowShouldClose(glfwGetCurrentContext(), GLFW_TRUE);
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) {
+      ui.confirm_quit = false;
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::EndPopup();
+  }
+}
+
+struct Input {
+  Editor* ed;
+  Ui* ui;
+  bool orbiting = false, panning = false;
+  double last_x = 0, last_y = 0;
+};
+
+void on_close(GLFWwindow* w);
+
+void on_key(GLFWwindow* w, int key, int, int action, int mods) {
+  auto* in = static_cast<Input*>(glfwGetWindowUserPointer(w));
+  if (action != GLFW_PRESS && action != GLFW_REPEAT) return;
+  if (ImGui::GetIO().WantCaptureKeyboard) return;
+  Editor& ed = *in->ed;
+  const bool ctrl = mods & GLFW_MOD_CONTROL;
+  if (ctrl && key == GLFW_KEY_Z) ed.run((mods & GLFW_MOD_SHIFT) ? "redo" : "undo");
+  else if (ctrl && key == GLFW_KEY_Y) ed.run("redo");
+  else if (ctrl && key == GLFW_KEY_S) ed.save_output();
+  else if (key == GLFW_KEY_S || key == GLFW_KEY_ENTER) ed.run("select");
+  else if (key == GLFW_KEY_D || key == GLFW_KEY_BACKSPACE) ed.run("discard");
+  else if (key == GLFW_KEY_A && ed.loaded()) ed.run(ed.session()->selection().empty() ? "select all" : "discard all");
+  else if (key >= GLFW_KEY_0 && key <= GLFW_KEY_9) ed.run("level " + std::to_string(key - GLFW_KEY_0));
+  else if (key == GLFW_KEY_PAGE_UP) ed.run("next level");
+  else if (key == GLFW_KEY_PAGE_DOWN) ed.run("previous level");
+  else if (key == GLFW_KEY_C && ed.loaded()) ed.run(ed.session()->view().cage_visible ? "hide cage" : "show cage");
+  else if (key == GLFW_KEY_P && ed.loaded())
+    ed.run(ed.session()->view().control_points_visible ? "hide control points" : "show control points");
+  else if (key == GLFW_KEY_F && ed.loaded()) ed.camera.frame(ed.session()->deformed_vertices());
+  else if (key == GLFW_KEY_SEMICOLON || key == GLFW_KEY_SLASH || key == GLFW_KEY_TAB) in->ui->focus_command = true;
+  else if (key == GLFW_KEY_ESCAPE) {
+    glfwSetWindowShouldClose(w, GLFW_TRUE);
+    on_close(w);  // asks first when there are unsaved edits
+  }
+}
+
+void on_button(GLFWwindow* w, int button, int action, int mods) {
+  auto* in = static_cast<Input*>(glfwGetWindowUserPointer(w));
+  if (ImGui::GetIO().WantCaptureMouse && action == GLFW_PRESS) return;
+  Editor& ed = *in->ed;
+  double x, y;
+  glfwGetCursorPos(w, &x, &y);
+  int width, height;
+  glfwGetWindowSize(w, &width, &height);
+  if (button == GLFW_MOUSE_BUTTON_LEFT) {
+    if (action == GLFW_PRESS) {
+      const bool over_selection = ed.loaded() && !ed.session()->selection().empty();
+      if (mods & GLFW_MOD_CONTROL) {
+        if (over_selection) ed.begin_drag(Editor::DragKind::Rotate, x, y, width, height);
+      } else if (over_selection && ed.session()->hover().kind == Hover::Kind::None) {
+        ed.begin_drag((mods & GLFW_MOD_SHIFT) ? Editor::DragKind::TranslateDepth : Editor::DragKind::Translate, x, y,
+                      width, height);
+      } else if (ed.loaded() && ed.session()->hover().kind != Hover::Kind::None) {
+        // Click selects (a shortcut for saying "select"); a drag after it moves the selection.
+        ed.run("select");
+        ed.begin_drag((mods & GLFW_MOD_SHIFT) ? Editor::DragKind::TranslateDepth : Editor::DragKind::Translate, x, y,
+                      width, height);
+      }
+    } else if (action == GLFW_RELEASE) {
+      ed.end_drag();
+    }
+  }
+  if (button == GLFW_MOUSE_BUTTON_RIGHT) in->orbiting = action == GLFW_PRESS;
+  if (button == GLFW_MOUSE_BUTTON_MIDDLE) in->panning = action == GLFW_PRESS;
+  in->last_x = x;
+  in->last_y = y;
+}
+
+void on_cursor(GLFWwindow* w, double x, double y) {
+  auto* in = static_cast<Input*>(glfwGetWindowUserPointer(w));
+  Editor& ed = *in->ed;
+  int width, height;
+  glfwGetWindowSize(w, &width, &height);
+  const double dx = x - in->last_x, dy = y - in->last_y;
+  in->last_x = x;
+  in->last_y = y;
+  if (ed.dragging()) ed.update_drag(x, y);
+  else if (in->orbiting) ed.camera.orbit(-dx * 0.01, dy * 0.01);
+  else if (in->panning) ed.camera.pan(dx, dy, height);
+  else if (!ImGui::GetIO().WantCaptureMouse) ed.hover(x, y, width, height);
+}
+
+void on_scroll(GLFWwindow* w, double, double dy) {
+  auto* in = static_cast<Input*>(glfwGetWindowUserPointer(w));
+  if (ImGui::GetIO().WantCaptureMouse) return;
+  Editor& ed = *in->ed;
+  if (glfwGetKey(w, GLFW_KEY_LEFT_CONTROL) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_CONTROL) == GLFW_PRESS) {
+    // Ctrl+wheel scales: the selection about its centroid, or the whole model.
+    const double s = std::pow(1.05, dy);
+    const bool sel = ed.loaded() && !ed.session()->selection().empty();
+    ed.run("scale " + std::to_string(s) + (sel ? " selection" : ""));
+  } else {
+    ed.camera.zoom(std::pow(0.9, dy));
+  }
+}
+
+void on_close(GLFWwindow* w) {
+  auto* in = static_cast<Input*>(glfwGetWindowUserPointer(w));
+  if (in->ed->unsaved()) {
+    glfwSetWindowShouldClose(w, GLFW_FALSE);
+    in->ui->confirm_quit = true;
+  }
+}
+
+}  // namespace
+
+int run_window(const Options& options) {
+  glfwSetErrorCallback([](int code, const char* what) { std::cerr << "GLFW error " << code << ": " << what << "\n"; });
+  if (!glfwInit()) {
+    std::cerr << "error: cannot open a window (no display?); use --screenshot for headless pictures\n";
+    return 4;
+  }
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_SAMPLES, 4);
+  GLFWwindow* window = glfwCreateWindow(options.width, options.height, "semcage", nullptr, nullptr);
+  if (!window) {
+    std::cerr << "error: glfwCreateWindow failed (OpenGL 3.3 core needed)\n";
+    glfwTerminate();
+    return 4;
+  }
+  glfwMakeContextCurrent(window);
+  glfwSwapInterval(1);
+  if (!gladLoadGL(reinterpret_cast<GLADloadfunc>(glfwGetProcAddress))) {
+    std::cerr << "error: cannot load OpenGL functions\n";
+    return 4;
+  }
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini littering the working directory
+  ImGui::StyleColorsDark();
+
+  int rc = 0;
+  {
+    Editor ed(options);
+    Ui ui;
+    copy(ui.save_path, options.output.empty() ? "edited.obj" : options.output);
+    copy(ui.open_paths[0], options.paths.mesh);
+    copy(ui.open_paths[1], options.paths.cage);
+    copy(ui.open_paths[2], options.paths.annotations);
+    copy(ui.open_paths[3], options.paths.weights);
+    if (!options.paths.mesh.empty() && ed.load(options.paths)) {
+      if (!options.session.empty()) {
+        try {
+          io::restore_session(*ed.session(), io::read_session(options.session), options.session);
+        } catch (const std::exception& e) {
+          ed.log.push_back({std::string("error: ") + e.what(), true});
+        }
+      }
+      if (options.level) ed.run("level " + std::to_string(*options.level));
+      if (!options.script.empty()) ed.run_script(options.script);
+    }
+    Input input{&ed, &ui};
+    glfwSetWindowUserPointer(window, &input);
+    // Installed before ImGui's backend, which chains to them after updating its own state.
+    glfwSetKeyCallback(window, on_key);
+    glfwSetMouseButtonCallback(window, on_button);
+    glfwSetCursorPosCallback(window, on_cursor);
+    glfwSetScrollCallback(window, on_scroll);
+    glfwSetWindowCloseCallback(window, on_close);
+    ImGui_ImplGlfw_InitForOpenGL(window, true);
+    ImGui_ImplOpenGL3_Init("#version 330 core");
+
+    std::unique_ptr<render::SessionRenderer> renderer;
+    const EditSession* rendered = nullptr;
+    while (!glfwWindowShouldClose(window)) {
+      glfwPollEvents();
+      if (ed.loaded() && ed.session() != rendered) {
+        renderer = std::make_unique<render::SessionRenderer>(*ed.session());
+        rendered = ed.session();
+      }
+      ImGui_ImplOpenGL3_NewFrame();
+      ImGui_ImplGlfw_NewFrame();
+      ImGui::NewFrame();
+      panels(ed, ui, renderer.get());
+      ImGui::Render();
+
+      int fw, fh;
+      glfwGetFramebufferSize(window, &fw, &fh);
+      if (renderer && fw > 0 && fh > 0) {
+        EditSession& s = *ed.session();
+        renderer->sync(s);
+        renderer->options.show_cage = s.view().cage_visible;
+        renderer->options.show_control_points = s.view().control_points_visible;
+        renderer->options.point_radius = static_cast<float>(ed.point_size * bounding_box_diagonal(s.rest_mesh().V));
+        renderer->draw({0, 0, 0, fw, fh}, render::to_float(ed.camera.view()),
+                       render::to_float(ed.camera.projection(double(fw) / fh)));
+      } else {
+        glViewport(0, 0, fw, fh);
+        glClearColor(0.15f, 0.16f, 0.18f, 1);
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+      }
+      ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+      glfwSwapBuffers(window);
+      ed.autosave_if_due();
+    }
+    if (!ed.unsaved()) ed.close_cleanly();
+    renderer.reset();
+  }
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  glfwDestroyWindow(window);
+  glfwTerminate();
+  return rc;
+}
+
+}  // namespace semcage::editor
