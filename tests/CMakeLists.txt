@@ -1,22 +1,35 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One test program; files mirror src/ (tests/core/test_x.cpp tests src/core/x.*).
-file(GLOB_RECURSE SEMCAGE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(semcage_tests ${SEMCAGE_TEST_SOURCES})
-target_link_libraries(semcage_tests PRIVATE semcage_io semcage_core GTest::gtest GTest::gtest_main
-  nlohmann_json::nlohmann_json)
-target_include_directories(semcage_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-
 # The authors' seed models live outside the repository; tests that need them skip, loudly.
 get_filename_component(SEMCAGE_SEED_DIR "${PROJECT_SOURCE_DIR}/../shared/data/seed" ABSOLUTE)
-target_compile_definitions(semcage_tests PRIVATE
-  SEMCAGE_SEED_DIR="${SEMCAGE_SEED_DIR}"
-  SEMCAGE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/data/sample"
-  SEMCAGE_CLI="$<TARGET_FILE:semcage>")
-add_dependencies(semcage_tests semcage)
 
-# A skipped test is reported as skipped, never as passed.
-gtest_discover_tests(semcage_tests
-  DISCOVERY_TIMEOUT 60
-  PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+function(semcage_test_program name)
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    SEMCAGE_SEED_DIR="${SEMCAGE_SEED_DIR}"
+    SEMCAGE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/data/sample"
+    SEMCAGE_CLI="$<TARGET_FILE:semcage>")
+  add_dependencies(${name} semcage)
+  # A skipped test is reported as skipped, never as passed.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endfunction()
+
+# Files mirror src/ (tests/core/test_x.cpp tests src/core/x.*). GL tests are a program of their
+# own so the rest builds and runs without a GL stack.
+file(GLOB_RECURSE SEMCAGE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER SEMCAGE_TEST_SOURCES EXCLUDE REGEX "/(render_gl|apps/editor)/")
+add_executable(semcage_tests ${SEMCAGE_TEST_SOURCES})
+target_link_libraries(semcage_tests PRIVATE semcage_view semcage_snapshot semcage_io semcage_core)
+semcage_test_program(semcage_tests)
+
+if(SEMCAGE_BUILD_GL)
+  file(GLOB SEMCAGE_GL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render_gl/*.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/apps/editor/*.cpp)
+  add_executable(semcage_gl_tests ${SEMCAGE_GL_TEST_SOURCES})
+  target_link_libraries(semcage_gl_tests PRIVATE semcage_render_gl semcage_io semcage_view semcage_core)
+  target_compile_definitions(semcage_gl_tests PRIVATE SEMCAGE_EDITOR="$<TARGET_FILE:semcage-editor>")
+  add_dependencies(semcage_gl_tests semcage-editor)
+  semcage_test_program(semcage_gl_tests)
+endif()

@@ -41,8 +41,9 @@ struct ControlPointLook {
 std::vector<ControlPointLook> control_point_looks(const EditSession& session,
                                                   const AppearanceOptions& options = {});
 
-/// Heat-map colours for one control point's weights over the mesh (#V by 3): blue-white-red
-/// diverging around 0, saturated at |w| = max |w| of that column, so negative weights show blue.
+/// Heat-map colours for one control point's weights over the mesh (#V by 3): white at 0, red up
+/// to the column's largest weight, blue down to its most negative one (each side on its own
+/// scale, so small negative MVC weights still show).
 Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 3> weight_heat_map(const Weights& W, int control_point);
 
 }  // namespace semcage::view

@@ -71,11 +71,11 @@ TEST(ViewAppearance, ControlPointColourIsTheAverageOfItsParts) {
 
 TEST(ViewAppearance, HeatMapIsDivergingAroundZero) {
   Weights W(3, 1);
-  W << 1.0, 0.0, -0.5;
+  W << 0.5, 0.0, -0.05;
   const auto c = weight_heat_map(W, 0);
   EXPECT_EQ((Eigen::Vector3i(c(0, 0), c(0, 1), c(0, 2))), Eigen::Vector3i(255, 0, 0));
   EXPECT_EQ((Eigen::Vector3i(c(1, 0), c(1, 1), c(1, 2))), Eigen::Vector3i(255, 255, 255));
-  EXPECT_EQ((Eigen::Vector3i(c(2, 0), c(2, 1), c(2, 2))), Eigen::Vector3i(128, 128, 255));
+  EXPECT_EQ((Eigen::Vector3i(c(2, 0), c(2, 1), c(2, 2))), Eigen::Vector3i(0, 0, 255));
 }
 
 TEST(ViewCamera, CentreRayHitsTheTargetAndFrameFits) {
