@@ -8,9 +8,11 @@ cd "$(dirname "$0")/.."
 mode="${1:-demo}"
 
 packages=(cmake g++ make pkg-config python3 ccache
-          libeigen3-dev nlohmann-json3-dev libcli11-dev
+          libeigen3-dev nlohmann-json3-dev libcli11-dev libpng-dev
+          libglfw3-dev libimgui-dev python3-glad libegl-dev libegl1-mesa-dev libgl1-mesa-dri
           libgtest-dev libgmock-dev libbenchmark-dev
-          clang-14 libclang-rt-14-dev)
+          clang-14 libclang-rt-14-dev
+          xvfb xauth xdotool)
 
 install_packages() {
   local missing=()

@@ -1,0 +1,126 @@
+// Drives the real editor window under Xvfb with synthetic X input (xdotool): hover the index
+// finger, say "select" (the key), drag it, save. The saved mesh must equal what the equivalent
+// edit script produces, and the drag must move the finger the way the mouse went.
+#include <Eigen/Geometry>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "io/mesh_io.h"
+#include "io/project.h"
+#include "test_support.h"
+#include "view/camera.h"
+
+namespace semcage {
+namespace {
+
+int sh(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+bool have(const char* tool) { return sh(std::string("command -v ") + tool + " >/dev/null 2>&1") == 0; }
+
+}  // namespace
+
+TEST(EditorWindow, HoverSelectDragSaveUnderXvfb) {
+  SEMCAGE_REQUIRE_SEED();
+  ASSERT_TRUE(have("xvfb-run") && have("xdotool")) << "xvfb-run and xdotool are needed (scripts/setup.sh installs them)";
+  const std::string dir = (std::filesystem::temp_directory_path() / ("semcage-window-" + std::to_string(getpid()))).string();
+  std::filesystem::create_directories(dir);
+  const std::string mesh = test::seed_path("hand.obj"), cage = test::seed_path("hand_cage.obj"),
+                    ann = test::seed_path("hand.triant"), out = dir + "/out.obj";
+
+  // Where the index finger is on screen: the editor frames the mesh with yaw 0, pitch 0.
+  const int W = 1280, H = 720;
+  const io::Project p = io::load_project({mesh, cage, ann, ""});
+  view::OrbitCamera cam;
+  cam.frame(p.mesh.V);
+  const Part* index = nullptr;
+  for (const auto& part : p.parts.parts)
+    if (part.tag == "Index finger") index = &part;
+  ASSERT_NE(index, nullptr);
+  // A visible face of the finger, near its middle, away from the panels on the left.
+  Eigen::Vector2d target(-1, -1);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const int v : index->vertices) centroid += p.mesh.V.row(v).transpose();
+  centroid /= static_cast<double>(index->vertices.size());
+  double best = 1e300;
+  for (const int f : index->triangles) {
+    const Eigen::Vector3d c = (p.mesh.V.row(p.mesh.F(f, 0)) + p.mesh.V.row(p.mesh.F(f, 1)) + p.mesh.V.row(p.mesh.F(f, 2))).transpose() / 3;
+    if ((c - centroid).norm() > best) continue;
+    if (view::occluded(cam.eye(), c, 1e-6, p.mesh.V, p.mesh.F)) continue;
+    const Eigen::Vector4d clip = cam.projection(double(W) / H) * cam.view() * c.homogeneous();
+    const Eigen::Vector2d px((clip.x() / clip.w() + 1) * 0.5 * W, (1 - clip.y() / clip.w()) * 0.5 * H);
+    // The finger's surface, not a control point drawn in front of it (spheres of 2 % of the
+    // diagonal), all around the pixel, so rounding and the 1-pixel nudge below change nothing.
+    bool finger_all_around = true;
+    for (int dx = -4; dx <= 4 && finger_all_around; dx += 2)
+      for (int dy = -4; dy <= 4 && finger_all_around; dy += 2) {
+        const view::Ray ray = view::pixel_ray(cam.view(), cam.projection(double(W) / H), std::round(px.x()) + dx,
+                                              std::round(px.y()) + dy, W, H);
+        const view::Pick hit = view::pick(ray, p.cage.V, 0.02 * bounding_box_diagonal(p.mesh.V), p.mesh.V, p.mesh.F);
+        finger_all_around = hit.kind == view::Pick::Kind::Face &&
+                            std::binary_search(index->triangles.begin(), index->triangles.end(), hit.index);
+      }
+    if (!finger_all_around) continue;
+    if (px.x() < 400 || px.y() > 500) continue;  // the panels
+    best = (c - centroid).norm();
+    target = px;
+  }
+  ASSERT_GT(target.x(), 0) << "no visible index-finger pixel";
+  const int x = static_cast<int>(std::lround(target.x())), y = static_cast<int>(std::lround(target.y()));
+
+  const std::string script = dir + "/drive.sh";
+  std::ofstream(script) << "set -e\n"
+                        << SEMCAGE_EDITOR << " '" << mesh << "' '" << cage << "' -a '" << ann << "' -o '" << out
+                        << "' --width " << W << " --height " << H << " --autosave-dir '" << dir << "' &\n"
+                        << "pid=$!\n"
+                        << "for i in $(seq 100); do xdotool search --name '^semcage$' >/dev/null 2>&1 && break; sleep 0.2; done\n"
+                        << "sleep 1\n"
+                        << "xdotool mousemove " << x << " " << y << "; sleep 0.5\n"
+                        << "xdotool mousemove " << x + 1 << " " << y << "; sleep 0.5\n"
+                        << "xdotool key s; sleep 0.5\n"
+                        << "xdotool mousedown 1; sleep 0.3\n"
+                        << "for i in $(seq 1 10); do xdotool mousemove $((" << x + 1 << "+i*8)) " << y << "; sleep 0.05; done\n"
+                        << "sleep 0.3; xdotool mouseup 1; sleep 0.5\n"
+                        << "xdotool key ctrl+s; sleep 1\n"
+                        << "xdotool key Escape\n"
+                        << "wait $pid\n";
+  ASSERT_EQ(sh("timeout 120 xvfb-run -a -s '-screen 0 " + std::to_string(W) + "x" + std::to_string(H) +
+               "x24' bash " + script + " > " + dir + "/log.txt 2>&1"),
+            0)
+      << std::ifstream(dir + "/log.txt").rdbuf();
+
+  // The session saved beside the mesh says what happened, in the command language.
+  const auto session = nlohmann::json::parse(std::ifstream(out + ".semcage"));
+  const auto& history = session["history"];
+  ASSERT_EQ(history.size(), 2u) << history.dump();  // load, then one drag = one edit
+  const std::string drag = history[1]["label"];
+  ASSERT_EQ(drag.rfind("translate ", 0), 0u) << drag;
+  Eigen::Vector3d d;
+  std::sscanf(drag.c_str(), "translate %lf %lf %lf", &d.x(), &d.y(), &d.z());
+  // Dragging 80 pixels to the right moves along the camera's right axis (+x at yaw 0).
+  EXPECT_GT(d.x(), 0.0);
+  EXPECT_LT(std::abs(d.y()) + std::abs(d.z()), 1e-6 * d.x());
+  const std::vector<int> selection = session["selection"];
+  {
+    EditSession check(p.mesh, p.cage, p.weights.W, p.parts);
+    EXPECT_EQ(selection, check.control_points_of(check.resolve_part("Index finger", "", 0)))
+        << "hovering the finger and pressing s must select the finger's control points";
+  }
+
+  // The same edit through the CLI.
+  const std::string ref = dir + "/ref.obj";
+  std::ofstream(dir + "/same.script") << "select part \"Index finger\"\n" << drag << "\n";
+  ASSERT_EQ(sh(std::string(SEMCAGE_CLI) + " edit '" + mesh + "' '" + cage + "' -a '" + ann + "' -s " + dir +
+               "/same.script -o " + ref + " > /dev/null 2>&1"),
+            0);
+  const Mesh got = io::read_mesh(out), want = io::read_mesh(ref);
+  EXPECT_LT((got.V - want.V).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_GT((got.V - p.mesh.V).rowwise().norm().maxCoeff(), 1e-3);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace semcage
