@@ -65,13 +65,11 @@ add_library(semcage_view
 target_link_libraries(semcage_view PUBLIC semcage_core)
 
 add_subdirectory(src/image)
-add_subdirectory(src/render_cpu)
 if(SEMCAGE_BUILD_GL)
   add_subdirectory(src/render_gl)
   add_subdirectory(apps/editor)
 endif()
 add_subdirectory(apps/cli)
-add_subdirectory(apps/snapshot)
 
 if(SEMCAGE_BUILD_TESTS)
   enable_testing()

@@ -1,1 +1,15 @@
 find_package(benchmark REQUIRED)
+
+# semcage_bench: mean value coordinates (a plain single-threaded transcription of Ju et al. 2005
+# against semcage::mean_value_coordinates on 1 and 2 threads), the per-frame product V = W * C,
+# and loading weights from .scw and .coord. Run it from anywhere:
+#   ./build/bench/semcage_bench --benchmark_min_time=0.2
+add_executable(semcage_bench bench_mean_value_coordinates.cpp)
+target_link_libraries(semcage_bench PRIVATE semcage_io semcage_core benchmark::benchmark)
+
+# The authors' seed models live outside the repository; their benchmarks report an error (and the
+# bundled critter sample still runs) when they are missing.
+get_filename_component(SEMCAGE_BENCH_SEED_DIR "${PROJECT_SOURCE_DIR}/../shared/data/seed" ABSOLUTE)
+target_compile_definitions(semcage_bench PRIVATE
+  SEMCAGE_SEED_DIR="${SEMCAGE_BENCH_SEED_DIR}"
+  SEMCAGE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/data/sample")

@@ -93,8 +93,8 @@ def main(out):
     verts = [shape(d) for d in dirs]
     write_off(os.path.join(out, "critter.off"), verts, faces)
 
-    cdirs, cfaces = icosphere(2)
-    cage = [shape(d, inflate=0.22) for d in cdirs]
+    cdirs, cfaces = icosphere(1)
+    cage = [shape(d, inflate=0.3) for d in cdirs]
     write_off(os.path.join(out, "critter_cage.off"), cage, cfaces)
 
     # Parts by the region of each face's centroid direction.
@@ -112,10 +112,10 @@ def main(out):
     annotations = [
         {"id": 0, "father": -1, "level": 0, "tag": "Critter", "color": [240, 240, 235], "triangles": every},
         {"id": 1, "father": 0, "level": 1, "tag": "Head", "color": [114, 159, 207], "triangles": tris(head_parts)},
-        {"id": 2, "father": 0, "level": 1, "tag": "Body", "color": [252, 175, 62], "triangles": tris(body_parts)},
+        {"id": 2, "father": 0, "level": 1, "tag": "Body", "color": [233, 185, 110], "triangles": tris(body_parts)},
         {"id": 3, "father": 1, "level": 2, "tag": "Ear", "color": [173, 127, 168], "triangles": tris({"Left ear"})},
         {"id": 4, "father": 1, "level": 2, "tag": "Ear", "color": [92, 53, 102], "triangles": tris({"Right ear"})},
-        {"id": 5, "father": 1, "level": 2, "tag": "Snout", "color": [239, 41, 41], "triangles": tris({"Snout"})},
+        {"id": 5, "father": 1, "level": 2, "tag": "Snout", "color": [252, 175, 62], "triangles": tris({"Snout"})},
         {"id": 6, "father": 2, "level": 2, "tag": "Left foot", "color": [138, 226, 52], "triangles": tris({"Left foot"})},
         {"id": 7, "father": 2, "level": 2, "tag": "Right foot", "color": [78, 154, 6], "triangles": tris({"Right foot"})},
     ]
@@ -142,6 +142,7 @@ translate 0.15 0 0
 rotate 0 1 0  0.2 1 0
 undo
 redo
+discard all
 """)
 
 

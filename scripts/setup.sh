@@ -44,16 +44,19 @@ case "$mode" in
     build build
     (cd build && ctest --output-on-failure -j"$jobs")
     echo "== the same tests under AddressSanitizer + UndefinedBehaviorSanitizer"
-    build build-asan -DSEMCAGE_SANITIZE=ON -DSEMCAGE_BUILD_BENCH=OFF
+    build build-asan -DSEMCAGE_SANITIZE=ON -DSEMCAGE_BUILD_BENCH=OFF -DSEMCAGE_BUILD_GL=OFF
     (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
        ctest --output-on-failure -j"$jobs")
     echo "== fuzzers (libFuzzer, clang-14), 20 s each"
-    CXX=clang++-14 build build-fuzz -DSEMCAGE_BUILD_FUZZ=ON -DSEMCAGE_BUILD_TESTS=OFF -DSEMCAGE_BUILD_BENCH=OFF
+    build build-fuzz -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14 -DSEMCAGE_BUILD_FUZZ=ON \
+      -DSEMCAGE_BUILD_TESTS=OFF -DSEMCAGE_BUILD_BENCH=OFF -DSEMCAGE_BUILD_GL=OFF
+    mkdir -p build-fuzz/artifacts
     for f in build-fuzz/fuzz/fuzz_*; do
       [ -x "$f" ] || continue
       name=$(basename "$f")
       mkdir -p "build-fuzz/corpus/$name"
-      "$f" -max_total_time=20 -max_len=65536 -rss_limit_mb=2048 "build-fuzz/corpus/$name" fuzz/seeds/"${name#fuzz_}" 2>&1 | tail -n 2
+      "$f" -max_total_time=20 -timeout=10 -rss_limit_mb=2048 -artifact_prefix="build-fuzz/artifacts/$name-" \
+        "build-fuzz/corpus/$name" "fuzz/seeds/${name#fuzz_}" 2>&1 | tail -n 2
     done
     ;;
   *)

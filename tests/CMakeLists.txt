@@ -21,7 +21,7 @@ endfunction()
 file(GLOB_RECURSE SEMCAGE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER SEMCAGE_TEST_SOURCES EXCLUDE REGEX "/(render_gl|apps/editor)/")
 add_executable(semcage_tests ${SEMCAGE_TEST_SOURCES})
-target_link_libraries(semcage_tests PRIVATE semcage_view semcage_snapshot semcage_io semcage_core)
+target_link_libraries(semcage_tests PRIVATE semcage_view semcage_io semcage_core)
 semcage_test_program(semcage_tests)
 
 if(SEMCAGE_BUILD_GL)

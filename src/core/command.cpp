@@ -33,11 +33,23 @@ public:
       if (i >= text.size()) break;
       Token t;
       if (text[i] == '"') {
-        const auto end = text.find('"', i + 1);
-        if (end == std::string_view::npos) fail("unterminated quote in " + std::string(text.substr(i)));
-        t.text = std::string(text.substr(i + 1, end - i - 1));
+        // Inside quotes, \" is a quote and \\ a backslash; any other backslash is itself.
+        const auto open = i++;
+        bool closed = false;
+        while (i < text.size()) {
+          if (text[i] == '\\' && i + 1 < text.size() && (text[i + 1] == '"' || text[i + 1] == '\\')) {
+            t.text += text[i + 1];
+            i += 2;
+          } else if (text[i] == '"') {
+            closed = true;
+            ++i;
+            break;
+          } else {
+            t.text += text[i++];
+          }
+        }
+        if (!closed) fail("unterminated quote in " + std::string(text.substr(open)));
         t.quoted = true;
-        i = end + 1;
       } else {
         const auto b = i;
         while (i < text.size() && !std::isspace(static_cast<unsigned char>(text[i]))) ++i;
@@ -110,7 +122,12 @@ private:
   static std::size_t find_comment(std::string_view t) {
     bool in_quote = false;
     for (std::size_t i = 0; i < t.size(); ++i) {
-      if (t[i] == '"') in_quote = !in_quote;
+      if (in_quote && t[i] == '\\' && i + 1 < t.size()) {
+        ++i;  // an escaped character inside quotes
+        continue;
+      }
+      if (t[i] == '"' && (in_quote || i == 0 || std::isspace(static_cast<unsigned char>(t[i - 1]))))
+        in_quote = !in_quote;
       if (t[i] != '#' || in_quote) continue;
       // '#' opens a comment at the start of the line or as its own word ("# note"); glued to a
       // word ("#7") it is a part index.
@@ -232,7 +249,14 @@ std::string num(double v) {
 
 std::string vec(const Eigen::Vector3d& v) { return num(v(0)) + " " + num(v(1)) + " " + num(v(2)); }
 
-std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
 
 }  // namespace
 

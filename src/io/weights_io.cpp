@@ -82,7 +82,8 @@ WeightsData read_coord(std::istream& in, const std::string& name) {
     throw InputError(name, 2, "expected 'nModelVerts nCageVerts', got " + quote(line));
   // Each weight takes at least two bytes ("0 "), so the file bounds the allocation.
   const auto bytes_left = static_cast<std::int64_t>(lines.remaining_bytes());
-  if (*nc > 0 && *nv > (bytes_left / 2) / *nc)
+  // Each size alone is bounded too: a 0-row file must not declare 10^14 columns.
+  if (*nv > bytes_left / 2 || *nc > bytes_left / 2 || (*nc > 0 && *nv > (bytes_left / 2) / *nc))
     throw InputError(name, 2, std::to_string(*nv) + " x " + std::to_string(*nc) +
                                   " weights cannot fit in the " + std::to_string(bytes_left) +
                                   " bytes that follow");

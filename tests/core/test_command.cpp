@@ -63,10 +63,19 @@ TEST(Command, ToStringRoundTrips) {
         "threshold 0.25", "threshold auto part \"Index finger\"", "translate 0.1 -0.2 3",
         "rotate 1 0 0  0 0 1", "scale 1.5", "scale 0.5 selection", "stretch 2 1 0 0",
         "stretch 0.5 0 0 1 selection", "undo", "redo", "reset", "save \"a b.obj\"",
-        "save annotations \"x.triant\"", "hide cage", "show control points", "stop"}) {
+        "save annotations \"x.triant\"", "hide cage", "show control points", "stop",
+        "select part a\"b", "save a\"b\"", "select part \"say \\\"hi\\\"\"", "save \"c:\\\\x\"",
+        "select part #7"}) {
     const Command c = parse_command(text);
     EXPECT_EQ(parse_command(to_string(c)), c) << text << " -> " << to_string(c);
   }
+}
+
+TEST(Command, QuotesAndBackslashesInNames) {
+  EXPECT_EQ(parse_command("select part \"say \\\"hi\\\"\"").part, "say \"hi\"");
+  EXPECT_EQ(parse_command("select part a\"b").part, "a\"b");
+  EXPECT_EQ(parse_command("save \"dir\\\\file.obj\"").path, "dir\\file.obj");
+  EXPECT_EQ(parse_command("save C:\\dir\\f.obj").path, "C:\\dir\\f.obj");  // bare: as written
 }
 
 TEST(Command, ErrorsNameLineAndWhatIsExpected) {

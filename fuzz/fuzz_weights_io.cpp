@@ -1,0 +1,127 @@
+// libFuzzer target for the weights readers: every input is read both as a .coord text file and
+// as a .scw binary file (for a small fixed mesh and cage, so the hash and size checks can pass).
+// Malformed input must surface as InputError. Whatever is read must survive a write-read round
+// trip exactly; a .scw file that was accepted must be byte-for-byte what the writer produces for
+// it, and must be refused (InputError) for another mesh. Anything else -- a crash, another
+// exception, a sanitizer report, a huge allocation -- is a bug.
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+
+#include "core/error.h"
+#include "io/weights_io.h"
+
+namespace {
+
+// A tetrahedron (4 vertices) as the rest mesh, the unit box (8 vertices, 12 triangles) as its
+// cage: a valid .scw file for them holds 4 x 8 weights, 256 bytes.
+const semcage::Mesh& fixed_mesh() {
+  static const semcage::Mesh mesh = [] {
+    semcage::Mesh m;
+    m.V.resize(4, 3);
+    m.V << 0.25, 0.25, 0.25, 0.75, 0.25, 0.25, 0.25, 0.75, 0.25, 0.25, 0.25, 0.75;
+    m.F.resize(4, 3);
+    m.F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+    return m;
+  }();
+  return mesh;
+}
+
+const semcage::Mesh& fixed_cage() {
+  static const semcage::Mesh cage = [] {
+    semcage::Mesh m;
+    m.V.resize(8, 3);
+    for (int i = 0; i < 8; ++i) m.V.row(i) << (i & 1), ((i >> 1) & 1), ((i >> 2) & 1);
+    m.F.resize(12, 3);
+    m.F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4,
+        6, 1, 3, 5, 3, 7, 5;
+    return m;
+  }();
+  return cage;
+}
+
+[[noreturn]] void fail(const char* what) {
+  std::fprintf(stderr, "fuzz_weights_io: %s\n", what);
+  std::abort();
+}
+
+// Over the stored coefficients, not Eigen's allFinite(): that walks every column even when there
+// are no rows, and read_coord accepts "0 333333333333338" (0 rows, 3e14 columns).
+bool all_finite(const semcage::Weights& W) {
+  for (Eigen::Index k = 0; k < W.size(); ++k)
+    if (!std::isfinite(W.data()[k])) return false;
+  return true;
+}
+
+// Exact equality, bit for bit where it matters (-0.0 vs 0.0 is a difference too).
+bool same(const semcage::io::WeightsData& a, const semcage::io::WeightsData& b) {
+  if (a.coordinate_name != b.coordinate_name || a.W.rows() != b.W.rows() || a.W.cols() != b.W.cols())
+    return false;
+  for (Eigen::Index k = 0; k < a.W.size(); ++k)
+    if (a.W.data()[k] != b.W.data()[k] || std::signbit(a.W.data()[k]) != std::signbit(b.W.data()[k]))
+      return false;
+  return true;
+}
+
+std::string to_scw(const semcage::io::WeightsData& w) {
+  std::ostringstream out(std::ios::out | std::ios::binary);
+  semcage::io::write_weights_binary(out, w, fixed_mesh(), fixed_cage());
+  return out.str();
+}
+
+void fuzz_coord(const std::string& bytes) {
+  semcage::io::WeightsData w;
+  try {
+    std::istringstream in(bytes, std::ios::in | std::ios::binary);
+    w = semcage::io::read_coord(in, "fuzz.coord");
+  } catch (const semcage::InputError&) {
+    return;
+  }
+  if (!all_finite(w.W)) fail("read_coord accepted a NaN or Inf weight");
+  // An InputError from here on escapes on purpose: the writer produced a file its reader refuses.
+  std::ostringstream out(std::ios::out | std::ios::binary);
+  semcage::io::write_coord(out, w);
+  std::istringstream again(out.str(), std::ios::in | std::ios::binary);
+  if (!same(semcage::io::read_coord(again, "again.coord"), w)) fail(".coord write-read round trip changed the weights");
+  // Weights of the right size for the fixed mesh and cage also go through the binary format.
+  if (w.W.rows() == fixed_mesh().num_vertices() && w.W.cols() == fixed_cage().num_vertices()) {
+    std::istringstream scw(to_scw(w), std::ios::in | std::ios::binary);
+    if (!same(semcage::io::read_weights_binary(scw, fixed_mesh(), fixed_cage(), "again.scw"), w))
+      fail(".coord -> .scw round trip changed the weights");
+  }
+}
+
+void fuzz_scw(const std::string& bytes) {
+  semcage::io::WeightsData w;
+  try {
+    std::istringstream in(bytes, std::ios::in | std::ios::binary);
+    w = semcage::io::read_weights_binary(in, fixed_mesh(), fixed_cage(), "fuzz.scw");
+  } catch (const semcage::InputError&) {
+    return;
+  }
+  if (w.W.rows() != fixed_mesh().num_vertices() || w.W.cols() != fixed_cage().num_vertices())
+    fail("read_weights_binary returned weights of the wrong size");
+  if (!all_finite(w.W)) fail("read_weights_binary accepted a NaN or Inf weight");
+  if (to_scw(w) != bytes) fail("an accepted .scw file differs from what the writer produces for it");
+  // The same file for another rest mesh (here: mesh and cage swapped) is stale.
+  try {
+    std::istringstream in(bytes, std::ios::in | std::ios::binary);
+    semcage::io::read_weights_binary(in, fixed_cage(), fixed_mesh(), "swapped.scw");
+    fail("read_weights_binary accepted a file computed for another mesh");
+  } catch (const semcage::InputError&) {
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string bytes(reinterpret_cast<const char*>(data), size);
+  fuzz_coord(bytes);
+  fuzz_scw(bytes);
+  return 0;
+}

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Regenerates the README pictures in docs/images/ with the editor's own renderer, headless (EGL on
+# Mesa's surfaceless platform: no display, no GPU). Builds nothing; give it the built editor:
+#   scripts/make_images.sh build/apps/editor/semcage-editor
+# The seed-hand pictures need ../shared/data/seed (renders only; the models are not copied).
+set -euo pipefail
+[ $# -eq 1 ] && [ -x "$1" ] || { echo "usage: $0 PATH/TO/semcage-editor" >&2; exit 2; }
+editor="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
+cd "$(dirname "$0")/.."
+out=docs/images
+mkdir -p "$out"
+shot() { "$editor" "$@" --width 800 --height 480; }
+
+sample=data/sample
+shot $sample/critter.off $sample/critter_cage.off -a $sample/critter.triant --level 1 --yaw 20 --pitch 10 \
+  --screenshot $out/critter_level1.png
+shot $sample/critter.off $sample/critter_cage.off -a $sample/critter.triant --level 2 --yaw 20 --pitch 10 \
+  -s $sample/demo.script --screenshot $out/critter_edited.png
+
+seed=../shared/data/seed
+if [ -f $seed/hand.obj ]; then
+  hand=($seed/hand.obj $seed/hand_cage.obj -a $seed/hand.triant)
+  shot "${hand[@]}" --level 1 --zoom 1.25 --screenshot $out/hand_level1.png
+  shot "${hand[@]}" --level 2 --zoom 1.25 --hover-part Thumb --screenshot $out/hand_level2.png
+  script=$(mktemp)
+  printf 'select part "Index finger"\nrotate 0 1 0  0.5 1 0.3\ntranslate 0 0.1 0.4\n' > "$script"
+  shot "${hand[@]}" --level 1 --zoom 1.25 --yaw 35 -s "$script" --screenshot $out/hand_index_edited.png
+  rm -f "$script"
+  # Cage vertex 25 holds the hand's most negative weight (-0.076): where MVC goes negative.
+  shot "${hand[@]}" --zoom 1.25 --heat-map 25 --hide-control-points --screenshot $out/hand_heat_map.png
+else
+  echo "seed data not found at $seed: hand pictures not regenerated" >&2
+fi
+ls -la $out
