@@ -13,3 +13,12 @@ get_filename_component(SEMCAGE_BENCH_SEED_DIR "${PROJECT_SOURCE_DIR}/../shared/d
 target_compile_definitions(semcage_bench PRIVATE
   SEMCAGE_SEED_DIR="${SEMCAGE_BENCH_SEED_DIR}"
   SEMCAGE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/data/sample")
+
+# semcage_render_bench: frame time of the renderer (teapot, 1280x720, offscreen) against an
+# empty frame measured in the same run.
+if(SEMCAGE_BUILD_GL)
+  add_executable(semcage_render_bench bench_render.cpp)
+  target_link_libraries(semcage_render_bench PRIVATE semcage_render_gl semcage_io semcage_view semcage_core
+    benchmark::benchmark)
+  target_compile_definitions(semcage_render_bench PRIVATE SEMCAGE_SEED_DIR="${SEMCAGE_BENCH_SEED_DIR}")
+endif()

@@ -162,25 +162,18 @@ int cmd_parts(const io::Project& p, std::optional<double> tau, std::optional<int
   return 0;
 }
 
-/// Runs the script line by line so the edits before a bad line are kept; returns the 1-based
-/// line that failed, or 0.
+/// Runs the script; returns the 1-based line that failed (the edits before it are kept), or 0.
 std::size_t run_script(EditSession& s, const io::Project& p, const std::string& script_path, bool verbose) {
-  std::ifstream in(script_path);
-  if (!in) throw InputError(script_path, "cannot open file");
-  std::string text;
-  for (std::size_t n = 1; std::getline(in, text); ++n) {
-    const auto first = text.find_first_not_of(" \t\r");
-    if (first == std::string::npos || text[first] == '#') continue;
-    try {
-      const Command c = parse_command(text, script_path, n);
-      const CommandResult r = io::run_command(s, p, c, script_path, n);
+  try {
+    io::run_script(s, p, script_path, [&](std::size_t n, const CommandResult& r) {
       if (verbose) std::cerr << script_path << ":" << n << ": " << r.message << "\n";
-    } catch (const InputError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return n;
-    }
+    });
+    return 0;
+  } catch (const InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    if (e.line() == 0) throw;  // the script itself could not be read
+    return e.line();
   }
-  return 0;
 }
 
 int cmd_edit(const io::Project& p, const std::string& script, const std::string& out_mesh,

@@ -79,24 +79,15 @@ bool Editor::run(const std::string& text) {
 }
 
 bool Editor::run_script(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) {
-    say("error: " + path + ": cannot open file", true);
+  if (!loaded()) return false;
+  try {
+    io::run_script(*session_, *project_, path);
+    say("ran " + path);
+    return true;
+  } catch (const std::exception& e) {
+    say(std::string("error: ") + e.what(), true);
     return false;
   }
-  std::string line;
-  for (std::size_t n = 1; std::getline(in, line); ++n) {
-    const auto first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
-    try {
-      io::run_command(*session_, *project_, parse_command(line, path, n), path, n);
-    } catch (const std::exception& e) {
-      say(std::string("error: ") + e.what(), true);
-      return false;
-    }
-  }
-  say("ran " + path);
-  return true;
 }
 
 void Editor::hover(double x, double y, double w, double h) {

@@ -1,4 +1,3 @@
-#include <fstream>
 #include <iostream>
 
 #include "core/error.h"
@@ -15,16 +14,7 @@ int run_headless(const Options& o) {
     for (const auto& n : project.notes) std::cerr << "note: " << n << "\n";
     EditSession session(project.mesh, project.cage, project.weights.W, project.parts);
     if (o.level) session.apply(parse_command("level " + std::to_string(*o.level)));
-    if (!o.script.empty()) {
-      std::ifstream in(o.script);
-      if (!in) throw InputError(o.script, "cannot open file");
-      std::string line;
-      for (std::size_t n = 1; std::getline(in, line); ++n) {
-        const auto first = line.find_first_not_of(" \t\r");
-        if (first == std::string::npos || line[first] == '#') continue;
-        io::run_command(session, project, parse_command(line, o.script, n), o.script, n);
-      }
-    }
+    if (!o.script.empty()) io::run_script(session, project, o.script);
     if (!o.hover_part.empty()) session.set_hover({Hover::Kind::Part, session.resolve_part(o.hover_part, "--hover-part", 0)});
 
     render::HeadlessContext context;

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace semcage {
 
@@ -31,5 +32,26 @@ private:
   std::size_t line_;
   std::string detail_;
 };
+
+/// A value from the user's input, quoted for an error message: "'tok'", control bytes escaped
+/// as \xNN (UTF-8 is kept: tags may be non-English), long values shortened, so the message
+/// stays one readable line.
+inline std::string quote(std::string_view t) {
+  constexpr std::size_t kMax = 40;
+  static constexpr char hex[] = "0123456789abcdef";
+  std::string out = "'";
+  for (std::size_t i = 0; i < t.size() && i < kMax; ++i) {
+    const auto c = static_cast<unsigned char>(t[i]);
+    if (c >= 32 && c != 127) {
+      out += static_cast<char>(c);
+    } else {
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    }
+  }
+  if (t.size() > kMax) out += "...";
+  return out + "'";
+}
 
 }  // namespace semcage

@@ -14,28 +14,9 @@
 namespace semcage {
 namespace {
 
-// Core must not depend on io, so this mirrors io::quote: tags come from files and may hold
-// anything, and an error message must stay one readable line.
-std::string quote_tag(std::string_view t) {
-  constexpr std::size_t kMax = 40;
-  std::string out = "'";
-  for (std::size_t i = 0; i < t.size() && i < kMax; ++i) {
-    const unsigned char c = static_cast<unsigned char>(t[i]);
-    if (c >= 32 && c != 127) {  // keep UTF-8 bytes: tags may be non-English
-      out += static_cast<char>(c);
-    } else {
-      static const char* hex = "0123456789abcdef";
-      out += "\\x";
-      out += hex[c >> 4];
-      out += hex[c & 15];
-    }
-  }
-  if (t.size() > kMax) out += "...";
-  return out + "'";
-}
 
 std::string describe(const std::vector<Annotation>& annotations, int i) {
-  return "annotation " + std::to_string(i) + " (" + quote_tag(annotations[i].tag) + ")";
+  return "annotation " + std::to_string(i) + " (" + quote(annotations[i].tag) + ")";
 }
 
 // Faces sharing an undirected edge, as compressed rows: neighbours of f are
@@ -399,7 +380,7 @@ PartHierarchy build_part_hierarchy(const std::vector<Annotation>& annotations, c
     root_part.triangles.resize(static_cast<std::size_t>(nf));
     for (Eigen::Index f = 0; f < nf; ++f) root_part.triangles[f] = static_cast<int>(f);
     h.notes.push_back("no annotation without a father covers all " + std::to_string(nf) +
-                      " faces: created root part " + quote_tag(root_part.tag));
+                      " faces: created root part " + quote(root_part.tag));
   }
   h.parts.push_back(std::move(root_part));
   for (int i = 0; i < n; ++i) {

@@ -82,4 +82,20 @@ CommandResult run_command(EditSession& session, const Project& project, const Co
   return {};
 }
 
+std::size_t run_script(EditSession& session, const Project& project, const std::string& path,
+                       const std::function<void(std::size_t, const CommandResult&)>& on_result) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot open file");
+  std::string text;
+  std::size_t commands = 0;
+  for (std::size_t n = 1; std::getline(in, text); ++n) {
+    const auto first = text.find_first_not_of(" \t\r");
+    if (first == std::string::npos || text[first] == '#') continue;
+    const CommandResult r = run_command(session, project, parse_command(text, path, n), path, n);
+    ++commands;
+    if (on_result) on_result(n, r);
+  }
+  return commands;
+}
+
 }  // namespace semcage::io

@@ -54,4 +54,11 @@ std::string file_stem(const std::string& path);
 CommandResult run_command(EditSession& session, const Project& project, const Command& command,
                           const std::string& source = "<command>", std::size_t line = 0);
 
+/// Runs an edit script line by line (blank lines and '#' comments skipped), calling `on_result`
+/// after each command. Stops at the first line that fails by throwing its InputError (which
+/// names the script and line); the edits before it stay applied, so the user's work is kept.
+/// Returns the number of commands run.
+std::size_t run_script(EditSession& session, const Project& project, const std::string& path,
+                       const std::function<void(std::size_t line, const CommandResult&)>& on_result = {});
+
 }  // namespace semcage::io

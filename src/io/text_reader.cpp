@@ -65,22 +65,5 @@ std::optional<std::int64_t> parse_int(std::string_view t) {
   return v;
 }
 
-std::string quote(std::string_view t) {
-  constexpr std::size_t kMax = 40;
-  std::string out = "'";
-  for (std::size_t i = 0; i < t.size() && i < kMax; ++i) {
-    const unsigned char c = static_cast<unsigned char>(t[i]);
-    if (c >= 32 && c < 127) {
-      out += static_cast<char>(c);
-    } else {
-      static const char* hex = "0123456789abcdef";
-      out += "\\x";
-      out += hex[c >> 4];
-      out += hex[c & 15];
-    }
-  }
-  if (t.size() > kMax) out += "...";
-  return out + "'";
-}
 
 }  // namespace semcage::io

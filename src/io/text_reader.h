@@ -10,6 +10,8 @@
 #include <string_view>
 #include <vector>
 
+#include "core/error.h"
+
 namespace semcage::io {
 
 /// Reads the rest of `in` into a string. Throws InputError(name) when the stream fails.
@@ -39,7 +41,6 @@ std::string_view trim(std::string_view s);
 std::optional<double> parse_double(std::string_view token);
 std::optional<std::int64_t> parse_int(std::string_view token);
 
-/// "'tok'" with non-printable bytes escaped and long tokens shortened, for error messages.
-std::string quote(std::string_view token);
+using semcage::quote;  ///< see core/error.h
 
 }  // namespace semcage::io

@@ -1,0 +1,257 @@
+// Hand shape features with hysteresis, on joints filtered by the 1€ filter (G. Casiez,
+// N. Roussel, D. Vogel, CHI 2012). See hand_features.h for the definitions.
+
+#include "gestures/hand_features.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace semcage::gestures {
+namespace {
+
+constexpr double kFingerFullFlexion = 250.0 * std::numbers::pi / 180.0;
+constexpr double kThumbFullFlexion = 120.0 * std::numbers::pi / 180.0;
+
+// Unsigned angle between two vectors, robust near 0 and pi (atan2 of |a x b| and a . b).
+double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+bool finite(const Eigen::Vector3d& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
+
+constexpr std::size_t at(HandJoint j) { return static_cast<std::size_t>(j); }
+
+}  // namespace
+
+HandTracker::HandTracker(Side side, const GestureOptions& options) : side_(side) { set_options(options); }
+
+void HandTracker::set_options(const GestureOptions& options) {
+  o_ = options;
+  for (OneEuroFilter& f : filters_) f.set_parameters(o_.filter);
+}
+
+void HandTracker::reset() {
+  for (OneEuroFilter& f : filters_) f.reset();
+  usable_.fill(false);
+  ever_present_ = was_present_ = false;
+  velocity_started_ = false;
+  pinch_armed_ = false;
+  f_ = HandFeatures{};
+}
+
+void HandTracker::restart_filters() {
+  for (OneEuroFilter& f : filters_) f.reset();
+  usable_.fill(false);
+  velocity_started_ = false;
+  // States measured on the old track say nothing about the new one.
+  for (FingerState& s : f_.fingers) s = FingerState{};
+  f_.grab_known = f_.fist = f_.open = f_.pointing = false;
+  f_.pinch_known = f_.pinching = false;
+  pinch_armed_ = false;
+  f_.palm_known = f_.palm_down = f_.still = false;
+  f_.index_tip_known = false;
+  f_.palm_velocity.setZero();
+}
+
+bool HandTracker::sane(const JointLocation& j) const {
+  if (!j.position_valid()) return false;
+  if (o_.require_tracked && !j.position_tracked()) return false;
+  return finite(j.position);
+}
+
+const HandFeatures& HandTracker::update(const HandFrame& frame, double t) {
+  f_.discontinuity = false;
+  // The reference joint for the sanity check of the others: the wrist, else the palm.
+  const JointLocation* ref = nullptr;
+  if (frame.active) {
+    if (sane(frame[HandJoint::Wrist])) ref = &frame[HandJoint::Wrist];
+    else if (sane(frame[HandJoint::Palm])) ref = &frame[HandJoint::Palm];
+  }
+  if (ref == nullptr) {
+    f_.present = false;
+    f_.lost_for = ever_present_ ? t - last_present_t_ : std::numeric_limits<double>::infinity();
+    was_present_ = false;
+    for (std::size_t j = 0; j < usable_.size(); ++j) usable_[j] = usable_[j] && t - last_valid_[j] <= o_.joint_hold;
+    last_t_ = t;
+    return f_;
+  }
+
+  // A new track after a long loss (or a long gap between frames), or a jump on reacquisition.
+  if (ever_present_) {
+    const double gap = t - last_present_t_;
+    bool restart = gap > o_.tracking_grace;
+    if (!restart && !was_present_) {
+      const std::size_t r = ref == &frame[HandJoint::Wrist] ? at(HandJoint::Wrist) : at(HandJoint::Palm);
+      restart = filters_[r].initialised() && (ref->position - filters_[r].value()).norm() > o_.reacquire_jump;
+    }
+    if (restart) {
+      restart_filters();
+      f_.discontinuity = true;
+    }
+  }
+  ever_present_ = was_present_ = true;
+  last_present_t_ = t;
+  f_.present = true;
+  f_.lost_for = 0.0;
+
+  // Filter every usable joint; skip the invalid, the far-fetched and one-frame spikes.
+  for (std::size_t j = 0; j < frame.joints.size(); ++j) {
+    const JointLocation& J = frame.joints[j];
+    OneEuroFilter& F = filters_[j];
+    bool take = sane(J) && (J.position - ref->position).norm() <= o_.max_joint_distance;
+    if (take && F.initialised()) {
+      const double since = t - last_valid_[j];
+      if (since > o_.joint_hold) {
+        F.reset();  // stale: start again from this sample
+      } else if ((J.position - F.value()).norm() > o_.max_joint_jitter + o_.max_joint_speed * since) {
+        take = false;
+      }
+    }
+    if (take) {
+      x_[j] = F.filter(J.position, t);
+      last_valid_[j] = t;
+      usable_[j] = true;
+    } else {
+      usable_[j] = usable_[j] && F.initialised() && t - last_valid_[j] <= o_.joint_hold;
+    }
+  }
+  compute_features(frame, t);
+  last_t_ = t;
+  return f_;
+}
+
+void HandTracker::compute_features(const HandFrame& frame, double t) {
+  auto ok = [&](HandJoint j) { return usable_[at(j)]; };
+  auto X = [&](HandJoint j) -> const Eigen::Vector3d& { return x_[at(j)]; };
+  const bool right = side_ == Side::Right;
+
+  // The palm frame from positions: forward (wrist to middle knuckle) and across (little knuckle
+  // to index knuckle). For a right hand across x forward points out of the back of the hand.
+  Eigen::Vector3d across = Eigen::Vector3d::Zero();
+  const bool across_known = ok(HandJoint::IndexProximal) && ok(HandJoint::LittleProximal);
+  if (across_known) across = (X(HandJoint::IndexProximal) - X(HandJoint::LittleProximal)).normalized();
+
+  // Palm position: the palm joint, else halfway from the wrist to the middle knuckle.
+  bool palm_known = true;
+  Eigen::Vector3d palm;
+  if (ok(HandJoint::Palm)) palm = X(HandJoint::Palm);
+  else if (ok(HandJoint::Wrist) && ok(HandJoint::MiddleProximal)) palm = 0.5 * (X(HandJoint::Wrist) + X(HandJoint::MiddleProximal));
+  else palm_known = false;
+
+  // Palm normal: from positions where they are usable, else from the palm orientation (-Y).
+  bool normal_known = false;
+  Eigen::Vector3d normal = f_.palm_normal;
+  if (across_known && ok(HandJoint::Wrist) && ok(HandJoint::MiddleProximal)) {
+    const Eigen::Vector3d forward = X(HandJoint::MiddleProximal) - X(HandJoint::Wrist);
+    const Eigen::Vector3d n = right ? across.cross(forward) : forward.cross(across);
+    if (n.norm() > 1e-9) {
+      normal = n.normalized();
+      normal_known = true;
+    }
+  }
+  if (!normal_known) {
+    const JointLocation& P = frame[HandJoint::Palm];
+    const double qn = P.orientation.norm();
+    if (frame.active && P.orientation_valid() && std::isfinite(qn) && qn > 0.5 && qn < 1.5) {
+      normal = P.orientation.normalized() * Eigen::Vector3d(0, -1, 0);
+      normal_known = finite(normal);
+      if (!normal_known) normal = f_.palm_normal;
+    }
+  }
+
+  // Fingers.
+  for (int fi = 0; fi < kFingerCount; ++fi) {
+    const Finger finger = static_cast<Finger>(fi);
+    FingerState& s = f_.fingers[static_cast<std::size_t>(fi)];
+    const int n = finger_joint_count(finger);
+    bool known = true;
+    for (int k = 0; k < n; ++k) known = known && ok(finger_joint(finger, k));
+    s.known = known;
+    if (!known) continue;
+    double flexion = 0.0;
+    if (finger == Finger::Thumb) {
+      const Eigen::Vector3d m = X(finger_joint(finger, 1)) - X(finger_joint(finger, 0));
+      const Eigen::Vector3d b1 = X(finger_joint(finger, 2)) - X(finger_joint(finger, 1));
+      const Eigen::Vector3d b2 = X(finger_joint(finger, 3)) - X(finger_joint(finger, 2));
+      flexion = (angle_between(m, b1) + angle_between(b1, b2)) / kThumbFullFlexion;
+    } else {
+      const Eigen::Vector3d m = X(finger_joint(finger, 1)) - X(finger_joint(finger, 0));
+      Eigen::Vector3d b1 = X(finger_joint(finger, 2)) - X(finger_joint(finger, 1));
+      const Eigen::Vector3d b2 = X(finger_joint(finger, 3)) - X(finger_joint(finger, 2));
+      const Eigen::Vector3d b3 = X(finger_joint(finger, 4)) - X(finger_joint(finger, 3));
+      // MCP: remove the sideways spread (the component along the palm's across axis), and
+      // count only flexion towards the palm, not a finger bent back on a desk.
+      double mcp;
+      if (across_known) {
+        const Eigen::Vector3d b1p = b1 - b1.dot(across) * across;
+        const Eigen::Vector3d axis = right ? across : Eigen::Vector3d(-across);  // flexion axis
+        mcp = std::max(0.0, std::atan2(m.cross(b1p).dot(axis), m.dot(b1p)));
+      } else {
+        mcp = angle_between(m, b1);
+      }
+      flexion = (mcp + angle_between(b1, b2) + angle_between(b2, b3)) / kFingerFullFlexion;
+    }
+    s.curl = std::clamp(flexion, 0.0, 1.0);
+    if (finger == Finger::Thumb) {
+      s.curled = o_.thumb_curled.above(s.curled, s.curl);
+      s.extended = !s.curled;
+    } else {
+      s.extended = o_.finger_extended.below(s.extended, s.curl);
+      s.curled = o_.finger_curled.above(s.curled, s.curl);
+    }
+  }
+  const auto& F = f_.fingers;
+  f_.grab_known = F[1].known && F[2].known && F[3].known && F[4].known;
+  if (f_.grab_known) {
+    f_.grab = 0.25 * (F[1].curl + F[2].curl + F[3].curl + F[4].curl);
+    f_.fist = o_.fist.above(f_.fist, f_.grab);
+  }
+  // Derived states follow their fingers' hysteretic states, so they switch with hysteresis too.
+  f_.open = F[1].extended && F[2].extended && F[3].extended && F[4].extended && !F[0].curled;
+  f_.pointing = F[1].extended && F[2].curled && F[3].curled && F[4].curled;
+
+  // Pinch: only after the hand has been seen open (a hand that arrives pinched, holding a pen,
+  // says nothing), and not in a fist.
+  f_.pinch_known = ok(HandJoint::ThumbTip) && ok(HandJoint::IndexTip);
+  if (f_.pinch_known) {
+    f_.pinch_distance = (X(HandJoint::ThumbTip) - X(HandJoint::IndexTip)).norm();
+    f_.pinch_point = 0.5 * (X(HandJoint::ThumbTip) + X(HandJoint::IndexTip));
+    if (f_.pinching) {
+      f_.pinching = o_.pinch.below(true, f_.pinch_distance);
+    } else if (pinch_armed_) {
+      if (o_.pinch.below(false, f_.pinch_distance) && (!F[1].known || F[1].curl <= o_.pinch_max_index_curl)) {
+        f_.pinching = true;
+        f_.pinch_since = t;
+      }
+    }
+    if (!f_.pinching) pinch_armed_ = pinch_armed_ || f_.pinch_distance >= o_.pinch.leave;
+    if (f_.pinching) pinch_armed_ = false;
+  }
+
+  f_.index_tip_known = ok(HandJoint::IndexTip);
+  if (f_.index_tip_known) f_.index_tip = X(HandJoint::IndexTip);
+
+  // Palm, its velocity (difference of filtered positions, low-passed) and states.
+  f_.palm_known = palm_known;
+  if (palm_known) {
+    if (velocity_started_ && t > velocity_t_) {
+      const double dt = t - velocity_t_;
+      const Eigen::Vector3d v = (palm - velocity_palm_) / dt;
+      f_.palm_velocity += OneEuroFilter::alpha(o_.velocity_cutoff, dt) * (v - f_.palm_velocity);
+    } else if (!velocity_started_) {
+      f_.palm_velocity.setZero();
+    }
+    velocity_started_ = true;
+    velocity_t_ = t;
+    velocity_palm_ = palm;
+    f_.palm_position = palm;
+    f_.still = o_.still.below(f_.still, f_.palm_velocity.norm());
+  }
+  if (normal_known) {
+    f_.palm_normal = normal;
+    f_.palm_down = o_.palm_down.above(f_.palm_down, normal.dot(-o_.up.normalized()));
+  }
+}
+
+}  // namespace semcage::gestures
