@@ -34,6 +34,7 @@ struct Fixture {
     renderer = std::make_unique<render::SessionRenderer>(*session);
     target = std::make_unique<render::OffscreenTarget>(kW, kH);
     camera.frame(project.mesh.V);
+    draw();  // llvmpipe compiles shaders on first use: keep that out of the timings
   }
   void draw() {
     renderer->draw(target->target(), render::to_float(camera.view()),
@@ -70,6 +71,16 @@ void BM_TeapotFrame(benchmark::State& state) {
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_TeapotFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The model alone (no cage, no control points): what the rest of the frame costs on top.
+void BM_TeapotMeshOnlyFrame(benchmark::State& state) {
+  Fixture* f = fixture(state);
+  if (!f) return;
+  f->renderer->options.show_cage = f->renderer->options.show_control_points = false;
+  for (auto _ : state) f->draw();
+  f->renderer->options.show_cage = f->renderer->options.show_control_points = true;
+}
+BENCHMARK(BM_TeapotMeshOnlyFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // An editing frame: the selection moves, so the mesh, normals and cage are uploaded again.
 void BM_TeapotEditFrame(benchmark::State& state) {

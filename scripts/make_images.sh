@@ -23,8 +23,8 @@ if [ -f $seed/hand.obj ]; then
   shot "${hand[@]}" --level 1 --zoom 1.25 --screenshot $out/hand_level1.png
   shot "${hand[@]}" --level 2 --zoom 1.25 --hover-part Thumb --screenshot $out/hand_level2.png
   script=$(mktemp)
-  printf 'select part "Index finger"\nrotate 0 1 0  0.5 1 0.3\ntranslate 0 0.1 0.4\n' > "$script"
-  shot "${hand[@]}" --level 1 --zoom 1.25 --yaw 35 -s "$script" --screenshot $out/hand_index_edited.png
+  printf 'select part "Index finger"\nrotate 0 1 0  0.6 1 0\ntranslate 0.3 0.6 0\n' > "$script"
+  shot "${hand[@]}" --level 1 --zoom 1.25 --yaw 10 -s "$script" --screenshot $out/hand_index_edited.png
   rm -f "$script"
   # Cage vertex 25 holds the hand's most negative weight (-0.076): where MVC goes negative.
   shot "${hand[@]}" --zoom 1.25 --heat-map 25 --hide-control-points --screenshot $out/hand_heat_map.png

@@ -31,7 +31,7 @@ int run_headless(const Options& o) {
     view::OrbitCamera camera;
     camera.yaw = o.yaw_deg * 3.14159265358979 / 180.0;
     camera.pitch = o.pitch_deg * 3.14159265358979 / 180.0;
-    camera.frame(project.mesh.V);
+    camera.frame(session.deformed_vertices());
     camera.zoom(1.0 / o.zoom);
     render::OffscreenTarget target(o.width, o.height);
     renderer.draw(target.target(), render::to_float(camera.view()),

@@ -2,7 +2,6 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <map>
 #include <numeric>
 #include <string>
 
@@ -81,31 +80,71 @@ uniform vec4 color;
 out vec4 frag;
 void main() { frag = color; })";
 
+// Control points are ray-cast sphere impostors: one point per control point, widened by the
+// geometry shader into a billboard facing the eye, and the fragment shader intersects the view
+// ray with the sphere and writes its true depth. Exact spheres at any size for 4 vertices each:
+// instanced triangle spheres were ten times the cost of the whole model under llvmpipe.
 constexpr const char* kPointVs = R"(#version 330 core
-layout(location = 0) in vec3 unit;      // sphere vertex, also its normal
-layout(location = 1) in vec3 centre;    // per instance
-layout(location = 2) in vec3 color;     // per instance
+layout(location = 1) in vec3 centre;
+layout(location = 2) in vec3 color;
 uniform mat4 view;
+out vec3 g_centre;
+out vec3 g_color;
+void main() {
+  g_centre = (view * vec4(centre, 1.0)).xyz;
+  g_color = color;
+})";
+
+constexpr const char* kPointGs = R"(#version 330 core
+layout(points) in;
+layout(triangle_strip, max_vertices = 4) out;
+in vec3 g_centre[];
+in vec3 g_color[];
 uniform mat4 projection;
 uniform float radius;
-out vec3 v_normal;
-out vec3 v_color;
+out vec3 f_position;  // view space, on the billboard
+flat out vec3 f_centre;
+flat out vec3 f_color;
 void main() {
-  v_normal = mat3(view) * unit;
-  v_color = color;
-  gl_Position = projection * view * vec4(centre + radius * unit, 1.0);
+  vec3 c = g_centre[0];
+  float d = length(c);
+  if (d <= radius * 1.001 || c.z >= 0.0) return;  // the eye is inside or behind: skip
+  vec3 w = c / d;
+  vec3 u = normalize(abs(w.y) < 0.99 ? cross(w, vec3(0, 1, 0)) : cross(w, vec3(1, 0, 0)));
+  vec3 v = cross(u, w);
+  float half_size = radius * d / sqrt(d * d - radius * radius);  // covers the silhouette
+  for (int k = 0; k < 4; ++k) {
+    vec2 corner = vec2((k & 1) == 0 ? -1.0 : 1.0, (k & 2) == 0 ? -1.0 : 1.0);
+    f_position = c + half_size * (corner.x * u + corner.y * v);
+    f_centre = c;
+    f_color = g_color[0];
+    gl_Position = projection * vec4(f_position, 1.0);
+    EmitVertex();
+  }
+  EndPrimitive();
 })";
 
 constexpr const char* kPointFs = R"(#version 330 core
-in vec3 v_normal;
-in vec3 v_color;
+in vec3 f_position;
+flat in vec3 f_centre;
+flat in vec3 f_color;
+uniform mat4 projection;
+uniform float radius;
 uniform bool flat_color;
 uniform vec4 override_color;
 out vec4 frag;
 void main() {
+  vec3 dir = normalize(f_position);
+  float b = dot(dir, f_centre);
+  float disc = b * b - (dot(f_centre, f_centre) - radius * radius);
+  if (disc < 0.0) discard;
+  vec3 hit = (b - sqrt(disc)) * dir;
+  vec4 clip = projection * vec4(hit, 1.0);
+  gl_FragDepth = 0.5 * (clip.z / clip.w) + 0.5;
   if (flat_color) { frag = override_color; return; }
-  float d = max(normalize(v_normal).z, 0.0);
-  frag = vec4(v_color * (0.35 + 0.65 * d), 1.0);
+  vec3 n = (hit - f_centre) / radius;
+  float light = max(dot(n, -dir), 0.0);
+  frag = vec4(f_color * (0.35 + 0.65 * light), 1.0);
 })";
 
 GLuint compile(GLenum type, const char* source) {
@@ -150,36 +189,6 @@ void set_color(GLuint program, const char* name, const Rgb& c, float alpha) {
   glUniform4f(glGetUniformLocation(program, name), c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f, alpha);
 }
 
-/// A unit icosphere, subdivided twice (162 vertices): smooth enough at 2 % of the diagonal.
-void icosphere(std::vector<float>& vertices, std::vector<GLuint>& indices) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Eigen::Vector3d> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                                    {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  for (auto& p : v) p.normalize();
-  std::vector<std::array<GLuint, 3>> f = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11},
-                                          {1, 5, 9}, {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                          {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8}, {3, 8, 9},
-                                          {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
-  for (int level = 0; level < 2; ++level) {
-    std::map<std::pair<GLuint, GLuint>, GLuint> mid;
-    auto midpoint = [&](GLuint a, GLuint b) {
-      const auto key = std::minmax(a, b);
-      const auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      v.push_back((v[a] + v[b]).normalized());
-      return mid[key] = static_cast<GLuint>(v.size() - 1);
-    };
-    std::vector<std::array<GLuint, 3>> next;
-    for (const auto& [a, b, c] : f) {
-      const GLuint ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
-      next.insert(next.end(), {{a, ab, ca}, {b, bc, ab}, {c, ca, bc}, {ab, bc, ca}});
-    }
-    f = std::move(next);
-  }
-  for (const auto& p : v) vertices.insert(vertices.end(), {float(p.x()), float(p.y()), float(p.z())});
-  for (const auto& tri : f) indices.insert(indices.end(), tri.begin(), tri.end());
-}
-
 }  // namespace
 
 Eigen::Matrix4f to_float(const Eigen::Matrix4d& m) { return m.cast<float>(); }
@@ -187,7 +196,7 @@ Eigen::Matrix4f to_float(const Eigen::Matrix4d& m) { return m.cast<float>(); }
 Renderer::Renderer() {
   mesh_program_ = link({{GL_VERTEX_SHADER, kMeshVs}, {GL_FRAGMENT_SHADER, kMeshFs}});
   line_program_ = link({{GL_VERTEX_SHADER, kLineVs}, {GL_GEOMETRY_SHADER, kLineGs}, {GL_FRAGMENT_SHADER, kFlatFs}});
-  point_program_ = link({{GL_VERTEX_SHADER, kPointVs}, {GL_FRAGMENT_SHADER, kPointFs}});
+  point_program_ = link({{GL_VERTEX_SHADER, kPointVs}, {GL_GEOMETRY_SHADER, kPointGs}, {GL_FRAGMENT_SHADER, kPointFs}});
 
   SEMCAGE_GL(glGenVertexArrays(1, &mesh_vao_));
   glGenBuffers(1, &mesh_positions_);
@@ -217,34 +226,20 @@ Renderer::Renderer() {
   glEnableVertexAttribArray(0);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, cage_edges_);
 
-  std::vector<float> sv;
-  std::vector<GLuint> si;
-  icosphere(sv, si);
-  sphere_index_count_ = static_cast<GLsizei>(si.size());
   SEMCAGE_GL(glGenVertexArrays(1, &sphere_vao_));
-  glGenBuffers(1, &sphere_vertices_);
-  glGenBuffers(1, &sphere_indices_);
   glGenBuffers(1, &instances_);
   glBindVertexArray(sphere_vao_);
-  glBindBuffer(GL_ARRAY_BUFFER, sphere_vertices_);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(sv.size() * sizeof(float)), sv.data(), GL_STATIC_DRAW);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
-  glEnableVertexAttribArray(0);
-  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, sphere_indices_);
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(si.size() * sizeof(GLuint)), si.data(), GL_STATIC_DRAW);
   glBindBuffer(GL_ARRAY_BUFFER, instances_);
   glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
   glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
   glEnableVertexAttribArray(1);
   glEnableVertexAttribArray(2);
-  glVertexAttribDivisor(1, 1);
-  glVertexAttribDivisor(2, 1);
   SEMCAGE_GL(glBindVertexArray(0));
 }
 
 Renderer::~Renderer() {
   const GLuint buffers[] = {mesh_positions_, mesh_normals_, mesh_colors_, mesh_indices_, face_color_buffer_,
-                            cage_positions_, cage_edges_, sphere_vertices_, sphere_indices_, instances_};
+                            cage_positions_, cage_edges_, instances_};
   glDeleteBuffers(static_cast<GLsizei>(std::size(buffers)), buffers);
   glDeleteTextures(1, &face_color_texture_);
   const GLuint vaos[] = {mesh_vao_, cage_vao_, sphere_vao_};
@@ -413,12 +408,12 @@ void Renderer::draw(const FrameTarget& target, const Eigen::Matrix4f& view, cons
       glDepthFunc(GL_GREATER);
       glUniform1i(glGetUniformLocation(point_program_, "flat_color"), 1);
       set_color(point_program_, "override_color", o.occluded_color, 1.0f);
-      glDrawElementsInstanced(GL_TRIANGLES, sphere_index_count_, GL_UNSIGNED_INT, nullptr, occluded_instance_count_);
+      glDrawArrays(GL_POINTS, 0, occluded_instance_count_);
     }
     glDepthMask(GL_TRUE);
     glDepthFunc(GL_LESS);
     glUniform1i(glGetUniformLocation(point_program_, "flat_color"), 0);
-    SEMCAGE_GL(glDrawElementsInstanced(GL_TRIANGLES, sphere_index_count_, GL_UNSIGNED_INT, nullptr, instance_count_));
+    SEMCAGE_GL(glDrawArrays(GL_POINTS, 0, instance_count_));
   }
   glDepthMask(GL_TRUE);
   glDepthFunc(GL_LESS);

@@ -60,15 +60,12 @@ public:
             const DrawOptions& options) const;
 
 private:
-  struct Program {
-    GLuint id = 0;
-  };
   GLuint mesh_vao_ = 0, mesh_positions_ = 0, mesh_normals_ = 0, mesh_colors_ = 0, mesh_indices_ = 0;
   GLuint face_color_buffer_ = 0, face_color_texture_ = 0;
   GLuint cage_vao_ = 0, cage_positions_ = 0, cage_edges_ = 0;
-  GLuint sphere_vao_ = 0, sphere_vertices_ = 0, sphere_indices_ = 0, instances_ = 0;
+  GLuint sphere_vao_ = 0, instances_ = 0;
   GLuint mesh_program_ = 0, line_program_ = 0, point_program_ = 0;
-  GLsizei mesh_index_count_ = 0, cage_edge_count_ = 0, sphere_index_count_ = 0;
+  GLsizei mesh_index_count_ = 0, cage_edge_count_ = 0;
   GLsizei instance_count_ = 0, occluded_instance_count_ = 0;
   MatrixX3i faces_;
   std::vector<float> scratch_positions_, scratch_normals_;
