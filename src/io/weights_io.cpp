@@ -80,10 +80,11 @@ WeightsData read_coord(std::istream& in, const std::string& name) {
   const auto nc = sizes.size() == 2 ? parse_int(sizes[1]) : std::nullopt;
   if (!nv || !nc || *nv < 0 || *nc < 0)
     throw InputError(name, 2, "expected 'nModelVerts nCageVerts', got " + quote(line));
+  if (*nv == 0 || *nc == 0)
+    throw InputError(name, 2, "weights need at least one model vertex and one cage vertex, got " + quote(line));
   // Each weight takes at least two bytes ("0 "), so the file bounds the allocation.
   const auto bytes_left = static_cast<std::int64_t>(lines.remaining_bytes());
-  // Each size alone is bounded too: a 0-row file must not declare 10^14 columns.
-  if (*nv > bytes_left / 2 || *nc > bytes_left / 2 || (*nc > 0 && *nv > (bytes_left / 2) / *nc))
+  if (*nv > (bytes_left / 2) / *nc)
     throw InputError(name, 2, std::to_string(*nv) + " x " + std::to_string(*nc) +
                                   " weights cannot fit in the " + std::to_string(bytes_left) +
                                   " bytes that follow");

@@ -64,7 +64,8 @@ TEST(WeightsIo, CoordErrorsNameLineAndValue) {
   EXPECT_NE(read("MVC\n1 2\n0.5 0.5 0.5\n").find("more than 2"), std::string::npos);
   // A hostile size is refused before anything is allocated.
   EXPECT_NE(read("MVC\n4000000000 4000000000\n0 0\n").find("cannot fit"), std::string::npos);
-  EXPECT_NE(read("MVC\n0 333333333333338\n").find("cannot fit"), std::string::npos);
+  EXPECT_NE(read("MVC\n0 333333333333338\n").find("w.coord:2: weights need at least one model vertex"),
+            std::string::npos);
 }
 
 TEST(WeightsIo, BinaryRoundTripIsExact) {
