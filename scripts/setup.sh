@@ -37,11 +37,11 @@ build() {  # build DIR [cmake args...]
 install_packages
 case "$mode" in
   demo)
-    build build
+    build build -DSEMCAGE_BUILD_TESTS=OFF -DSEMCAGE_BUILD_BENCH=OFF
     ./build/apps/cli/semcage demo -o semcage-demo
     ;;
   test)
-    build build
+    build build -DSEMCAGE_BUILD_TESTS=ON -DSEMCAGE_BUILD_BENCH=ON
     (cd build && ctest --output-on-failure -j"$jobs")
     echo "== the same tests under AddressSanitizer + UndefinedBehaviorSanitizer"
     build build-asan -DSEMCAGE_SANITIZE=ON -DSEMCAGE_BUILD_BENCH=OFF -DSEMCAGE_BUILD_GL=OFF
