@@ -42,34 +42,50 @@ struct GestureOptions {
   /// Use only joints whose position is *tracked*, not merely valid. Off: runtimes report
   /// inferred (valid, untracked) joints for occluded fingers, and they are good enough for shape.
   bool require_tracked = false;
-  /// m. A valid joint farther than this from the wrist is a tracker glitch and is ignored (the
-  /// longest real distance, wrist to middle tip, is about 0.2 m on a large hand).
-  double max_joint_distance = 0.30;
-  /// m/s and m. A joint sample farther from its filtered estimate than
+  /// m. A valid joint farther than this from the palm is a tracker glitch and is ignored (the
+  /// longest real distance, palm to middle tip, is about 0.15 m on a large hand).
+  double max_joint_distance = 0.25;
+  /// m/s and m. A joint sample farther from its filtered position relative to the palm than
   /// max_joint_jitter + max_joint_speed * dt is an outlier (a one-frame spike) and is skipped;
-  /// finger tips reach about 3 m/s in a brisk swipe.
-  double max_joint_speed = 8.0;
-  double max_joint_jitter = 0.02;
+  /// a finger flicked fast moves at about 2 m/s relative to the palm, tracker jitter is a few mm.
+  double max_joint_speed = 3.0;
+  double max_joint_jitter = 0.015;
+  /// m. The palm and the wrist are rigidly joined: when they disagree with their usual offset by
+  /// more than this (five times the jitter of two joints), one of them is a glitch.
+  double max_rigid_mismatch = 0.03;
   /// s. A joint that went invalid keeps its last filtered position this long (a few frames of
   /// occlusion are not a change of hand shape); after that it is unknown and its filter restarts.
   double joint_hold = 0.1;
   /// s. A hand lost for up to this long keeps its gesture (held, no updates); lost for longer,
   /// the gesture ends where it was. Tracking loss in 1-4 frames is common when fingers overlap.
   double tracking_grace = 0.15;
-  /// m. When a lost hand comes back this far from where it was lost, the gesture ends instead
-  /// of jumping (the runtime has re-localised the hand, or it moved while unseen).
-  double reacquire_jump = 0.06;
+  /// m and m/s. When a hand lost for dt comes back farther than reacquire_jump + max_hand_speed
+  /// * dt from where it was lost, the runtime has re-localised it rather than followed it: its
+  /// filters restart and its gesture ends where it was (3 m/s is a brisk swipe's peak).
+  double reacquire_jump = 0.05;
+  double max_hand_speed = 3.0;
 
   // ---- Filtering -----------------------------------------------------------------------------
-  /// The 1€ filter on every joint position. min_cutoff 1.5 Hz takes 2 mm of jitter down to about
-  /// 0.5 mm at rest at 90 Hz; beta 4 /m raises the cutoff to about 10 Hz at 2 m/s, so a swipe
-  /// lags by about 1.5 cm rather than 20 cm.
+  /// The 1€ filter on the palm (the hand's motion). min_cutoff 1.5 Hz takes 2 mm of jitter down
+  /// to about 0.5 mm at rest at 90 Hz; beta 4 /m raises the cutoff to about 10 Hz at 2 m/s, so a
+  /// swipe lags by about 1.5 cm rather than 20 cm.
   OneEuroParameters filter{1.5, 4.0, 1.0};
+  /// The 1€ filter on every joint in the palm's frame (the hand's shape). Fingers move slowly
+  /// relative to the palm (0.1-0.3 m/s when a hand opens), so beta is higher: at 0.15 m/s the
+  /// cutoff is 4.5 Hz and a finger that has just straightened has settled to 0.1 mm within
+  /// 0.2 s, where beta 4 would leave 4 mm -- the start of a drag would be off by that much.
+  OneEuroParameters shape_filter{1.5, 20.0, 1.0};
+  /// The 1€ filter on the palm's orientation, beta in Hz per rad/s: 2.5 Hz at 1 rad/s.
+  OneEuroParameters rotation_filter{1.5, 1.0, 1.0};
   /// Hz. The palm velocity is the difference of filtered palm positions, low-passed at this cutoff:
   /// high enough to see the peak of a 0.2 s swipe, low enough for a still hand to read < 0.05 m/s.
   double velocity_cutoff = 8.0;
 
   // ---- Hand shape ----------------------------------------------------------------------------
+  // A pose is *firm* while its values are inside the `enter` thresholds; between `enter` and
+  // `leave` the pose is forming or dissolving. Continuous gestures follow the hand only while
+  // their pose is firm and hold their value in between, so the motion of opening a hand or
+  // parting a pinch, before the pose is released, does not move the edit.
   /// Curl of a finger (index .. little): extended below 0.25, no longer above 0.35. A relaxed
   /// hand curls about 0.3-0.5, so it is neither extended nor curled.
   Hysteresis finger_extended{0.25, 0.35};
@@ -91,9 +107,10 @@ struct GestureOptions {
   double pinch_max_index_curl = 0.85;
   /// cos of the angle between the palm normal and down: palm down within 35°, no longer beyond 50°.
   Hysteresis palm_down{std::cos(degrees(35.0)), std::cos(degrees(50.0))};
-  /// Palm speed (m/s): still below 0.12, moving above 0.25. Gestures that start from a posture
-  /// (rotation, scaling) need a still hand to engage, which keeps waving and reaching out.
-  Hysteresis still{0.12, 0.25};
+  /// Palm speed (m/s): still below 0.08, moving above 0.18. Gestures that start from a posture
+  /// (rotation, scaling) need a still hand to engage, which keeps waving and reaching out; a
+  /// hand held up drifts at 1-3 cm/s, one that is being lowered soon passes 0.08 m/s.
+  Hysteresis still{0.08, 0.18};
 
   // ---- The view ------------------------------------------------------------------------------
   /// Angle between the view direction and the palm: "in the middle of the view" within 12°,
@@ -139,7 +156,10 @@ struct GestureOptions {
 
   // ---- Scaling -------------------------------------------------------------------------------
   bool enable_scaling = true;
-  double scale_dwell = 0.5;
+  /// s. Longer than the others: an open hand held still in front of the eyes also happens when
+  /// a wave ends or a hand pauses before it drops, and 0.7 s outlasts those pauses; the pose is
+  /// held on for the scaling anyway.
+  double scale_dwell = 0.7;
   /// Scale factor per second: x1.4 per second with an open hand, /1.4 with a fist. The authors'
   /// 5 % per frame is x80 per second at 90 Hz; at 1.4/s a 0.25 s reaction overshoots by 9 %.
   double scale_rate = 1.4;
@@ -150,12 +170,17 @@ struct GestureOptions {
   /// being looked at closely or resting in the lap.
   double scale_min_distance = 0.20;
   double scale_max_distance = 0.80;
+  /// The hand must be raised to engage: its direction (wrist to middle knuckle) at least 20°
+  /// above the horizontal (no longer below 10°). A hand held up in the middle of the view points
+  /// up; a hand resting flat on a desk, or a fist on it, that the user happens to look at does not.
+  Hysteresis hand_raised{std::sin(degrees(20.0)), std::sin(degrees(10.0))};
   /// `scale s selection` instead of the paper's whole model.
   bool scale_selection = false;
 
   // ---- Hand-swipe (level change) -------------------------------------------------------------
   bool enable_swipe = true;
-  /// s the open, palm-down pose must hold before a stroke counts.
+  /// s the open, palm-down pose must have held when the stroke starts (a hand that opens on the
+  /// way up, as a reach lifting off a desk does, is not swiping).
   double swipe_pose_dwell = 0.10;
   /// Vertical palm speed (m/s): a stroke starts above 0.35 and swipes when it passes 1.0; it
   /// ends below 0.35. Lowering a hand onto a desk peaks around 0.5 m/s, a swipe at 1.2-2.5 m/s.
@@ -170,6 +195,10 @@ struct GestureOptions {
   bool swipe_down_is_next = true;
   /// The palm must be in the field of view (ignored when the frame has no valid view).
   bool swipe_requires_view = true;
+  /// m. The stroke must start no lower than this below the eyes: swipes are made in front of the
+  /// chest and face, while a hand resting flat on a desk (0.45-0.5 m below a seated user's eyes)
+  /// and lifted off it briskly is open, palm down and moving up too. Ignored without a view.
+  double swipe_max_below_eyes = 0.42;
 
   // ---- Pinch (select) ------------------------------------------------------------------------
   bool enable_select = true;

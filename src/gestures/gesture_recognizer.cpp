@@ -17,7 +17,7 @@ namespace {
 
 constexpr std::size_t L = 0, R = 1;
 
-double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+double angle_of(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
@@ -168,8 +168,8 @@ std::span<const GestureEvent> GestureRecognizer::update(const HandFrame& left, c
     const Eigen::Vector3d u = r.palm_position - l.palm_position;
     const double d = u.norm();
     if (d > 1e-6) {
-      const double facing = std::min(l.palm_normal.dot(u / d), -r.palm_normal.dot(u / d));
-      facing_ = o_.palms_facing.above(facing_, facing);
+      facing_value_ = std::min(l.palm_normal.dot(u / d), -r.palm_normal.dot(u / d));
+      facing_ = o_.palms_facing.above(facing_, facing_value_);
     }
   } else if (!l.present || !r.present) {
     facing_ = false;
@@ -206,6 +206,7 @@ void GestureRecognizer::continue_active(double dt) {
       if (h.discontinuity) return end(EndReason::TrackingLost);
       if (hold_or_lose(h.present && h.index_tip_known)) return;
       if (!h.pointing) return end(EndReason::Released);
+      if (!h.pointing_firm) return;  // forming or dissolving: hold
       const Eigen::Vector3d d = o_.drag_gain * (h.index_tip - active_.start);
       if ((d - active_.last).norm() >= o_.min_translation_change) {
         active_.last = d;
@@ -217,10 +218,11 @@ void GestureRecognizer::continue_active(double dt) {
       if (l.discontinuity || r.discontinuity) return end(EndReason::TrackingLost);
       if (hold_or_lose(l.present && r.present && l.palm_known && r.palm_known)) return;
       if (!l.open || !r.open || !facing_) return end(EndReason::Released);
+      if (!l.open_firm || !r.open_firm || facing_value_ < o_.palms_facing.enter) return;
       const Eigen::Vector3d u = r.palm_position - l.palm_position;
       if (!(u.norm() > 1e-6)) return;
       const Eigen::Vector3d a_e = u.normalized();
-      if (angle_between(a_e, active_.last) >= o_.min_rotation_change) {
+      if (angle_of(a_e, active_.last) >= o_.min_rotation_change) {
         active_.last = a_e;
         Command c;
         c.kind = CommandKind::Rotate;
@@ -233,8 +235,12 @@ void GestureRecognizer::continue_active(double dt) {
     case GestureKind::Scaling: {
       const HandFeatures& h = H(active_.hand);
       if (h.discontinuity) return end(EndReason::TrackingLost);
+      // The rate runs on through a blink: on the hand's return, the time since it was last seen
+      // counts (the user held the pose); a hand that does not return ends where it was lost.
+      const double since_ok = t_ - active_.last_ok;
       if (hold_or_lose(h.present && h.palm_known)) return;
       if (!view_.valid || !view_.contains(h.palm_position)) return end(EndReason::Released);
+      dt = since_ok;
       const double rate = std::log(std::max(o_.scale_rate, 1.0));
       if (h.open) active_.log_s += rate * dt;
       else if (h.fist) active_.log_s -= rate * dt;
@@ -252,9 +258,14 @@ void GestureRecognizer::continue_active(double dt) {
     }
     case GestureKind::Stretch: {
       if (l.discontinuity || r.discontinuity) return end(EndReason::TrackingLost);
-      if (hold_or_lose(l.present && r.present && l.pinch_known && r.pinch_known)) return;
+      if (hold_or_lose(l.present && r.present && l.palm_known && r.palm_known)) return;
       if (!l.pinching || !r.pinching) return end(EndReason::Released);
-      const double d = (r.pinch_point - l.pinch_point).norm();
+      // The pinch points ride on the palms from where they were at engage: the hands' motion
+      // stretches, the fingers' does not (parting a pinch to release it moves its midpoint by a
+      // centimetre or more, a few per cent of the distance).
+      const Eigen::Vector3d pl = l.palm_position + l.palm_orientation * active_.local[L];
+      const Eigen::Vector3d pr = r.palm_position + r.palm_orientation * active_.local[R];
+      const double d = (pr - pl).norm();
       const double s = std::clamp(d / active_.d0, o_.stretch_min, o_.stretch_max);
       if (std::abs(s / active_.last_value - 1.0) >= o_.min_scale_change) {
         active_.last_value = s;
@@ -276,7 +287,8 @@ void GestureRecognizer::continue_active(double dt) {
 
 // Advances one candidate: arms it when its condition is seen false, times its dwell while it
 // holds and nothing blocks it. Returns true when it may engage now.
-bool GestureRecognizer::step(Candidate& c, bool condition, bool observed, double dwell) {
+bool GestureRecognizer::step(Candidate& c, bool condition, bool observed, double dwell, bool unknown) {
+  if (unknown) return false;  // a hand it needs blinked out: neither advance nor reset its dwell
   if (!condition) {
     if (observed) c.armed = true;
     c.holding = false;
@@ -289,6 +301,8 @@ bool GestureRecognizer::step(Candidate& c, bool condition, bool observed, double
   if (!c.holding) {
     c.holding = true;
     c.since = t_;
+    c.sum.setZero();
+    c.count = 0;
   }
   return t_ - c.since >= dwell;
 }
@@ -297,12 +311,17 @@ void GestureRecognizer::engage() {
   const HandFeatures& l = H(Side::Left);
   const HandFeatures& r = H(Side::Right);
   const bool both = l.present && r.present;
+  // A hand lost for no longer than tracking_grace "blinked": conditions that need it are unknown.
+  const std::array<bool, 2> blink{!l.present && l.lost_for <= o_.tracking_grace,
+                                  !r.present && r.lost_for <= o_.tracking_grace};
+  const bool blink_both = (blink[L] || blink[R]) && (l.present || blink[L]) && (r.present || blink[R]);
 
   // Stretch: both hands pinching, far enough apart.
   bool stretch = false;
   if (o_.enable_stretch && both && l.pinching && r.pinching && l.pinch_known && r.pinch_known)
     stretch = (r.pinch_point - l.pinch_point).norm() >= o_.stretch_min_distance;
-  const bool go_stretch = step(stretch_, stretch, both, o_.stretch_dwell);
+  const bool go_stretch = step(stretch_, stretch, both, o_.stretch_dwell, blink_both);
+  if (stretch) stretch_.accumulate(r.pinch_point - l.pinch_point, t_, o_.stretch_dwell);
 
   // Rotation: both open, palms facing, at a sensible distance, both still.
   bool rotation = false;
@@ -310,43 +329,53 @@ void GestureRecognizer::engage() {
     const double d = (r.palm_position - l.palm_position).norm();
     rotation = d >= o_.rotation_min_distance && d <= o_.rotation_max_distance;
   }
-  const bool go_rotation = step(rotation_, rotation, both, o_.rotation_dwell);
+  const bool go_rotation = step(rotation_, rotation, both, o_.rotation_dwell, blink_both);
+  if (rotation) rotation_.accumulate(r.palm_position - l.palm_position, t_, o_.rotation_dwell);
 
   // Finger-drag: the drag hand pointing, its index tip in view.
   const HandFeatures& dh = H(o_.drag_hand);
   const bool drag = o_.enable_drag && dh.present && dh.pointing && dh.index_tip_known &&
                     (!o_.drag_requires_view || !view_.valid || view_.contains(dh.index_tip, o_.view_margin));
-  const bool go_drag = step(drag_, drag, dh.present, o_.drag_dwell);
+  const bool go_drag = step(drag_, drag, dh.present, o_.drag_dwell, blink[static_cast<std::size_t>(o_.drag_hand)]);
+  if (drag) drag_.accumulate(dh.index_tip, t_, o_.drag_dwell);
 
-  // Scaling: exactly one hand in the middle of the view, still, open or a fist, at arm's length.
+  // Scaling: exactly one hand in the middle of the view, raised, still, open or a fist, at arm's
+  // length.
   std::array<bool, 2> go_scale{};
   for (std::size_t h = 0; h < 2; ++h) {
     const HandFeatures& f = trackers_[h].features();
     const HandFeatures& other = trackers_[1 - h].features();
     bool scale = false;
+    // The hand must stay within view_centre.enter all through the dwell (centre_ alone, with its
+    // hysteresis, would accept a hand that passed through the centre and paused beside it).
     if (o_.enable_scaling && view_.valid && f.present && f.palm_known && (f.open || f.fist) && centre_[h] &&
-        f.still && !(other.present && centre_[1 - h])) {
+        view_.angle_from_centre(f.palm_position) <= o_.view_centre.enter && f.still && f.raised &&
+        !(other.present && centre_[1 - h])) {
       const double d = (f.palm_position - view_.position).norm();
       scale = d >= o_.scale_min_distance && d <= o_.scale_max_distance &&
               view_.contains(f.palm_position, o_.view_margin);
     }
-    go_scale[h] = step(scale_[h], scale, f.present, o_.scale_dwell);
+    go_scale[h] = step(scale_[h], scale, f.present, o_.scale_dwell, blink[h]);
   }
 
   if (active_.on) return;
   if (go_stretch) {
     begin(GestureKind::Stretch, Side::Right, true);
-    const Eigen::Vector3d u = r.pinch_point - l.pinch_point;
+    const Eigen::Vector3d u = stretch_.mean(r.pinch_point - l.pinch_point);
     active_.start = u.normalized();
     active_.d0 = u.norm();
+    // The pinch points in their palms' frames, placed so that their distance is the mean's.
+    const Eigen::Vector3d c = 0.5 * (l.pinch_point + r.pinch_point);
+    active_.local[L] = l.palm_orientation.conjugate() * (c - 0.5 * u - l.palm_position);
+    active_.local[R] = r.palm_orientation.conjugate() * (c + 0.5 * u - r.palm_position);
     stretch_.armed = false;
   } else if (go_rotation) {
     begin(GestureKind::Rotation, Side::Right, true);
-    active_.start = active_.last = (r.palm_position - l.palm_position).normalized();
+    active_.start = active_.last = rotation_.mean(r.palm_position - l.palm_position).normalized();
     rotation_.armed = false;
   } else if (go_drag) {
     begin(GestureKind::FingerDrag, o_.drag_hand, false);
-    active_.start = dh.index_tip;
+    active_.start = drag_.mean(dh.index_tip);
     active_.last.setZero();
     drag_.armed = false;
   } else if (go_scale[R] || go_scale[L]) {
@@ -368,11 +397,13 @@ void GestureRecognizer::discrete() {
 
     // Swipe: strokes of vertical palm speed; one swipe per stroke.
     SwipeState& s = swipe_[h];
-    if (!f.present || !f.palm_known || f.discontinuity) {
+    if (!f.present && f.lost_for <= o_.tracking_grace) {
+      // Blinked out: the stroke holds.
+    } else if (!f.present || !f.palm_known || f.discontinuity) {
       s = SwipeState{};
     } else {
-      const bool pose = f.open && f.palm_down &&
-                        (!o_.swipe_requires_view || !view_.valid || view_.contains(f.palm_position));
+      const bool pose = f.open && f.palm_down;
+      const bool seen = !o_.swipe_requires_view || !view_.valid || view_.contains(f.palm_position);
       if (pose && !s.pose) s.pose_since = t_;
       s.pose = pose;
       const double vy = f.palm_velocity.dot(up);
@@ -382,12 +413,17 @@ void GestureRecognizer::discrete() {
       if (s.dir == 0 && std::abs(vy) >= o_.swipe_speed.leave) {
         s.dir = dir;
         s.start_height = f.palm_position.dot(up);
+        s.start_t = t_;
         s.fired = false;
       }
       const bool returning = s.dir == -last_swipe_dir_ && t_ - last_swipe_t_ < o_.swipe_return_window;
-      if (o_.enable_swipe && s.dir != 0 && !s.fired && pose && t_ - s.pose_since >= o_.swipe_pose_dwell &&
+      const bool high_enough = !view_.valid || s.start_height >= view_.position.dot(up) - o_.swipe_max_below_eyes;
+      // The pose must have been held for its dwell before the stroke began: a hand that opens on
+      // the way (a reach lifting off a desk) is not swiping.
+      if (o_.enable_swipe && s.dir != 0 && !s.fired && pose && seen && s.start_t - s.pose_since >= o_.swipe_pose_dwell &&
           std::abs(vy) >= o_.swipe_speed.enter && std::abs(vy) >= o_.swipe_dominance * vh &&
-          std::abs(f.palm_position.dot(up) - s.start_height) >= o_.swipe_min_travel && !returning && !blocked()) {
+          std::abs(f.palm_position.dot(up) - s.start_height) >= o_.swipe_min_travel && high_enough && !returning &&
+          !blocked()) {
         s.fired = true;
         last_swipe_t_ = t_;
         last_swipe_dir_ = s.dir;
@@ -402,7 +438,8 @@ void GestureRecognizer::discrete() {
 
     // Select: one pinch, held for select_dwell while the other hand does not pinch.
     if (!f.pinching) pinch_consumed_[h] = false;
-    if (active_.on && f.pinching) pinch_consumed_[h] = true;
+    // Pinches that overlap each other (a stretch, or its release) or a gesture never select.
+    if (f.pinching && (active_.on || other.pinching)) pinch_consumed_[h] = true;
     if (o_.enable_select && f.present && f.pinching && !pinch_consumed_[h] && !other.pinching &&
         t_ - f.pinch_since >= o_.select_dwell && !blocked()) {
       pinch_consumed_[h] = true;

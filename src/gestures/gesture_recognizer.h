@@ -4,22 +4,23 @@
 // (core/command.h), so gesture edits are undoable and scriptable like every other edit.
 //
 // Gestures (engage after a dwell -> perform -> disengage; docs/gestures.md has the details):
-//   finger-drag   right index extended, other fingers curled        translate d (d = index tip
-//                                                                  displacement since engage)
-//                 ends when the hand opens (or otherwise leaves the pose)
-//   rotation      both hands open, palms facing each other          rotate a_s a_e (palm-to-palm
-//                                                                  axis at engage, and now)
-//                 ends when a hand closes or the palms stop facing; repeat for large rotations
-//   scaling       one hand still in the middle of the view, open    scale s, s grows (open) or
-//                 or a fist                                        shrinks (fist) per second
-//                 ends when the hand leaves the field of view
-//   swipe         one open hand, palm down, moving vertically      next level (down) /
-//                                                                  previous level (up)
-//   select        a pinch (thumb and index tips together)          select
-//   stretch       both hands pinching                               stretch s ax ay az selection
-//                                                                  (axis between the pinches at
-//                                                                  engage, s = distance ratio)
-//   ends when either pinch opens
+//   finger-drag  the right index extended, the other fingers curled, its tip in view
+//                -> translate d, d = the index tip's displacement since engage (x drag_gain)
+//                ends when the hand leaves the pose (opens)
+//   rotation     both hands open, palms facing each other, still
+//                -> rotate a_s a_e: the palm-to-palm axis at engage, and now
+//                ends when a hand closes or the palms stop facing; repeat for large rotations
+//   scaling      one hand raised and still in the middle of the view, open or a fist
+//                -> scale s: s grows (open) or shrinks (fist) by scale_rate per second
+//                ends when the hand leaves the field of view
+//   swipe        one open hand, palm down, held, then moved up or down briskly
+//                -> next level (down) / previous level (up), once per stroke
+//   select       a pinch (thumb and index tips together), the other hand not pinching
+//                -> select (the hovered target), once per pinch
+//   stretch      both hands pinching
+//                -> stretch s ax ay az selection: the axis between the pinches at engage,
+//                s = their distance now / at engage (the pinch points ride on the palms)
+//                ends when either pinch opens
 // At most one continuous gesture (drag, rotation, scaling, stretch) is active at a time; swipe
 // and select are instantaneous and happen only while none is.
 //
@@ -113,12 +114,26 @@ public:
   const HandTracker& tracker(Side s) const { return trackers_[static_cast<std::size_t>(s)]; }
   const GestureOptions& options() const { return o_; }
   double time() const { return t_; }  ///< the last frame's t
+  /// min over both hands of cos(palm normal, direction to the other palm): 1 facing, -1 away; last known.
+  double palms_facing() const { return facing_value_; }
 
 private:
   struct Candidate {
     bool armed = false;    ///< its condition was seen false since it last engaged
     bool holding = false;  ///< its condition holds, unblocked, since `since`
     double since = 0.0;
+    /// The gesture's starting quantity (drag: index tip; rotation, stretch: the vector between
+    /// the hands) summed over the second half of the dwell: its mean is the start, with a
+    /// quarter of one frame's jitter at 90 Hz.
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int count = 0;
+    void accumulate(const Eigen::Vector3d& v, double t, double dwell) {
+      if (holding && t - since >= 0.5 * dwell) {
+        sum += v;
+        ++count;
+      }
+    }
+    Eigen::Vector3d mean(const Eigen::Vector3d& fallback) const { return count > 0 ? Eigen::Vector3d(sum / count) : fallback; }
   };
   struct Active {
     bool on = false;
@@ -129,6 +144,8 @@ private:
     Eigen::Vector3d start = Eigen::Vector3d::Zero();  ///< drag: tip; rotation: a_s; stretch: axis
     Eigen::Vector3d last = Eigen::Vector3d::Zero();   ///< drag: d; rotation: a_e
     double d0 = 1.0;                   ///< stretch: pinch distance at engage
+    /// stretch: each pinch point in its palm's frame at engage (left, right)
+    std::array<Eigen::Vector3d, 2> local{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
     double log_s = 0.0;                ///< scaling: log of the factor
     double last_value = 1.0;           ///< scaling, stretch: the last emitted factor
     bool has_command = false;
@@ -139,6 +156,7 @@ private:
     double pose_since = 0.0;
     int dir = 0;               ///< +1 up, -1 down, 0 no stroke
     double start_height = 0.0; ///< m along up, at the stroke's start
+    double start_t = 0.0;      ///< s, the stroke's start
     bool fired = false;
   };
 
@@ -152,7 +170,7 @@ private:
   void engage();
   void discrete();
   bool blocked() const { return active_.on || t_ < refractory_until_; }
-  bool step(Candidate& c, bool condition, bool observed, double dwell);
+  bool step(Candidate& c, bool condition, bool observed, double dwell, bool unknown);
   const HandFeatures& H(Side s) const { return hand(s); }
 
   GestureOptions o_;
@@ -162,6 +180,7 @@ private:
   double t_ = 0.0;
   double refractory_until_ = -1e300;
   bool facing_ = false;
+  double facing_value_ = -1.0;
   std::array<bool, 2> centre_{};
   Candidate drag_, rotation_, stretch_;
   std::array<Candidate, 2> scale_{};

@@ -28,11 +28,17 @@ HandTracker::HandTracker(Side side, const GestureOptions& options) : side_(side)
 
 void HandTracker::set_options(const GestureOptions& options) {
   o_ = options;
-  for (OneEuroFilter& f : filters_) f.set_parameters(o_.filter);
+  for (OneEuroFilter& f : filters_) f.set_parameters(o_.shape_filter);
+  anchor_.set_parameters(o_.filter);
+  rotation_.set_parameters(o_.rotation_filter);
 }
 
 void HandTracker::reset() {
   for (OneEuroFilter& f : filters_) f.reset();
+  anchor_.reset();
+  rotation_.reset();
+  palm_from_wrist_.setZero();
+  palm_from_wrist_known_ = false;
   usable_.fill(false);
   ever_present_ = was_present_ = false;
   velocity_started_ = false;
@@ -42,14 +48,17 @@ void HandTracker::reset() {
 
 void HandTracker::restart_filters() {
   for (OneEuroFilter& f : filters_) f.reset();
+  anchor_.reset();
+  rotation_.reset();
   usable_.fill(false);
   velocity_started_ = false;
   // States measured on the old track say nothing about the new one.
   for (FingerState& s : f_.fingers) s = FingerState{};
-  f_.grab_known = f_.fist = f_.open = f_.pointing = false;
+  f_.grab_known = f_.fist = f_.open = f_.pointing = f_.open_firm = f_.pointing_firm = false;
   f_.pinch_known = f_.pinching = false;
   pinch_armed_ = false;
-  f_.palm_known = f_.palm_down = f_.still = false;
+  f_.palm_known = f_.palm_down = f_.still = f_.orientation_known = false;
+  f_.direction_known = f_.raised = false;
   f_.index_tip_known = false;
   f_.palm_velocity.setZero();
 }
@@ -62,13 +71,15 @@ bool HandTracker::sane(const JointLocation& j) const {
 
 const HandFeatures& HandTracker::update(const HandFrame& frame, double t) {
   f_.discontinuity = false;
-  // The reference joint for the sanity check of the others: the wrist, else the palm.
-  const JointLocation* ref = nullptr;
-  if (frame.active) {
-    if (sane(frame[HandJoint::Wrist])) ref = &frame[HandJoint::Wrist];
-    else if (sane(frame[HandJoint::Palm])) ref = &frame[HandJoint::Palm];
-  }
-  if (ref == nullptr) {
+  // The anchor, the point the hand's motion is measured by: the palm joint, or the wrist carried
+  // to where the palm is relative to it. The two are rigidly joined, so when both are there and
+  // disagree by more than max_rigid_mismatch one of them is a glitch: take the one nearer to where
+  // the anchor should be now.
+  const JointLocation& P = frame[HandJoint::Palm];
+  const JointLocation& Wr = frame[HandJoint::Wrist];
+  const bool palm_sane = frame.active && sane(P);
+  const bool wrist_sane = frame.active && sane(Wr) && palm_from_wrist_known_;
+  if (!palm_sane && !wrist_sane) {
     f_.present = false;
     f_.lost_for = ever_present_ ? t - last_present_t_ : std::numeric_limits<double>::infinity();
     was_present_ = false;
@@ -76,14 +87,34 @@ const HandFeatures& HandTracker::update(const HandFrame& frame, double t) {
     last_t_ = t;
     return f_;
   }
+  const Eigen::Vector3d from_wrist = Wr.position + palm_from_wrist_;
+  Eigen::Vector3d anchor = palm_sane ? P.position : from_wrist;
+  if (palm_sane && frame.active && sane(Wr)) {
+    const Eigen::Vector3d offset = P.position - Wr.position;
+    if (!palm_from_wrist_known_ || (P.position - from_wrist).norm() <= o_.max_rigid_mismatch) {
+      // Consistent: follow the offset (slowly, 2 Hz: it is rigid; only the jitter changes it).
+      palm_from_wrist_ = palm_from_wrist_known_
+                             ? Eigen::Vector3d(palm_from_wrist_ + OneEuroFilter::alpha(2.0, t - last_t_) * (offset - palm_from_wrist_))
+                             : offset;
+      palm_from_wrist_known_ = true;
+      mismatch_since_ = t;
+    } else if (t - mismatch_since_ > o_.joint_hold) {
+      palm_from_wrist_ = offset;  // a lasting change is no glitch: accept it
+      mismatch_since_ = t;
+    } else if (anchor_.initialised()) {
+      const Eigen::Vector3d expected = anchor_.value() + f_.palm_velocity * (t - last_t_);
+      if ((from_wrist - expected).norm() < (P.position - expected).norm()) anchor = from_wrist;
+    }
+  }
 
   // A new track after a long loss (or a long gap between frames), or a jump on reacquisition.
   if (ever_present_) {
     const double gap = t - last_present_t_;
     bool restart = gap > o_.tracking_grace;
     if (!restart && !was_present_) {
-      const std::size_t r = ref == &frame[HandJoint::Wrist] ? at(HandJoint::Wrist) : at(HandJoint::Palm);
-      restart = filters_[r].initialised() && (ref->position - filters_[r].value()).norm() > o_.reacquire_jump;
+      // Farther than a hand can move while unseen: the runtime re-localised it.
+      restart = anchor_.initialised() &&
+                (anchor - anchor_.value()).norm() > o_.reacquire_jump + o_.max_hand_speed * gap;
     }
     if (restart) {
       restart_filters();
@@ -95,26 +126,40 @@ const HandFeatures& HandTracker::update(const HandFrame& frame, double t) {
   f_.present = true;
   f_.lost_for = 0.0;
 
-  // Filter every usable joint; skip the invalid, the far-fetched and one-frame spikes.
+  // The hand's motion and its shape are filtered apart: the palm (anchor) and its orientation
+  // in the world, every joint in the palm's frame. A fast or turning hand then lags as one rigid
+  // piece: joints whose filters restarted after a dropout do not lag less than their neighbours,
+  // and a finger does not seem to bend while the hand turns, as it would if each joint lagged by
+  // its own amount in world coordinates; a joint held through a dropout moves with the hand.
+  // Joints are taken into the palm frame with the measured orientation and brought back with the
+  // filtered one, so orientation jitter cancels to first order instead of shaking the fingers.
+  const Eigen::Vector3d& anchor_hat = anchor_.filter(anchor, t);
+  const double qn = P.orientation.norm();
+  const bool orientation_ok = P.orientation_valid() && std::isfinite(qn) && qn > 0.5 && qn < 1.5;
+  if (orientation_ok) rotation_.filter(P.orientation, t);
+  const Eigen::Quaterniond to_local = (orientation_ok ? P.orientation.normalized() : rotation_.value()).conjugate();
+  const Eigen::Quaterniond& to_world = rotation_.value();
   for (std::size_t j = 0; j < frame.joints.size(); ++j) {
     const JointLocation& J = frame.joints[j];
     OneEuroFilter& F = filters_[j];
-    bool take = sane(J) && (J.position - ref->position).norm() <= o_.max_joint_distance;
+    bool take = sane(J) && (J.position - anchor).norm() <= o_.max_joint_distance;
+    const Eigen::Vector3d rel = to_local * (J.position - anchor);
     if (take && F.initialised()) {
       const double since = t - last_valid_[j];
       if (since > o_.joint_hold) {
         F.reset();  // stale: start again from this sample
-      } else if ((J.position - F.value()).norm() > o_.max_joint_jitter + o_.max_joint_speed * since) {
-        take = false;
+      } else if ((rel - F.value()).norm() > o_.max_joint_jitter + o_.max_joint_speed * since) {
+        take = false;  // a one-frame spike
       }
     }
     if (take) {
-      x_[j] = F.filter(J.position, t);
+      F.filter(rel, t);
       last_valid_[j] = t;
       usable_[j] = true;
     } else {
       usable_[j] = usable_[j] && F.initialised() && t - last_valid_[j] <= o_.joint_hold;
     }
+    if (F.initialised()) x_[j] = anchor_hat + to_world * F.value();
   }
   compute_features(frame, t);
   last_t_ = t;
@@ -132,12 +177,12 @@ void HandTracker::compute_features(const HandFrame& frame, double t) {
   const bool across_known = ok(HandJoint::IndexProximal) && ok(HandJoint::LittleProximal);
   if (across_known) across = (X(HandJoint::IndexProximal) - X(HandJoint::LittleProximal)).normalized();
 
-  // Palm position: the palm joint, else halfway from the wrist to the middle knuckle.
-  bool palm_known = true;
-  Eigen::Vector3d palm;
-  if (ok(HandJoint::Palm)) palm = X(HandJoint::Palm);
-  else if (ok(HandJoint::Wrist) && ok(HandJoint::MiddleProximal)) palm = 0.5 * (X(HandJoint::Wrist) + X(HandJoint::MiddleProximal));
-  else palm_known = false;
+  // Palm position: the filtered anchor (the palm joint, or the wrist carried to it); its
+  // orientation: the filtered palm orientation.
+  const bool palm_known = anchor_.initialised();
+  const Eigen::Vector3d palm = anchor_.value();
+  f_.orientation_known = rotation_.initialised();
+  f_.palm_orientation = rotation_.value();
 
   // Palm normal: from positions where they are usable, else from the palm orientation (-Y).
   bool normal_known = false;
@@ -210,6 +255,10 @@ void HandTracker::compute_features(const HandFrame& frame, double t) {
   // Derived states follow their fingers' hysteretic states, so they switch with hysteresis too.
   f_.open = F[1].extended && F[2].extended && F[3].extended && F[4].extended && !F[0].curled;
   f_.pointing = F[1].extended && F[2].curled && F[3].curled && F[4].curled;
+  const double ext = o_.finger_extended.enter, cur = o_.finger_curled.enter;
+  f_.open_firm = f_.open && F[1].curl <= ext && F[2].curl <= ext && F[3].curl <= ext && F[4].curl <= ext &&
+                 F[0].curl < o_.thumb_curled.leave;
+  f_.pointing_firm = f_.pointing && F[1].curl <= ext && F[2].curl >= cur && F[3].curl >= cur && F[4].curl >= cur;
 
   // Pinch: only after the hand has been seen open (a hand that arrives pinched, holding a pen,
   // says nothing), and not in a fist.
@@ -227,6 +276,15 @@ void HandTracker::compute_features(const HandFrame& frame, double t) {
     }
     if (!f_.pinching) pinch_armed_ = pinch_armed_ || f_.pinch_distance >= o_.pinch.leave;
     if (f_.pinching) pinch_armed_ = false;
+  }
+
+  f_.direction_known = ok(HandJoint::Wrist) && ok(HandJoint::MiddleProximal);
+  if (f_.direction_known) {
+    const Eigen::Vector3d d = X(HandJoint::MiddleProximal) - X(HandJoint::Wrist);
+    if (d.norm() > 1e-9) {
+      f_.direction = d.normalized();
+      f_.raised = o_.hand_raised.above(f_.raised, f_.direction.dot(o_.up.normalized()));
+    }
   }
 
   f_.index_tip_known = ok(HandJoint::IndexTip);

@@ -1,6 +1,9 @@
 #pragma once
 // Per-hand shape features for gesture recognition, from the 26 joints of one hand per frame:
-// joint positions through the 1€ filter (Casiez et al. 2012), then per-finger curl, grab
+// joint positions through the 1€ filter (Casiez et al. 2012) -- the palm's position and
+// orientation in the world, every joint in the palm's frame, so the hand's motion and its
+// shape are smoothed apart --
+// then per-finger curl, grab
 // strength, pinch distance, the palm's position, normal and velocity, each with its hysteretic
 // state (gesture_options.h).
 //
@@ -41,6 +44,8 @@ struct HandFeatures {
   bool fist = false;           ///< hysteretic on grab
   bool open = false;           ///< index .. little extended and the thumb not curled
   bool pointing = false;       ///< index extended, middle, ring and little curled
+  bool open_firm = false;      ///< open, with every finger inside the `enter` thresholds
+  bool pointing_firm = false;  ///< pointing, with every finger inside the `enter` thresholds
 
   double pinch_distance = 1.0; ///< m, thumb tip to index tip; last known
   bool pinch_known = false;
@@ -52,8 +57,16 @@ struct HandFeatures {
   Eigen::Vector3d palm_position = Eigen::Vector3d::Zero();  ///< m, filtered; last known
   Eigen::Vector3d palm_normal = Eigen::Vector3d(0, -1, 0);  ///< unit, out of the palm; last known
   Eigen::Vector3d palm_velocity = Eigen::Vector3d::Zero();  ///< m/s, low-passed; last known
+  /// The palm's orientation (hand.h conventions), filtered; identity until the runtime gives one.
+  /// palm_position + palm_orientation * p carries a point p fixed in the hand to the world.
+  Eigen::Quaterniond palm_orientation = Eigen::Quaterniond::Identity();
+  bool orientation_known = false;
   bool palm_down = false;      ///< hysteretic on palm_normal . -up
   bool still = false;          ///< hysteretic on |palm_velocity|
+
+  bool direction_known = false;
+  Eigen::Vector3d direction = Eigen::Vector3d(0, 0, -1);  ///< unit, wrist to middle knuckle; last known
+  bool raised = false;         ///< hysteretic on direction . up (options.hand_raised)
 
   bool index_tip_known = false;
   Eigen::Vector3d index_tip = Eigen::Vector3d::Zero();  ///< m, filtered; last known
@@ -84,7 +97,12 @@ private:
 
   Side side_;
   GestureOptions o_;
-  std::array<OneEuroFilter, kJointCount> filters_{};
+  OneEuroFilter anchor_;                             ///< the palm, in the world
+  OneEuroRotationFilter rotation_;                   ///< the palm's orientation
+  Eigen::Vector3d palm_from_wrist_ = Eigen::Vector3d::Zero();  ///< m, world: palm minus wrist
+  bool palm_from_wrist_known_ = false;
+  double mismatch_since_ = 0.0;  ///< s, the last time palm and wrist agreed
+  std::array<OneEuroFilter, kJointCount> filters_{};  ///< each joint relative to the anchor
   std::array<Eigen::Vector3d, kJointCount> x_{};
   std::array<double, kJointCount> last_valid_{};
   std::array<bool, kJointCount> usable_{};

@@ -12,24 +12,6 @@
 namespace semcage::gestures {
 namespace {
 
-// "'tok'" for messages: printable bytes as they are, others as \xNN, long tokens shortened.
-std::string quote(std::string_view t) {
-  std::string s = "'";
-  const std::size_t n = std::min<std::size_t>(t.size(), 40);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto c = static_cast<unsigned char>(t[i]);
-    if (c >= 32 && c < 127) {
-      s += static_cast<char>(c);
-    } else {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\x%02x", c);
-      s += b;
-    }
-  }
-  if (t.size() > n) s += "...";
-  return s + "'";
-}
-
 std::string num(double v) {
   char b[32];
   const auto r = std::to_chars(b, b + sizeof b, v);
@@ -49,8 +31,13 @@ public:
     return pos_ >= text_.size();
   }
   std::string_view word(const char* what) {
+    const std::string_view w = token();
+    if (w.empty()) fail(std::string("expected ") + what + ", got the end of the line");
+    return w;
+  }
+  /// The next token; empty at the end of the line.
+  std::string_view token() {
     skip();
-    if (pos_ >= text_.size()) fail(std::string("expected ") + what + ", got the end of the line");
     const std::size_t b = pos_;
     while (pos_ < text_.size() && text_[pos_] != ' ' && text_[pos_] != '\t') ++pos_;
     return text_.substr(b, pos_ - b);
@@ -59,21 +46,26 @@ public:
     const std::string_view w = word(what);
     if (w != k) fail(std::string("expected ") + what + ", got " + quote(w));
   }
-  double number(const char* what) {
-    const std::string_view w = word(what);
+  /// `what` names the value in errors: a string, or a callable that builds one (only then).
+  template <class What>
+  double number(const What& what) {
+    const std::string_view w = token();
+    if (w.empty()) fail("expected a number for " + name(what) + ", got the end of the line");
     double v = 0.0;
     const auto r = std::from_chars(w.data(), w.data() + w.size(), v);
     if (r.ec != std::errc() || r.ptr != w.data() + w.size())
-      fail(std::string("expected a number for ") + what + ", got " + quote(w));
-    if (!std::isfinite(v)) fail(std::string(what) + " must be finite, got " + quote(w));
+      fail("expected a number for " + name(what) + ", got " + quote(w));
+    if (!std::isfinite(v)) fail(name(what) + " must be finite, got " + quote(w));
     return v;
   }
-  long long integer(const char* what) {
-    const std::string_view w = word(what);
+  template <class What>
+  long long integer(const What& what) {
+    const std::string_view w = token();
+    if (w.empty()) fail("expected an integer for " + name(what) + ", got the end of the line");
     long long v = 0;
     const auto r = std::from_chars(w.data(), w.data() + w.size(), v);
     if (r.ec != std::errc() || r.ptr != w.data() + w.size())
-      fail(std::string("expected an integer for ") + what + ", got " + quote(w));
+      fail("expected an integer for " + name(what) + ", got " + quote(w));
     return v;
   }
   bool dash() {
@@ -87,6 +79,11 @@ public:
   }
 
 private:
+  static std::string name(const char* what) { return what; }
+  template <class F>
+  static std::string name(const F& what) {
+    return what();
+  }
   void skip() {
     while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t')) ++pos_;
   }
@@ -104,6 +101,16 @@ bool blank_or_comment(std::string_view s) {
   return true;
 }
 
+// "left thumb tip qx": built only when an error needs it.
+struct JointLabel {
+  const char* hand;
+  int joint;
+  const char* field;
+  std::string str() const {
+    return std::string(hand) + " " + std::string(joint_name(joint)) + (field[0] ? " " : "") + field;
+  }
+};
+
 void read_hand(Tokens& tk, HandFrame& hand, const char* name, const HandStreamLimits& lim) {
   if (tk.dash()) {
     hand.active = false;
@@ -115,34 +122,29 @@ void read_hand(Tokens& tk, HandFrame& hand, const char* name, const HandStreamLi
     tk.fail(std::string("the ") + name + " hand must have 26 joints (XR_HAND_JOINT_COUNT_EXT) or be '-', got " +
             quote(count));
   hand.active = true;
-  char what[96];
+  static const char* kFields[] = {"x", "y", "z", "qx", "qy", "qz", "qw", "radius"};
   for (int j = 0; j < kJointCount; ++j) {
     JointLocation& J = hand.joints[static_cast<std::size_t>(j)];
-    const std::string joint = std::string(name) + " " + std::string(joint_name(j));
-    auto field = [&](const char* f) {
-      std::snprintf(what, sizeof what, "%s %s", joint.c_str(), f);
-      return what;
-    };
-    for (int k = 0; k < 3; ++k) J.position[k] = tk.number(field(k == 0 ? "x" : k == 1 ? "y" : "z"));
-    const double qx = tk.number(field("qx")), qy = tk.number(field("qy")), qz = tk.number(field("qz")),
-                 qw = tk.number(field("qw"));
-    J.orientation = Eigen::Quaterniond(qw, qx, qy, qz);
-    J.radius = tk.number(field("radius"));
-    const long long flags = tk.integer(field("flags"));
+    double v[8];
+    for (int k = 0; k < 8; ++k) v[k] = tk.number([&] { return JointLabel{name, j, kFields[k]}.str(); });
+    J.position = Eigen::Vector3d(v[0], v[1], v[2]);
+    J.orientation = Eigen::Quaterniond(v[6], v[3], v[4], v[5]);
+    J.radius = v[7];
+    const long long flags = tk.integer([&] { return JointLabel{name, j, "flags"}.str(); });
+    const auto label = [&] { return JointLabel{name, j, ""}.str(); };
     if (flags < 0 || flags > static_cast<long long>(joint_flags::kAll))
-      tk.fail(joint + " flags must be in 0..15 (XrSpaceLocationFlags), got " + std::to_string(flags));
+      tk.fail(label() + " flags must be in 0..15 (XrSpaceLocationFlags), got " + std::to_string(flags));
     J.flags = static_cast<std::uint32_t>(flags);
     if (J.position_valid()) {
       if (J.position.cwiseAbs().maxCoeff() > lim.max_abs_coordinate)
-        tk.fail(joint + " position is more than " + num(lim.max_abs_coordinate) + " m from the origin, got (" +
+        tk.fail(label() + " position is more than " + num(lim.max_abs_coordinate) + " m from the origin, got (" +
                 num(J.position.x()) + " " + num(J.position.y()) + " " + num(J.position.z()) + ")");
       if (J.radius < 0.0 || J.radius > lim.max_radius)
-        tk.fail(joint + " radius must be in [0, " + num(lim.max_radius) + "] m, got " + num(J.radius));
+        tk.fail(label() + " radius must be in [0, " + num(lim.max_radius) + "] m, got " + num(J.radius));
     }
     if (J.orientation_valid()) {
       const double n = J.orientation.norm();
-      if (!(n >= 0.5 && n <= 1.5))
-        tk.fail(joint + " orientation must be a unit quaternion, got norm " + num(n));
+      if (!(n >= 0.5 && n <= 1.5)) tk.fail(label() + " orientation must be a unit quaternion, got norm " + num(n));
     }
   }
 }
@@ -162,7 +164,7 @@ HandStreamReader::HandStreamReader(std::istream& in, std::string source, HandStr
     const long long version = tk.integer("the format version");
     if (version != kHandStreamVersion)
       tk.fail("unsupported hand stream version " + std::to_string(version) + " (this reader reads version 1)");
-    if (!tk.at_end()) tk.fail("unexpected " + quote(tk.word("")) + " after the header");
+    if (!tk.at_end()) tk.fail("unexpected " + quote(tk.token()) + " after the header");
     return;
   }
   throw InputError(source_, "empty hand stream: expected the header 'semcage-hands 1'");
@@ -231,7 +233,7 @@ bool HandStreamReader::next(TrackingFrame& frame) {
     read_hand(tk, frame.left, "left", limits_);
     tk.keyword("right", "'right' and the right hand");
     read_hand(tk, frame.right, "right", limits_);
-    if (!tk.at_end()) tk.fail("unexpected " + quote(tk.word("")) + " after the right hand");
+    if (!tk.at_end()) tk.fail("unexpected " + quote(tk.token()) + " after the right hand");
     have_previous_ = true;
     previous_t_ = frame.t;
     ++frames_;

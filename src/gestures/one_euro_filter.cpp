@@ -30,4 +30,28 @@ const Eigen::Vector3d& OneEuroFilter::filter(const Eigen::Vector3d& x, double t)
   return x_;
 }
 
+const Eigen::Quaterniond& OneEuroRotationFilter::filter(const Eigen::Quaterniond& q_in, double t) {
+  Eigen::Quaterniond q = q_in.normalized();
+  if (!initialised_) {
+    initialised_ = true;
+    t_ = t;
+    q_ = q;
+    w_.setZero();
+    return q_;
+  }
+  const double dt = t - t_;
+  if (!(dt > 0.0)) return q_;
+  if (q.dot(q_) < 0.0) q.coeffs() = -q.coeffs();  // the nearer of q and -q
+  // The angular velocity as a vector (axis x angle / dt), low-passed as a vector so that jitter,
+  // which points every way, averages out instead of adding up.
+  const Eigen::AngleAxisd step(q * q_.conjugate());
+  const Eigen::Vector3d w = step.axis() * (step.angle() / dt);
+  if (std::isfinite(w.x()) && std::isfinite(w.y()) && std::isfinite(w.z()))
+    w_ += OneEuroFilter::alpha(p_.d_cutoff, dt) * (w - w_);
+  const double cutoff = p_.min_cutoff + p_.beta * w_.norm();
+  q_ = q_.slerp(OneEuroFilter::alpha(cutoff, dt), q).normalized();
+  t_ = t;
+  return q_;
+}
+
 }  // namespace semcage::gestures

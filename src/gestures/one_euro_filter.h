@@ -17,6 +17,7 @@
 // so irregular frame times (and dropped frames) are handled as the paper intends.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace semcage::gestures {
 
@@ -54,6 +55,32 @@ private:
   double t_ = 0.0;
   Eigen::Vector3d x_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d dx_ = Eigen::Vector3d::Zero();
+};
+
+/// The 1€ filter on an orientation (an extension of the paper's scheme to rotations): the
+/// speed is the angular speed (rad/s) of the incoming quaternions, low-passed at d_cutoff; the
+/// estimate moves towards each sample by slerp with the adaptive smoothing factor. `beta` is in
+/// Hz per (rad/s). Never allocates.
+class OneEuroRotationFilter {
+public:
+  OneEuroRotationFilter() = default;
+  explicit OneEuroRotationFilter(const OneEuroParameters& p) : p_(p) {}
+
+  void set_parameters(const OneEuroParameters& p) { p_ = p; }
+  void reset() { initialised_ = false; }
+  bool initialised() const { return initialised_; }
+
+  /// Filters the unit quaternion q taken at time t (s); q and -q are the same rotation.
+  const Eigen::Quaterniond& filter(const Eigen::Quaterniond& q, double t);
+  const Eigen::Quaterniond& value() const { return q_; }
+  double angular_speed() const { return w_.norm(); }  ///< rad/s, low-passed at d_cutoff
+
+private:
+  OneEuroParameters p_;
+  bool initialised_ = false;
+  double t_ = 0.0;
+  Eigen::Quaterniond q_ = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d w_ = Eigen::Vector3d::Zero();  ///< rad/s
 };
 
 }  // namespace semcage::gestures
