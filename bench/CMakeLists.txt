@@ -22,3 +22,10 @@ if(SEMCAGE_BUILD_GL)
     benchmark::benchmark)
   target_compile_definitions(semcage_render_bench PRIVATE SEMCAGE_SEED_DIR="${SEMCAGE_BENCH_SEED_DIR}")
 endif()
+
+# semcage_gesture_bench: per-frame cost of the gesture recogniser for two hands (target <= 0.05
+# ms) against a frame copy and the 1€ filtering alone, measured in the same run; fails if the
+# recogniser allocates in steady state.
+#   ./build/bench/semcage_gesture_bench --benchmark_min_time=0.5
+add_executable(semcage_gesture_bench bench_gestures.cpp)
+target_link_libraries(semcage_gesture_bench PRIVATE semcage_gestures semcage_core benchmark::benchmark)

@@ -19,9 +19,9 @@ endfunction()
 # Files mirror src/ (tests/core/test_x.cpp tests src/core/x.*). GL tests are a program of their
 # own so the rest builds and runs without a GL stack.
 file(GLOB_RECURSE SEMCAGE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER SEMCAGE_TEST_SOURCES EXCLUDE REGEX "/(render_gl|apps/editor|voice|gestures)/")
+list(FILTER SEMCAGE_TEST_SOURCES EXCLUDE REGEX "/(render_gl|apps/editor|voice)/")
 add_executable(semcage_tests ${SEMCAGE_TEST_SOURCES})
-target_link_libraries(semcage_tests PRIVATE semcage_view semcage_io semcage_core)
+target_link_libraries(semcage_tests PRIVATE semcage_gestures semcage_view semcage_io semcage_core)
 semcage_test_program(semcage_tests)
 
 if(SEMCAGE_BUILD_GL)

@@ -72,8 +72,8 @@ struct GestureOptions {
   OneEuroParameters filter{1.5, 4.0, 1.0};
   /// The 1€ filter on every joint in the palm's frame (the hand's shape). Fingers move slowly
   /// relative to the palm (0.1-0.3 m/s when a hand opens), so beta is higher: at 0.15 m/s the
-  /// cutoff is 4.5 Hz and a finger that has just straightened has settled to 0.1 mm within
-  /// 0.2 s, where beta 4 would leave 4 mm -- the start of a drag would be off by that much.
+  /// cutoff is 4.5 Hz, and a finger that has just straightened has settled by the time a drag
+  /// engages; with beta 4 it still lagged by millimetres then, and the drag started off by that.
   OneEuroParameters shape_filter{1.5, 20.0, 1.0};
   /// The 1€ filter on the palm's orientation, beta in Hz per rad/s: 2.5 Hz at 1 rad/s.
   OneEuroParameters rotation_filter{1.5, 1.0, 1.0};

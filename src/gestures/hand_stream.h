@@ -31,7 +31,7 @@ inline constexpr std::string_view kHandStreamMagic = "semcage-hands";
 inline constexpr int kHandStreamVersion = 1;
 
 struct HandStreamLimits {
-  std::size_t max_line_bytes = std::size_t{1} << 16;  ///< a full frame written exactly is ~11 KB
+  std::size_t max_line_bytes = std::size_t{1} << 16;  ///< a full frame written exactly is ~7 KB
   std::size_t max_frames = std::size_t{1} << 20;      ///< read_hand_stream only (3.2 h at 90 Hz)
   double max_abs_coordinate = 1e4;                    ///< m, for valid positions and the head
   double max_radius = 1.0;                            ///< m, for the radii of valid joints

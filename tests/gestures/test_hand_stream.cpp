@@ -38,7 +38,7 @@ std::vector<TrackingFrame> sample(int n = 40, std::uint64_t seed = 3) {
         v = default_view();
       },
       (n - 1) / 90.0, 90.0, &sim);
-  fs[5].view = View{};  // one frame without a view
+  if (fs.size() > 5) fs[5].view = View{};  // one frame without a view
   return fs;
 }
 
