@@ -1,0 +1,238 @@
+// semcage-voice: the voice front end on its own -- recognise commands in a WAV file, a raw
+// stream or the microphone, and print them (and the rejections) as the editor would receive
+// them. Exit status: 0 ok, 1 bad input (file, model), 2 usage.
+
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "core/error.h"
+#include "core/parts.h"
+#include "io/annotations_io.h"
+#include "io/mesh_io.h"
+#include "io/project.h"
+#include "voice/audio_device.h"
+#include "voice/earcon.h"
+#include "voice/grammar.h"
+#include "voice/recognizer.h"
+#include "voice/wav.h"
+
+namespace {
+
+using namespace semcage;
+using namespace semcage::voice;
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+PartHierarchy load_parts(const std::string& mesh_path, const std::string& annotations_path) {
+  const Mesh mesh = io::read_mesh(mesh_path);
+  AnnotationFile file = io::read_annotations(annotations_path);
+  const auto guess = guess_triangle_order(file.annotations, mesh);
+  if (guess.order == TriangleOrder::Reversed)
+    apply_triangle_order(file.annotations, TriangleOrder::Reversed, mesh.num_faces());
+  return build_part_hierarchy(file.annotations, mesh, io::file_stem(mesh_path), annotations_path);
+}
+
+std::string clock(std::int64_t sample) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%7.2f", double(sample) / kSampleRate);
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"semcage-voice: offline voice commands for semcage (PocketSphinx)"};
+  std::string wav, raw, annotations, mesh, model_dir, save_path, earcon_out, rejection = "garbage";
+  bool whole = false;
+  std::string dump_dir;
+  bool mic = false, list_grammar = false, no_earcon = false, list_devices = false, quiet = false;
+  double penalty = RecognizerOptions{}.garbage_phone_penalty;
+  int device = -1;
+  std::vector<std::string> decoder_args;
+  app.add_option("--wav", wav, "recognise the commands in this WAV file (any rate, mono or stereo)");
+  app.add_option("--raw", raw, "recognise a raw 16 kHz mono s16le stream ('-' for standard input)");
+  app.add_flag("--mic", mic, "listen on the microphone until Ctrl+C (or the spoken 'stop' twice)");
+  app.add_flag("--whole", whole, "treat the --wav file as one utterance (no voice activity detection)");
+  app.add_option("--dump-utterances", dump_dir, "write each utterance the VAD found to DIR/utt_N.wav");
+  app.add_flag("--list-grammar", list_grammar, "print the grammar as JSGF, and what was left out");
+  app.add_option("--annotations,-a", annotations, "part names from this .triant (needs --mesh)");
+  app.add_option("--mesh,-m", mesh, "the mesh the annotations belong to");
+  app.add_option("--model-dir", model_dir, "PocketSphinx model directory (holding en-us/)")
+      ->default_str(default_model_dir());
+  app.add_option("--save-path", save_path, "file the spoken 'save' writes (default: <mesh>_edited.obj)");
+  app.add_option("--rejection", rejection, "garbage (phone-loop rejection) or none (plain grammar)")
+      ->check(CLI::IsMember({"garbage", "none"}));
+  app.add_option("--garbage-penalty", penalty, "natural-log penalty per garbage phone (higher accepts more)");
+  app.add_option("--decoder-arg", decoder_args, "extra PocketSphinx argument pairs: --decoder-arg -beam 1e-60");
+  app.add_option("--device", device, "microphone device index (see --list-devices)");
+  app.add_flag("--list-devices", list_devices, "list audio input devices");
+  app.add_option("--earcon-wav", earcon_out, "write the acknowledgement sound to this WAV and exit");
+  app.add_flag("--no-earcon", no_earcon, "do not play the acknowledgement sound");
+  app.add_flag("--quiet,-q", quiet, "print only accepted commands, one per line");
+  CLI11_PARSE(app, argc, argv);
+
+  if (!earcon_out.empty()) {
+    try {
+      write_wav(earcon_out, make_earcon());
+      std::cout << "wrote " << earcon_out << " (" << make_earcon().samples.size() << " samples at 16 kHz)\n";
+      return 0;
+    } catch (const std::exception& e) {
+      std::cerr << "semcage-voice: " << e.what() << "\n";
+      return 1;
+    }
+  }
+  if (list_devices) {
+    const AudioDevices d = list_audio_devices();
+    if (!d.ok) {
+      std::cerr << "semcage-voice: " << d.error << "\n";
+      return 1;
+    }
+    std::cout << "default input:  " << (d.default_input.empty() ? "(none)" : d.default_input) << "\n"
+              << "default output: " << (d.default_output.empty() ? "(none)" : d.default_output) << "\n";
+    for (const auto& i : d.inputs) std::cout << "input " << i << "\n";
+    return 0;
+  }
+  if (annotations.empty() != mesh.empty()) {
+    std::cerr << "semcage-voice: --annotations and --mesh go together\n";
+    return 2;
+  }
+  if (!list_grammar && !mic && wav.empty() && raw.empty()) {
+    std::cerr << "semcage-voice: nothing to do: give --wav, --raw, --mic or --list-grammar (see --help)\n";
+    return 2;
+  }
+
+  try {
+    std::optional<PartHierarchy> parts;
+    if (!mesh.empty()) parts = load_parts(mesh, annotations);
+    GrammarOptions gopt;
+    gopt.save_path = !save_path.empty() ? save_path : !mesh.empty() ? io::file_stem(mesh) + "_edited.obj" : "edited.obj";
+
+    RecognizerOptions ropt;
+    ropt.model_dir = model_dir;
+    ropt.rejection = rejection == "none" ? Rejection::None : Rejection::GarbageLoop;
+    ropt.garbage_phone_penalty = penalty;
+    ropt.keep_audio = !dump_dir.empty();
+    for (std::size_t i = 0; i + 1 < decoder_args.size(); i += 2) ropt.decoder_args.emplace_back(decoder_args[i], decoder_args[i + 1]);
+
+    // The grammar only needs the dictionary; --list-grammar works without starting the decoder.
+    std::shared_ptr<const PronouncingDictionary> dict;
+    std::unique_ptr<Recognizer> rec;
+    if (list_grammar && !mic && wav.empty() && raw.empty()) {
+      const std::string dir = model_dir.empty() ? default_model_dir() : model_dir;
+      try {
+        dict = std::make_shared<const PronouncingDictionary>(
+            PronouncingDictionary::load(dir + "/en-us/cmudict-en-us.dict"));
+      } catch (const InputError& e) {
+        throw VoiceError(std::string(e.what()) + " (install pocketsphinx-en-us, or give --model-dir)");
+      }
+    } else {
+      rec = std::make_unique<Recognizer>(ropt);
+      dict = rec->shared_dictionary();
+    }
+    const Grammar grammar = build_grammar(*dict, parts ? &*parts : nullptr, gopt);
+    for (const auto& u : grammar.unspeakable) {
+      std::cerr << "semcage-voice: part #" << u.part << " '" << u.tag << "' cannot be said: ";
+      if (u.missing_words.empty()) std::cerr << "its name has no letters or digits\n";
+      else {
+        std::cerr << "not in the pronouncing dictionary:";
+        for (const auto& w : u.missing_words) std::cerr << " '" << w << "'";
+        std::cerr << "\n";
+      }
+    }
+    for (const auto& n : grammar.notes) std::cerr << "semcage-voice: note: " << n << "\n";
+    if (list_grammar) {
+      std::cout << grammar.jsgf();
+      if (!rec) return 0;
+    }
+    rec->set_grammar(grammar);
+
+    SoundPlayer* player = nullptr;
+    std::unique_ptr<SoundPlayer> player_holder;
+    const Pcm earcon = make_earcon();
+    if (mic && !no_earcon) {
+      player_holder = std::make_unique<SoundPlayer>();
+      if (player_holder->available()) player = player_holder.get();
+      else std::cerr << "semcage-voice: " << player_holder->why() << "\n";
+    }
+    int stops = 0, utterances = 0;
+    rec->on_result = [&](const Recognition& r) {
+      if (!dump_dir.empty()) {
+        Pcm u;
+        u.samples = r.audio;
+        write_wav(dump_dir + "/utt_" + std::to_string(++utterances) + ".wav", u);
+      }
+      if (r.accepted) {
+        if (quiet) std::cout << r.command_text << "\n";
+        else
+          std::cout << clock(r.start_sample) << " -" << clock(r.end_sample) << " s  \"" << r.phrase << "\"  ->  "
+                    << r.command_text << "   (decoded " << std::fixed << std::setprecision(1) << r.decode_ms
+                    << " ms after the endpoint)\n";
+        if (player) player->play(earcon);
+        stops = r.phrase == "stop" ? stops + 1 : 0;
+        if (mic && stops >= 2) g_stop = true;
+      } else if (!quiet) {
+        std::cout << clock(r.start_sample) << " -" << clock(r.end_sample) << " s  rejected: " << r.reason
+                  << (r.phrase.empty() ? "" : " [" + r.phrase + "]") << "\n";
+      }
+      std::cout.flush();
+    };
+
+    // Files are fed in 20 ms blocks, as the microphone would deliver them, so the reported
+    // decode times are what live use would see.
+    auto feed_all = [&](const Pcm& pcm) {
+      constexpr std::size_t kBlock = 320;
+      for (std::size_t i = 0; i < pcm.samples.size(); i += kBlock)
+        rec->feed(pcm.samples.data() + i, std::min(kBlock, pcm.samples.size() - i));
+      rec->flush();
+    };
+    if (!wav.empty()) {
+      WavInfo info;
+      const Pcm pcm = read_wav_16k(wav, &info);
+      if (!quiet)
+        std::cout << wav << ": " << info.channels << " channel(s), " << info.sample_rate << " Hz, "
+                  << info.bits_per_sample << " bits, " << std::fixed << std::setprecision(2)
+                  << double(info.frames) / info.sample_rate << " s\n";
+      if (whole) rec->on_result(rec->recognize_utterance(pcm.samples.data(), pcm.samples.size()));
+      else feed_all(pcm);
+    }
+    if (!raw.empty()) {
+      if (raw == "-") feed_all(read_raw_s16le(std::cin));
+      else {
+        std::ifstream f(raw, std::ios::binary);
+        if (!f) throw InputError(raw, "cannot open");
+        feed_all(read_raw_s16le(f));
+      }
+    }
+    if (mic) {
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      // The microphone thread only queues audio; recognition runs here.
+      BlockingQueue<std::vector<std::int16_t>> audio(512);
+      Microphone m([&](const std::int16_t* s, std::size_t n) { audio.push(std::vector<std::int16_t>(s, s + n)); },
+                   MicrophoneOptions{device});
+      std::cerr << "semcage-voice: listening on " << m.device_name() << " at " << m.device_rate()
+                << " Hz; say a command, Ctrl+C (or 'stop' twice) ends\n";
+      while (!g_stop && m.running()) {
+        if (auto block = audio.pop_for(std::chrono::milliseconds(100))) rec->feed(block->data(), block->size());
+      }
+      if (!m.error().empty()) std::cerr << "semcage-voice: " << m.error() << "\n";
+      m.stop();
+      rec->flush();
+    }
+    return 0;
+  } catch (const VoiceError& e) {
+    std::cerr << "semcage-voice: " << e.what() << "\n";
+    return 1;
+  } catch (const InputError& e) {
+    std::cerr << "semcage-voice: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,148 @@
+#pragma once
+// Offline recognition of the command language with PocketSphinx (CMU, 5prealpha API), fed a
+// 16 kHz mono int16 stream, split into utterances by the VAD, with a rejection model so that
+// speech that is not a command does nothing.
+//
+// Rejection: the search graph is the command grammar in parallel with a garbage model, an
+// unconstrained loop of the acoustic model's phones (R. C. Rose and D. B. Paul, "A hidden
+// Markov model based keyword recognition system", ICASSP 1990; J. G. Wilpon et al.,
+// "Automatic recognition of keywords in unconstrained speech using hidden Markov models",
+// IEEE TASSP 38(11), 1990). Every utterance is explained either as one complete command or as
+// a free phone sequence; the loop pays `garbage_phone_penalty` per phone, so a command wins
+// only when its words fit the sound better than any phone string does by that margin. This is
+// the likelihood-ratio test of utterance verification (Jiang, "Confidence measures for speech
+// recognition: a survey", Speech Communication 45, 2005, §3) computed inside one search pass,
+// so it costs no second decode after the endpoint. docs/voice.md has the measurements.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "voice/command_queue.h"
+#include "voice/grammar.h"
+#include "voice/vad.h"
+#include "voice/wav.h"
+
+namespace semcage::voice {
+
+/// The voice stack cannot run (no model, no microphone, a PocketSphinx call failed). The
+/// message says what is missing and how to get it; the rest of the program carries on.
+class VoiceError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Rejection {
+  None,         ///< plain grammar: every utterance becomes some command (the issue's baseline)
+  GarbageLoop,  ///< grammar in parallel with a phone loop (the default)
+};
+
+struct RecognizerOptions {
+  /// The directory holding en-us/ (Debian: /usr/share/pocketsphinx/model, pkg-config's
+  /// `modeldir` of pocketsphinx). Empty: the directory found at build time, or the
+  /// SEMCAGE_POCKETSPHINX_MODELDIR environment variable when set.
+  std::string model_dir;
+  Rejection rejection = Rejection::GarbageLoop;
+  /// Natural-log penalty per phone of the garbage loop, and for entering it, before the
+  /// language weight. Higher accepts more. 1.0 was chosen on a development set of voices and
+  /// sentences the test suite does not use (docs/voice.md has the trade-off measured).
+  double garbage_phone_penalty = 1.0;
+  double garbage_entry_penalty = 0.0;
+  VadOptions vad;
+  /// White noise at this RMS level (dBFS) is added to what the decoder hears (not to what
+  /// the VAD measures). The acoustic model was trained on recordings with a noise floor;
+  /// digitally silent pauses -- synthetic speech, a headset's noise suppression, a muted
+  /// mixer -- otherwise wreck its noise and mean estimates (measured: "select" between exact
+  /// zeros is rejected, at -55 dBFS of added noise it is recognised). NaN turns it off.
+  double noise_floor_dbfs = -55.0;
+  /// Extra PocketSphinx arguments ("-beam", "1e-60"), applied last (for tuning).
+  std::vector<std::pair<std::string, std::string>> decoder_args;
+  /// Decode each utterance whole at its endpoint (batch cepstral mean normalisation) instead
+  /// of while it is spoken: more latency.
+  bool whole_utterance = false;
+  /// Keep each utterance's samples in Recognition::audio (for --dump-utterances, tests).
+  bool keep_audio = false;
+  /// PocketSphinx's own log; empty silences it.
+  std::string decoder_log;
+};
+
+/// One utterance, recognised or not.
+struct Recognition {
+  bool accepted = false;
+  std::string phrase;        ///< the grammar words heard (accepted), or what was heard instead
+  std::string command_text;  ///< parse_command text when accepted
+  std::string reason;        ///< why it was rejected
+  std::int64_t start_sample = 0, end_sample = 0;  ///< in the fed stream (16 kHz)
+  double decode_ms = 0.0;    ///< from the endpoint (the VAD closing the utterance) to this result
+  int score = 0;             ///< PocketSphinx path score (log base 1.0001, scaled)
+  std::vector<std::int16_t> audio;  ///< what the decoder was given, when keep_audio
+};
+
+/// The default model directory: $SEMCAGE_POCKETSPHINX_MODELDIR, else the one found at build time.
+std::string default_model_dir();
+
+class Recognizer {
+public:
+  /// Loads the acoustic model and the pronouncing dictionary (the model's cmudict unless one is
+  /// given). Throws VoiceError when the model directory or its files are missing.
+  explicit Recognizer(RecognizerOptions options = {},
+                      std::shared_ptr<const PronouncingDictionary> dictionary = nullptr);
+  ~Recognizer();
+  Recognizer(const Recognizer&) = delete;
+  Recognizer& operator=(const Recognizer&) = delete;
+
+  /// The dictionary grammars for this recogniser must be built with.
+  const PronouncingDictionary& dictionary() const { return *dictionary_; }
+  std::shared_ptr<const PronouncingDictionary> shared_dictionary() const { return dictionary_; }
+
+  /// Makes `grammar` the language (call again when another model is loaded). An utterance in
+  /// progress is abandoned. Throws VoiceError when PocketSphinx refuses the search graph.
+  void set_grammar(const Grammar& grammar);
+  const Grammar& grammar() const { return grammar_; }
+
+  /// Feeds samples (16 kHz mono); every utterance they complete is reported to `on_result`
+  /// and, when accepted and a queue is attached, pushed there. Returns how many were completed.
+  int feed(const std::int16_t* samples, std::size_t n);
+  /// Ends the stream: an utterance still open is decoded now.
+  int flush();
+  /// Starts a new stream: sample positions count from 0 again, the noise floor is relearnt,
+  /// an utterance in progress is abandoned.
+  void reset_stream();
+
+  std::function<void(const Recognition&)> on_result;
+  void attach_queue(CommandQueue* queue) { queue_ = queue; }
+
+  bool in_speech() const { return vad_.in_speech(); }
+  double input_level_db() const { return vad_.last_frame_db(); }
+  double noise_floor_db() const { return vad_.noise_floor_db(); }
+  std::int64_t samples_fed() const { return fed_; }
+  const RecognizerOptions& options() const { return options_; }
+
+  /// Decodes one whole utterance (no VAD), for tests and replay of pre-cut clips.
+  Recognition recognize_utterance(const std::int16_t* samples, std::size_t n);
+
+private:
+  struct Impl;
+  int handle(std::vector<VadEvent>& events, double call_start_ms);
+  Recognition finish(std::int64_t start, std::int64_t end);
+
+  RecognizerOptions options_;
+  std::shared_ptr<const PronouncingDictionary> dictionary_;
+  std::unique_ptr<Impl> impl_;
+  Grammar grammar_;
+  VoiceActivityDetector vad_;
+  CommandQueue* queue_ = nullptr;
+  std::int64_t fed_ = 0;
+  bool in_utterance_ = false;
+  std::uint32_t noise_state_ = 2463534242u;  ///< xorshift32, reset with the stream
+  std::vector<std::int16_t> noisy_;          ///< scratch: samples with the noise floor added
+  std::vector<std::int16_t> kept_;           ///< the open utterance's samples, when keep_audio
+  void decode(const std::vector<std::int16_t>& samples);
+};
+
+}  // namespace semcage::voice

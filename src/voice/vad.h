@@ -1,0 +1,82 @@
+#pragma once
+// Voice activity detection: splits a 16 kHz stream into utterances.
+//
+// Energy detector with an adaptive noise floor and hysteresis, the classic endpointer of
+// L. R. Rabiner and M. R. Sambur, "An algorithm for determining the endpoints of isolated
+// utterances" (Bell Syst. Tech. J. 54(2), 1975), with the floor tracked as the minimum of the
+// smoothed frame energy over a sliding window (R. Martin, "Noise power spectral density
+// estimation based on optimal smoothing and minimum statistics", IEEE TSAP 9(5), 2001,
+// reduced to one band). Energy is measured after a 200-3500 Hz band-pass, where speech
+// carries most of its power and white noise only a fraction of its own, which buys a few dB
+// at low SNR.
+
+#include <cstdint>
+#include <deque>
+#include <vector>
+
+namespace semcage::voice {
+
+struct VadOptions {
+  int frame_samples = 160;        ///< 10 ms at 16 kHz
+  double onset_db = 6.0;          ///< a frame is loud when this far above the noise floor
+  double offset_db = 3.0;         ///< ... and quiet again when below floor + offset_db
+  int onset_frames = 4;           ///< loud frames (of the last onset_window) that open speech
+  int onset_window = 6;
+  int hangover_frames = 30;       ///< quiet frames that close an utterance (the endpoint delay)
+  int preroll_frames = 25;        ///< frames before the onset handed over with it (weak onsets)
+  int min_speech_frames = 15;     ///< shorter bursts (clicks, coughs) are dropped
+  int max_speech_frames = 800;    ///< an utterance is closed after this long, whatever follows
+  int floor_window_frames = 150;  ///< minimum-statistics window for the noise floor
+  double floor_min_dbfs = -70.0;  ///< floor never assumed below this (digital silence)
+};
+
+/// What one call to VoiceActivityDetector::process found, in stream order.
+struct VadEvent {
+  enum Kind { Start, Audio, End, Dropped } kind = Audio;
+  /// Start: the preroll and onset frames; Audio: more speech (including the hangover);
+  /// End and Dropped: empty.
+  std::vector<std::int16_t> samples;
+  std::int64_t start_sample = 0;  ///< Start/End/Dropped: stream position where speech began
+  std::int64_t end_sample = 0;    ///< End/Dropped: stream position where the last loud frame ended
+};
+
+/// Feed any number of samples at a time; events come out frame-synchronously. The hot path
+/// allocates only the events' sample vectors.
+class VoiceActivityDetector {
+public:
+  explicit VoiceActivityDetector(VadOptions options = {});
+  /// Appends the events caused by `n` more samples to `events`.
+  void process(const std::int16_t* samples, std::size_t n, std::vector<VadEvent>& events);
+  /// Ends the stream: an open utterance is closed (End) or dropped.
+  void flush(std::vector<VadEvent>& events);
+  void reset();
+
+  bool in_speech() const { return state_ == State::Speech; }
+  double noise_floor_db() const { return floor_db_; }
+  double last_frame_db() const { return last_db_; }  ///< the input level meter
+  const VadOptions& options() const { return options_; }
+
+private:
+  enum class State { Silence, Speech };
+  double frame_energy_db(const std::int16_t* frame);
+  void frame(const std::int16_t* frame, std::vector<VadEvent>& events);
+  void close(std::vector<VadEvent>& events);
+
+  VadOptions options_;
+  State state_ = State::Silence;
+  std::vector<std::int16_t> partial_;   ///< samples of an incomplete frame
+  std::deque<std::vector<std::int16_t>> preroll_;
+  std::deque<double> history_db_;       ///< smoothed frame energies for the minimum
+  std::deque<bool> recent_loud_;
+  double smooth_db_ = -200.0;
+  double floor_db_ = -200.0;
+  double last_db_ = -200.0;
+  std::int64_t position_ = 0;           ///< stream samples consumed, frame-aligned
+  std::int64_t speech_start_ = 0, last_loud_end_ = 0;
+  int quiet_run_ = 0, speech_frames_ = 0, loud_frames_ = 0;
+  // Band-pass state: a 2nd-order high-pass at 200 Hz and low-pass at 3500 Hz (RBJ biquads).
+  double hp_[4] = {0, 0, 0, 0}, lp_[4] = {0, 0, 0, 0};
+  double hb_[5], lb_[5];
+};
+
+}  // namespace semcage::voice

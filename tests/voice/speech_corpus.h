@@ -1,0 +1,141 @@
+#pragma once
+// Speech made at test time: espeak-ng speaks each phrase, sox brings it to 16 kHz mono 16-bit,
+// and the clips are laid end to end into a stream with pauses, clean or under white noise at a
+// given SNR -- so the recogniser is exercised with its VAD as it would be live, and no audio is
+// committed.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "voice/wav.h"
+
+namespace semcage::voice::test {
+
+inline bool have_program(const char* name) {
+  return std::system(("command -v " + std::string(name) + " >/dev/null 2>&1").c_str()) == 0;
+}
+
+/// Skips the test, with the reason, when espeak-ng or sox is missing.
+#define SEMCAGE_REQUIRE_SPEECH_TOOLS()                                                              \
+  do {                                                                                              \
+    if (!::semcage::voice::test::have_program("espeak-ng") || !::semcage::voice::test::have_program("sox")) \
+      GTEST_SKIP() << "espeak-ng and sox are needed to make test speech (apt-get install espeak-ng sox)"; \
+  } while (0)
+
+struct Voice {
+  std::string name;  ///< espeak-ng -v
+  int speed = 160;   ///< espeak-ng -s, words per minute
+  std::string label() const { return name + "@" + std::to_string(speed); }
+};
+
+inline std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (const char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+/// A temporary directory removed with the object.
+class TempDir {
+public:
+  TempDir() {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "semcage-voice-XXXXXX").string();
+    path_ = ::mkdtemp(tmpl.data()) ? tmpl : std::string();
+  }
+  ~TempDir() {
+    std::error_code ec;
+    if (!path_.empty()) std::filesystem::remove_all(path_, ec);
+  }
+  const std::string& path() const { return path_; }
+
+private:
+  std::string path_;
+};
+
+/// Speaks every (voice, text) pair; clips[v][t] is text t in voice v. Runs two shells at once
+/// (the machines this runs on have two cores).
+inline std::vector<std::vector<Pcm>> synthesize(const std::vector<Voice>& voices, const std::vector<std::string>& texts,
+                                                const std::string& dir) {
+  std::vector<std::string> scripts(2);
+  std::size_t k = 0;
+  for (std::size_t v = 0; v < voices.size(); ++v)
+    for (std::size_t t = 0; t < texts.size(); ++t, ++k) {
+      const std::string out = dir + "/" + std::to_string(v) + "_" + std::to_string(t) + ".wav";
+      scripts[k % 2] += "espeak-ng -v " + shell_quote(voices[v].name) + " -s " + std::to_string(voices[v].speed) +
+                        " --stdout " + shell_quote(texts[t]) + " | sox -q -t wav - -r 16000 -c 1 -b 16 -e signed-integer " +
+                        shell_quote(out) + " || echo FAILED " + shell_quote(out) + "\n";
+    }
+  std::string cmd;
+  for (std::size_t s = 0; s < scripts.size(); ++s) {
+    const std::string file = dir + "/synth" + std::to_string(s) + ".sh";
+    std::ofstream(file) << scripts[s];
+    cmd += "sh " + shell_quote(file) + " > " + shell_quote(file + ".log") + " 2>&1 & ";
+  }
+  cmd += "wait";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  std::vector<std::vector<Pcm>> clips(voices.size());
+  for (std::size_t v = 0; v < voices.size(); ++v)
+    for (std::size_t t = 0; t < texts.size(); ++t)
+      clips[v].push_back(read_wav_16k(dir + "/" + std::to_string(v) + "_" + std::to_string(t) + ".wav"));
+  return clips;
+}
+
+/// Mean power of the active part of a clip: frames within 40 dB of the loudest, so leading
+/// and trailing silence do not dilute it (the SNR is the speech's, not the file's).
+inline double active_power(const Pcm& clip) {
+  std::vector<double> frames;
+  for (std::size_t i = 0; i + 160 <= clip.samples.size(); i += 160) {
+    double s = 0.0;
+    for (std::size_t j = 0; j < 160; ++j) s += double(clip.samples[i + j]) * clip.samples[i + j];
+    frames.push_back(s / 160.0);
+  }
+  if (frames.empty()) return 0.0;
+  const double peak = *std::max_element(frames.begin(), frames.end());
+  double sum = 0.0;
+  int n = 0;
+  for (const double f : frames)
+    if (f > peak * 1e-4) {
+      sum += f;
+      ++n;
+    }
+  return n ? sum / n : 0.0;
+}
+
+struct Stream {
+  Pcm pcm;
+  std::vector<std::pair<std::int64_t, std::int64_t>> spans;  ///< [start, end) of clip k
+};
+
+/// Lays clips end to end with `gap_s` of silence between them (and before the first), then,
+/// when snr_db is finite, adds Gaussian white noise at that SNR relative to the clips' mean
+/// active power, over the whole stream (a constant background, as a fan or a room would be).
+inline Stream make_stream(const std::vector<const Pcm*>& clips, double gap_s, double snr_db, unsigned seed) {
+  Stream s;
+  const auto gap = static_cast<std::size_t>(gap_s * kSampleRate);
+  double power = 0.0;
+  for (const Pcm* c : clips) {
+    s.pcm.samples.insert(s.pcm.samples.end(), gap, 0);
+    const auto start = static_cast<std::int64_t>(s.pcm.samples.size());
+    s.pcm.samples.insert(s.pcm.samples.end(), c->samples.begin(), c->samples.end());
+    s.spans.emplace_back(start, static_cast<std::int64_t>(s.pcm.samples.size()));
+    power += active_power(*c);
+  }
+  s.pcm.samples.insert(s.pcm.samples.end(), gap, 0);
+  if (std::isfinite(snr_db) && !clips.empty()) {
+    power /= double(clips.size());
+    const double sigma = std::sqrt(power / std::pow(10.0, snr_db / 10.0));
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> noise(0.0, sigma);
+    for (auto& x : s.pcm.samples)
+      x = static_cast<std::int16_t>(std::clamp(std::lround(x + noise(rng)), -32768L, 32767L));
+  }
+  return s;
+}
+
+}  // namespace semcage::voice::test
