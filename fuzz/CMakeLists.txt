@@ -20,15 +20,15 @@ set(SEMCAGE_FUZZ_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=und
 # The libraries under test: sanitizers plus libFuzzer's coverage instrumentation (without its
 # main). Everything that links them (the fuzzers, and the CLI in this build tree) also links the
 # sanitizer runtimes, which provide the coverage callbacks.
-foreach(lib semcage_core semcage_io)
+foreach(lib semcage_core semcage_io semcage_gestures)
   target_compile_options(${lib} PRIVATE ${SEMCAGE_FUZZ_SANITIZE} -fsanitize=fuzzer-no-link)
   target_link_options(${lib} INTERFACE -fsanitize=address,undefined)
 endforeach()
 
-set(SEMCAGE_FUZZERS fuzz_mesh_io fuzz_weights_io fuzz_command fuzz_annotations_io)
+set(SEMCAGE_FUZZERS fuzz_mesh_io fuzz_weights_io fuzz_command fuzz_annotations_io fuzz_hand_stream)
 foreach(fuzzer ${SEMCAGE_FUZZERS})
   add_executable(${fuzzer} ${fuzzer}.cpp)
   target_compile_options(${fuzzer} PRIVATE ${SEMCAGE_FUZZ_SANITIZE} -fsanitize=fuzzer)
   target_link_options(${fuzzer} PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(${fuzzer} PRIVATE semcage_io semcage_core)
+  target_link_libraries(${fuzzer} PRIVATE semcage_gestures semcage_io semcage_core)
 endforeach()

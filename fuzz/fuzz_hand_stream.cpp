@@ -4,11 +4,6 @@
 // and read again, and must go through GestureRecognizer::update without a crash, a sanitizer
 // report, more than kMaxEvents events, or a command that does not round-trip through
 // parse_command (the contract in core/command.h). Anything else is a bug.
-//
-// fuzz/CMakeLists.txt links every fuzzer with semcage_io and semcage_core only, so the gesture
-// sources are compiled into this target here: they get the fuzzer's coverage instrumentation and
-// sanitizers like the libraries under test. (With semcage_gestures added to that file's lists,
-// these includes can go.)
 
 #include <cmath>
 #include <cstddef>
@@ -22,11 +17,8 @@
 
 #include "core/command.h"
 #include "core/error.h"
-#include "gestures/gesture_recognizer.cpp"
-#include "gestures/hand.cpp"
-#include "gestures/hand_features.cpp"
-#include "gestures/hand_stream.cpp"
-#include "gestures/one_euro_filter.cpp"
+#include "gestures/gesture_recognizer.h"
+#include "gestures/hand_stream.h"
 
 namespace {
 

@@ -12,6 +12,7 @@ packages=(cmake g++ make pkg-config python3 ccache
           libglfw3-dev libimgui-dev python3-glad libegl-dev libegl1-mesa-dev libgl1-mesa-dri
           libgtest-dev libgmock-dev libbenchmark-dev
           clang-14 libclang-rt-14-dev
+          libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us portaudio19-dev espeak-ng sox
           xvfb xauth xdotool)
 
 install_packages() {

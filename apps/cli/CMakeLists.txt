@@ -1,5 +1,5 @@
 find_package(CLI11 REQUIRED)
 add_executable(semcage main.cpp)
-target_link_libraries(semcage PRIVATE semcage_io semcage_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(semcage PRIVATE semcage_gestures semcage_io semcage_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(semcage PRIVATE SEMCAGE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/data/sample")
 install(TARGETS semcage)

@@ -7,10 +7,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <iostream>
 #include <unistd.h>
 
 #include "core/error.h"
+#include "gestures/demo_sequences.h"
+#include "gestures/hand_driver.h"
+#include "gestures/hand_stream.h"
 #include "io/annotations_io.h"
 #include "io/project.h"
 
@@ -214,6 +218,49 @@ int cmd_demo(const std::string& sample_dir, const std::string& out_dir) {
   return rc;
 }
 
+/// Replays a recorded hand stream: the recogniser's events, and with a model the edits they make
+/// (the model placed in front of the stream's first view, the gaze hovering), written as an edit
+/// script and a deformed mesh when asked.
+int cmd_gestures_replay(const std::string& stream, const std::optional<io::Project>& p, const std::string& script_out,
+                        const std::string& out_mesh) {
+  const std::vector<gestures::TrackingFrame> frames = gestures::read_hand_stream(stream);
+  std::cout << stream << ": " << frames.size() << " frames";
+  if (!frames.empty()) std::cout << ", " << frames.front().t << " to " << frames.back().t << " s";
+  std::cout << "\n";
+  if (!p) {
+    gestures::GestureRecognizer r;
+    for (const auto& f : frames)
+      for (const auto& e : r.update(f)) std::cout << gestures::describe(e) << "\n";
+    for (const auto& e : r.stop()) std::cout << gestures::describe(e) << "\n";
+    return 0;
+  }
+  EditSession s(p->mesh, p->cage, p->weights.W, p->parts);
+  gestures::HandDriver driver;
+  gestures::View first;
+  for (const auto& f : frames)
+    if (f.view.valid) {
+      first = f.view;
+      break;
+    }
+  driver.place(s, first);
+  driver.pick_radius = 0.02 * bounding_box_diagonal(p->mesh.V);
+  auto report = [&](double t, const gestures::HandDriver::Step& step) {
+    for (const auto& r : step.results) std::cout << t << " s  " << (r.error ? "error: " : "") << r.message << "\n";
+  };
+  for (const auto& f : frames) report(f.t, driver.step(f, s));
+  if (!frames.empty()) report(frames.back().t, driver.stop(s));
+  if (!script_out.empty()) {
+    std::ofstream out(script_out);
+    out << "# edits made by the gestures of " << stream << "\n";
+    for (std::size_t k = 1; k <= s.history_position(); ++k) out << s.history()[k].label << "\n";
+    if (!out) throw InputError(script_out, "could not be written");
+  }
+  if (!out_mesh.empty()) io::write_mesh(out_mesh, s.deformed_mesh());
+  std::cerr << s.history_position() << " edit(s)" << (script_out.empty() ? "" : "; wrote " + script_out)
+            << (out_mesh.empty() ? "" : "; wrote " + out_mesh) << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -254,9 +301,39 @@ int main(int argc, char** argv) {
   demo->add_option("--sample-dir", sample_dir, "where the bundled sample is");
   demo->add_option("-o,--output-dir", out_dir, "where to write the results");
 
+  auto* hands = app.add_subcommand("gestures", "recorded hand tracking: replay a stream's gestures, or write the demo stream");
+  hands->require_subcommand(1);
+  auto* replay = hands->add_subcommand("replay", "the gestures of a hand stream, and with a model the edits they make");
+  std::string stream;
+  Inputs hand_in;
+  replay->add_option("stream", stream, "hand stream (docs/gestures.md)")->required()->check(CLI::ExistingFile);
+  replay->add_option("mesh", hand_in.paths.mesh, "triangle mesh")->check(CLI::ExistingFile);
+  replay->add_option("cage", hand_in.paths.cage, "cage")->check(CLI::ExistingFile);
+  replay->add_option("-a,--annotations", hand_in.paths.annotations, "part annotations (.triant)")->check(CLI::ExistingFile);
+  replay->add_option("-w,--weights", hand_in.paths.weights, "weights (.scw or .coord)")->check(CLI::ExistingFile);
+  std::string hands_script, hands_mesh;
+  replay->add_option("-s,--script-out", hands_script, "the edits as an edit script");
+  replay->add_option("-o,--output", hands_mesh, "the deformed mesh");
+  auto* hands_demo = hands->add_subcommand("demo", "write the scripted demo session (select, drag, rotate) as a hand stream");
+  std::string demo_stream;
+  hands_demo->add_option("-o,--output", demo_stream, "hand stream to write")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*demo) return cmd_demo(sample_dir, out_dir);
+    if (*hands_demo) {
+      const auto session = gestures::demo_session();
+      gestures::write_hand_stream(demo_stream, session.frames);
+      std::cerr << "wrote " << demo_stream << " (" << session.frames.size() << " frames)\n";
+      return 0;
+    }
+    if (*replay) {
+      if (hand_in.paths.mesh.empty() != hand_in.paths.cage.empty())
+        throw InputError(stream, "replay takes a mesh and a cage, or neither");
+      std::optional<io::Project> project;
+      if (!hand_in.paths.mesh.empty()) project.emplace(load(hand_in));
+      return cmd_gestures_replay(stream, project, hands_script, hands_mesh);
+    }
     const io::Project p = load(in);
     if (*info) {
       if (json) std::cout << info_json(p).dump(2) << "\n";

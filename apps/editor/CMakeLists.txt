@@ -4,6 +4,6 @@ pkg_check_modules(GLFW3 REQUIRED IMPORTED_TARGET glfw3)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 
 add_executable(semcage-editor main.cpp headless.cpp editor.cpp window.cpp)
-target_link_libraries(semcage-editor PRIVATE semcage_render_gl semcage_io semcage_view semcage_core
+target_link_libraries(semcage-editor PRIVATE semcage_render_gl semcage_gestures semcage_io semcage_view semcage_core
   CLI11::CLI11 PkgConfig::GLFW3 PkgConfig::IMGUI)
 install(TARGETS semcage-editor)

@@ -53,12 +53,41 @@ bool Editor::load(const io::ProjectPaths& given) {
                      ".semcage";
     recovery_available_ = std::filesystem::exists(autosave_path_);
     if (recovery_available_) say("an autosave of these inputs exists: " + autosave_path_);
+    attach_hands();
     return true;
   } catch (const std::exception& e) {
     load_errors.push_back(e.what());
     say(std::string("error: ") + e.what(), true);
     return false;
   }
+}
+
+bool Editor::load_hands(const std::string& path) {
+  try {
+    hands_ = std::make_unique<gestures::HandReplay>(gestures::HandReplay::load(path));
+    hands_->speed = options.hands_speed;
+    say("hands: " + path + " (" + std::to_string(hands_->frame_count()) + " frames, " +
+        std::to_string(hands_->duration()) + " s)");
+    attach_hands();
+    return true;
+  } catch (const std::exception& e) {
+    say(std::string("error: ") + e.what(), true);
+    return false;
+  }
+}
+
+void Editor::attach_hands() {
+  if (hands_ && session_) hands_->attach(*session_, point_size * bounding_box_diagonal(session_->rest_mesh().V));
+}
+
+bool Editor::report(const gestures::HandDriver::Step& step) {
+  for (const auto& r : step.results) say((r.error ? "error: " : "gesture: ") + r.message, r.error);
+  return step.changed;
+}
+
+bool Editor::advance_hands(double dt) {
+  if (!hands_ || !session_ || dragging()) return false;
+  return report(hands_->advance(dt));
 }
 
 bool Editor::run(const std::string& text) {
@@ -68,6 +97,10 @@ bool Editor::run(const std::string& text) {
   }
   try {
     const Command c = parse_command(text, "command");
+    if (c.kind == CommandKind::Stop && hands_) {  // ends the hands' gesture in progress, keeping it
+      report(hands_->driver().stop(*session_));
+      return true;
+    }
     const CommandResult r = io::run_command(*session_, *project_, c, "command");
     say(r.message);
     if (c.kind == CommandKind::Save && c.save == SaveWhat::Mesh) saved_position_ = session_->history_position();
@@ -94,21 +127,7 @@ void Editor::hover(double x, double y, double w, double h) {
   if (!loaded() || dragging()) return;
   const view::Ray ray = view::pixel_ray(camera.view(), camera.projection(w / h), x, y, w, h);
   const double radius = point_size * bounding_box_diagonal(session_->rest_mesh().V);
-  const MatrixX3d none(0, 3);
-  const view::Pick p = view::pick(ray, session_->view().control_points_visible ? session_->cage_positions() : none,
-                                  radius, session_->deformed_vertices(), session_->rest_mesh().F);
-  if (p.kind == view::Pick::Kind::Point) {
-    session_->set_hover({Hover::Kind::Point, p.index});
-  } else if (p.kind == view::Pick::Kind::Face) {
-    int part = -1;
-    for (const int q : session_->parts().parts_at_level(session_->level())) {
-      const auto& tris = session_->parts().parts[static_cast<std::size_t>(q)].triangles;
-      if (std::binary_search(tris.begin(), tris.end(), p.index)) part = q;  // last wins, as drawn
-    }
-    session_->set_hover(part >= 0 ? Hover{Hover::Kind::Part, part} : Hover{});
-  } else {
-    session_->set_hover({});
-  }
+  session_->set_hover(view::hover_target(ray, *session_, radius));
 }
 
 void Editor::begin_drag(DragKind kind, double x, double y, double w, double h) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/edit_session.h"
+#include "gestures/hand_replay.h"
 #include "io/project.h"
 #include "io/session_file.h"
 #include "options.h"
@@ -58,6 +59,13 @@ public:
   void discard_recovery();
   void close_cleanly();    ///< removes this run's autosave
 
+  /// Replays a recorded hand stream into the session (the model must be loaded; it is bound
+  /// again on every load). Its gestures edit the model as in VR, the gaze hovering.
+  bool load_hands(const std::string& path);
+  gestures::HandReplay* hands() { return hands_.get(); }
+  /// Plays dt seconds of the hand stream; true when the session changed.
+  bool advance_hands(double dt);
+
   view::OrbitCamera camera;
   double point_size = 0.02;  ///< fraction of the diagonal
   std::deque<Message> log;
@@ -68,6 +76,9 @@ private:
   void say(const std::string& text, bool error = false);
   std::unique_ptr<io::Project> project_;
   std::unique_ptr<EditSession> session_;
+  std::unique_ptr<gestures::HandReplay> hands_;
+  void attach_hands();
+  bool report(const gestures::HandDriver::Step& step);
   struct Drag {
     DragKind kind;
     double x0, y0, w, h;

@@ -1,6 +1,8 @@
 #include <iostream>
+#include <optional>
 
 #include "core/error.h"
+#include "gestures/hand_replay.h"
 #include "options.h"
 #include "render_gl/headless.h"
 #include "render_gl/session_renderer.h"
@@ -17,8 +19,19 @@ int run_headless(const Options& o) {
     if (!o.script.empty()) io::run_script(session, project, o.script);
     if (!o.hover_part.empty()) session.set_hover({Hover::Kind::Part, session.resolve_part(o.hover_part, "--hover-part", 0)});
 
+    std::optional<gestures::HandReplay> hands;
+    if (!o.hands.empty()) {
+      hands.emplace(gestures::HandReplay::load(o.hands));
+      hands->attach(session, o.point_size * bounding_box_diagonal(project.mesh.V));
+      const auto step = hands->seek(o.hands_time.value_or(hands->duration()));
+      for (const auto& r : step.results) std::cerr << (r.error ? "error: " : "gesture: ") << r.message << "\n";
+    }
+
     render::HeadlessContext context;
     render::SessionRenderer renderer(session);
+    std::vector<view::Capsule> capsules;
+    if (hands) capsules = hands->capsules();
+    renderer.set_capsules(capsules);
     renderer.options.point_radius = static_cast<float>(o.point_size * bounding_box_diagonal(project.mesh.V));
     renderer.options.show_cage = session.view().cage_visible && !o.hide_cage;
     renderer.options.show_control_points = session.view().control_points_visible && !o.hide_points;
@@ -31,7 +44,14 @@ int run_headless(const Options& o) {
     view::OrbitCamera camera;
     camera.yaw = o.yaw_deg * 3.14159265358979 / 180.0;
     camera.pitch = o.pitch_deg * 3.14159265358979 / 180.0;
-    camera.frame(session.deformed_vertices());
+    // Frame the model, and the hands with it when they are drawn.
+    MatrixX3d framed = session.deformed_vertices();
+    if (!capsules.empty()) {
+      framed.conservativeResize(framed.rows() + static_cast<Eigen::Index>(capsules.size()), 3);
+      for (std::size_t k = 0; k < capsules.size(); ++k)
+        framed.row(session.deformed_vertices().rows() + static_cast<Eigen::Index>(k)) = capsules[k].a.cast<double>().transpose();
+    }
+    camera.frame(framed);
     camera.zoom(1.0 / o.zoom);
     render::OffscreenTarget target(o.width, o.height);
     renderer.draw(target.target(), render::to_float(camera.view()),

@@ -29,6 +29,9 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", o.output, "where Ctrl+S saves the deformed mesh (a session is saved beside it)");
   app.add_option("--session", o.session, "reopen a saved session (.semcage)")->check(CLI::ExistingFile);
   app.add_option("--autosave-dir", o.autosave_dir, "where autosaves go (default ~/.local/state/semcage)");
+  app.add_option("--hands", o.hands, "replay a recorded hand stream: its gestures edit the model")->check(CLI::ExistingFile);
+  app.add_option("--hands-time", o.hands_time, "headless: replay the hands up to this many seconds")->check(CLI::NonNegativeNumber);
+  app.add_option("--hands-speed", o.hands_speed, "hand replay speed")->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
   if (!o.screenshot.empty()) {
     if (o.paths.mesh.empty() || o.paths.cage.empty()) {

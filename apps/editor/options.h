@@ -23,6 +23,9 @@ struct Options {
   std::string hover_part;   ///< headless: pretend the pointer is over this part
   std::string output;       ///< where Ctrl+S writes the deformed mesh (and a session beside it)
   std::string autosave_dir; ///< default $XDG_STATE_HOME/semcage or ~/.local/state/semcage
+  std::string hands;        ///< a recorded hand stream to replay (docs/gestures.md)
+  std::optional<double> hands_time;  ///< headless: replay the hands up to this time (s); default all
+  double hands_speed = 1.0; ///< replay speed
 };
 
 /// Opens the window and runs the editor until it is closed. Returns the exit code.

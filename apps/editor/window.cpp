@@ -133,6 +133,25 @@ void panels(Editor& ed, Ui& ui, render::SessionRenderer* renderer) {
     }
     ImGui::EndChild();
   }
+  if (gestures::HandReplay* h = ed.hands(); h && ImGui::CollapsingHeader("Hands", ImGuiTreeNodeFlags_DefaultOpen)) {
+    ImGui::TextWrapped("%s", h->source().c_str());
+    if (ImGui::Button(h->playing ? "pause" : "play")) h->playing = !h->playing;
+    ImGui::SameLine();
+    if (ImGui::Button("restart")) h->restart();
+    ImGui::SameLine();
+    ImGui::Checkbox("loop", &h->loop);
+    ImGui::SameLine();
+    ImGui::Checkbox("gaze hovers", &h->driver().gaze_hover);
+    float speed = static_cast<float>(h->speed);
+    if (ImGui::SliderFloat("speed", &speed, 0.1f, 4.f, "%.2fx")) h->speed = speed;
+    ImGui::ProgressBar(h->duration() > 0 ? static_cast<float>(h->time() / h->duration()) : 1.f, ImVec2(-1, 0));
+    ImGui::Text("%.2f / %.2f s", h->time(), h->duration());
+    const auto& r = h->driver().recognizer();
+    if (r.active())
+      ImGui::TextColored(ImVec4(0.35f, 0.9f, 0.47f, 1), "gesture: %s", std::string(gestures::gesture_name(r.active_gesture())).c_str());
+    else
+      ImGui::TextDisabled("no gesture");
+  }
   if (ImGui::CollapsingHeader("Save")) {
     ImGui::InputText("file", ui.save_path.data(), ui.save_path.size());
     if (ImGui::Button("mesh")) ed.run(std::string("save \"") + ui.save_path.data() + "\"");
@@ -374,8 +393,13 @@ int run_window(const Options& options) {
 
     std::unique_ptr<render::SessionRenderer> renderer;
     const EditSession* rendered = nullptr;
+    if (!options.hands.empty() && ed.loaded()) ed.load_hands(options.hands);
+    double last_time = glfwGetTime();
     while (!glfwWindowShouldClose(window)) {
       glfwPollEvents();
+      const double now = glfwGetTime();
+      ed.advance_hands(std::min(now - last_time, 0.1));  // a stalled frame does not skip gestures
+      last_time = now;
       if (ed.loaded() && ed.session() != rendered) {
         renderer = std::make_unique<render::SessionRenderer>(*ed.session());
         rendered = ed.session();
@@ -391,6 +415,7 @@ int run_window(const Options& options) {
       if (renderer && fw > 0 && fh > 0) {
         EditSession& s = *ed.session();
         renderer->sync(s);
+        renderer->set_capsules(ed.hands() ? ed.hands()->capsules() : std::vector<view::Capsule>{});
         renderer->options.show_cage = s.view().cage_visible;
         renderer->options.show_control_points = s.view().control_points_visible;
         renderer->options.point_radius = static_cast<float>(ed.point_size * bounding_box_diagonal(s.rest_mesh().V));

@@ -110,6 +110,8 @@ public:
 
   bool active() const { return active_.on; }
   GestureKind active_gesture() const { return active_.kind; }  ///< meaningful when active()
+  Side active_hand() const { return active_.hand; }              ///< meaningful when active()
+  bool active_two_handed() const { return active_.two_handed; }  ///< meaningful when active()
   const HandFeatures& hand(Side s) const { return trackers_[static_cast<std::size_t>(s)].features(); }
   const HandTracker& tracker(Side s) const { return trackers_[static_cast<std::size_t>(s)]; }
   const GestureOptions& options() const { return o_; }

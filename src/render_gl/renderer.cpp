@@ -147,6 +147,118 @@ void main() {
   frag = vec4(f_color * (0.35 + 0.65 * light), 1.0);
 })";
 
+// Tracked hands are capsules (a sphere per joint is a capsule with a == b): one point per capsule,
+// widened by the geometry shader into the capsule's bounding box in view space, and the fragment
+// shader intersects the view ray with the capsule (cylinder, then the two end spheres) and writes
+// its true depth, as the control points do.
+constexpr const char* kCapsuleVs = R"(#version 330 core
+layout(location = 0) in vec3 a;
+layout(location = 1) in vec3 b;
+layout(location = 2) in float radius;
+layout(location = 3) in vec3 color;
+uniform mat4 view;
+out vec3 g_a;
+out vec3 g_b;
+out float g_radius;
+out vec3 g_color;
+void main() {
+  g_a = (view * vec4(a, 1.0)).xyz;
+  g_b = (view * vec4(b, 1.0)).xyz;
+  g_radius = radius;
+  g_color = color;
+})";
+
+constexpr const char* kCapsuleGs = R"(#version 330 core
+layout(points) in;
+layout(triangle_strip, max_vertices = 24) out;
+in vec3 g_a[];
+in vec3 g_b[];
+in float g_radius[];
+in vec3 g_color[];
+uniform mat4 projection;
+out vec3 f_position;
+flat out vec3 f_a;
+flat out vec3 f_b;
+flat out float f_radius;
+flat out vec3 f_color;
+void corner(vec3 p) {
+  f_position = p;
+  f_a = g_a[0];
+  f_b = g_b[0];
+  f_radius = g_radius[0];
+  f_color = g_color[0];
+  gl_Position = projection * vec4(p, 1.0);
+  EmitVertex();
+}
+void main() {
+  vec3 a = g_a[0], b = g_b[0];
+  float r = g_radius[0];
+  if (r <= 0.0) return;
+  vec3 d = b - a;
+  float len = length(d);
+  vec3 u = len > 1e-7 ? d / len : vec3(1, 0, 0);
+  vec3 v = normalize(abs(u.y) < 0.9 ? cross(u, vec3(0, 1, 0)) : cross(u, vec3(1, 0, 0)));
+  vec3 w = cross(u, v);
+  vec3 lo = a - r * u, hi = b + r * u;
+  // The box's 8 corners: k bit 0 picks the end, bit 1 the sign along v, bit 2 along w.
+  vec3 c[8];
+  for (int k = 0; k < 8; ++k)
+    c[k] = ((k & 1) == 0 ? lo : hi) + r * (((k & 2) == 0 ? -1.0 : 1.0) * v + ((k & 4) == 0 ? -1.0 : 1.0) * w);
+  // Six faces as strips.
+  corner(c[0]); corner(c[2]); corner(c[4]); corner(c[6]); EndPrimitive();
+  corner(c[1]); corner(c[3]); corner(c[5]); corner(c[7]); EndPrimitive();
+  corner(c[0]); corner(c[1]); corner(c[4]); corner(c[5]); EndPrimitive();
+  corner(c[2]); corner(c[3]); corner(c[6]); corner(c[7]); EndPrimitive();
+  corner(c[0]); corner(c[1]); corner(c[2]); corner(c[3]); EndPrimitive();
+  corner(c[4]); corner(c[5]); corner(c[6]); corner(c[7]); EndPrimitive();
+})";
+
+constexpr const char* kCapsuleFs = R"(#version 330 core
+in vec3 f_position;
+flat in vec3 f_a;
+flat in vec3 f_b;
+flat in float f_radius;
+flat in vec3 f_color;
+uniform mat4 projection;
+out vec4 frag;
+// The nearest t > 0 where the ray t * rd meets the sphere about c of radius r, or -1.
+float sphere(vec3 rd, vec3 c, float r) {
+  float b = dot(rd, c);
+  float h = b * b - (dot(c, c) - r * r);
+  if (h < 0.0) return -1.0;
+  float t = b - sqrt(h);
+  return t > 0.0 ? t : -1.0;
+}
+void main() {
+  vec3 rd = normalize(f_position);  // the eye is the origin of view space
+  vec3 ba = f_b - f_a, oa = -f_a;
+  float baba = dot(ba, ba), bard = dot(ba, rd), baoa = dot(ba, oa), rdoa = dot(rd, oa), oaoa = dot(oa, oa);
+  float r = f_radius, t = -1.0;
+  if (baba > 1e-14) {
+    // The infinite cylinder; its first hit counts when it falls between the ends (the end
+    // spheres lie inside the cylinder, so nothing of them can be nearer).
+    float A = baba - bard * bard, B = baba * rdoa - baoa * bard, C = baba * oaoa - baoa * baoa - r * r * baba;
+    float h = B * B - A * C;
+    if (h >= 0.0 && A > 1e-14) {
+      float tc = (-B - sqrt(h)) / A;
+      float y = baoa + tc * bard;
+      if (tc > 0.0 && y > 0.0 && y < baba) t = tc;
+    }
+  }
+  if (t < 0.0) {
+    float ta = sphere(rd, f_a, r), tb = sphere(rd, f_b, r);
+    t = ta < 0.0 ? tb : (tb < 0.0 ? ta : min(ta, tb));
+  }
+  if (t < 0.0) discard;
+  vec3 hit = t * rd;
+  float s = baba > 1e-14 ? clamp(dot(hit - f_a, ba) / baba, 0.0, 1.0) : 0.0;
+  vec3 n = normalize(hit - (f_a + s * ba));
+  vec4 clip = projection * vec4(hit, 1.0);
+  gl_FragDepth = 0.5 * (clip.z / clip.w) + 0.5;
+  float light = max(dot(n, -rd), 0.0);
+  frag = vec4(f_color * (0.3 + 0.7 * light), 1.0);
+})";
+
 GLuint compile(GLenum type, const char* source) {
   const GLuint s = glCreateShader(type);
   glShaderSource(s, 1, &source, nullptr);
@@ -197,6 +309,8 @@ Renderer::Renderer() {
   mesh_program_ = link({{GL_VERTEX_SHADER, kMeshVs}, {GL_FRAGMENT_SHADER, kMeshFs}});
   line_program_ = link({{GL_VERTEX_SHADER, kLineVs}, {GL_GEOMETRY_SHADER, kLineGs}, {GL_FRAGMENT_SHADER, kFlatFs}});
   point_program_ = link({{GL_VERTEX_SHADER, kPointVs}, {GL_GEOMETRY_SHADER, kPointGs}, {GL_FRAGMENT_SHADER, kPointFs}});
+  capsule_program_ =
+      link({{GL_VERTEX_SHADER, kCapsuleVs}, {GL_GEOMETRY_SHADER, kCapsuleGs}, {GL_FRAGMENT_SHADER, kCapsuleFs}});
 
   SEMCAGE_GL(glGenVertexArrays(1, &mesh_vao_));
   glGenBuffers(1, &mesh_positions_);
@@ -234,19 +348,44 @@ Renderer::Renderer() {
   glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
   glEnableVertexAttribArray(1);
   glEnableVertexAttribArray(2);
+
+  SEMCAGE_GL(glGenVertexArrays(1, &capsule_vao_));
+  glGenBuffers(1, &capsules_);
+  glBindVertexArray(capsule_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, capsules_);
+  constexpr GLsizei stride = 10 * sizeof(float);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, nullptr);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(3 * sizeof(float)));
+  glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(6 * sizeof(float)));
+  glVertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(7 * sizeof(float)));
+  for (GLuint k = 0; k < 4; ++k) glEnableVertexAttribArray(k);
   SEMCAGE_GL(glBindVertexArray(0));
 }
 
 Renderer::~Renderer() {
   const GLuint buffers[] = {mesh_positions_, mesh_normals_, mesh_colors_, mesh_indices_, face_color_buffer_,
-                            cage_positions_, cage_edges_, instances_};
+                            cage_positions_, cage_edges_, instances_, capsules_};
   glDeleteBuffers(static_cast<GLsizei>(std::size(buffers)), buffers);
   glDeleteTextures(1, &face_color_texture_);
-  const GLuint vaos[] = {mesh_vao_, cage_vao_, sphere_vao_};
-  glDeleteVertexArrays(3, vaos);
+  const GLuint vaos[] = {mesh_vao_, cage_vao_, sphere_vao_, capsule_vao_};
+  glDeleteVertexArrays(static_cast<GLsizei>(std::size(vaos)), vaos);
   glDeleteProgram(mesh_program_);
   glDeleteProgram(line_program_);
   glDeleteProgram(point_program_);
+  glDeleteProgram(capsule_program_);
+}
+
+void Renderer::update_capsules(const std::vector<view::Capsule>& capsules) {
+  std::vector<float> data;
+  data.reserve(10 * capsules.size());
+  for (const view::Capsule& c : capsules)
+    data.insert(data.end(), {c.a.x(), c.a.y(), c.a.z(), c.b.x(), c.b.y(), c.b.z(), c.radius, c.color[0] / 255.0f,
+                             c.color[1] / 255.0f, c.color[2] / 255.0f});
+  capsule_count_ = static_cast<GLsizei>(capsules.size());
+  glBindBuffer(GL_ARRAY_BUFFER, capsules_);
+  SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(),
+                          GL_STREAM_DRAW));
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
 }
 
 void Renderer::set_topology(const MatrixX3i& mesh_faces, const MatrixX3i& cage_faces) {
@@ -364,7 +503,7 @@ void Renderer::draw(const FrameTarget& target, const Eigen::Matrix4f& view, cons
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   }
 
-  // 1. The model: the only occluder.
+  // 1. The model (with the hands below, what hides things).
   glUseProgram(mesh_program_);
   set_matrices(mesh_program_, view, projection);
   glUniform1i(glGetUniformLocation(mesh_program_, "heat_map"), o.heat_map ? 1 : 0);
@@ -376,6 +515,14 @@ void Renderer::draw(const FrameTarget& target, const Eigen::Matrix4f& view, cons
   glPolygonOffset(1.0f, 1.0f);  // so cage lines lying on the surface stay visible
   SEMCAGE_GL(glDrawElements(GL_TRIANGLES, mesh_index_count_, GL_UNSIGNED_INT, nullptr));
   glDisable(GL_POLYGON_OFFSET_FILL);
+
+  // 1b. Tracked hands: solid, hiding and hidden like the model.
+  if (o.show_hands && capsule_count_ > 0) {
+    glUseProgram(capsule_program_);
+    set_matrices(capsule_program_, view, projection);
+    glBindVertexArray(capsule_vao_);
+    SEMCAGE_GL(glDrawArrays(GL_POINTS, 0, capsule_count_));
+  }
 
   glDepthMask(GL_FALSE);  // nothing else hides anything
   glEnable(GL_BLEND);

@@ -28,6 +28,7 @@ struct FrameTarget {
 struct DrawOptions {
   bool show_cage = true;
   bool show_control_points = true;
+  bool show_hands = true;         ///< the capsules of update_capsules (tracked hands)
   bool heat_map = false;          ///< colour by update_vertex_colors instead of per-face colours
   float point_radius = 0.02f;     ///< world units (editors default to 2 % of the diagonal)
   float cage_line_width = 1.5f;   ///< pixels
@@ -56,6 +57,9 @@ public:
   void update_cage(const MatrixX3d& C, const std::vector<view::ControlPointLook>& looks,
                    const view::AppearanceOptions& appearance = {});
 
+  /// Capsules (tracked hands), replaced each call; usually every frame.
+  void update_capsules(const std::vector<view::Capsule>& capsules);
+
   void draw(const FrameTarget& target, const Eigen::Matrix4f& view, const Eigen::Matrix4f& projection,
             const DrawOptions& options) const;
 
@@ -64,7 +68,9 @@ private:
   GLuint face_color_buffer_ = 0, face_color_texture_ = 0;
   GLuint cage_vao_ = 0, cage_positions_ = 0, cage_edges_ = 0;
   GLuint sphere_vao_ = 0, instances_ = 0;
-  GLuint mesh_program_ = 0, line_program_ = 0, point_program_ = 0;
+  GLuint capsule_vao_ = 0, capsules_ = 0;
+  GLuint mesh_program_ = 0, line_program_ = 0, point_program_ = 0, capsule_program_ = 0;
+  GLsizei capsule_count_ = 0;
   GLsizei mesh_index_count_ = 0, cage_edge_count_ = 0;
   GLsizei instance_count_ = 0, occluded_instance_count_ = 0;
   MatrixX3i faces_;

@@ -22,6 +22,8 @@ public:
   /// Show one control point's weights as a heat map instead of the parts (-1: parts).
   void set_heat_map(const EditSession& session, int control_point);
   int heat_map_point() const { return heat_point_; }
+  /// Tracked hands to draw with the session (model coordinates), e.g. HandReplay::capsules().
+  void set_capsules(const std::vector<view::Capsule>& capsules) { renderer_.update_capsules(capsules); }
 
 private:
   Renderer renderer_;

@@ -9,6 +9,14 @@
 
 namespace semcage::view {
 
+/// A capsule (a cylinder with hemispherical ends; a sphere when a == b), for drawing tracked
+/// hands as the paper's capsule hands: a sphere per joint, a capsule per bone.
+struct Capsule {
+  Eigen::Vector3f a = Eigen::Vector3f::Zero(), b = Eigen::Vector3f::Zero();
+  float radius = 0.0f;
+  Rgb color{200, 200, 200};
+};
+
 struct AppearanceOptions {
   Rgb unannotated{90, 90, 96};    ///< surface in no part of the current level
   Rgb selected{230, 30, 30};      ///< selected control points

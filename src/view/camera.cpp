@@ -136,4 +136,18 @@ bool occluded(const Eigen::Vector3d& eye, const Eigen::Vector3d& point, double m
   return hit && hit->second < len - margin;
 }
 
+Hover hover_target(const Ray& ray, const EditSession& session, double radius) {
+  const MatrixX3d none(0, 3);
+  const Pick p = pick(ray, session.view().control_points_visible ? session.cage_positions() : none, radius,
+                      session.deformed_vertices(), session.rest_mesh().F);
+  if (p.kind == Pick::Kind::Point) return {Hover::Kind::Point, p.index};
+  if (p.kind != Pick::Kind::Face) return {};
+  int part = -1;
+  for (const int q : session.parts().parts_at_level(session.level())) {
+    const auto& tris = session.parts().parts[static_cast<std::size_t>(q)].triangles;
+    if (std::binary_search(tris.begin(), tris.end(), p.index)) part = q;  // last wins, as drawn
+  }
+  return part >= 0 ? Hover{Hover::Kind::Part, part} : Hover{};
+}
+
 }  // namespace semcage::view

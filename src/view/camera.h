@@ -7,6 +7,7 @@
 #include <optional>
 #include <vector>
 
+#include "core/edit_session.h"
 #include "core/mesh.h"
 
 namespace semcage::view {
@@ -61,6 +62,11 @@ struct Pick {
 /// or a face of the mesh (V #V by 3, F #F by 3). Control points win only when in front of the
 /// surface, so the user hovers what they see.
 Pick pick(const Ray& ray, const MatrixX3d& C, double radius, const MatrixX3d& V, const MatrixX3i& F);
+
+/// What a ray (the mouse's, the gaze's) hovers in a session: the control point it hits (spheres
+/// of `radius`, when control points are shown) or the part, at the session's level, of the face
+/// it hits (the last such part, as drawn), or nothing.
+Hover hover_target(const Ray& ray, const EditSession& session, double radius);
 
 /// Nearest face hit by the ray, or nullopt (Möller-Trumbore, both sides).
 std::optional<std::pair<int, double>> ray_mesh(const Ray& ray, const MatrixX3d& V, const MatrixX3i& F);

@@ -184,4 +184,44 @@ TEST(RenderGl, HeatMapShowsNegativeWeightsBlue) {
   EXPECT_TRUE(red);
 }
 
+TEST(RenderGl, CapsulesCoverTheirShapeAndHideWhatIsBehind) {
+  context();
+  // No model: one capsule along x (a bone) and one sphere (a joint) behind its middle.
+  Renderer r;
+  r.set_topology(MatrixX3i(0, 3), MatrixX3i(0, 3));
+  r.update_mesh(MatrixX3d(0, 3));
+  const Rgb bone{255, 165, 90}, joint{110, 160, 255};
+  std::vector<view::Capsule> capsules{{{-0.5f, 0, 0}, {0.5f, 0, 0}, 0.1f, bone}, {{0, 0, -1}, {0, 0, -1}, 0.3f, joint}};
+  r.update_capsules(capsules);
+  view::OrbitCamera camera;  // on the +z axis looking at the origin
+  camera.distance = 3.0;
+  const Eigen::Matrix4d V = camera.view(), P = camera.projection(double(kW) / kH);
+  auto pixel = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector4d c = P * V * p.homogeneous();
+    return Eigen::Vector2d((c.x() / c.w() + 1) * 0.5 * kW, (1 - c.y() / c.w()) * 0.5 * kH);
+  };
+  OffscreenTarget target(kW, kH);
+  DrawOptions o;
+  r.draw(target.target(), to_float(V), to_float(P), o);
+  const Image img = target.read();
+  const Eigen::Vector3i background(o.background[0], o.background[1], o.background[2]);
+  // The bone: its middle (in front of the sphere, which it hides), along its body, into its
+  // rounded end cap, not above its radius nor beyond its cap.
+  EXPECT_TRUE(shaded_from(px(img, pixel({0, 0, 0.1})), bone));
+  EXPECT_TRUE(shaded_from(px(img, pixel({0.3, 0.06, 0.1})), bone));
+  EXPECT_TRUE(shaded_from(px(img, pixel({0.56, 0, 0.1})), bone));
+  EXPECT_TRUE(shaded_from(px(img, pixel({-0.56, 0, 0.1})), bone));
+  EXPECT_EQ(px(img, pixel({0.75, 0, 0})), background);
+  EXPECT_EQ(px(img, pixel({0.3, 0.2, 0.1})), background);
+  // The sphere behind shows above and below the bone, inside its radius only.
+  EXPECT_TRUE(shaded_from(px(img, pixel({0, 0.2, -1})), joint));
+  EXPECT_TRUE(shaded_from(px(img, pixel({0, -0.2, -1})), joint));
+  EXPECT_EQ(px(img, pixel({0, 0.36, -1})), background);
+  // Hidden hands draw nothing.
+  o.show_hands = false;
+  r.draw(target.target(), to_float(V), to_float(P), o);
+  const Image none = target.read();
+  EXPECT_EQ(px(none, pixel({0, 0, 0.1})), background);
+}
+
 }  // namespace semcage::render

@@ -123,4 +123,48 @@ TEST(EditorWindow, HoverSelectDragSaveUnderXvfb) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(EditorWindow, ReplayedHandsEditTheModelUnderXvfb) {
+  ASSERT_TRUE(have("xvfb-run") && have("xdotool")) << "xvfb-run and xdotool are needed (scripts/setup.sh installs them)";
+  const std::string dir = (std::filesystem::temp_directory_path() / ("semcage-hands-" + std::to_string(getpid()))).string();
+  std::filesystem::create_directories(dir);
+  const std::string sample = SEMCAGE_SAMPLE_DIR, mesh = sample + "/critter.off", cage = sample + "/critter_cage.off",
+                    ann = sample + "/critter.triant", out = dir + "/out.obj", hands = dir + "/demo.hands";
+  ASSERT_EQ(sh(std::string(SEMCAGE_CLI) + " gestures demo -o " + hands + " > /dev/null 2>&1"), 0);
+  // The stream plays at twice its speed (about 4.6 s); the window saves once it is over.
+  const std::string script = dir + "/drive.sh";
+  std::ofstream(script) << "set -e\n"
+                        << SEMCAGE_EDITOR << " '" << mesh << "' '" << cage << "' -a '" << ann << "' -o '" << out
+                        << "' --hands '" << hands << "' --hands-speed 2 --autosave-dir '" << dir << "' &\n"
+                        << "pid=$!\n"
+                        << "for i in $(seq 100); do xdotool search --name '^semcage$' >/dev/null 2>&1 && break; sleep 0.2; done\n"
+                        << "sleep 9\n"
+                        << "xdotool key ctrl+s; sleep 1\n"
+                        << "xdotool key Escape\n"
+                        << "wait $pid\n";
+  ASSERT_EQ(sh("timeout 120 xvfb-run -a -s '-screen 0 1280x720x24' bash " + script + " > " + dir + "/log.txt 2>&1"), 0)
+      << std::ifstream(dir + "/log.txt").rdbuf();
+
+  // The gestures' edits, as `semcage gestures replay` makes them from the same stream.
+  const auto session = nlohmann::json::parse(std::ifstream(out + ".semcage"));
+  const auto& history = session["history"];
+  ASSERT_EQ(history.size(), 3u) << history.dump();  // load, the drag, the rotation
+  const std::string ref_script = dir + "/ref.script", ref = dir + "/ref.obj";
+  ASSERT_EQ(sh(std::string(SEMCAGE_CLI) + " gestures replay " + hands + " '" + mesh + "' '" + cage + "' -a '" + ann +
+               "' --script-out " + ref_script + " -o " + ref + " > /dev/null 2>&1"),
+            0);
+  std::ifstream in(ref_script);
+  std::string line;
+  std::vector<std::string> edits;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#') edits.push_back(line);
+  ASSERT_EQ(edits.size(), 2u);
+  EXPECT_EQ(history[1]["label"], edits[0]);
+  EXPECT_EQ(history[2]["label"], edits[1]);
+  const Mesh got = io::read_mesh(out), want = io::read_mesh(ref);
+  EXPECT_LT((got.V - want.V).cwiseAbs().maxCoeff(), 1e-12);
+  const Mesh rest = io::read_mesh(mesh);
+  EXPECT_GT((got.V - rest.V).rowwise().norm().maxCoeff(), 1e-2);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace semcage

@@ -1,0 +1,40 @@
+#include "gestures/hand_driver.h"
+
+#include "view/camera.h"
+
+namespace semcage::gestures {
+
+void HandDriver::place(const EditSession& session, const View& view) {
+  const MatrixX3d& V = session.rest_mesh().V;
+  if (V.rows() == 0) return;
+  placement_ = place_in_front(view, V.colwise().minCoeff().transpose(), V.colwise().maxCoeff().transpose());
+}
+
+HandDriver::Step HandDriver::step(const TrackingFrame& frame, EditSession& session) {
+  if (gaze_hover && frame.view.valid && !recognizer_.active()) {
+    const view::Ray gaze{placement_.to_model(frame.view.position),
+                         placement_.direction_to_model(frame.view.forward()).normalized()};
+    session.set_hover(view::hover_target(gaze, session, pick_radius));
+  }
+  return handle(recognizer_.update(frame), session);
+}
+
+HandDriver::Step HandDriver::stop(EditSession& session) { return handle(recognizer_.stop(), session); }
+
+void HandDriver::reset() {
+  recognizer_.reset();
+  edits_.reset();
+}
+
+HandDriver::Step HandDriver::handle(std::span<const GestureEvent> events, EditSession& session) {
+  Step s;
+  for (const GestureEvent& e : events) {
+    GestureEditDriver::Result r = edits_.handle(e, session, placement_);
+    s.changed |= r.changed;
+    s.acknowledge |= r.acknowledge;
+    if (!r.message.empty()) s.results.push_back(std::move(r));
+  }
+  return s;
+}
+
+}  // namespace semcage::gestures
