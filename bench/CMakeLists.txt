@@ -29,3 +29,9 @@ endif()
 #   ./build/bench/semcage_gesture_bench --benchmark_min_time=0.5
 add_executable(semcage_gesture_bench bench_gestures.cpp)
 target_link_libraries(semcage_gesture_bench PRIVATE semcage_gestures semcage_core benchmark::benchmark)
+
+# semcage_edit_bench: one frame of an interactive edit through SelectionDeformer (O(#V)) against
+# the memory-bandwidth floor (a STREAM-like triad) and the dense W * C product, in the same run.
+#   ./build/bench/semcage_edit_bench
+add_executable(semcage_edit_bench bench_edits.cpp)
+target_link_libraries(semcage_edit_bench PRIVATE semcage_core benchmark::benchmark)

@@ -143,9 +143,8 @@ void Editor::begin_drag(DragKind kind, double x, double y, double w, double h) {
 
 void Editor::update_drag(double x, double y) {
   if (!drag_) return;
-  // Each frame replaces the drag's edit with one from the drag's start, so the whole drag is a
-  // single command in the history, and the same command a script would contain.
-  if (drag_->applied && session_->history_position() > drag_->start_position) session_->apply(parse_command("undo"));
+  // Each frame previews the drag's edit from its start (O(#V), no history entry); releasing
+  // commits it, so the whole drag is one command in the history, the one a script would contain.
   char buf[256];
   if (drag_->kind == DragKind::Rotate) {
     const Eigen::Vector3d a_e = view::trackball_vector(camera.view(), x, y, drag_->w, drag_->h);
@@ -159,12 +158,20 @@ void Editor::update_drag(double x, double y) {
     if (d.norm() == 0.0) return;
     std::snprintf(buf, sizeof buf, "translate %.17g %.17g %.17g", d.x(), d.y(), d.z());
   }
-  session_->apply(parse_command(buf));
-  drag_->applied = true;
+  try {
+    session_->preview(parse_command(buf));
+    drag_->applied = true;
+  } catch (const std::exception& e) {
+    say(std::string("error: ") + e.what(), true);
+    drag_.reset();
+  }
 }
 
 void Editor::end_drag() {
-  if (drag_ && drag_->applied) say(session_->history()[session_->history_position()].label);
+  if (drag_ && drag_->applied && session_->previewing()) {
+    session_->commit_preview();
+    say(session_->history()[session_->history_position()].label);
+  }
   drag_.reset();
 }
 

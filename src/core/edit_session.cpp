@@ -74,11 +74,13 @@ void EditSession::restore_history(std::vector<HistoryEntry> entries, std::size_t
     if (e.cage.rows() != rest_cage_.num_vertices())
       throw std::invalid_argument("restore_history: entry '" + e.label + "' has " + std::to_string(e.cage.rows()) +
                                   " control points, the cage " + std::to_string(rest_cage_.num_vertices()));
+  if (previewing_) cancel_preview();
   history_ = std::move(entries);
   go_to(position);
 }
 
 void EditSession::go_to(std::size_t position) {
+  if (previewing_) cancel_preview();
   if (position >= history_.size()) throw std::invalid_argument("go_to: no history entry " + std::to_string(position));
   position_ = position;
   C_ = history_[position_].cage;
@@ -161,6 +163,13 @@ void EditSession::select(const std::vector<int>& points, bool add) {
 }
 
 CommandResult EditSession::apply(const Command& c, const std::string& source, std::size_t line) {
+  if (previewing_) {
+    if (c.kind == CommandKind::Undo) {
+      cancel_preview();
+      return {"cancelled the edit in progress", true};
+    }
+    if (c.kind != CommandKind::Stop) commit_preview();
+  }
   auto need_selection = [&] {
     if (selection_.empty())
       throw InputError(source, line, "nothing is selected: select control points first ('" + to_string(c) + "')");
@@ -204,38 +213,15 @@ CommandResult EditSession::apply(const Command& c, const std::string& source, st
       return {"threshold " + std::to_string(tau), false};
     }
     case CommandKind::Translate:
-      need_selection();
-      translate_points(C_, selection_, c.a);
-      commit(label);
-      return {"translated " + std::to_string(selection_.size()) + " control points", true};
-    case CommandKind::Rotate: {
-      need_selection();
-      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-      for (const int j : selection_) centre += C_.row(j).transpose();
-      centre /= static_cast<double>(selection_.size());
-      transform_points(C_, selection_, rotation_between(c.a, c.b), centre);
-      commit(label);
-      return {"rotated " + std::to_string(selection_.size()) + " control points", true};
-    }
+    case CommandKind::Rotate:
     case CommandKind::Scale:
     case CommandKind::Stretch: {
-      const Eigen::Matrix3d M = c.kind == CommandKind::Scale ? Eigen::Matrix3d(c.value * Eigen::Matrix3d::Identity())
-                                                             : stretch_matrix(c.value, c.a);
-      if (c.target == Target::Selection) {
-        need_selection();
-        Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-        for (const int j : selection_) centre += C_.row(j).transpose();
-        centre /= static_cast<double>(selection_.size());
-        transform_points(C_, selection_, M, centre);
-      } else {
-        // The whole model about the deformed mesh's centroid: scaling every cage vertex scales
-        // the mesh the same way because each row of W sums to 1.
-        std::vector<int> all(static_cast<std::size_t>(C_.rows()));
-        for (std::size_t j = 0; j < all.size(); ++j) all[j] = static_cast<int>(j);
-        transform_points(C_, all, M, surface_centroid(deformed_mesh()));
-      }
+      const AffineEdit e = affine_edit(c, C_, V_, source, line);
+      move_points(C_, e);
       commit(label);
-      return {c.target == Target::Selection ? "scaled the selection" : "scaled the model", true};
+      if (c.kind == CommandKind::Translate) return {"translated " + std::to_string(e.points.size()) + " control points", true};
+      if (c.kind == CommandKind::Rotate) return {"rotated " + std::to_string(e.points.size()) + " control points", true};
+      return {e.all ? "scaled the model" : "scaled the selection", true};
     }
     case CommandKind::Undo:
       if (!can_undo()) throw InputError(source, line, "nothing to undo");
@@ -263,6 +249,85 @@ CommandResult EditSession::apply(const Command& c, const std::string& source, st
       throw std::logic_error("EditSession::apply: save is run by the front end (io::run_command)");
   }
   return {};
+}
+
+EditSession::AffineEdit EditSession::affine_edit(const Command& c, const MatrixX3d& C, const MatrixX3d& V,
+                                                const std::string& source, std::size_t line) const {
+  AffineEdit e;
+  const bool model = (c.kind == CommandKind::Scale || c.kind == CommandKind::Stretch) && c.target != Target::Selection;
+  if (model) {
+    e.all = true;
+    e.points.resize(static_cast<std::size_t>(C.rows()));
+    for (std::size_t j = 0; j < e.points.size(); ++j) e.points[j] = static_cast<int>(j);
+  } else {
+    if (selection_.empty())
+      throw InputError(source, line, "nothing is selected: select control points first ('" + to_string(c) + "')");
+    e.points = selection_;
+  }
+  // About a centre q: p -> q + M (p - q), that is M p + (q - M q).
+  auto about = [&](const Eigen::Matrix3d& M, const Eigen::Vector3d& q) {
+    e.M = M;
+    e.t = q - M * q;
+  };
+  auto centroid = [&] {
+    Eigen::Vector3d q = Eigen::Vector3d::Zero();
+    for (const int j : e.points) q += C.row(j).transpose();
+    return Eigen::Vector3d(q / static_cast<double>(e.points.size()));
+  };
+  switch (c.kind) {
+    case CommandKind::Translate: e.t = c.a; break;
+    case CommandKind::Rotate: about(rotation_between(c.a, c.b), centroid()); break;
+    case CommandKind::Scale:
+    case CommandKind::Stretch: {
+      const Eigen::Matrix3d M = c.kind == CommandKind::Scale ? Eigen::Matrix3d(c.value * Eigen::Matrix3d::Identity())
+                                                             : stretch_matrix(c.value, c.a);
+      // The whole model about the deformed mesh's centroid: moving every cage vertex by the map
+      // moves the mesh the same way because each row of W sums to 1.
+      about(M, model ? surface_centroid({V, rest_mesh_.F}) : centroid());
+      break;
+    }
+    default:
+      throw InputError(source, line, "'" + to_string(c) + "' is not an edit of the shape");
+  }
+  return e;
+}
+
+void EditSession::move_points(MatrixX3d& C, const AffineEdit& e) {
+  for (const int j : e.points) C.row(j) = (e.M * C.row(j).transpose() + e.t).transpose();
+}
+
+CommandResult EditSession::preview(const Command& c, const std::string& source, std::size_t line) {
+  const bool starting = !previewing_;
+  const AffineEdit e = affine_edit(c, starting ? C_ : anchor_C_, starting ? V_ : anchor_V_, source, line);
+  if (starting) {
+    anchor_C_ = C_;
+    anchor_V_ = V_;
+    previewing_ = true;
+  }
+  if (!deformer_.prepared() || starting || e.all != deformer_all_ || (!e.all && e.points != deformer_points_)) {
+    if (e.all) deformer_.prepare_all(anchor_V_);
+    else deformer_.prepare(W_, anchor_C_, e.points, anchor_V_);
+    deformer_all_ = e.all;
+    deformer_points_ = e.points;
+  }
+  C_ = anchor_C_;
+  move_points(C_, e);
+  deformer_.deform(e.M, e.t, V_);
+  preview_command_ = c;
+  return {"", true};
+}
+
+CommandResult EditSession::commit_preview() {
+  if (!previewing_) return {};
+  cancel_preview();
+  return apply(preview_command_, "<preview>", 0);
+}
+
+void EditSession::cancel_preview() {
+  if (!previewing_) return;
+  previewing_ = false;
+  C_ = anchor_C_;
+  V_.swap(anchor_V_);
 }
 
 }  // namespace semcage

@@ -9,6 +9,7 @@
 
 #include "core/command.h"
 #include "core/control_points.h"
+#include "core/selection_deformer.h"
 #include "core/mean_value_coordinates.h"
 #include "core/mesh.h"
 #include "core/parts.h"
@@ -62,6 +63,22 @@ public:
   CommandResult apply(const Command& command, const std::string& source = "<command>",
                       std::size_t line = 0);
 
+  // Interactive edits (mouse drags, gestures, the wheel): each frame shows the edit from where
+  // it began, and the whole interaction ends as one command in the history.
+  /// Shows `command` (translate, rotate, scale or stretch) applied to the state at which the
+  /// preview began, without a history entry, in O(#V) whatever the cage size (see
+  /// SelectionDeformer; the first call, and a change of the points it moves, costs #V x |S|).
+  /// The first call begins the preview. Throws InputError as apply() does (e.g. empty selection).
+  CommandResult preview(const Command& command, const std::string& source = "<command>", std::size_t line = 0);
+  /// Applies the last previewed command as one edit, from the state where the preview began
+  /// (the exact product, one history entry). Nothing happens when no preview is on.
+  CommandResult commit_preview();
+  /// Returns to the state at which the preview began.
+  void cancel_preview();
+  bool previewing() const { return previewing_; }
+  // While a preview is on, apply() of `undo` cancels it (the edit in progress is what the user
+  // takes back); any other command commits it first. go_to() and restore_history() cancel it.
+
   // Views of the state. All matrices are kept current after every command.
   const Mesh& rest_mesh() const { return rest_mesh_; }
   const Mesh& rest_cage() const { return rest_cage_; }
@@ -105,6 +122,17 @@ private:
   void select(const std::vector<int>& points, bool add);
   std::vector<int> target_points(const Command& c, const std::string& source, std::size_t line,
                                  std::string* what) const;
+  /// The control points an edit command moves and the affine map p -> M p + t it moves them by,
+  /// for cage C and deformed vertices V.
+  struct AffineEdit {
+    std::vector<int> points;
+    bool all = false;
+    Eigen::Matrix3d M = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  };
+  AffineEdit affine_edit(const Command& c, const MatrixX3d& C, const MatrixX3d& V, const std::string& source,
+                         std::size_t line) const;
+  static void move_points(MatrixX3d& C, const AffineEdit& e);
 
   Mesh rest_mesh_, rest_cage_;
   Weights W_;
@@ -119,6 +147,13 @@ private:
   Hover hover_;
   std::vector<HistoryEntry> history_;
   std::size_t position_ = 0;
+
+  bool previewing_ = false;
+  Command preview_command_;
+  MatrixX3d anchor_C_, anchor_V_;   ///< the state where the preview began
+  SelectionDeformer deformer_;
+  std::vector<int> deformer_points_;  ///< what deformer_ was prepared for
+  bool deformer_all_ = false;
 };
 
 }  // namespace semcage

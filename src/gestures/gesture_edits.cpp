@@ -75,38 +75,37 @@ GestureEditDriver::Result GestureEditDriver::handle(const GestureEvent& e, EditS
 
   switch (e.phase) {
     case GesturePhase::Begin:
-      preview_ = false;
+      if (session.previewing()) session.commit_preview();  // an interaction left open elsewhere
+      saw_update_ = false;
       failed_ = false;
       r.acknowledge = true;
       r.message = name + " engaged";
       break;
-    case GesturePhase::Update: {
+    case GesturePhase::Update:
+      saw_update_ = true;
       if (failed_) break;  // said once for this gesture; the user sees the gesture has no effect
-      // Replace the previous frame's edit, but only while it is still the newest entry: an
-      // undo typed during the gesture must not make this undo something else.
-      if (preview_ && session.history_position() == preview_position_ && session.can_undo())
-        session.apply(parse_command("undo"));
-      bool added = false;
-      if (apply(e.command, added)) {
-        r.message.clear();  // every frame's label would flood the log
-        preview_ = added;
-        preview_position_ = session.history_position();
-      } else {
-        preview_ = false;
+      // The session previews the edit from where the gesture began (O(#V) a frame). An undo
+      // typed during the gesture cancels the preview; the next Update starts a new one.
+      try {
+        session.preview(to_model_frame(e.command, placement), "gesture " + name);
+        r.changed = true;
+      } catch (const InputError& error) {
+        r.message = name + ": " + error.detail();
+        r.error = true;
         failed_ = true;
       }
       break;
-    }
     case GesturePhase::End:
-      if (preview_) {
+      if (session.previewing()) {
+        session.commit_preview();
+        r.changed = true;
         r.message = name + " done: " + session.history()[session.history_position()].label;
-      } else if (e.has_command && !failed_) {
+      } else if (e.has_command && !failed_ && !saw_update_) {
         bool added = false;
-        apply(e.command, added);  // a front end that missed the Updates
+        apply(e.command, added);  // the Updates were missed
       } else {
         r.message = name + " ended (" + std::string(end_reason_name(e.reason)) + ")";
       }
-      preview_ = false;
       break;
     case GesturePhase::Trigger: {
       r.acknowledge = true;

@@ -8,8 +8,9 @@
 // axes by R^T, factors unchanged.
 //
 // GestureEditDriver applies the events with the preview protocol of gesture_recognizer.h: each
-// Update replaces the gesture's previous edit (undo, then apply the edit from the start), so a
-// whole gesture ends as one entry in the history, and the mesh follows every frame.
+// Update is previewed by the session from where the gesture began (EditSession::preview, O(#V)
+// a frame), and the End commits it, so a whole gesture ends as one entry in the history, and the
+// mesh follows every frame.
 
 #include <string>
 
@@ -66,11 +67,10 @@ public:
   Result handle(const GestureEvent& event, EditSession& session, const ModelPlacement& placement);
 
   /// Forgets the current gesture's preview, e.g. when the session was replaced.
-  void reset() { preview_ = failed_ = false; }
+  void reset() { saw_update_ = failed_ = false; }
 
 private:
-  bool preview_ = false;            ///< an Update's edit is in the history, to be replaced
-  std::size_t preview_position_ = 0;  ///< the history position just after that edit
+  bool saw_update_ = false;         ///< this gesture had an Update (so the session previewed it)
   bool failed_ = false;             ///< this gesture's edit failed once (said once, not per frame)
 };
 

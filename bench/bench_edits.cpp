@@ -1,0 +1,122 @@
+// Per-frame cost of an interactive edit (issue 8): the selection's affine map through
+// SelectionDeformer (O(#V)) against, in the same run,
+//   - the memory-bandwidth floor: the bytes it reads and writes divided by the bandwidth of a
+//     STREAM-like triad (a = b + s c on arrays far larger than the caches) on the same threads;
+//   - the paper's per-frame work, the dense product V = W C' (W stored as float, 4 bytes an
+//     entry, to keep 1M x 1K at 4 GB; double would be 8 GB).
+// Weights are synthetic (rows summing to 1): the costs depend only on the sizes.
+//
+//   ./build/bench/semcage_edit_bench                                   # 100K x 1K and 1M x 1K
+//   ./build/bench/semcage_edit_bench --benchmark_filter='vertices:100000/'   # the small size only
+// Counters: ms_frame (the deformer), floor_ms, x_floor (ms_frame / floor_ms, target <= 1.5),
+// dense_ms, x_dense (dense_ms / ms_frame, target >= 50), GBps (the triad's bandwidth).
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Geometry>
+
+#include <chrono>
+#include <random>
+#include <vector>
+
+#include "core/parallel.h"
+#include "core/selection_deformer.h"
+
+namespace {
+
+using namespace semcage;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// Bytes per second of a = b + s c over n doubles a array, best of a few runs, on `threads`.
+double triad_bandwidth(std::size_t n, unsigned threads) {
+  std::vector<double> a(n), b(n, 1.0), c(n, 2.0);
+  double best = 1e300;
+  for (int run = 0; run < 5; ++run) {
+    const auto t0 = Clock::now();
+    parallel_for_blocks(
+        static_cast<std::ptrdiff_t>(n),
+        [&](std::ptrdiff_t s, std::ptrdiff_t e) {
+          for (std::ptrdiff_t i = s; i < e; ++i) a[i] = b[i] + 3.0 * c[i];
+        },
+        threads, 1 << 16);
+    best = std::min(best, seconds_since(t0));
+    benchmark::DoNotOptimize(a.data());
+  }
+  return 3.0 * sizeof(double) * static_cast<double>(n) / best;
+}
+
+void BM_PerFrameEdit(benchmark::State& state) {
+  const Eigen::Index n = state.range(0), c = state.range(1);
+  const unsigned threads = static_cast<unsigned>(state.range(2));
+  // A selection of 1 in 8 control points; weights in float for the dense baseline.
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  Eigen::MatrixXf Wf(n, c);
+  for (Eigen::Index j = 0; j < c; ++j)
+    for (Eigen::Index i = 0; i < n; ++i) Wf(i, j) = u(rng);
+  const Eigen::VectorXf row_sums = Wf.rowwise().sum();
+  for (Eigen::Index j = 0; j < c; ++j) Wf.col(j).array() /= row_sums.array();
+  const MatrixX3d C = MatrixX3d::Random(c, 3);
+  std::vector<int> S;
+  for (Eigen::Index j = 0; j < c; j += 8) S.push_back(static_cast<int>(j));
+  // The deformer reads only the selected columns: hand it those (in double) and their points.
+  Weights Ws(n, static_cast<Eigen::Index>(S.size()));
+  MatrixX3d Cs(static_cast<Eigen::Index>(S.size()), 3);
+  std::vector<int> local(S.size());
+  for (std::size_t k = 0; k < S.size(); ++k) {
+    Ws.col(static_cast<Eigen::Index>(k)) = Wf.col(S[k]).cast<double>();
+    Cs.row(static_cast<Eigen::Index>(k)) = C.row(S[k]);
+    local[k] = static_cast<int>(k);
+  }
+  const Eigen::MatrixX3f Cf = C.cast<float>();
+  const MatrixX3d V = (Wf * Cf).cast<double>();
+  SelectionDeformer d;
+  d.prepare(Ws, Cs, local, V, threads);
+  Ws.resize(0, 0);
+
+  MatrixX3d out(n, 3);
+  const Eigen::Matrix3d M = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  double k = 0.0;
+  for (auto _ : state) {
+    d.deform(M, Eigen::Vector3d(k, 0.0, 0.0), out, threads);
+    benchmark::DoNotOptimize(out.data());
+    k += 1e-3;
+  }
+
+  // Baselines, measured now, on the same threads.
+  const double bandwidth = triad_bandwidth(std::size_t{1} << 25, threads);  // 3 x 256 MB
+  Eigen::MatrixX3f Vf(n, 3);
+  auto t0 = Clock::now();
+  parallel_for_blocks(
+      n,
+      [&](std::ptrdiff_t b, std::ptrdiff_t e) { Vf.middleRows(b, e - b).noalias() = Wf.middleRows(b, e - b) * Cf; },
+      threads, 4096);
+  const double dense = seconds_since(t0);
+  benchmark::DoNotOptimize(Vf.data());
+  t0 = Clock::now();
+  const int reps = 20;
+  for (int r = 0; r < reps; ++r) d.deform(M, Eigen::Vector3d(1e-3 * r, 0, 0), out, threads);
+  const double fast = seconds_since(t0) / reps;
+
+  const double floor = static_cast<double>(d.bytes_per_deform()) / bandwidth;
+  state.counters["ms_frame"] = 1e3 * fast;
+  state.counters["floor_ms"] = 1e3 * floor;
+  state.counters["x_floor"] = fast / floor;
+  state.counters["dense_ms"] = 1e3 * dense;
+  state.counters["x_dense"] = dense / fast;
+  state.counters["GBps"] = bandwidth / 1e9;
+}
+
+}  // namespace
+
+BENCHMARK(BM_PerFrameEdit)
+    ->ArgNames({"vertices", "cage", "threads"})
+    ->Args({100000, 1000, 1})
+    ->Args({100000, 1000, 2})
+    ->Args({1000000, 1000, 1})
+    ->Args({1000000, 1000, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20);
+
+BENCHMARK_MAIN();
