@@ -17,6 +17,16 @@ shot $sample/critter.off $sample/critter_cage.off -a $sample/critter.triant --le
 shot $sample/critter.off $sample/critter_cage.off -a $sample/critter.triant --level 2 --yaw 20 --pitch 10 \
   -s $sample/demo.script --screenshot $out/critter_edited.png
 
+# The scripted hand session (semcage gestures demo): the drag, then the two-hand rotation.
+cli="$(dirname "$editor")/../cli/semcage"
+hands=$(mktemp --suffix=.hands)
+"$cli" gestures demo -o "$hands"
+shot $sample/critter.off $sample/critter_cage.off -a $sample/critter.triant --hands "$hands" --hands-time 3.6 \
+  --yaw 25 --pitch 15 --screenshot $out/critter_hands_drag.png
+shot $sample/critter.off $sample/critter_cage.off -a $sample/critter.triant --hands "$hands" --hands-time 7.4 \
+  --yaw 0 --pitch 20 --screenshot $out/critter_hands_rotate.png
+rm -f "$hands"
+
 seed=../shared/data/seed
 if [ -f $seed/hand.obj ]; then
   hand=($seed/hand.obj $seed/hand_cage.obj -a $seed/hand.triant)
