@@ -1,9 +1,13 @@
 // Frame time of the shared renderer for the seed teapot at 1280x720, offscreen under whatever GL
 // the machine has (Mesa llvmpipe on the CI machine), beside two baselines measured in the same
 // run: an empty frame (clear only) and the same frame with nothing changed since the last one.
-//   ./build/bench/semcage_render_bench
+//   ./build/bench/semcage_render_bench                              # samples as the editor picks them
+//   SEMCAGE_BENCH_SAMPLES=4 ./build/bench/semcage_render_bench     # 4x multisampling
 // Each iteration ends with glFinish, so the time is the frame's, not the time to queue it.
 #include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstdlib>
 
 #include <filesystem>
 #include <memory>
@@ -26,13 +30,17 @@ struct Fixture {
   std::unique_ptr<render::SessionRenderer> renderer;
   std::unique_ptr<render::OffscreenTarget> target;
   view::OrbitCamera camera;
+  int samples = 0;
   Fixture() {
     const std::string seed = SEMCAGE_SEED_DIR;
     project = io::load_project({seed + "/teapot.obj", seed + "/teapot_cage.obj", seed + "/teapot.triant", ""});
     session = std::make_unique<EditSession>(project.mesh, project.cage, project.weights.W, project.parts);
     session->apply(parse_command("select part Spout"));
     renderer = std::make_unique<render::SessionRenderer>(*session);
-    target = std::make_unique<render::OffscreenTarget>(kW, kH);
+    // As the editor's window: 4x multisampling on a GPU, none in software; or SEMCAGE_BENCH_SAMPLES.
+    const char* env = std::getenv("SEMCAGE_BENCH_SAMPLES");
+    samples = env != nullptr ? std::atoi(env) : (render::software_renderer() ? 0 : 4);
+    target = std::make_unique<render::OffscreenTarget>(kW, kH, samples);
     camera.frame(project.mesh.V);
     draw();  // llvmpipe compiles shaders on first use: keep that out of the timings
   }
@@ -82,18 +90,23 @@ void BM_TeapotMeshOnlyFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_TeapotMeshOnlyFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// An editing frame: the selection moves, so the mesh, normals and cage are uploaded again.
+// An editing frame as a drag or gesture makes it: the selection's edit previewed (O(#V)), so
+// the mesh, normals and cage are uploaded again.
 void BM_TeapotEditFrame(benchmark::State& state) {
   Fixture* f = fixture(state);
   if (!f) return;
-  double sign = 1;
+  double k = 0.0;
+  char buf[64];
   for (auto _ : state) {
-    f->session->apply(parse_command(sign > 0 ? "translate 0.001 0 0" : "undo"));
-    sign = -sign;
+    k += 1e-4;
+    std::snprintf(buf, sizeof buf, "translate %.6f 0 0", k);
+    f->session->preview(parse_command(buf));
     f->renderer->sync(*f->session);
     f->draw();
   }
+  f->session->cancel_preview();
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["samples"] = f->samples;
 }
 BENCHMARK(BM_TeapotEditFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -32,6 +32,8 @@ int main(int argc, char** argv) {
   app.add_option("--hands", o.hands, "replay a recorded hand stream: its gestures edit the model")->check(CLI::ExistingFile);
   app.add_option("--hands-time", o.hands_time, "headless: replay the hands up to this many seconds")->check(CLI::NonNegativeNumber);
   app.add_option("--hands-speed", o.hands_speed, "hand replay speed")->check(CLI::PositiveNumber);
+  app.add_option("--msaa", o.msaa, "window multisampling (samples; default 4 on a GPU, 0 with a software renderer)")
+      ->check(CLI::Range(0, 16));
   CLI11_PARSE(app, argc, argv);
   if (!o.screenshot.empty()) {
     if (o.paths.mesh.empty() || o.paths.cage.empty()) {

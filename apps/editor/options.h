@@ -26,6 +26,7 @@ struct Options {
   std::string hands;        ///< a recorded hand stream to replay (docs/gestures.md)
   std::optional<double> hands_time;  ///< headless: replay the hands up to this time (s); default all
   double hands_speed = 1.0; ///< replay speed
+  int msaa = -1;            ///< window multisampling: samples, or -1 for 4 on a GPU and 0 in software
 };
 
 /// Opens the window and runs the editor until it is closed. Returns the exit code.

@@ -12,6 +12,7 @@
 #include <iostream>
 
 #include "editor.h"
+#include "render_gl/headless.h"
 #include "render_gl/session_renderer.h"
 
 namespace semcage::editor {
@@ -342,7 +343,6 @@ int run_window(const Options& options) {
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
-  glfwWindowHint(GLFW_SAMPLES, 4);
   GLFWwindow* window = glfwCreateWindow(options.width, options.height, "semcage", nullptr, nullptr);
   if (!window) {
     std::cerr << "error: glfwCreateWindow failed (OpenGL 3.3 core needed)\n";
@@ -393,6 +393,9 @@ int run_window(const Options& options) {
 
     std::unique_ptr<render::SessionRenderer> renderer;
     const EditSession* rendered = nullptr;
+    // Multisampling costs llvmpipe more than the rest of the frame (docs/performance.md).
+    const int samples = options.msaa >= 0 ? options.msaa : (render::software_renderer() ? 0 : 4);
+    std::unique_ptr<render::OffscreenTarget> msaa;
     if (!options.hands.empty() && ed.loaded()) ed.load_hands(options.hands);
     double last_time = glfwGetTime();
     while (!glfwWindowShouldClose(window)) {
@@ -419,8 +422,12 @@ int run_window(const Options& options) {
         renderer->options.show_cage = s.view().cage_visible;
         renderer->options.show_control_points = s.view().control_points_visible;
         renderer->options.point_radius = static_cast<float>(ed.point_size * bounding_box_diagonal(s.rest_mesh().V));
-        renderer->draw({0, 0, 0, fw, fh}, render::to_float(ed.camera.view()),
-                       render::to_float(ed.camera.projection(double(fw) / fh)));
+        // Multisampled into our own target and resolved, or straight into the window.
+        if (samples > 0 && (!msaa || msaa->width() != fw || msaa->height() != fh))
+          msaa = std::make_unique<render::OffscreenTarget>(fw, fh, samples);
+        const render::FrameTarget target = samples > 0 ? msaa->target() : render::FrameTarget{0, 0, 0, fw, fh};
+        renderer->draw(target, render::to_float(ed.camera.view()), render::to_float(ed.camera.projection(double(fw) / fh)));
+        if (samples > 0) msaa->blit_to(0);
       } else {
         glViewport(0, 0, fw, fh);
         glClearColor(0.15f, 0.16f, 0.18f, 1);
@@ -432,6 +439,7 @@ int run_window(const Options& options) {
     }
     if (!ed.unsaved()) ed.close_cleanly();
     renderer.reset();
+    msaa.reset();
   }
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();

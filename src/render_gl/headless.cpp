@@ -95,6 +95,22 @@ OffscreenTarget::~OffscreenTarget() {
   glDeleteRenderbuffers(3, rbs);
 }
 
+void OffscreenTarget::blit_to(GLuint framebuffer) const {
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo_);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer);
+  SEMCAGE_GL(glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST));
+  glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+}
+
+bool software_renderer() {
+  const auto* name = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  if (name == nullptr) return false;
+  const std::string r(name);
+  for (const char* s : {"llvmpipe", "softpipe", "swrast", "Software"})
+    if (r.find(s) != std::string::npos) return true;
+  return false;
+}
+
 Image OffscreenTarget::read() const {
   glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo_);
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fbo_);

@@ -27,6 +27,10 @@ private:
   std::unique_ptr<Egl> egl_;
 };
 
+/// Whether the current context renders in software (Mesa llvmpipe, softpipe, swrast), where
+/// multisampling costs more than the rest of a frame (see docs/performance.md).
+bool software_renderer();
+
 /// An offscreen colour + depth framebuffer, 4x multisampled, resolved on read.
 class OffscreenTarget {
 public:
@@ -36,6 +40,10 @@ public:
   OffscreenTarget& operator=(const OffscreenTarget&) = delete;
   FrameTarget target() const { return {msaa_fbo_, 0, 0, width_, height_}; }
   Image read() const;  ///< resolves and reads back; row 0 at the top
+  /// Resolves into `framebuffer` (0: the window's), whose size must be the target's.
+  void blit_to(GLuint framebuffer) const;
+  int width() const { return width_; }
+  int height() const { return height_; }
 
 private:
   int width_, height_;

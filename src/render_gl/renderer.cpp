@@ -423,12 +423,16 @@ void Renderer::update_mesh(const MatrixX3d& V) {
     for (int k = 0; k < 3; ++k)
       for (int d = 0; d < 3; ++d) scratch_normals_[3 * static_cast<std::size_t>(faces_(f, k)) + d] += static_cast<float>(n(d));
   }
-  glBindBuffer(GL_ARRAY_BUFFER, mesh_positions_);
-  SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(scratch_positions_.size() * sizeof(float)),
-                          scratch_positions_.data(), GL_DYNAMIC_DRAW));
-  glBindBuffer(GL_ARRAY_BUFFER, mesh_normals_);
-  SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(scratch_normals_.size() * sizeof(float)),
-                          scratch_normals_.data(), GL_DYNAMIC_DRAW));
+  // Same size as before (every edit): overwrite in place rather than reallocate.
+  const auto bytes = static_cast<GLsizeiptr>(scratch_positions_.size() * sizeof(float));
+  const bool reuse = bytes == mesh_buffer_bytes_;
+  for (const auto& [buffer, data] : {std::pair{mesh_positions_, scratch_positions_.data()},
+                                     std::pair{mesh_normals_, scratch_normals_.data()}}) {
+    glBindBuffer(GL_ARRAY_BUFFER, buffer);
+    if (reuse) SEMCAGE_GL(glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, data));
+    else SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, bytes, data, GL_DYNAMIC_DRAW));
+  }
+  mesh_buffer_bytes_ = bytes;
   // Keep a colour array of the right size so the attribute never reads past its buffer.
   GLint colour_bytes = 0;
   glBindBuffer(GL_ARRAY_BUFFER, mesh_colors_);

@@ -71,6 +71,7 @@ private:
   GLuint capsule_vao_ = 0, capsules_ = 0;
   GLuint mesh_program_ = 0, line_program_ = 0, point_program_ = 0, capsule_program_ = 0;
   GLsizei capsule_count_ = 0;
+  GLsizeiptr mesh_buffer_bytes_ = -1;
   GLsizei mesh_index_count_ = 0, cage_edge_count_ = 0;
   GLsizei instance_count_ = 0, occluded_instance_count_ = 0;
   MatrixX3i faces_;
