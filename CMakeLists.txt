@@ -41,6 +41,7 @@ add_library(semcage_core
   src/core/control_points.cpp
   src/core/edit_session.cpp
   src/core/selection_deformer.cpp
+  src/core/memory.cpp
   src/core/command.cpp
 )
 target_include_directories(semcage_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "core/memory.h"
 #include "io/annotations_io.h"
 
 namespace semcage::io {
@@ -51,6 +52,10 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
   if (!paths.weights.empty()) {
     p.weights = load_weights(paths.weights, p.mesh, p.cage);
   } else {
+    require_memory(dense_weight_bytes(static_cast<double>(p.mesh.num_vertices()), static_cast<double>(p.cage.num_vertices())),
+                   "mean value coordinates for " + std::to_string(p.mesh.num_vertices()) + " vertices x " +
+                       std::to_string(p.cage.num_vertices()) + " cage vertices (dense doubles)",
+                   paths.mesh);
     MvcOptions mvc;
     mvc.threads = options.threads;
     mvc.progress = options.progress;

@@ -7,8 +7,14 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <string_view>
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "core/error.h"
+#include "core/memory.h"
 #include "io/hash.h"
 #include "io/text_reader.h"
 
@@ -36,7 +42,7 @@ void check_sizes(const std::string& name, const Weights& W, const Mesh& mesh, co
 
 class ByteReader {
 public:
-  ByteReader(const std::string& data, const std::string& name) : data_(data), name_(name) {}
+  ByteReader(std::string_view data, const std::string& name) : data_(data), name_(name) {}
   template <class T>
   T read(const char* what) {
     T v;
@@ -60,7 +66,7 @@ public:
   std::size_t remaining() const { return data_.size() - pos_; }
 
 private:
-  const std::string& data_;
+  std::string_view data_;
   const std::string& name_;
   std::size_t pos_ = 0;
 };
@@ -88,6 +94,8 @@ WeightsData read_coord(std::istream& in, const std::string& name) {
     throw InputError(name, 2, std::to_string(*nv) + " x " + std::to_string(*nc) +
                                   " weights cannot fit in the " + std::to_string(bytes_left) +
                                   " bytes that follow");
+  require_memory(dense_weight_bytes(static_cast<double>(*nv), static_cast<double>(*nc)),
+                 std::to_string(*nv) + " x " + std::to_string(*nc) + " dense weights", name);
   out.W.resize(*nv, *nc);
   for (std::int64_t i = 0; i < *nv; ++i) {
     if (!lines.next(line))
@@ -129,9 +137,10 @@ void write_coord(std::ostream& out, const WeightsData& weights) {
   }
 }
 
-WeightsData read_weights_binary(std::istream& in, const Mesh& rest_mesh, const Mesh& rest_cage,
-                                const std::string& name) {
-  const std::string data = read_all(in, name);
+namespace {
+
+WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, const Mesh& rest_cage,
+                                 const std::string& name) {
   ByteReader r(data, name);
   if (std::memcmp(r.take(8, "the magic number"), kMagic, 8) != 0)
     throw InputError(name, "not a semcage weights file (bad magic number)");
@@ -162,10 +171,55 @@ WeightsData read_weights_binary(std::istream& in, const Mesh& rest_mesh, const M
   if (r.remaining() != count * sizeof(double))
     throw InputError(name, "expected " + std::to_string(count * sizeof(double)) + " bytes of weights, found " +
                                std::to_string(r.remaining()));
+  require_memory(static_cast<double>(count * sizeof(double)),
+                 std::to_string(nv) + " x " + std::to_string(nc) + " dense weights", name);
   out.W.resize(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nc));
   std::memcpy(out.W.data(), r.take(count * sizeof(double), "the weights"), count * sizeof(double));
   if (!out.W.allFinite()) throw InputError(name, "weights contain NaN or Inf");
   return out;
+}
+
+/// A read-only memory map of a whole file, unmapped on destruction.
+class MappedFile {
+public:
+  explicit MappedFile(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw InputError(path, "cannot open file");
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      ::close(fd);
+      throw InputError(path, "not a regular file");
+    }
+    size_ = static_cast<std::size_t>(st.st_size);
+    if (size_ > 0) {
+      void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
+      if (p == MAP_FAILED) {
+        ::close(fd);
+        throw InputError(path, "cannot map file into memory");
+      }
+      data_ = static_cast<const char*>(p);
+      ::madvise(p, size_, MADV_SEQUENTIAL);
+    }
+    ::close(fd);
+  }
+  ~MappedFile() {
+    if (data_ != nullptr) ::munmap(const_cast<char*>(data_), size_);
+  }
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  std::string_view view() const { return {data_ == nullptr ? "" : data_, size_}; }
+
+private:
+  const char* data_ = nullptr;
+  std::size_t size_ = 0;
+};
+
+}  // namespace
+
+WeightsData read_weights_binary(std::istream& in, const Mesh& rest_mesh, const Mesh& rest_cage,
+                                const std::string& name) {
+  const std::string data = read_all(in, name);
+  return parse_weights_binary(data, rest_mesh, rest_cage, name);
 }
 
 void write_weights_binary(std::ostream& out, const WeightsData& weights, const Mesh& rest_mesh,
@@ -185,9 +239,10 @@ void write_weights_binary(std::ostream& out, const WeightsData& weights, const M
 
 WeightsData load_weights(const std::string& path, const Mesh& rest_mesh, const Mesh& rest_cage) {
   const std::string ext = lower_extension(path);
+  // Binary weights straight from a memory map into the matrix: one copy, at disk speed.
+  if (ext == ".scw") return parse_weights_binary(MappedFile(path).view(), rest_mesh, rest_cage, path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot open file");
-  if (ext == ".scw") return read_weights_binary(in, rest_mesh, rest_cage, path);
   if (ext == ".coord") {
     WeightsData w = read_coord(in, path);
     check_sizes(path, w.W, rest_mesh, rest_cage);

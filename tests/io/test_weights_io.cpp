@@ -1,5 +1,7 @@
 #include "io/weights_io.h"
 
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <sstream>
 
@@ -76,6 +78,32 @@ TEST(WeightsIo, BinaryRoundTripIsExact) {
   const WeightsData r = read_weights_binary(s, mesh, cage, "w.scw");
   EXPECT_EQ(r.coordinate_name, w.coordinate_name);
   EXPECT_EQ(r.W, w.W);
+}
+
+TEST(WeightsIo, BinaryFilesLoadThroughAMemoryMap) {
+  const Mesh mesh = mesh_inside(), cage = test::box();
+  const WeightsData w = some_weights();
+  const std::string path = ::testing::TempDir() + "/mapped.scw";
+  save_weights(path, w, mesh, cage);
+  const WeightsData r = load_weights(path, mesh, cage);
+  EXPECT_EQ(r.coordinate_name, w.coordinate_name);
+  EXPECT_EQ(r.W, w.W);
+  // A truncated file and an empty one are refused by name, not read past their end.
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  for (const std::size_t keep : {bytes.size() - 8, std::size_t{0}}) {
+    std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(keep));
+    try {
+      load_weights(path, mesh, cage);
+      FAIL() << "a file cut to " << keep << " bytes was accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), path);
+    }
+  }
+  EXPECT_THROW(load_weights(::testing::TempDir() + "/no-such.scw", mesh, cage), InputError);
 }
 
 TEST(WeightsIo, StaleBinaryIsRefusedSayingWhy) {
