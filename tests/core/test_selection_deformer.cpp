@@ -114,6 +114,38 @@ TEST(EditSessionPreview, ALongInteractionEndsAsTheExactCommandOnce) {
   EXPECT_LT((s.deformed_vertices() - reference.deformed_vertices()).cwiseAbs().maxCoeff(), 1e-14);
 }
 
+TEST(EditSessionPreview, RandomInteractionsNeverDriftFromTheFullProduct) {
+  const Ball b;
+  EditSession s(b.mesh, b.cage, b.W, b.parts);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> point(0, static_cast<int>(b.cage.num_vertices()) - 1), op(0, 9);
+  s.apply(parse_command("select point 0"));
+  auto rnd = [&] { return std::to_string(0.2 * u(rng)); };
+  double worst = 0.0;
+  for (int step = 0; step < 3000; ++step) {
+    const int o = op(rng);
+    if (o == 0) {  // the selection changes: the deformer re-anchors
+      s.apply(parse_command((u(rng) > 0 ? "select point " : "discard point ") + std::to_string(point(rng))));
+      if (s.selection().empty()) s.apply(parse_command("select point " + std::to_string(point(rng))));
+    } else if (o == 1) {
+      s.commit_preview();
+    } else if (o == 2) {
+      s.cancel_preview();
+    } else if (o == 3) {
+      s.preview(parse_command("rotate 1 0 0  " + rnd() + " 1 " + rnd()));
+    } else if (o == 4) {
+      s.preview(parse_command("scale " + std::to_string(1.0 + 0.3 * u(rng)) + " selection"));
+    } else {
+      s.preview(parse_command("translate " + rnd() + " " + rnd() + " " + rnd()));
+    }
+    const MatrixX3d full = b.W * s.cage_positions();
+    worst = std::max(worst, (s.deformed_vertices() - full).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-5) << "float rounding of the per-frame path, relative to a unit-size model";
+  EXPECT_GT(s.history_position(), 100u);
+}
+
 TEST(EditSessionPreview, RotationScaleAndStretchPreviewWhatApplyDoes) {
   const Ball b;
   for (const char* c : {"rotate 1 0 0  0.6 0.8 0", "scale 1.4 selection", "stretch 0.5 0 1 1 selection", "scale 0.8",
