@@ -67,6 +67,7 @@ add_library(semcage_view
 target_link_libraries(semcage_view PUBLIC semcage_core)
 
 add_subdirectory(src/image)
+add_subdirectory(src/voice)  # optional: skipped with a message without PocketSphinx/PortAudio; adds apps/voice and tests/voice
 add_subdirectory(src/gestures)
 if(SEMCAGE_BUILD_GL)
   add_subdirectory(src/render_gl)

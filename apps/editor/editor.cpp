@@ -7,6 +7,9 @@
 #include <unistd.h>
 
 #include "core/error.h"
+#if SEMCAGE_HAVE_VOICE
+#include "voice/voice_input.h"
+#endif
 
 namespace semcage::editor {
 namespace {
@@ -23,7 +26,95 @@ std::string default_autosave_dir() {
 
 }  // namespace
 
+#if SEMCAGE_HAVE_VOICE
+struct Editor::Voice {
+  voice::VoiceInput input;
+  explicit Voice(voice::VoiceInputOptions o) : input(std::move(o)) {}
+};
+#else
+struct Editor::Voice {};
+#endif
+
 Editor::Editor(const Options& o) : options(o) { point_size = o.point_size; }
+
+bool Editor::start_voice() {
+#if SEMCAGE_HAVE_VOICE
+  voice::VoiceInputOptions o;
+  if (!options.voice_wav.empty()) {
+    o.source = voice::VoiceInputOptions::Source::WavFile;
+    o.wav_path = options.voice_wav;
+  }
+  o.push_to_talk = options.push_to_talk;
+  o.save_path = options.output.empty() ? "edited.obj" : options.output;
+  if (session_) o.parts = &session_->parts();
+  voice_ = std::make_shared<Voice>(o);
+  if (!voice_->input.ok()) {
+    voice_error_ = voice_->input.error();
+    say("voice off: " + voice_error_, true);
+    voice_.reset();
+    return false;
+  }
+  say("voice: listening to " + voice_->input.source_name() + (o.push_to_talk ? " (hold V to talk)" : ""));
+  return true;
+#else
+  voice_error_ = "this build has no voice (PocketSphinx and PortAudio were not found when it was configured)";
+  say("voice off: " + voice_error_, true);
+  return false;
+#endif
+}
+
+bool Editor::poll_voice() {
+#if SEMCAGE_HAVE_VOICE
+  if (!voice_) return false;
+  bool ran = false;
+  while (auto text = voice_->input.poll()) {
+    say("voice: " + *text);
+    run(*text);
+    ran = true;
+  }
+  if (!voice_->input.ok()) {
+    voice_error_ = voice_->input.error();
+    say("voice stopped: " + voice_error_, true);
+    voice_.reset();
+  }
+  return ran;
+#else
+  return false;
+#endif
+}
+
+Editor::VoiceStatus Editor::voice_status() const {
+  VoiceStatus v;
+#if SEMCAGE_HAVE_VOICE
+  if (voice_) {
+    v.available = true;
+    v.message = voice_->input.source_name();
+    v.level_db = voice_->input.input_level_db();
+    v.listening = voice_->input.in_speech();
+    v.push_to_talk = voice_->input.push_to_talk_mode();
+    v.last_phrase = voice_->input.last_phrase();
+    return v;
+  }
+#endif
+  v.message = voice_error_.empty() ? "off (start with --voice, --push-to-talk or --voice-wav)" : voice_error_;
+  return v;
+}
+
+void Editor::set_push_to_talk(bool held) {
+#if SEMCAGE_HAVE_VOICE
+  if (voice_) voice_->input.set_push_to_talk(held);
+#else
+  (void)held;
+#endif
+}
+
+void Editor::set_push_to_talk_mode(bool on) {
+#if SEMCAGE_HAVE_VOICE
+  if (voice_) voice_->input.set_push_to_talk_mode(on);
+#else
+  (void)on;
+#endif
+}
 
 void Editor::say(const std::string& text, bool error) {
   log.push_back({text, error});
@@ -54,6 +145,11 @@ bool Editor::load(const io::ProjectPaths& given) {
     recovery_available_ = std::filesystem::exists(autosave_path_);
     if (recovery_available_) say("an autosave of these inputs exists: " + autosave_path_);
     attach_hands();
+#if SEMCAGE_HAVE_VOICE
+    if (voice_)  // the grammar follows the model's part names
+      for (const auto& line : voice_->input.set_model(&session_->parts(), options.output.empty() ? "edited.obj" : options.output))
+        say("voice: " + line);
+#endif
     return true;
   } catch (const std::exception& e) {
     load_errors.push_back(e.what());

@@ -66,6 +66,23 @@ public:
   /// Plays dt seconds of the hand stream; true when the session changed.
   bool advance_hands(double dt);
 
+  /// Voice commands (--voice, --push-to-talk, --voice-wav): starts listening, or says why not
+  /// (the editor goes on without voice). False when this build has no voice.
+  bool start_voice();
+  /// Runs the commands heard since the last call; true when any ran.
+  bool poll_voice();
+  struct VoiceStatus {
+    bool available = false;   ///< built with voice and listening
+    std::string message;      ///< the source, or why voice is off
+    double level_db = -120.0;
+    bool listening = false;   ///< an utterance is open
+    bool push_to_talk = false;
+    std::string last_phrase;
+  };
+  VoiceStatus voice_status() const;
+  void set_push_to_talk(bool held);       ///< the V key
+  void set_push_to_talk_mode(bool on);
+
   view::OrbitCamera camera;
   double point_size = 0.02;  ///< fraction of the diagonal
   std::deque<Message> log;
@@ -77,6 +94,9 @@ private:
   std::unique_ptr<io::Project> project_;
   std::unique_ptr<EditSession> session_;
   std::unique_ptr<gestures::HandReplay> hands_;
+  struct Voice;
+  std::shared_ptr<Voice> voice_;  // shared_ptr: an incomplete type is fine here
+  std::string voice_error_;
   void attach_hands();
   bool report(const gestures::HandDriver::Step& step);
   struct Drag {

@@ -3,6 +3,12 @@
 
 #include "core/error.h"
 #include "gestures/hand_replay.h"
+#if SEMCAGE_HAVE_VOICE
+#include <chrono>
+#include <thread>
+
+#include "voice/voice_input.h"
+#endif
 #include "options.h"
 #include "render_gl/headless.h"
 #include "render_gl/session_renderer.h"
@@ -19,6 +25,31 @@ int run_headless(const Options& o) {
     if (!o.script.empty()) io::run_script(session, project, o.script);
     if (!o.hover_part.empty()) session.set_hover({Hover::Kind::Part, session.resolve_part(o.hover_part, "--hover-part", 0)});
 
+    if (!o.voice_wav.empty()) {
+#if SEMCAGE_HAVE_VOICE
+      // The recording's commands, all of them, before the picture.
+      voice::VoiceInputOptions vo;
+      vo.source = voice::VoiceInputOptions::Source::WavFile;
+      vo.wav_path = o.voice_wav;
+      vo.realtime = false;
+      vo.earcon = false;
+      vo.parts = &session.parts();
+      vo.save_path = o.output.empty() ? "edited.obj" : o.output;
+      voice::VoiceInput voice(vo);
+      if (!voice.ok()) throw InputError(o.voice_wav, voice.error());
+      for (;;) {
+        const bool done = voice.finished();
+        while (auto text = voice.poll()) {
+          std::cerr << "voice: " << *text << "\n";
+          io::run_command(session, project, parse_command(*text, o.voice_wav), o.voice_wav);
+        }
+        if (done || !voice.ok()) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+#else
+      throw InputError(o.voice_wav, "this build has no voice (PocketSphinx and PortAudio were not found at configure time)");
+#endif
+    }
     std::optional<gestures::HandReplay> hands;
     if (!o.hands.empty()) {
       hands.emplace(gestures::HandReplay::load(o.hands));

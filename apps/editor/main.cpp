@@ -32,6 +32,9 @@ int main(int argc, char** argv) {
   app.add_option("--hands", o.hands, "replay a recorded hand stream: its gestures edit the model")->check(CLI::ExistingFile);
   app.add_option("--hands-time", o.hands_time, "headless: replay the hands up to this many seconds")->check(CLI::NonNegativeNumber);
   app.add_option("--hands-speed", o.hands_speed, "hand replay speed")->check(CLI::PositiveNumber);
+  app.add_flag("--voice", o.voice, "voice commands from the microphone (always listening)");
+  app.add_flag("--push-to-talk", o.push_to_talk, "voice commands only while V is held (implies --voice)");
+  app.add_option("--voice-wav", o.voice_wav, "voice commands from a WAV file, at its own pace")->check(CLI::ExistingFile);
   app.add_option("--msaa", o.msaa, "window multisampling (samples; default 4 on a GPU, 0 with a software renderer)")
       ->check(CLI::Range(0, 16));
   CLI11_PARSE(app, argc, argv);

@@ -26,6 +26,9 @@ struct Options {
   std::string hands;        ///< a recorded hand stream to replay (docs/gestures.md)
   std::optional<double> hands_time;  ///< headless: replay the hands up to this time (s); default all
   double hands_speed = 1.0; ///< replay speed
+  bool voice = false;        ///< listen to the microphone (always listening, or push-to-talk)
+  bool push_to_talk = false; ///< voice: heard only while V is held
+  std::string voice_wav;    ///< voice from this WAV file instead of the microphone
   int msaa = -1;            ///< window multisampling: samples, or -1 for 4 on a GPU and 0 in software
 };
 

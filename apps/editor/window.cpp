@@ -7,7 +7,9 @@
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
 
+#include <algorithm>
 #include <array>
+#include <cstdio>
 #include <cmath>
 #include <iostream>
 
@@ -153,6 +155,24 @@ void panels(Editor& ed, Ui& ui, render::SessionRenderer* renderer) {
     else
       ImGui::TextDisabled("no gesture");
   }
+  if (ImGui::CollapsingHeader("Voice", ImGuiTreeNodeFlags_DefaultOpen)) {
+    const Editor::VoiceStatus v = ed.voice_status();
+    if (!v.available) {
+      ImGui::TextWrapped("voice %s", v.message.c_str());
+    } else {
+      ImGui::TextWrapped("%s", v.message.c_str());
+      bool ptt = v.push_to_talk;
+      if (ImGui::Checkbox("push-to-talk (hold V)", &ptt)) ed.set_push_to_talk_mode(ptt);
+      // The level meter: -60 dBFS (silence) to 0 dBFS.
+      const float level = std::clamp(static_cast<float>((v.level_db + 60.0) / 60.0), 0.f, 1.f);
+      char label[32];
+      std::snprintf(label, sizeof label, "%.0f dB", v.level_db);
+      ImGui::ProgressBar(level, ImVec2(-1, 0), label);
+      ImGui::TextColored(v.listening ? ImVec4(0.35f, 0.9f, 0.47f, 1) : ImVec4(0.5f, 0.5f, 0.5f, 1), "%s",
+                         v.listening ? "listening..." : "waiting for speech");
+      ImGui::TextWrapped("last heard: %s", v.last_phrase.empty() ? "-" : v.last_phrase.c_str());
+    }
+  }
   if (ImGui::CollapsingHeader("Save")) {
     ImGui::InputText("file", ui.save_path.data(), ui.save_path.size());
     if (ImGui::Button("mesh")) ed.run(std::string("save \"") + ui.save_path.data() + "\"");
@@ -240,6 +260,10 @@ void on_close(GLFWwindow* w);
 
 void on_key(GLFWwindow* w, int key, int, int action, int mods) {
   auto* in = static_cast<Input*>(glfwGetWindowUserPointer(w));
+  if (key == GLFW_KEY_V && !ImGui::GetIO().WantCaptureKeyboard && action != GLFW_REPEAT) {
+    in->ed->set_push_to_talk(action == GLFW_PRESS);  // push-to-talk: heard while held
+    return;
+  }
   if (action != GLFW_PRESS && action != GLFW_REPEAT) return;
   if (ImGui::GetIO().WantCaptureKeyboard) return;
   Editor& ed = *in->ed;
@@ -397,11 +421,13 @@ int run_window(const Options& options) {
     const int samples = options.msaa >= 0 ? options.msaa : (render::software_renderer() ? 0 : 4);
     std::unique_ptr<render::OffscreenTarget> msaa;
     if (!options.hands.empty() && ed.loaded()) ed.load_hands(options.hands);
+    if (options.voice || options.push_to_talk || !options.voice_wav.empty()) ed.start_voice();
     double last_time = glfwGetTime();
     while (!glfwWindowShouldClose(window)) {
       glfwPollEvents();
       const double now = glfwGetTime();
       ed.advance_hands(std::min(now - last_time, 0.1));  // a stalled frame does not skip gestures
+      ed.poll_voice();
       last_time = now;
       if (ed.loaded() && ed.session() != rendered) {
         renderer = std::make_unique<render::SessionRenderer>(*ed.session());

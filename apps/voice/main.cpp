@@ -9,6 +9,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <thread>
 
@@ -51,7 +52,7 @@ std::string clock(std::int64_t sample) {
 int main(int argc, char** argv) {
   CLI::App app{"semcage-voice: offline voice commands for semcage (PocketSphinx)"};
   std::string wav, raw, annotations, mesh, model_dir, save_path, earcon_out, rejection = "garbage";
-  bool whole = false;
+  bool whole = false, no_denoise = false;
   std::string dump_dir;
   bool mic = false, list_grammar = false, no_earcon = false, list_devices = false, quiet = false;
   double penalty = RecognizerOptions{}.garbage_phone_penalty;
@@ -71,6 +72,10 @@ int main(int argc, char** argv) {
   app.add_option("--rejection", rejection, "garbage (phone-loop rejection) or none (plain grammar)")
       ->check(CLI::IsMember({"garbage", "none"}));
   app.add_option("--garbage-penalty", penalty, "natural-log penalty per garbage phone (higher accepts more)");
+  double quiet_penalty = RecognizerOptions{}.quiet_garbage_phone_penalty;
+  app.add_option("--quiet-garbage-penalty", quiet_penalty,
+                 "the penalty once the speech stands well over the noise (NaN: --garbage-penalty always)");
+  app.add_flag("--no-denoise", no_denoise, "decode the input as it is, without noise suppression");
   app.add_option("--decoder-arg", decoder_args, "extra PocketSphinx argument pairs: --decoder-arg -beam 1e-60");
   app.add_option("--device", device, "microphone device index (see --list-devices)");
   app.add_flag("--list-devices", list_devices, "list audio input devices");
@@ -119,6 +124,8 @@ int main(int argc, char** argv) {
     ropt.model_dir = model_dir;
     ropt.rejection = rejection == "none" ? Rejection::None : Rejection::GarbageLoop;
     ropt.garbage_phone_penalty = penalty;
+    ropt.quiet_garbage_phone_penalty = quiet_penalty;
+    ropt.denoise = !no_denoise;
     ropt.keep_audio = !dump_dir.empty();
     for (std::size_t i = 0; i + 1 < decoder_args.size(); i += 2) ropt.decoder_args.emplace_back(decoder_args[i], decoder_args[i + 1]);
 

@@ -56,10 +56,12 @@ target_link_libraries(semcage::pocketsphinx INTERFACE ${SEMCAGE_POCKETSPHINX_LIB
 
 add_library(semcage_voice
   wav.cpp
+  denoise.cpp
   vad.cpp
   grammar.cpp
   earcon.cpp
   recognizer.cpp
+  voice_input.cpp
   audio_device.cpp
 )
 target_include_directories(semcage_voice PUBLIC ${PROJECT_SOURCE_DIR}/src)

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -53,6 +54,71 @@ constexpr const char* kGarbagePrefix = "ph_";  // no English word starts so: nev
 
 bool is_garbage(const std::string& w) { return w.rfind(kGarbagePrefix, 0) == 0; }
 
+// The search graph for `grammar` with the garbage loop at `penalty` (see recognizer.h).
+fsg_model_t* build_search_graph(ps_decoder_t* ps, cmd_ln_t* config, const RecognizerOptions& options,
+                                const Grammar& grammar, const std::string& name, double penalty) {
+  // States: a prefix tree of the phrases (0 is its root and the start), one final state, one
+  // garbage state. At each tree node the ways on (next words, or ending there) are equally
+  // likely, as alternatives of a JSGF rule are.
+  struct Node {
+    std::map<std::string, int> next;
+    bool ends = false;
+  };
+  std::vector<Node> tree(1);
+  for (const auto& p : grammar.phrases) {
+    int s = 0;
+    for (const auto& w : p.words) {
+      auto it = tree[static_cast<std::size_t>(s)].next.find(w);
+      if (it == tree[static_cast<std::size_t>(s)].next.end()) {
+        tree.push_back({});
+        it = tree[static_cast<std::size_t>(s)].next.emplace(w, static_cast<int>(tree.size()) - 1).first;
+      }
+      s = it->second;
+    }
+    tree[static_cast<std::size_t>(s)].ends = true;
+  }
+  const int final_state = static_cast<int>(tree.size());
+  const int garbage_state = final_state + 1;
+  logmath_t* lmath = ps_get_logmath(ps);
+  const float lw = cmd_ln_float32_r(config, "-lw");
+  fsg_model_t* fsg = fsg_model_init(name.c_str(), lmath, lw, garbage_state + 1);
+  fsg->start_state = 0;
+  fsg->final_state = final_state;
+  auto logp = [&](double natural_log) {
+    return static_cast<int32>(std::lround(logmath_log(lmath, std::exp(natural_log)) * lw));
+  };
+  for (std::size_t s = 0; s < tree.size(); ++s) {
+    const auto& node = tree[s];
+    const std::size_t ways = node.next.size() + (node.ends ? 1 : 0);
+    if (ways == 0) continue;
+    const int32 lp = logp(-std::log(double(ways)));
+    for (const auto& [w, to] : node.next)
+      fsg_model_trans_add(fsg, static_cast<int32>(s), to, lp, fsg_model_word_add(fsg, w.c_str()));
+    if (node.ends) fsg_model_null_trans_add(fsg, static_cast<int32>(s), final_state, lp);
+  }
+  const int32 phone = logp(-penalty - std::log(double(std::size(kPhones))));
+  const int32 entry = logp(-options.garbage_entry_penalty);
+  for (const char* p : kPhones) {
+    std::string w = std::string(kGarbagePrefix) + p;
+    for (auto& c : w) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    const int32 wid = fsg_model_word_add(fsg, w.c_str());
+    fsg_model_trans_add(fsg, 0, garbage_state, entry + phone, wid);
+    fsg_model_trans_add(fsg, garbage_state, garbage_state, phone, wid);
+  }
+  fsg_model_null_trans_add(fsg, garbage_state, final_state, 0);
+  // Silence may come before, between and after the words of a command; breath and noise only
+  // before and after. None inside the garbage loop, which must pay for every phone it uses.
+  const float silprob = cmd_ln_float32_r(config, "-silprob");
+  const float fillprob = cmd_ln_float32_r(config, "-fillprob");
+  for (std::size_t s = 0; s < tree.size(); ++s) fsg_model_add_silence(fsg, "<sil>", static_cast<int>(s), silprob);
+  fsg_model_add_silence(fsg, "<sil>", final_state, silprob);
+  if (options.edge_noise_filler)
+    for (const int s : {0, final_state}) fsg_model_add_silence(fsg, "[NOISE]", s, fillprob);
+  glist_t nulls = fsg_model_null_trans_closure(fsg, nullptr);
+  glist_free(nulls);
+  return fsg;
+}
+
 }  // namespace
 
 std::string default_model_dir() {
@@ -65,7 +131,9 @@ struct Recognizer::Impl {
   ps_decoder_t* ps = nullptr;
   std::map<std::string, bool> added;  ///< words given to the decoder
   int serial = 0;
-  std::string search;
+  std::string search;                  ///< the one in use
+  std::vector<std::string> searches;   ///< one per penalty: [0] the default, [1] the quiet one
+  std::vector<double> penalties;
   ~Impl() {
     if (ps) ps_free(ps);
     if (config) cmd_ln_free_r(config);
@@ -74,7 +142,7 @@ struct Recognizer::Impl {
 
 Recognizer::Recognizer(RecognizerOptions options, std::shared_ptr<const PronouncingDictionary> dictionary)
     : options_(std::move(options)), dictionary_(std::move(dictionary)), impl_(std::make_unique<Impl>()),
-      vad_(options_.vad) {
+      vad_(options_.vad), denoiser_(options_.denoise_options) {
   const std::string dir = options_.model_dir.empty() ? default_model_dir() : options_.model_dir;
   const fs::path hmm = fs::path(dir) / "en-us" / "en-us";
   const fs::path dict = fs::path(dir) / "en-us" / "cmudict-en-us.dict";
@@ -122,6 +190,7 @@ Recognizer::Recognizer(RecognizerOptions options, std::shared_ptr<const Pronounc
   if (!impl_->config) throw VoiceError("PocketSphinx refused its arguments (see --decoder-arg values)");
   impl_->ps = ps_init(impl_->config);
   if (!impl_->ps) throw VoiceError("PocketSphinx could not load the acoustic model at '" + hmm.string() + "'");
+  reset_stream();
 }
 
 Recognizer::~Recognizer() = default;
@@ -169,120 +238,113 @@ void Recognizer::set_grammar(const Grammar& grammar) {
       add_word(w, p, false);
     }
 
-  const std::string name = "semcage" + std::to_string(++impl_->serial);
-  if (!garbage) {
-    // The baseline: the grammar's own JSGF text, as PocketSphinx compiles it.
-    if (ps_set_jsgf_string(ps, name.c_str(), grammar.jsgf().c_str()) < 0)
-      throw VoiceError("PocketSphinx refused the command grammar's JSGF");
-  } else {
-  // The search graph. States: a prefix tree of the phrases (0 is its root and the start), one
-  // final state, one garbage state. At each tree node the ways on (next words, or ending there)
-  // are equally likely, as alternatives of a JSGF rule are.
-  struct Node {
-    std::map<std::string, int> next;
-    bool ends = false;
-  };
-  std::vector<Node> tree(1);
-  for (const auto& p : grammar.phrases) {
-    int s = 0;
-    for (const auto& w : p.words) {
-      auto it = tree[static_cast<std::size_t>(s)].next.find(w);
-      if (it == tree[static_cast<std::size_t>(s)].next.end()) {
-        tree.push_back({});
-        it = tree[static_cast<std::size_t>(s)].next.emplace(w, static_cast<int>(tree.size()) - 1).first;
-      }
-      s = it->second;
+  // One search per garbage penalty (the quiet one and the default), switched between at each
+  // utterance's start; the previous grammar's searches go once the new ones are in place.
+  std::vector<double> penalties = {options_.garbage_phone_penalty};
+  if (garbage && !std::isnan(options_.quiet_garbage_phone_penalty) &&
+      options_.quiet_garbage_phone_penalty != options_.garbage_phone_penalty)
+    penalties.push_back(options_.quiet_garbage_phone_penalty);
+  std::vector<std::string> names;
+  ++impl_->serial;
+  for (std::size_t k = 0; k < penalties.size(); ++k) {
+    const std::string name = "semcage" + std::to_string(impl_->serial) + "_" + std::to_string(k);
+    if (!garbage) {
+      // The baseline: the grammar's own JSGF text, as PocketSphinx compiles it.
+      if (ps_set_jsgf_string(ps, name.c_str(), grammar.jsgf().c_str()) < 0)
+        throw VoiceError("PocketSphinx refused the command grammar's JSGF");
+    } else {
+      fsg_model_t* fsg = build_search_graph(ps, impl_->config, options_, grammar, name, penalties[k]);
+      const int rc = ps_set_fsg(ps, name.c_str(), fsg);
+      fsg_model_free(fsg);  // the search holds its own reference
+      if (rc < 0)
+        throw VoiceError("PocketSphinx refused the command grammar (" + std::to_string(grammar.phrases.size()) +
+                         " phrases)");
     }
-    tree[static_cast<std::size_t>(s)].ends = true;
+    names.push_back(name);
   }
-  const int final_state = static_cast<int>(tree.size());
-  const int garbage_state = final_state + 1;
-  logmath_t* lmath = ps_get_logmath(ps);
-  const float lw = cmd_ln_float32_r(impl_->config, "-lw");
-  fsg_model_t* fsg = fsg_model_init(name.c_str(), lmath, lw, garbage_state + 1);
-  fsg->start_state = 0;
-  fsg->final_state = final_state;
-  auto logp = [&](double natural_log) {
-    return static_cast<int32>(std::lround(logmath_log(lmath, std::exp(natural_log)) * lw));
-  };
-  for (std::size_t s = 0; s < tree.size(); ++s) {
-    const auto& node = tree[s];
-    const std::size_t ways = node.next.size() + (node.ends ? 1 : 0);
-    if (ways == 0) continue;
-    const int32 lp = logp(-std::log(double(ways)));
-    for (const auto& [w, to] : node.next)
-      fsg_model_trans_add(fsg, static_cast<int32>(s), to, lp, fsg_model_word_add(fsg, w.c_str()));
-    if (node.ends) fsg_model_null_trans_add(fsg, static_cast<int32>(s), final_state, lp);
-  }
-  if (garbage) {
-    const int32 phone = logp(-options_.garbage_phone_penalty - std::log(double(std::size(kPhones))));
-    const int32 entry = logp(-options_.garbage_entry_penalty);
-    for (const char* p : kPhones) {
-      std::string w = std::string(kGarbagePrefix) + p;
-      for (auto& c : w) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-      const int32 wid = fsg_model_word_add(fsg, w.c_str());
-      fsg_model_trans_add(fsg, 0, garbage_state, entry + phone, wid);
-      fsg_model_trans_add(fsg, garbage_state, garbage_state, phone, wid);
-    }
-    fsg_model_null_trans_add(fsg, garbage_state, final_state, 0);
-  }
-  // Silence may come before, between and after the words of a command; breath and noise only
-  // before and after. None inside the garbage loop, which must pay for every phone it uses.
-  const float silprob = cmd_ln_float32_r(impl_->config, "-silprob");
-  const float fillprob = cmd_ln_float32_r(impl_->config, "-fillprob");
-  for (std::size_t s = 0; s < tree.size(); ++s)
-    fsg_model_add_silence(fsg, "<sil>", static_cast<int>(s), silprob);
-  fsg_model_add_silence(fsg, "<sil>", final_state, silprob);
-  for (const char* filler : {"[NOISE]"})
-    for (const int s : {0, final_state}) fsg_model_add_silence(fsg, filler, s, fillprob);
-  glist_t nulls = fsg_model_null_trans_closure(fsg, nullptr);
-  glist_free(nulls);
-  const int rc = ps_set_fsg(ps, name.c_str(), fsg);
-  fsg_model_free(fsg);  // the search holds its own reference
-  if (rc < 0) throw VoiceError("PocketSphinx refused the command grammar (" + std::to_string(grammar.phrases.size()) +
-                               " phrases)");
-  }
-  SEMCAGE_PS_CHECK(ps_set_search(ps, name.c_str()));
-  if (!impl_->search.empty()) ps_unset_search(ps, impl_->search.c_str());
-  impl_->search = name;
+  SEMCAGE_PS_CHECK(ps_set_search(ps, names[0].c_str()));
+  for (const auto& old : impl_->searches) ps_unset_search(ps, old.c_str());
+  impl_->searches = names;
+  impl_->penalties = penalties;
+  impl_->search = names[0];
   grammar_ = grammar;
 }
 
 int Recognizer::feed(const std::int16_t* samples, std::size_t n) {
   const double t0 = now_ms();
+  if (n > 0) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < n; ++i) sum += double(samples[i]) * samples[i];
+    input_db_ = 10.0 * std::log10(sum / double(n) / (32768.0 * 32768.0) + 1e-14);
+  }
   std::vector<VadEvent> events;
   vad_.process(samples, n, events);
+  hear(samples, n);
   fed_ += static_cast<std::int64_t>(n);
   return handle(events, t0);
 }
 
 int Recognizer::flush() {
   const double t0 = now_ms();
+  // Silence up to a whole VAD frame, through both the VAD and the decoder's path, so that the
+  // two stay aligned when more audio follows (push-to-talk flushes at every key release). The
+  // denoiser keeps its last latency() samples (16 ms of the utterance's end) and its noise
+  // estimate for the next utterance.
+  const auto frame = static_cast<std::int64_t>(options_.vad.frame_samples);
+  const std::vector<std::int16_t> pad(static_cast<std::size_t>((frame - fed_ % frame) % frame), 0);
   std::vector<VadEvent> events;
+  vad_.process(pad.data(), pad.size(), events);
+  hear(pad.data(), pad.size());
+  fed_ += static_cast<std::int64_t>(pad.size());
   vad_.flush(events);
   return handle(events, t0);
 }
 
-void Recognizer::decode(const std::vector<std::int16_t>& samples) {
-  const std::int16_t* data = samples.data();
+void Recognizer::hear(const std::int16_t* samples, std::size_t n) {
+  // Keep what a Start event can reach back to (its preroll and onset frames) before this
+  // block, and nothing an open utterance has not decoded yet.
+  const std::int64_t keep = static_cast<std::int64_t>(options_.vad.frame_samples) *
+                                (options_.vad.preroll_frames + options_.vad.onset_window + 2) +
+                            denoiser_.latency();
+  const std::int64_t heard_end = heard_start_ + static_cast<std::int64_t>(heard_.size());
+  std::int64_t drop_to = heard_end - keep;
+  if (in_utterance_) drop_to = std::min(drop_to, decoded_to_);
+  if (drop_to > heard_start_) {
+    heard_.erase(heard_.begin(), heard_.begin() + (drop_to - heard_start_));
+    heard_start_ = drop_to;
+  }
+  if (options_.denoise) denoiser_.process(samples, n, heard_);
+  else heard_.insert(heard_.end(), samples, samples + n);
+}
+
+void Recognizer::decode_heard() {
+  // The VAD's utterance, up to where the denoiser has got (it runs latency() samples behind).
+  const std::int64_t to = std::min(utterance_end_, heard_start_ + static_cast<std::int64_t>(heard_.size()));
+  const std::int64_t from = std::max(decoded_to_, heard_start_);
+  if (to > from) decode(heard_.data() + (from - heard_start_), static_cast<std::size_t>(to - from));
+  decoded_to_ = std::max(decoded_to_, to);
+}
+
+void Recognizer::decode(const std::int16_t* samples, std::size_t n) {
+  const std::int16_t* data = samples;
   if (!std::isnan(options_.noise_floor_dbfs)) {
     // Triangular noise (the sum of two uniforms), scaled to the requested RMS: w / sqrt(6).
     const double w = 32768.0 * std::pow(10.0, options_.noise_floor_dbfs / 20.0) * std::sqrt(6.0);
-    noisy_.resize(samples.size());
-    for (std::size_t i = 0; i < samples.size(); ++i) {
+    noisy_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
       auto next = [&] {
         noise_state_ ^= noise_state_ << 13;
         noise_state_ ^= noise_state_ >> 17;
         noise_state_ ^= noise_state_ << 5;
         return double(noise_state_) / 4294967296.0;
       };
-      const double n = (next() + next() - 1.0) * w;
-      noisy_[i] = static_cast<std::int16_t>(std::clamp(std::lround(samples[i] + n), -32768L, 32767L));
+      const double x = (next() + next() - 1.0) * w;
+      noisy_[i] = static_cast<std::int16_t>(std::clamp(std::lround(samples[i] + x), -32768L, 32767L));
     }
     data = noisy_.data();
   }
-  if (options_.keep_audio || options_.whole_utterance) kept_.insert(kept_.end(), data, data + samples.size());
-  if (!options_.whole_utterance) SEMCAGE_PS_CHECK(ps_process_raw(impl_->ps, data, samples.size(), FALSE, FALSE));
+  if (options_.keep_audio || options_.whole_utterance) kept_.insert(kept_.end(), data, data + n);
+  if (!options_.whole_utterance) SEMCAGE_PS_CHECK(ps_process_raw(impl_->ps, data, n, FALSE, FALSE));
 }
 
 void Recognizer::reset_stream() {
@@ -290,6 +352,13 @@ void Recognizer::reset_stream() {
   if (in_utterance_) ps_end_utt(impl_->ps);
   in_utterance_ = false;
   vad_.reset();
+  denoiser_.reset();
+  heard_.clear();
+  // The denoiser's first latency() samples come before the stream: silence.
+  heard_start_ = options_.denoise ? -static_cast<std::int64_t>(denoiser_.latency()) : 0;
+  utterance_end_ = decoded_to_ = 0;
+  speech_level_db_ = std::numeric_limits<double>::quiet_NaN();
+  input_db_ = -200.0;
   fed_ = 0;
 }
 
@@ -299,13 +368,29 @@ int Recognizer::handle(std::vector<VadEvent>& events, double call_start_ms) {
   int completed = 0;
   for (auto& e : events) {
     switch (e.kind) {
-      case VadEvent::Start:
+      case VadEvent::Start: {
         kept_.clear();
+        // The speech-to-noise ratio of the utterances so far picks the garbage penalty.
+        snr_db_ = std::isnan(speech_level_db_) ? std::numeric_limits<double>::quiet_NaN()
+                                                : speech_level_db_ - vad_.noise_floor_db();
+        const std::size_t k = impl_->searches.size() > 1 && snr_db_ >= options_.quiet_snr_db ? 1 : 0;
+        if (impl_->search != impl_->searches[k]) {
+          SEMCAGE_PS_CHECK(ps_set_search(ps, impl_->searches[k].c_str()));
+          impl_->search = impl_->searches[k];
+        }
+        penalty_ = impl_->penalties[k];
         SEMCAGE_PS_CHECK(ps_start_utt(ps));
         in_utterance_ = true;
-        [[fallthrough]];
+        decoded_to_ = utterance_end_ = e.start_sample;
+        utterance_end_ += static_cast<std::int64_t>(e.samples.size());
+        decode_heard();
+        break;
+      }
       case VadEvent::Audio:
-        if (in_utterance_ && !e.samples.empty()) decode(e.samples);
+        // The VAD's samples are contiguous from the Start's position; the decoder takes the
+        // same stretch of the stream from heard_ (denoised), as far as it is there yet.
+        utterance_end_ += static_cast<std::int64_t>(e.samples.size());
+        if (in_utterance_) decode_heard();
         break;
       case VadEvent::Dropped:
         if (in_utterance_) ps_end_utt(ps);
@@ -313,7 +398,13 @@ int Recognizer::handle(std::vector<VadEvent>& events, double call_start_ms) {
         break;
       case VadEvent::End: {
         if (!in_utterance_) break;
+        decode_heard();
         Recognition r = finish(e.start_sample, e.end_sample);
+        r.snr_db = snr_db_;
+        r.garbage_phone_penalty = penalty_;
+        // The speech level the next utterance is judged by: half this one's, half the ones
+        // before (a level meter's memory, not a long average).
+        speech_level_db_ = std::isnan(speech_level_db_) ? e.peak_db : 0.5 * speech_level_db_ + 0.5 * e.peak_db;
         r.decode_ms = now_ms() - call_start_ms;
         ++completed;
         if (r.accepted && queue_)
@@ -370,15 +461,23 @@ Recognition Recognizer::recognize_utterance(const std::int16_t* samples, std::si
   if (impl_->search.empty()) throw VoiceError("Recognizer::set_grammar was not called");
   ps_decoder_t* ps = impl_->ps;
   if (in_utterance_) ps_end_utt(ps);
+  std::vector<std::int16_t> clip(samples, samples + n);
+  if (options_.denoise) {  // a denoiser of its own: the clip is not part of the stream
+    Denoiser d(options_.denoise_options);
+    std::vector<std::int16_t> out;
+    d.process(samples, n, out);
+    d.flush(out);
+    clip.assign(out.begin() + d.latency(), out.begin() + d.latency() + static_cast<std::ptrdiff_t>(n));
+  }
   SEMCAGE_PS_CHECK(ps_start_utt(ps));
   in_utterance_ = true;
   kept_.clear();
   // In blocks, as the microphone delivers them, so the timing below is the endpoint's.
   constexpr std::size_t kBlock = 320;
   std::size_t i = 0;
-  for (; i + kBlock < n; i += kBlock) decode(std::vector<std::int16_t>(samples + i, samples + i + kBlock));
+  for (; i + kBlock < n; i += kBlock) decode(clip.data() + i, kBlock);
   const double t0 = now_ms();
-  if (i < n) decode(std::vector<std::int16_t>(samples + i, samples + n));
+  if (i < n) decode(clip.data() + i, n - i);
   Recognition r = finish(0, static_cast<std::int64_t>(n));
   r.decode_ms = now_ms() - t0;
   return r;

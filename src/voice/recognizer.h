@@ -12,10 +12,13 @@
 // only when its words fit the sound better than any phone string does by that margin. This is
 // the likelihood-ratio test of utterance verification (Jiang, "Confidence measures for speech
 // recognition: a survey", Speech Communication 45, 2005, §3) computed inside one search pass,
-// so it costs no second decode after the endpoint. docs/voice.md has the measurements.
+// so it costs no second decode after the endpoint. The penalty follows the speech-to-noise ratio
+// of the recent utterances (two searches, one chosen at each utterance's start), and the decoder
+// hears the stream through a noise suppressor (denoise.h). docs/voice.md has the measurements.
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -24,6 +27,7 @@
 #include <vector>
 
 #include "voice/command_queue.h"
+#include "voice/denoise.h"
 #include "voice/grammar.h"
 #include "voice/vad.h"
 #include "voice/wav.h"
@@ -53,6 +57,16 @@ struct RecognizerOptions {
   /// sentences the test suite does not use (docs/voice.md has the trade-off measured).
   double garbage_phone_penalty = 1.0;
   double garbage_entry_penalty = 0.0;
+  /// The penalty for an utterance when the speech so far stands at least quiet_snr_db over the
+  /// VAD's noise floor (the previous utterances' peak level against the floor; the first
+  /// utterance of a stream gets garbage_phone_penalty). In quiet, commands keep their acoustic
+  /// scores and a cheaper loop rejects more near misses; under noise the same cheap loop would
+  /// take real commands too. Development set: 0.5 in quiet rejected 70 % of out-of-grammar
+  /// speech at 96 % recognised, against 63 % at 1.0 (docs/voice.md). NaN: one penalty always.
+  double quiet_garbage_phone_penalty = 0.5;
+  double quiet_snr_db = 25.0;
+  /// A breath/noise filler may come before and after a command (never inside the garbage loop).
+  bool edge_noise_filler = true;
   VadOptions vad;
   /// White noise at this RMS level (dBFS) is added to what the decoder hears (not to what
   /// the VAD measures). The acoustic model was trained on recordings with a noise floor;
@@ -60,6 +74,10 @@ struct RecognizerOptions {
   /// mixer -- otherwise wreck its noise and mean estimates (measured: "select" between exact
   /// zeros is rejected, at -55 dBFS of added noise it is recognised). NaN turns it off.
   double noise_floor_dbfs = -55.0;
+  /// Stationary noise is suppressed in what the decoder hears (denoise.h; the VAD measures the
+  /// input as it is). Costs denoise.latency() samples (16 ms) of the utterance's last quiet.
+  bool denoise = true;
+  DenoiseOptions denoise_options;
   /// Extra PocketSphinx arguments ("-beam", "1e-60"), applied last (for tuning).
   std::vector<std::pair<std::string, std::string>> decoder_args;
   /// Decode each utterance whole at its endpoint (batch cepstral mean normalisation) instead
@@ -80,6 +98,8 @@ struct Recognition {
   std::int64_t start_sample = 0, end_sample = 0;  ///< in the fed stream (16 kHz)
   double decode_ms = 0.0;    ///< from the endpoint (the VAD closing the utterance) to this result
   int score = 0;             ///< PocketSphinx path score (log base 1.0001, scaled)
+  double snr_db = 0.0;       ///< the speech-to-noise estimate that chose the penalty (NaN: none yet)
+  double garbage_phone_penalty = 0.0;  ///< the penalty this utterance was decoded with
   std::vector<std::int16_t> audio;  ///< what the decoder was given, when keep_audio
 };
 
@@ -108,7 +128,8 @@ public:
   /// Feeds samples (16 kHz mono); every utterance they complete is reported to `on_result`
   /// and, when accepted and a queue is attached, pushed there. Returns how many were completed.
   int feed(const std::int16_t* samples, std::size_t n);
-  /// Ends the stream: an utterance still open is decoded now.
+  /// Ends the utterance now (the end of a file, a push-to-talk key released): one still open is
+  /// decoded at once. More audio may follow.
   int flush();
   /// Starts a new stream: sample positions count from 0 again, the noise floor is relearnt,
   /// an utterance in progress is abandoned.
@@ -118,7 +139,7 @@ public:
   void attach_queue(CommandQueue* queue) { queue_ = queue; }
 
   bool in_speech() const { return vad_.in_speech(); }
-  double input_level_db() const { return vad_.last_frame_db(); }
+  double input_level_db() const { return input_db_; }  ///< dBFS RMS of the last block fed
   double noise_floor_db() const { return vad_.noise_floor_db(); }
   std::int64_t samples_fed() const { return fed_; }
   const RecognizerOptions& options() const { return options_; }
@@ -142,7 +163,21 @@ private:
   std::uint32_t noise_state_ = 2463534242u;  ///< xorshift32, reset with the stream
   std::vector<std::int16_t> noisy_;          ///< scratch: samples with the noise floor added
   std::vector<std::int16_t> kept_;           ///< the open utterance's samples, when keep_audio
-  void decode(const std::vector<std::int16_t>& samples);
+  // What the decoder hears: the stream, denoised (or as it is), kept from a little before the
+  // VAD's preroll so that an utterance's samples can be taken from it by stream position. The
+  // VAD measures the input itself: on the denoiser's output, whose residual noise fluctuates,
+  // it could not find the ends of utterances (measured: consecutive commands merged).
+  Denoiser denoiser_;
+  std::vector<std::int16_t> heard_;
+  std::int64_t heard_start_ = 0;             ///< stream position of heard_[0]
+  std::int64_t utterance_end_ = 0;           ///< stream position after the VAD's last utterance sample
+  std::int64_t decoded_to_ = 0;              ///< stream position after the last sample decoded
+  double input_db_ = -200.0;                 ///< the last block's level
+  double speech_level_db_ = std::numeric_limits<double>::quiet_NaN();  ///< recent utterances' peak (VAD band)
+  double snr_db_ = 0.0, penalty_ = 0.0;      ///< the open utterance's
+  void hear(const std::int16_t* samples, std::size_t n);
+  void decode_heard();
+  void decode(const std::int16_t* samples, std::size_t n);
 };
 
 }  // namespace semcage::voice

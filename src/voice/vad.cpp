@@ -123,6 +123,7 @@ void VoiceActivityDetector::frame(const std::int16_t* f, std::vector<VadEvent>& 
       recent_loud_.clear();
       quiet_run_ = 0;
       speech_frames_ = static_cast<int>(n_loud);
+      peak_db_ = smooth_db_;
       loud_frames_ = static_cast<int>(n_loud);
       last_loud_end_ = position_;
     }
@@ -133,6 +134,7 @@ void VoiceActivityDetector::frame(const std::int16_t* f, std::vector<VadEvent>& 
   if (events.empty() || events.back().kind != VadEvent::Audio) events.push_back(VadEvent{});
   events.back().samples.insert(events.back().samples.end(), f, f + fs);
   ++speech_frames_;
+  peak_db_ = std::max(peak_db_, smooth_db_);
   if (e < floor_db_ + options_.offset_db) {
     ++quiet_run_;
   } else {
@@ -140,7 +142,9 @@ void VoiceActivityDetector::frame(const std::int16_t* f, std::vector<VadEvent>& 
     last_loud_end_ = position_;
     if (e > floor_db_ + options_.onset_db) ++loud_frames_;
   }
-  if (quiet_run_ >= options_.hangover_frames || speech_frames_ >= options_.max_speech_frames)
+  const int hangover =
+      peak_db_ - floor_db_ < options_.noisy_snr_db ? options_.noisy_hangover_frames : options_.hangover_frames;
+  if (quiet_run_ >= hangover || speech_frames_ >= options_.max_speech_frames)
     close(events);
 }
 
@@ -149,6 +153,7 @@ void VoiceActivityDetector::close(std::vector<VadEvent>& events) {
   ev.kind = loud_frames_ >= options_.min_speech_frames ? VadEvent::End : VadEvent::Dropped;
   ev.start_sample = speech_start_;
   ev.end_sample = last_loud_end_;
+  ev.peak_db = peak_db_;
   events.push_back(std::move(ev));
   state_ = State::Silence;
   quiet_run_ = speech_frames_ = loud_frames_ = 0;

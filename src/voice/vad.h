@@ -23,6 +23,11 @@ struct VadOptions {
   int onset_frames = 4;           ///< loud frames (of the last onset_window) that open speech
   int onset_window = 6;
   int hangover_frames = 30;       ///< quiet frames that close an utterance (the endpoint delay)
+  /// ... while the utterance's peak stands less than noisy_snr_db over the floor: under noise a
+  /// stop closure and the weak consonants around it sink under floor + offset_db together, and
+  /// 300 ms of them split "select | part index finger" (measured on the development set).
+  int noisy_hangover_frames = 45;
+  double noisy_snr_db = 25.0;
   int preroll_frames = 25;        ///< frames before the onset handed over with it (weak onsets)
   int min_speech_frames = 15;     ///< shorter bursts (clicks, coughs) are dropped
   int max_speech_frames = 800;    ///< an utterance is closed after this long, whatever follows
@@ -38,6 +43,7 @@ struct VadEvent {
   std::vector<std::int16_t> samples;
   std::int64_t start_sample = 0;  ///< Start/End/Dropped: stream position where speech began
   std::int64_t end_sample = 0;    ///< End/Dropped: stream position where the last loud frame ended
+  double peak_db = -200.0;        ///< End/Dropped: the loudest smoothed frame energy in it (dBFS, band)
 };
 
 /// Feed any number of samples at a time; events come out frame-synchronously. The hot path
@@ -69,6 +75,7 @@ private:
   std::deque<double> history_db_;       ///< smoothed frame energies for the minimum
   std::deque<bool> recent_loud_;
   double smooth_db_ = -200.0;
+  double peak_db_ = -200.0;             ///< of the open utterance
   double floor_db_ = -200.0;
   double last_db_ = -200.0;
   std::int64_t position_ = 0;           ///< stream samples consumed, frame-aligned

@@ -131,7 +131,10 @@ Pcm read_wav(std::istream& in, const std::string& source, WavInfo* info) {
             switch (bps) {
               case 1: v = (int(p[0]) - 128) / 128.0; break;
               case 2: v = std::int16_t(u16(p)) / 32768.0; break;
-              case 3: v = (std::int32_t(u32(p) << 8) >> 8) / 8388608.0; break;
+              case 3:  // three bytes only: reading four would run past the last sample
+                v = (std::int32_t(std::uint32_t(p[0]) << 8 | std::uint32_t(p[1]) << 16 | std::uint32_t(p[2]) << 24) >> 8) /
+                    8388608.0;
+                break;
               default: v = std::int32_t(u32(p)) / 2147483648.0; break;
             }
           } else if (bps == 4) {

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -58,31 +60,45 @@ private:
   std::string path_;
 };
 
-/// Speaks every (voice, text) pair; clips[v][t] is text t in voice v. Runs two shells at once
-/// (the machines this runs on have two cores).
+/// A file name for one (voice, text) clip: the same pair always gets the same name.
+inline std::string clip_name(const Voice& voice, const std::string& text) {
+  std::string name = voice.label() + "_" + text;
+  for (auto& c : name) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  return name + ".wav";
+}
+
+/// Speaks every (voice, text) pair into `dir`; clips[v][t] is text t in voice v. Runs two shells
+/// at once (the machines this runs on have two cores). A clip already in `dir` is not spoken
+/// again, so a directory kept between runs (SEMCAGE_VOICE_CACHE) makes re-tuning runs quicker.
 inline std::vector<std::vector<Pcm>> synthesize(const std::vector<Voice>& voices, const std::vector<std::string>& texts,
                                                 const std::string& dir) {
   std::vector<std::string> scripts(2);
   std::size_t k = 0;
   for (std::size_t v = 0; v < voices.size(); ++v)
-    for (std::size_t t = 0; t < texts.size(); ++t, ++k) {
-      const std::string out = dir + "/" + std::to_string(v) + "_" + std::to_string(t) + ".wav";
-      scripts[k % 2] += "espeak-ng -v " + shell_quote(voices[v].name) + " -s " + std::to_string(voices[v].speed) +
-                        " --stdout " + shell_quote(texts[t]) + " | sox -q -t wav - -r 16000 -c 1 -b 16 -e signed-integer " +
-                        shell_quote(out) + " || echo FAILED " + shell_quote(out) + "\n";
+    for (std::size_t t = 0; t < texts.size(); ++t) {
+      const std::string out = dir + "/" + clip_name(voices[v], texts[t]);
+      if (std::filesystem::exists(out)) continue;
+      // Spoken to a temporary name and renamed, so an interrupted run leaves no half clip.
+      scripts[k++ % 2] += "espeak-ng -v " + shell_quote(voices[v].name) + " -s " + std::to_string(voices[v].speed) +
+                          " --stdout " + shell_quote(texts[t]) +
+                          " | sox -q -t wav - -r 16000 -c 1 -b 16 -e signed-integer " + shell_quote(out + ".part.wav") +
+                          " && mv " + shell_quote(out + ".part.wav") + " " + shell_quote(out) + " || echo FAILED " +
+                          shell_quote(out) + "\n";
     }
   std::string cmd;
   for (std::size_t s = 0; s < scripts.size(); ++s) {
+    if (scripts[s].empty()) continue;
     const std::string file = dir + "/synth" + std::to_string(s) + ".sh";
     std::ofstream(file) << scripts[s];
     cmd += "sh " + shell_quote(file) + " > " + shell_quote(file + ".log") + " 2>&1 & ";
   }
-  cmd += "wait";
-  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  if (!cmd.empty()) {
+    EXPECT_EQ(std::system((cmd + "wait").c_str()), 0);
+  }
   std::vector<std::vector<Pcm>> clips(voices.size());
   for (std::size_t v = 0; v < voices.size(); ++v)
     for (std::size_t t = 0; t < texts.size(); ++t)
-      clips[v].push_back(read_wav_16k(dir + "/" + std::to_string(v) + "_" + std::to_string(t) + ".wav"));
+      clips[v].push_back(read_wav_16k(dir + "/" + clip_name(voices[v], texts[t])));
   return clips;
 }
 

@@ -103,6 +103,8 @@ struct Outcome {
   std::string condition, text, expected, got, reason;
   bool in_grammar = false, sentence = false, ok = false;
   double decode_ms = -1.0;
+  double snr_db = 0.0, penalty = 0.0;  ///< of the (first) utterance found in the clip
+  double speech_end_ms = -1.0;         ///< end of the clip's speech to its command
 };
 
 struct Results {
@@ -132,7 +134,25 @@ const char* env(const char* name) {
   return v && *v ? v : nullptr;
 }
 
-Results measure(Rejection rejection) {
+/// Where the speech in a clip ends: the end of its last 10 ms frame within 50 dB of its loudest
+/// (espeak-ng's clips end in a few frames of digital silence).
+std::int64_t speech_end(const Pcm& clip) {
+  std::vector<double> e;
+  for (std::size_t i = 0; i + 160 <= clip.samples.size(); i += 160) {
+    double sum = 0.0;
+    for (std::size_t j = 0; j < 160; ++j) sum += double(clip.samples[i + j]) * clip.samples[i + j];
+    e.push_back(sum);
+  }
+  if (e.empty()) return 0;
+  const double peak = *std::max_element(e.begin(), e.end());
+  std::size_t last = 0;
+  for (std::size_t k = 0; k < e.size(); ++k)
+    if (e[k] >= peak * 1e-5) last = k;
+  return static_cast<std::int64_t>((last + 1) * 160);
+}
+
+/// `voices` limits the measurement to the set's first voices (0: all of them).
+Results measure(Rejection rejection, std::size_t voices = 0) {
   Results res;
   if (!test::have_program("espeak-ng") || !test::have_program("sox")) {
     res.skip = "espeak-ng and sox are needed to make test speech (apt-get install espeak-ng sox)";
@@ -141,8 +161,20 @@ Results measure(Rejection rejection) {
   RecognizerOptions ropt;
   ropt.rejection = rejection;
   if (const char* p = env("SEMCAGE_VOICE_PENALTY")) ropt.garbage_phone_penalty = std::stod(p);
+  if (const char* q = env("SEMCAGE_VOICE_QUIET")) {  // "penalty snr_db" in quiet; "off": one penalty
+    if (std::string(q) == "off") ropt.quiet_garbage_phone_penalty = std::numeric_limits<double>::quiet_NaN();
+    else std::istringstream(q) >> ropt.quiet_garbage_phone_penalty >> ropt.quiet_snr_db;
+  }
   if (env("SEMCAGE_VOICE_WHOLE")) ropt.whole_utterance = true;
   if (const char* f = env("SEMCAGE_VOICE_FLOOR")) ropt.noise_floor_dbfs = std::stod(f);
+  if (env("SEMCAGE_VOICE_NO_FILLER")) ropt.edge_noise_filler = false;
+  if (const char* v = env("SEMCAGE_VOICE_VAD"))  // "onset_db offset_db hangover_frames noisy_hangover_frames"
+    std::istringstream(v) >> ropt.vad.onset_db >> ropt.vad.offset_db >> ropt.vad.hangover_frames >>
+        ropt.vad.noisy_hangover_frames;
+  if (const char* d = env("SEMCAGE_VOICE_DENOISE")) {  // "off", or "min_gain over_subtraction"
+    if (std::string(d) == "off") ropt.denoise = false;
+    else std::istringstream(d) >> ropt.denoise_options.min_gain >> ropt.denoise_options.over_subtraction;
+  }
   if (const char* a = env("SEMCAGE_VOICE_ARGS")) {  // "-beam 1e-60 -pbeam 1e-60": decoder tuning
     std::istringstream s(a);
     for (std::string k, v; s >> k >> v;) ropt.decoder_args.emplace_back(k, v);
@@ -154,7 +186,8 @@ Results measure(Rejection rejection) {
     res.skip = e.what();
     return res;
   }
-  const Set set = env("SEMCAGE_VOICE_SET") && std::string(env("SEMCAGE_VOICE_SET")) == "dev" ? dev_set() : test_set();
+  Set set = env("SEMCAGE_VOICE_SET") && std::string(env("SEMCAGE_VOICE_SET")) == "dev" ? dev_set() : test_set();
+  if (voices > 0 && voices < set.voices.size()) set.voices.resize(voices);
   const PartHierarchy parts = hand_parts();
   const Grammar grammar = build_grammar(probe->dictionary(), &parts);
 
@@ -162,8 +195,10 @@ Results measure(Rejection rejection) {
   texts.insert(texts.end(), set.sentences.begin(), set.sentences.end());
   texts.insert(texts.end(), set.near_misses.begin(), set.near_misses.end());
   test::TempDir dir;
+  const char* cache = env("SEMCAGE_VOICE_CACHE");  // keep the clips between tuning runs
+  if (cache) std::filesystem::create_directories(cache);
   const auto t0 = std::chrono::steady_clock::now();
-  const auto clips = test::synthesize(set.voices, texts, dir.path());
+  const auto clips = test::synthesize(set.voices, texts, cache ? std::string(cache) : dir.path());
 
   // One stream per (voice, noise) condition; two recognisers in parallel.
   struct Job {
@@ -184,7 +219,7 @@ Results measure(Rejection rejection) {
       std::vector<const Pcm*> seq;
       for (const auto& c : clips[job.voice]) seq.push_back(&c);
       const auto stream = test::make_stream(seq, 1.2, job.snr, 1234u + static_cast<unsigned>(job.voice));
-      const std::string cond = set.voices[job.voice].label() + (std::isfinite(job.snr) ? " clean" : " noise+6dB");
+      const std::string cond = set.voices[job.voice].label() + (std::isfinite(job.snr) ? " noise+6dB" : " clean");
       if (const char* d = env("SEMCAGE_VOICE_DUMP")) {  // the streams, for replay with semcage-voice --wav
         std::string f = cond;
         for (auto& c : f) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
@@ -192,7 +227,11 @@ Results measure(Rejection rejection) {
       }
       std::vector<Recognition> got;
       rec->reset_stream();
-      rec->on_result = [&](const Recognition& r) { got.push_back(r); };
+      std::vector<std::int64_t> fed_at;  // the stream position whose block completed each result
+      rec->on_result = [&](const Recognition& r) {
+        got.push_back(r);
+        fed_at.push_back(rec->samples_fed());
+      };
       for (std::size_t i = 0; i < stream.pcm.samples.size(); i += 320)
         rec->feed(stream.pcm.samples.data() + i, std::min<std::size_t>(320, stream.pcm.samples.size() - i));
       rec->flush();
@@ -211,10 +250,17 @@ Results measure(Rejection rejection) {
         for (std::size_t k = 0; k < got.size(); ++k) {
           const auto& r = got[k];
           if (r.end_sample < s0 - 1600 || r.start_sample > s1 + 1600) continue;
+          if (!used[k] && o.penalty == 0.0) {
+            o.snr_db = r.snr_db;
+            o.penalty = r.garbage_phone_penalty;
+          }
           used[k] = true;
           if (r.accepted) {
             accepted.push_back(r.command_text);
             o.decode_ms = std::max(o.decode_ms, r.decode_ms);
+            // From the last sound of the clip to the command: the rest of the VAD's hangover,
+            // as fed at real-time pace, then the decoding.
+            o.speech_end_ms = 1000.0 * double(fed_at[k] - (s0 + speech_end(*seq[t]))) / kSampleRate + r.decode_ms;
           } else if (o.reason.empty()) {
             o.reason = r.reason + (r.phrase.empty() ? "" : " [" + r.phrase + "]");
           }
@@ -243,10 +289,10 @@ Results measure(Rejection rejection) {
   });
   if (const char* path = env("SEMCAGE_VOICE_REPORT")) {
     std::ofstream f(path);
-    f << "condition\tin_grammar\ttext\texpected\tgot\tok\treason\tdecode_ms\n";
+    f << "condition\tin_grammar\ttext\texpected\tgot\tok\treason\tdecode_ms\tsnr_db\tpenalty\n";
     for (const auto& o : res.outcomes)
       f << o.condition << "\t" << o.in_grammar << "\t" << o.text << "\t" << o.expected << "\t" << o.got << "\t" << o.ok
-        << "\t" << o.reason << "\t" << o.decode_ms << "\n";
+        << "\t" << o.reason << "\t" << o.decode_ms << "\t" << o.snr_db << "\t" << o.penalty << "\n";
   }
   return res;
 }
@@ -273,24 +319,57 @@ void report_target(const char* what, double value, double target, bool higher_is
   testing::Test::RecordProperty(what, std::to_string(value));
 }
 
+bool tuning() {
+  for (const char* v : {"SEMCAGE_VOICE_SET", "SEMCAGE_VOICE_PENALTY", "SEMCAGE_VOICE_QUIET", "SEMCAGE_VOICE_ARGS",
+                        "SEMCAGE_VOICE_FLOOR", "SEMCAGE_VOICE_DENOISE", "SEMCAGE_VOICE_VAD", "SEMCAGE_VOICE_NO_FILLER",
+                        "SEMCAGE_VOICE_WHOLE"})
+    if (env(v)) return true;
+  return false;
+}
+
+// Under AddressSanitizer the suite checks memory, not accuracy: one voice (both conditions) goes
+// through the same code, and the CI's sanitizer run stays short.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * double(v.size())))];
+}
+
 // One test for the three figures: gtest_discover_tests runs each test in its own process, and
-// the measurement (about a minute) is shared by all three.
+// the measurement (about 40 s) is shared by all three.
 //
 // The targets are printed with "met" / "NOT MET"; what is asserted are floors a little
 // under what this build measures (docs/voice.md), so a regression fails the suite while the gap
 // to the targets stays visible in its output instead of failing every build.
 TEST(VoiceAccuracy, GeneratedSpeechAccuracyRejectionAndLatency) {
-  const Results r = measure(Rejection::GarbageLoop);
+  const Results r = measure(Rejection::GarbageLoop, kSanitized ? 1 : 0);
   if (!r.skip.empty()) GTEST_SKIP() << r.skip;
   print("phone-loop rejection", r);
-  std::vector<double> ms;
-  for (const auto& o : r.outcomes)
-    if (o.decode_ms >= 0) ms.push_back(o.decode_ms);
-  ASSERT_FALSE(ms.empty());
-  std::sort(ms.begin(), ms.end());
-  const double median = ms[ms.size() / 2], p95 = ms[ms.size() * 95 / 100], worst = ms.back();
-  std::printf("[ latency ] endpoint to command over %zu commands: median %.2f ms, 95th percentile %.2f ms, max %.2f ms\n",
-              ms.size(), median, p95, worst);
+  std::vector<double> decode, total;
+  for (const auto& o : r.outcomes) {
+    if (o.decode_ms >= 0) decode.push_back(o.decode_ms);
+    if (o.in_grammar && o.ok) total.push_back(o.speech_end_ms);
+  }
+  ASSERT_FALSE(decode.empty());
+  const double p95 = percentile(decode, 0.95);
+  std::printf("[ latency ] endpoint to command over %zu commands: median %.2f ms, 95th percentile %.2f ms, "
+              "max %.2f ms\n",
+              decode.size(), percentile(decode, 0.5), p95, percentile(decode, 1.0));
+  std::printf("[ latency ] end of speech to command (the VAD's hangover included) over %zu recognised commands: "
+              "median %.0f ms, 95th percentile %.0f ms\n",
+              total.size(), percentile(total, 0.5), percentile(total, 0.95));
   report_target("in-grammar recognised, all (%)", 100 * r.rate(true), 97);
   report_target("in-grammar recognised, +6 dB noise (%)", 100 * r.rate(true, 1), 97);
   report_target("in-grammar recognised, clean (%)", 100 * r.rate(true, 0), 97);
@@ -298,25 +377,35 @@ TEST(VoiceAccuracy, GeneratedSpeechAccuracyRejectionAndLatency) {
   report_target("out-of-grammar rejected, sentences (%)", 100 * r.rate(false, -1, 1), 90);
   report_target("out-of-grammar rejected, near misses (%)", 100 * r.rate(false, -1, 0), 90);
   report_target("endpoint to command, 95th percentile (ms)", p95, 50, false);
-  if (env("SEMCAGE_VOICE_SET") || env("SEMCAGE_VOICE_PENALTY") || env("SEMCAGE_VOICE_ARGS") || env("SEMCAGE_VOICE_FLOOR"))
-    return;  // tuning runs report, they do not judge
-  // Regression floors (measured on this build: 96.2 / 44.7 / 85.4 / 58.1 %, p95 ~10 ms).
-  EXPECT_GE(r.rate(true, 1), 0.92);
-  EXPECT_GE(r.rate(true), 0.65);
-  EXPECT_GE(r.rate(false, -1, 1), 0.78);
-  EXPECT_GE(r.rate(false), 0.62);
+  report_target("end of speech to command, 95th pct. (ms)", percentile(total, 0.95), 50, false);
   EXPECT_LE(r.spurious, 2) << "commands accepted where nobody spoke";
+  if (tuning()) return;  // tuning runs report, they do not judge
+  if (kSanitized) {      // one voice: a sanity floor, not the regression floors
+    EXPECT_GE(r.rate(true, 0), 0.80);
+    return;
+  }
+  // Regression floors, a little under this build's test-set figures (docs/voice.md: clean 93.2,
+  // noisy 72.0, all 82.6 % recognised; sentences 88.5, all 66.4 % rejected).
+  EXPECT_GE(r.rate(true, 0), 0.90);
+  EXPECT_GE(r.rate(true, 1), 0.67);
+  EXPECT_GE(r.rate(true), 0.79);
+  EXPECT_GE(r.rate(false, -1, 1), 0.83);
+  EXPECT_GE(r.rate(false), 0.62);
   EXPECT_LE(p95, 50.0);
 }
 
-// The observation, measured: a plain grammar turns unrelated speech into commands.
+// The observation, measured: a plain grammar turns unrelated speech into commands. Two
+// of the test voices are enough to show it.
 TEST(VoiceAccuracy, PlainGrammarWithoutRejectionAcceptsMostUnrelatedSpeech) {
   if (env("SEMCAGE_VOICE_SET")) GTEST_SKIP() << "only on the test set";
-  const Results r = measure(Rejection::None);
+  if (kSanitized) GTEST_SKIP() << "accuracy baselines are not measured under the sanitizers";
+  const Results r = measure(Rejection::None, 2);
   if (!r.skip.empty()) GTEST_SKIP() << r.skip;
-  std::printf("[ no rejection ] in-grammar recognised %.1f %%, out-of-grammar rejected %.1f %% (sentences %.1f %%)\n",
-              100 * r.rate(true), 100 * r.rate(false), 100 * r.rate(false, -1, 1));
-  // Far below what the phone loop rejects (68 % measured): the reason rejection exists.
+  std::printf("[ no rejection ] in-grammar recognised %.1f %% (clean %.1f %%, noise %.1f %%), out-of-grammar rejected "
+              "%.1f %% (sentences %.1f %%, near misses %.1f %%)\n",
+              100 * r.rate(true), 100 * r.rate(true, 0), 100 * r.rate(true, 1), 100 * r.rate(false),
+              100 * r.rate(false, -1, 1), 100 * r.rate(false, -1, 0));
+  // Far below what the phone loop rejects: the reason rejection exists.
   EXPECT_LT(r.rate(false), 0.40);
 }
 

@@ -13,6 +13,7 @@
 
 #include "core/error.h"
 #include "voice/command_queue.h"
+#include "voice/denoise.h"
 #include "voice/earcon.h"
 #include "voice/recognizer.h"
 #include "voice/vad.h"
@@ -273,6 +274,91 @@ TEST(VoiceVad, StartCarriesThePreroll) {
   const Split r = run_vad(s);
   ASSERT_EQ(r.starts.size(), 1u);
   EXPECT_EQ(r.starts[0].samples.size(), 25u * 160u);
+}
+
+TEST(VoiceVad, UnderNoiseAPauseOfAStopClosureDoesNotSplitTheUtterance) {
+  // 350 ms between two syllables: in silence that ends the utterance (300 ms of quiet), under
+  // noise, where the syllables stand only ~10 dB over the floor, the longer noisy hangover holds.
+  auto two_syllables = [](std::vector<std::int16_t> s, double amplitude, std::size_t at) {
+    const auto b = burst(0.3, amplitude);
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      s[at + i] = static_cast<std::int16_t>(s[at + i] + b[i]);
+      s[at + b.size() + 5600 + i] = static_cast<std::int16_t>(s[at + b.size() + 5600 + i] + b[i]);
+    }
+    return s;
+  };
+  const auto quiet = two_syllables(std::vector<std::int16_t>(16000 * 3, 0), 0.3, 16000);
+  EXPECT_EQ(run_vad(quiet).ends.size(), 2u);
+  const double noise_rms = 0.02;
+  const auto noisy = two_syllables(noise(16000 * 4, noise_rms, 11), noise_rms * 3.0, 16000);
+  EXPECT_EQ(run_vad(noisy).ends.size(), 1u);
+}
+
+TEST(VoiceVad, EndCarriesThePeakLevel) {
+  std::vector<std::int16_t> s(8000, 0);
+  append(s, burst(0.5, 0.3));
+  s.resize(s.size() + 16000, 0);
+  const Split r = run_vad(s);
+  ASSERT_EQ(r.ends.size(), 1u);
+  // 300 Hz at 0.18 and 900 Hz at 0.12 of full scale: about -16.5 dBFS in the band.
+  EXPECT_NEAR(r.ends[0].peak_db, 10 * std::log10(0.18 * 0.18 / 2 + 0.12 * 0.12 / 2), 1.5);
+}
+
+// ---- denoiser ----
+
+std::vector<std::int16_t> denoise_all(const std::vector<std::int16_t>& in, std::size_t block) {
+  Denoiser d;
+  std::vector<std::int16_t> out;
+  for (std::size_t i = 0; i < in.size(); i += block) d.process(in.data() + i, std::min(block, in.size() - i), out);
+  d.flush(out);
+  return out;
+}
+
+TEST(VoiceDenoise, WithoutNoiseTheInputComesBackDelayed) {
+  std::vector<std::int16_t> s(8000, 0);
+  append(s, burst(0.5, 0.3));
+  s.resize(s.size() + 8000, 0);
+  const auto out = denoise_all(s, 333);
+  const auto lat = static_cast<std::size_t>(Denoiser{}.latency());
+  ASSERT_GE(out.size(), s.size() + lat);
+  for (std::size_t i = 0; i < lat; ++i) ASSERT_EQ(out[i], 0) << i;
+  for (std::size_t i = 0; i < s.size(); ++i) ASSERT_NEAR(out[i + lat], s[i], 1) << i;
+}
+
+TEST(VoiceDenoise, BlockSizeDoesNotChangeTheOutput) {
+  std::vector<std::int16_t> s = noise(16000 * 2, 0.02, 5);
+  const auto b = burst(0.5, 0.1);
+  for (std::size_t i = 0; i < b.size(); ++i) s[12000 + i] = static_cast<std::int16_t>(s[12000 + i] + b[i]);
+  const auto a = denoise_all(s, 1), c = denoise_all(s, 320), d = denoise_all(s, 5000);
+  EXPECT_EQ(a, c);
+  EXPECT_EQ(a, d);
+}
+
+TEST(VoiceDenoise, EstimatesWhiteNoiseAndLowersItMoreThanSpeech) {
+  const double sigma = 0.02 * 32767;
+  std::vector<std::int16_t> s = noise(16000 * 4, 0.02, 9);
+  Denoiser d;
+  std::vector<std::int16_t> out;
+  d.process(s.data(), 16000 * 2, out);
+  // The periodogram of white noise through the window is sigma^2 * sum(w^2) = sigma^2 * N / 2.
+  const double expected = sigma * sigma * d.options().frame / 2.0;
+  double mean = 0.0;
+  for (std::size_t k = 5; k + 5 < d.noise_power().size(); ++k) mean += d.noise_power()[k];
+  mean /= double(d.noise_power().size() - 10);
+  EXPECT_GT(mean, 0.6 * expected);
+  EXPECT_LT(mean, 1.4 * expected);
+  // Then a tone 10 dB over the noise: the tone keeps most of its level, the noise loses more.
+  const auto tone = sine(16000, 500, 1.0, 0.02 * std::sqrt(2.0) * std::pow(10.0, 10.0 / 20)).samples;
+  const std::size_t at = 16000 * 2 + 4000;
+  for (std::size_t i = 0; i < tone.size(); ++i) s[at + i] = static_cast<std::int16_t>(s[at + i] + tone[i]);
+  d.process(s.data() + 16000 * 2, s.size() - 16000 * 2, out);
+  const std::size_t lat = static_cast<std::size_t>(d.latency());
+  const double noise_before = rms(s, 16000 * 3 + 6000, 16000 * 4 - 1000);  // after the tone
+  const double noise_after = rms(out, 16000 * 3 + 6000 + lat, 16000 * 4 - 1000 + lat);
+  const double tone_before = rms(s, 16000 * 2 + 6000, 16000 * 3);
+  const double tone_after = rms(out, 16000 * 2 + 6000 + lat, 16000 * 3 + lat);
+  EXPECT_LT(20 * std::log10(noise_after / noise_before), -6.0);
+  EXPECT_GT(20 * std::log10(tone_after / tone_before), -3.0);
 }
 
 // ---- queue ----

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "io/mesh_io.h"
@@ -166,5 +168,52 @@ TEST(EditorWindow, ReplayedHandsEditTheModelUnderXvfb) {
   EXPECT_GT((got.V - rest.V).rowwise().norm().maxCoeff(), 1e-2);
   std::filesystem::remove_all(dir);
 }
+
+#if SEMCAGE_HAVE_VOICE
+// Speech made here with espeak-ng and sox, as the voice suite does: nothing is recorded in the
+// repository. "level two" has no sibilant, which espeak renders too faintly (docs/voice.md).
+std::string spoken(const std::string& dir, const std::string& text) {
+  const std::string raw = dir + "/raw.wav", wav = dir + "/" + std::to_string(std::hash<std::string>{}(text)) + ".wav";
+  if (sh("espeak-ng -w " + raw + " '" + text + "' && sox " + raw + " -r 16000 -c 1 " + wav + " pad 0.5 1.5") != 0) return "";
+  return wav;
+}
+
+TEST(EditorVoice, ARecordingsCommandsRunHeadlessAndInTheWindow) {
+  ASSERT_TRUE(have("espeak-ng") && have("sox")) << "espeak-ng and sox are needed (scripts/setup.sh installs them)";
+  ASSERT_TRUE(have("xvfb-run") && have("xdotool")) << "xvfb-run and xdotool are needed";
+  const std::string dir = (std::filesystem::temp_directory_path() / ("semcage-voice-" + std::to_string(getpid()))).string();
+  std::filesystem::create_directories(dir);
+  const std::string sample = SEMCAGE_SAMPLE_DIR, inputs = "'" + sample + "/critter.off' '" + sample +
+                                                          "/critter_cage.off' -a '" + sample + "/critter.triant'";
+  const std::string wav = spoken(dir, "level two");
+  ASSERT_FALSE(wav.empty());
+
+  // Headless: the commands are run before the picture, and named on stderr.
+  ASSERT_EQ(sh(std::string(SEMCAGE_EDITOR) + " " + inputs + " --voice-wav " + wav + " --screenshot " + dir +
+               "/v.png 2> " + dir + "/headless.txt"),
+            0)
+      << std::ifstream(dir + "/headless.txt").rdbuf();
+  std::stringstream log;
+  log << std::ifstream(dir + "/headless.txt").rdbuf();
+  EXPECT_NE(log.str().find("voice: level 2"), std::string::npos) << log.str();
+
+  // The window: the recording plays in real time; the saved session is at level 2.
+  const std::string out = dir + "/out.obj", script = dir + "/drive.sh";
+  std::ofstream(script) << "set -e\n"
+                        << SEMCAGE_EDITOR << " " << inputs << " -o '" << out << "' --voice-wav " << wav
+                        << " --autosave-dir '" << dir << "' &\n"
+                        << "pid=$!\n"
+                        << "for i in $(seq 100); do xdotool search --name '^semcage$' >/dev/null 2>&1 && break; sleep 0.2; done\n"
+                        << "sleep 5\n"
+                        << "xdotool key ctrl+s; sleep 1\n"
+                        << "xdotool key Escape\n"
+                        << "wait $pid\n";
+  ASSERT_EQ(sh("timeout 120 xvfb-run -a -s '-screen 0 1280x720x24' bash " + script + " > " + dir + "/log.txt 2>&1"), 0)
+      << std::ifstream(dir + "/log.txt").rdbuf();
+  const auto session = nlohmann::json::parse(std::ifstream(out + ".semcage"));
+  EXPECT_EQ(session["level"], 2) << session.dump();
+  std::filesystem::remove_all(dir);
+}
+#endif
 
 }  // namespace semcage

@@ -1,0 +1,254 @@
+// The voice front-end service: audio source thread -> audio queue -> recogniser thread ->
+// command queue -> the UI thread's poll(). Queues are the only channel between the threads
+// (house style); the few values the UI reads (level, speech light, last phrase, error) are
+// atomics or behind one mutex.
+
+#include "voice/voice_input.h"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include "core/error.h"
+#include "core/parts.h"
+#include "voice/audio_device.h"
+#include "voice/command_queue.h"
+#include "voice/earcon.h"
+#include "voice/grammar.h"
+#include "voice/recognizer.h"
+#include "voice/wav.h"
+
+namespace semcage::voice {
+namespace {
+
+constexpr std::size_t kBlock = 320;  // 20 ms at 16 kHz, as the microphone delivers it
+
+struct AudioItem {
+  enum Kind { Samples, EndOfUtterance, EndOfSource } kind = Samples;
+  std::vector<std::int16_t> samples;
+};
+
+double level_db(const std::int16_t* s, std::size_t n) {
+  if (n == 0) return -200.0;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < n; ++i) sum += double(s[i]) * s[i];
+  return 10.0 * std::log10(sum / double(n) / (32768.0 * 32768.0) + 1e-20);
+}
+
+std::string describe(const Recognition& r) {
+  if (r.accepted) return r.phrase;
+  if (r.phrase.empty()) return "(nothing recognised)";
+  if (r.phrase.rfind("ph_", 0) == 0 || r.phrase.find(" ph_") != std::string::npos) return "(not a command)";
+  return "(incomplete: " + r.phrase + ")";
+}
+
+}  // namespace
+
+struct VoiceInput::Impl {
+  VoiceInputOptions options;
+  std::unique_ptr<Recognizer> recognizer;
+  CommandQueue commands{64};
+  BlockingQueue<AudioItem> audio{500};  // 10 s: a stalled recogniser drops the oldest audio
+  std::unique_ptr<Microphone> microphone;
+  std::unique_ptr<SoundPlayer> player;
+  Pcm earcon, wav;
+  std::thread feeder, worker;
+
+  std::atomic<bool> stopping{false}, ptt_mode{false}, held{false}, finished{false}, speech{false}, failed{false};
+  std::atomic<double> level{-200.0};
+
+  mutable std::mutex mutex;  // guards the members below
+  std::string error, last_phrase, source_name;
+  std::unique_ptr<Grammar> pending_grammar;
+
+  bool listening() const { return !ptt_mode || held; }
+
+  void fail(const std::string& message) {
+    std::lock_guard lock(mutex);
+    if (error.empty()) error = message;
+    failed = true;
+  }
+
+  // The source side of push-to-talk: blocks are queued only while heard, so a block captured
+  // before the key came up is still decoded, and none captured after it.
+  void captured(const std::int16_t* s, std::size_t n) {
+    level = level_db(s, n);
+    if (listening()) audio.push({AudioItem::Samples, std::vector<std::int16_t>(s, s + n)});
+  }
+
+  void feed_wav() {
+    const auto start = std::chrono::steady_clock::now();
+    for (std::size_t i = 0; i < wav.samples.size() && !stopping; i += kBlock) {
+      if (options.realtime)  // block i is due when its first sample would have been spoken
+        std::this_thread::sleep_until(start +
+                                      std::chrono::microseconds(static_cast<long long>(i) * 1000000 / kSampleRate));
+      captured(wav.samples.data() + i, std::min(kBlock, wav.samples.size() - i));
+    }
+    audio.push({AudioItem::EndOfSource, {}});
+  }
+
+  void run() {
+    try {
+      while (true) {
+        {
+          std::unique_ptr<Grammar> g;
+          {
+            std::lock_guard lock(mutex);
+            g = std::move(pending_grammar);
+          }
+          if (g) recognizer->set_grammar(*g);
+        }
+        auto item = audio.pop_for(std::chrono::milliseconds(50));
+        if (!item) {
+          if (audio.closed()) break;
+          continue;
+        }
+        switch (item->kind) {
+          case AudioItem::Samples:
+            recognizer->feed(item->samples.data(), item->samples.size());
+            break;
+          case AudioItem::EndOfUtterance:
+            recognizer->flush();
+            break;
+          case AudioItem::EndOfSource:
+            recognizer->flush();
+            finished = true;
+            break;
+        }
+        speech = recognizer->in_speech();
+      }
+    } catch (const std::exception& e) {
+      fail(e.what());
+    }
+    speech = false;
+  }
+};
+
+VoiceInput::VoiceInput(VoiceInputOptions options) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.options = std::move(options);
+  m.ptt_mode = m.options.push_to_talk;
+  try {
+    // The cheap checks first, so that the message is about what the user gave.
+    if (m.options.source == VoiceInputOptions::Source::WavFile) {
+      if (m.options.wav_path.empty()) throw VoiceError("no WAV file given for voice input");
+      m.wav = read_wav_16k(m.options.wav_path);
+      m.source_name = m.options.wav_path;
+    }
+    RecognizerOptions ropt;
+    ropt.model_dir = m.options.model_dir;
+    m.recognizer = std::make_unique<Recognizer>(ropt);
+    GrammarOptions gopt;
+    gopt.save_path = m.options.save_path;
+    m.recognizer->set_grammar(build_grammar(m.recognizer->dictionary(), m.options.parts, gopt));
+    m.options.parts = nullptr;  // not kept: the caller's hierarchy may go away
+    m.recognizer->attach_queue(&m.commands);
+    m.recognizer->on_result = [&m](const Recognition& r) {
+      {
+        std::lock_guard lock(m.mutex);
+        m.last_phrase = describe(r);
+      }
+      if (r.accepted && m.player) m.player->play(m.earcon);
+    };
+    if (m.options.earcon) {
+      m.player = std::make_unique<SoundPlayer>();
+      if (m.player->available()) m.earcon = make_earcon();
+      else m.player.reset();  // no output device: the text alone says "heard you"
+    }
+    if (m.options.source == VoiceInputOptions::Source::Microphone) {
+      MicrophoneOptions mo;
+      mo.device = m.options.device;
+      m.microphone = std::make_unique<Microphone>([&m](const std::int16_t* s, std::size_t n) { m.captured(s, n); }, mo);
+      m.source_name = m.microphone->device_name() + " at " + std::to_string(m.microphone->device_rate()) + " Hz";
+    }
+  } catch (const std::exception& e) {  // VoiceError, InputError: one message, no voice
+    m.microphone.reset();
+    m.recognizer.reset();
+    m.fail(e.what());
+    return;
+  }
+  m.worker = std::thread([&m] { m.run(); });
+  if (m.options.source == VoiceInputOptions::Source::WavFile) m.feeder = std::thread([&m] { m.feed_wav(); });
+}
+
+VoiceInput::~VoiceInput() {
+  Impl& m = *impl_;
+  m.stopping = true;
+  if (m.microphone) m.microphone->stop();  // no more captured() calls after this
+  if (m.feeder.joinable()) m.feeder.join();
+  m.audio.close();
+  if (m.worker.joinable()) m.worker.join();
+}
+
+bool VoiceInput::ok() const {
+  if (impl_->failed) return false;
+  if (impl_->microphone && !impl_->microphone->error().empty()) return false;
+  return true;
+}
+
+std::string VoiceInput::error() const {
+  std::lock_guard lock(impl_->mutex);
+  if (!impl_->error.empty()) return impl_->error;
+  if (impl_->microphone) return impl_->microphone->error();
+  return {};
+}
+
+std::string VoiceInput::source_name() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->source_name;
+}
+
+std::vector<std::string> VoiceInput::set_model(const PartHierarchy* parts, const std::string& save_path) {
+  std::vector<std::string> messages;
+  if (!impl_->recognizer) return messages;
+  GrammarOptions gopt;
+  gopt.save_path = save_path;
+  // The dictionary is immutable once loaded, so the grammar is built here, on the caller's thread.
+  auto grammar = std::make_unique<Grammar>(build_grammar(impl_->recognizer->dictionary(), parts, gopt));
+  for (const auto& u : grammar->unspeakable) {
+    std::string line = "part '" + u.tag + "' cannot be said: ";
+    if (u.missing_words.empty()) {
+      line += "its name has no letters or digits";
+    } else {
+      line += "not in the pronouncing dictionary:";
+      for (const auto& w : u.missing_words) line += " '" + w + "'";
+    }
+    messages.push_back(line);
+  }
+  for (const auto& n : grammar->notes) messages.push_back(n);
+  std::lock_guard lock(impl_->mutex);
+  impl_->pending_grammar = std::move(grammar);
+  return messages;
+}
+
+std::optional<std::string> VoiceInput::poll() {
+  if (auto c = impl_->commands.try_pop()) return std::move(c->text);
+  return std::nullopt;
+}
+
+void VoiceInput::set_push_to_talk(bool held) {
+  Impl& m = *impl_;
+  const bool was = m.held.exchange(held);
+  // Released: whatever was said is complete. Queued behind the audio captured while held.
+  if (was && !held && m.ptt_mode) m.audio.push({AudioItem::EndOfUtterance, {}});
+}
+
+void VoiceInput::set_push_to_talk_mode(bool push_to_talk) {
+  Impl& m = *impl_;
+  const bool was = m.ptt_mode.exchange(push_to_talk);
+  if (!was && push_to_talk && !m.held) m.audio.push({AudioItem::EndOfUtterance, {}});
+}
+
+bool VoiceInput::push_to_talk_mode() const { return impl_->ptt_mode; }
+double VoiceInput::input_level_db() const { return impl_->level; }
+bool VoiceInput::in_speech() const { return impl_->speech; }
+bool VoiceInput::finished() const { return impl_->finished; }
+
+std::string VoiceInput::last_phrase() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->last_phrase;
+}
+
+}  // namespace semcage::voice

@@ -1,0 +1,175 @@
+// VoiceInput, the service a front end holds: a WAV source fed at real-time pace through the
+// recogniser thread to poll(), push-to-talk gating, a model's part names, and the one-message
+// errors. The speech is made here with espeak-ng and sox, as in the accuracy suite.
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <fstream>
+#include <thread>
+
+#include "core/parts.h"
+#include "speech_corpus.h"
+#include "voice/recognizer.h"
+#include "voice/voice_input.h"
+
+namespace semcage::voice {
+namespace {
+
+using Source = VoiceInputOptions::Source;
+
+/// `text` spoken by espeak-ng, with half a second of silence before and after, as a 16 kHz WAV.
+std::string spoken_wav(const test::TempDir& dir, const std::string& text) {
+  const std::string path = dir.path() + "/" + test::clip_name({"en-us", 160}, text);
+  const std::string cmd = "espeak-ng -v en-us -s 160 --stdout " + test::shell_quote(text) +
+                          " | sox -q -t wav - -r 16000 -c 1 -b 16 -e signed-integer " + test::shell_quote(path) +
+                          " pad 0.5 0.5";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  return path;
+}
+
+/// Skips when there is no acoustic model (the service would only report that). A look at the
+/// files, not a Recognizer: loading the dictionary twice per test is what would cost time.
+#define SEMCAGE_REQUIRE_MODEL()                                                                   \
+  do {                                                                                            \
+    if (!std::filesystem::exists(default_model_dir() + "/en-us/en-us/mdef"))                      \
+      GTEST_SKIP() << "no PocketSphinx model under " << default_model_dir() << " (pocketsphinx-en-us)"; \
+  } while (0)
+
+/// Polls until the source is used up (and a little after), collecting commands.
+std::vector<std::string> drain(VoiceInput& voice, double timeout_s = 20.0) {
+  std::vector<std::string> got;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < until) {
+    while (auto c = voice.poll()) got.push_back(*c);
+    if (voice.finished()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  while (auto c = voice.poll()) got.push_back(*c);
+  return got;
+}
+
+TEST(VoiceInput, AWavOfHideCageYieldsTheCommandAtRealTimePace) {
+  SEMCAGE_REQUIRE_SPEECH_TOOLS();
+  SEMCAGE_REQUIRE_MODEL();
+  test::TempDir dir;
+  VoiceInputOptions o;
+  o.source = Source::WavFile;
+  o.wav_path = spoken_wav(dir, "hide cage");
+  o.earcon = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  VoiceInput voice(o);
+  ASSERT_TRUE(voice.ok()) << voice.error();
+  EXPECT_EQ(voice.source_name(), o.wav_path);
+  EXPECT_TRUE(voice.error().empty());
+  double loudest = -200.0;
+  std::vector<std::string> got;
+  while (!voice.finished() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
+    loudest = std::max(loudest, voice.input_level_db());
+    while (auto c = voice.poll()) got.push_back(*c);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  while (auto c = voice.poll()) got.push_back(*c);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(got, std::vector<std::string>{"hide cage"});
+  EXPECT_EQ(voice.last_phrase(), "hide cage");
+  EXPECT_GT(loudest, -40.0);  // the meter saw the speech
+  EXPECT_GT(took, 1.2);       // about 1.6 s of audio, fed in real time, not all at once
+  EXPECT_TRUE(voice.ok());
+}
+
+TEST(VoiceInput, AMissingWavIsOneMessageNamingTheFile) {
+  VoiceInputOptions o;
+  o.source = Source::WavFile;
+  o.wav_path = "/nonexistent/take.wav";
+  VoiceInput voice(o);
+  EXPECT_FALSE(voice.ok());
+  EXPECT_NE(voice.error().find("/nonexistent/take.wav"), std::string::npos) << voice.error();
+  // A service that did not start is inert, not broken.
+  EXPECT_FALSE(voice.poll());
+  EXPECT_TRUE(voice.set_model(nullptr, "x.obj").empty());
+  voice.set_push_to_talk(true);
+  EXPECT_FALSE(voice.in_speech());
+  EXPECT_FALSE(voice.finished());
+}
+
+TEST(VoiceInput, AFileThatIsNotAWavIsOneMessage) {
+  test::TempDir dir;
+  const std::string path = dir.path() + "/notes.wav";
+  std::ofstream(path) << "these are not samples";
+  VoiceInputOptions o;
+  o.source = Source::WavFile;
+  o.wav_path = path;
+  VoiceInput voice(o);
+  EXPECT_FALSE(voice.ok());
+  EXPECT_NE(voice.error().find(path), std::string::npos) << voice.error();
+}
+
+TEST(VoiceInput, NoModelDirectoryIsOneMessage) {
+  VoiceInputOptions o;
+  o.source = Source::WavFile;
+  o.wav_path = testing::TempDir() + "/voice_input_silence.wav";
+  Pcm silence;
+  silence.samples.assign(1600, 0);
+  write_wav(o.wav_path, silence);
+  o.model_dir = "/nonexistent/pocketsphinx";
+  VoiceInput voice(o);
+  EXPECT_FALSE(voice.ok());
+  EXPECT_NE(voice.error().find("/nonexistent/pocketsphinx"), std::string::npos) << voice.error();
+}
+
+TEST(VoiceInput, PushToTalkHearsOnlyWhileTheKeyIsHeld) {
+  SEMCAGE_REQUIRE_SPEECH_TOOLS();
+  SEMCAGE_REQUIRE_MODEL();
+  test::TempDir dir;
+  VoiceInputOptions o;
+  o.source = Source::WavFile;
+  o.wav_path = spoken_wav(dir, "show cage");
+  o.realtime = false;
+  o.push_to_talk = true;
+  o.earcon = false;
+  {
+    VoiceInput idle(o);  // the key is never pressed: nothing is heard
+    ASSERT_TRUE(idle.ok()) << idle.error();
+    EXPECT_TRUE(idle.push_to_talk_mode());
+    EXPECT_TRUE(drain(idle).empty());
+    EXPECT_EQ(idle.last_phrase(), "");
+  }
+  o.realtime = true;  // the key goes down within the file's first half second of silence
+  VoiceInput held(o);
+  held.set_push_to_talk(true);
+  EXPECT_EQ(drain(held), std::vector<std::string>{"show cage"});
+  held.set_push_to_talk(false);
+}
+
+TEST(VoiceInput, TheModelsPartNamesBecomeCommands) {
+  SEMCAGE_REQUIRE_SPEECH_TOOLS();
+  SEMCAGE_REQUIRE_MODEL();
+  test::TempDir dir;
+  VoiceInputOptions o;
+  o.source = Source::WavFile;
+  o.wav_path = spoken_wav(dir, "select part wrist");
+  o.earcon = false;  // real-time pace: the grammar is in place within the leading silence
+  VoiceInput voice(o);
+  ASSERT_TRUE(voice.ok()) << voice.error();
+  PartHierarchy parts;
+  Part hand, wrist, gizmo;
+  hand.tag = hand.path = "Hand";
+  wrist.tag = "Wrist";
+  wrist.path = "Hand/Wrist";
+  wrist.parent = 0;
+  wrist.level = 1;
+  gizmo.tag = "Qxzzy";  // no such word: reported, not dropped silently
+  gizmo.path = "Hand/Qxzzy";
+  gizmo.parent = 0;
+  gizmo.level = 1;
+  hand.children = {1, 2};
+  parts.parts = {hand, wrist, gizmo};
+  const auto messages = voice.set_model(&parts, "hand_edited.obj");
+  ASSERT_EQ(messages.size(), 1u);
+  EXPECT_NE(messages[0].find("Qxzzy"), std::string::npos) << messages[0];
+  EXPECT_EQ(drain(voice), std::vector<std::string>{"select part \"Wrist\""});
+}
+
+}  // namespace
+}  // namespace semcage::voice
