@@ -170,10 +170,6 @@ CommandResult EditSession::apply(const Command& c, const std::string& source, st
     }
     if (c.kind != CommandKind::Stop) commit_preview();
   }
-  auto need_selection = [&] {
-    if (selection_.empty())
-      throw InputError(source, line, "nothing is selected: select control points first ('" + to_string(c) + "')");
-  };
   const std::string label = to_string(c);
   switch (c.kind) {
     case CommandKind::Select:
