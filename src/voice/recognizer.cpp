@@ -174,7 +174,8 @@ Recognizer::Recognizer(RecognizerOptions options, std::shared_ptr<const Pronounc
       {"-fsgusefiller", "no"},
       {"-logfn", options_.decoder_log.empty() ? "/dev/null" : options_.decoder_log}};
   for (const auto& [k, v] : options_.decoder_args) {  // later ones replace earlier ones
-    auto it = std::find_if(pairs.begin(), pairs.end(), [&](const auto& p) { return p.first == k; });
+    const auto& key = k;  // clang 14 cannot capture a structured binding
+    auto it = std::find_if(pairs.begin(), pairs.end(), [&](const auto& p) { return p.first == key; });
     if (it != pairs.end()) it->second = v;
     else pairs.emplace_back(k, v);
   }
