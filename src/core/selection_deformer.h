@@ -7,9 +7,9 @@
 // with P_i = sum_{j in S} W_ij C_j, w_i = sum_{j in S} W_ij and R_i = V_i - P_i, all fixed while
 // the selection and the other control points stay put. prepare() computes them once (#V x |S|
 // work); each deform() is then 7 numbers read and 3 written per vertex, whatever the cage size.
-// They are kept as floats (28 bytes a vertex, in one interleaved stream): deform() agrees with
-// the full product W C' to float rounding, and the session recomputes the exact product when
-// the edit is committed.
+// They are kept as floats (28 bytes a vertex, in seven planes so that deform() runs 8 vertices
+// a step): deform() agrees with the full product W C' to float rounding, and the session
+// recomputes the exact product when the edit is committed.
 
 #include <cstddef>
 #include <vector>
@@ -41,8 +41,12 @@ public:
   static constexpr int kStride = 7;  ///< R (3), P (3), w per vertex
 
 private:
-  std::vector<float> data_;
-  Eigen::Index n_ = 0;
+  void allocate(Eigen::Index n);
+  float* plane(int k) { return data_.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(stride_); }
+  const float* plane(int k) const { return data_.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(stride_); }
+
+  std::vector<float> data_;  ///< kStride planes of stride_ floats: R x, y, z, P x, y, z, w
+  Eigen::Index n_ = 0, stride_ = 0;
 };
 
 }  // namespace semcage

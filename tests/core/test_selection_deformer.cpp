@@ -3,6 +3,7 @@
 #include "core/selection_deformer.h"
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <random>
 
 #include "core/edit_session.h"
@@ -40,27 +41,32 @@ struct Ball {
 
 TEST(SelectionDeformer, EqualsTheFullProductToFloatRounding) {
   std::mt19937 rng(7);
-  const Eigen::Index n = 5000, c = 60;
-  const Weights W = random_weights(n, c, rng);
-  MatrixX3d C = MatrixX3d::Random(c, 3) * 3.0;
-  const MatrixX3d V = W * C;
-  std::vector<int> S;
-  for (int j = 0; j < c; j += 3) S.push_back(j);
-  for (unsigned threads : {1u, 2u}) {
-    SelectionDeformer d;
-    d.prepare(W, C, S, V, threads);
-    for (int trial = 0; trial < 5; ++trial) {
-      const Eigen::Matrix3d M = random_affine(rng);
-      const Eigen::Vector3d t = Eigen::Vector3d::Random() * 2.0;
-      MatrixX3d C2 = C;
-      for (const int j : S) C2.row(j) = (M * C.row(j).transpose() + t).transpose();
-      const MatrixX3d full = W * C2;
-      MatrixX3d fast(n, 3);
-      d.deform(M, t, fast, threads);
-      // float: 2^-24 relative to the magnitudes summed (the weights' absolute sum times |C|).
-      const double scale = W.cwiseAbs().rowwise().sum().maxCoeff() * C2.cwiseAbs().maxCoeff();
-      EXPECT_LT((fast - full).cwiseAbs().maxCoeff(), 64 * scale * 0x1p-24) << "threads " << threads;
-      EXPECT_GT((full - V).cwiseAbs().maxCoeff(), 0.1);  // the edit did move things
+  // 5000: the output columns all 32-byte aligned (streamed); 5003 and 13: not, with scalar tails;
+  // 600000: two threads really split it.
+  for (const Eigen::Index n : {Eigen::Index{5000}, Eigen::Index{5003}, Eigen::Index{13}, Eigen::Index{600000}}) {
+    const Eigen::Index c = 60;
+    const Weights W = random_weights(n, c, rng);
+    MatrixX3d C = MatrixX3d::Random(c, 3) * 3.0;
+    const MatrixX3d V = W * C;
+    std::vector<int> S;
+    for (int j = 0; j < c; j += 3) S.push_back(j);
+    for (unsigned threads : {1u, 2u}) {
+      SelectionDeformer d;
+      d.prepare(W, C, S, V, threads);
+      for (int trial = 0; trial < 3; ++trial) {
+        const Eigen::Matrix3d M = random_affine(rng);
+        const Eigen::Vector3d t = Eigen::Vector3d::Random() * 2.0;
+        MatrixX3d C2 = C;
+        for (const int j : S) C2.row(j) = (M * C.row(j).transpose() + t).transpose();
+        const MatrixX3d full = W * C2;
+        MatrixX3d fast = MatrixX3d::Constant(n, 3, std::nan(""));
+        d.deform(M, t, fast, threads);
+        // float: 2^-24 relative to the magnitudes summed (the weights' absolute sum times |C|).
+        const double scale = W.cwiseAbs().rowwise().sum().maxCoeff() * C2.cwiseAbs().maxCoeff();
+        ASSERT_TRUE(fast.allFinite()) << "n " << n << " threads " << threads;
+        EXPECT_LT((fast - full).cwiseAbs().maxCoeff(), 64 * scale * 0x1p-24) << "n " << n << " threads " << threads;
+        EXPECT_GT((full - V).cwiseAbs().maxCoeff(), 0.1);  // the edit did move things
+      }
     }
   }
 }
