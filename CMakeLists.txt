@@ -39,6 +39,7 @@ add_library(semcage_core
   src/core/mean_value_coordinates.cpp
   src/core/green_coordinates.cpp
   src/core/sparse_weights.cpp
+  src/core/weight_matrix.cpp
   src/core/harmonic_coordinates.cpp
   src/core/parts.cpp
   src/core/control_points.cpp

@@ -423,7 +423,7 @@ void BM_Deform_hand(benchmark::State& state) {
     state.SkipWithError(h.error.c_str());
     return;
   }
-  const Weights& W = h.data.W;
+  const Weights& W = h.data.W.as_double();
   // A deformed cage: the rest cage, slightly moved, so the product is not trivially the rest mesh.
   MatrixX3d C = m.cage.V;
   C.col(1).array() += 0.01 * C.col(0).array();
@@ -448,7 +448,7 @@ void load_weights_benchmark(benchmark::State& state, bool binary) {
   const std::filesystem::path& path = binary ? h.scw : h.coord;
   for (auto _ : state) {
     semcage::io::WeightsData w = semcage::io::load_weights(path.string(), m.mesh, m.cage);
-    benchmark::DoNotOptimize(w.W.data());
+    benchmark::DoNotOptimize(w.W.as_double().data());
   }
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(std::filesystem::file_size(path)));
 }

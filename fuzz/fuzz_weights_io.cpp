@@ -52,10 +52,17 @@ const semcage::Mesh& fixed_cage() {
 
 // Over the stored coefficients, not Eigen's allFinite(): that walks every column even when there
 // are no rows, and read_coord accepts "0 333333333333338" (0 rows, 3e14 columns).
-bool all_finite(const semcage::Weights& W) {
-  for (Eigen::Index k = 0; k < W.size(); ++k)
-    if (!std::isfinite(W.data()[k])) return false;
-  return true;
+bool all_finite(const semcage::WeightMatrix& W) {
+  const auto finite = [](const auto* data, std::size_t n) {
+    for (std::size_t k = 0; k < n; ++k)
+      if (!std::isfinite(data[k])) return false;
+    return true;
+  };
+  switch (W.storage()) {
+    case semcage::WeightStorage::Float: return finite(W.as_float().data(), W.stored());
+    case semcage::WeightStorage::Sparse: return finite(W.as_sparse().valuePtr(), W.stored());
+    default: return finite(W.as_double().data(), W.stored());
+  }
 }
 
 // Exact equality, bit for bit where it matters (-0.0 vs 0.0 is a difference too).
@@ -68,9 +75,14 @@ bool same(const semcage::io::WeightsData& a, const semcage::io::WeightsData& b) 
       if (x.data()[k] != y.data()[k] || std::signbit(x.data()[k]) != std::signbit(y.data()[k])) return false;
     return true;
   };
-  if (!same_values(a.W, b.W) || !same_values(a.face_weights, b.face_weights)) return false;
-  if (a.sparse.has_value() != b.sparse.has_value()) return false;
-  return !a.sparse || (a.sparse->nonZeros() == b.sparse->nonZeros() && same_values(semcage::densify(*a.sparse), semcage::densify(*b.sparse)));
+  if (a.W.storage() != b.W.storage() || a.W.stored() != b.W.stored() || !same_values(a.face_weights, b.face_weights))
+    return false;
+  switch (a.W.storage()) {  // float to double is exact, sign included
+    case semcage::WeightStorage::Float:
+      return same_values(a.W.as_float().cast<double>(), b.W.as_float().cast<double>());
+    case semcage::WeightStorage::Sparse: return same_values(a.W.to_dense(), b.W.to_dense());
+    default: return same_values(a.W.as_double(), b.W.as_double());
+  }
 }
 
 std::string to_scw(const semcage::io::WeightsData& w) {

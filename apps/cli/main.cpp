@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "core/error.h"
+#include "core/memory.h"
 #include "gestures/demo_sequences.h"
 #include "gestures/hand_driver.h"
 #include "gestures/hand_stream.h"
@@ -57,6 +58,8 @@ struct Inputs {
   unsigned threads = 0;
   std::string coordinates = "mvc";
   int harmonic_resolution = 64;
+  std::string storage;  ///< empty: the weights file's own, or double
+  double sparse_epsilon = 1e-3;
 };
 
 void add_inputs(CLI::App* cmd, Inputs& in, bool annotations_required) {
@@ -73,6 +76,11 @@ void add_inputs(CLI::App* cmd, Inputs& in, bool annotations_required) {
       ->check(CLI::IsMember({"mvc", "green", "harmonic"}));
   cmd->add_option("--grid", in.harmonic_resolution, "harmonic coordinates: grid cells along the cage's longest side")
       ->check(CLI::Range(4, 1024));
+  cmd->add_option("--storage", in.storage,
+                  "how the weights are held: double (exact), float (half the memory) or sparse (|w| >= --epsilon "
+                  "kept, rows renormalised); default: the weights file's own, else double")
+      ->check(CLI::IsMember({"double", "float", "sparse"}));
+  cmd->add_option("--epsilon", in.sparse_epsilon, "--storage sparse: the smallest |w| kept")->check(CLI::NonNegativeNumber);
 }
 
 io::Project load(const Inputs& in) {
@@ -81,6 +89,8 @@ io::Project load(const Inputs& in) {
   opt.threads = in.threads;
   opt.coordinates = io::parse_coordinate_type(in.coordinates).value_or(io::CoordinateType::MeanValue);
   opt.harmonic_resolution = in.harmonic_resolution;
+  if (!in.storage.empty()) opt.storage = parse_weight_storage(in.storage);
+  opt.sparse_epsilon = in.sparse_epsilon;
   opt.progress = [&bar](std::int64_t d, std::int64_t t) { bar(d, t); };
   return io::load_project(in.paths, opt);
 }
@@ -94,7 +104,7 @@ nlohmann::json info_json(const io::Project& p) {
     for (const auto& e : es) j.push_back({e[0], e[1]});
     return j;
   };
-  const Eigen::VectorXd sums = p.weights.W.rowwise().sum();
+  const Eigen::VectorXd sums = p.weights.W.row_sums();
   const double diag = bounding_box_diagonal(p.mesh.V);
   // What the session shows at rest: W C, plus Green coordinates' face terms.
   const std::unique_ptr<EditSession> at_rest = io::make_session(p);
@@ -113,10 +123,11 @@ nlohmann::json info_json(const io::Project& p) {
       {"weights",
        {{"name", p.weights.coordinate_name}, {"computed", p.weights_computed}, {"rows", p.weights.W.rows()},
         {"cols", p.weights.W.cols()},
-        {"stored", p.weights.sparse ? "sparse" : "dense"},
-        {"kept", p.weights.sparse ? std::size_t(p.weights.sparse->nonZeros()) : std::size_t(p.weights.W.size())},
-        {"min", p.weights.W.size() ? p.weights.W.minCoeff() : 0.0},
-        {"max", p.weights.W.size() ? p.weights.W.maxCoeff() : 0.0},
+        {"stored", to_string(p.weights.W.storage())},
+        {"kept", p.weights.W.stored()},
+        {"bytes", p.weights.W.bytes()},
+        {"min", p.weights.W.min_coeff()},
+        {"max", p.weights.W.max_coeff()},
         {"max_row_sum_error", sums.size() ? (sums.array() - 1.0).abs().maxCoeff() : 0.0},
         {"max_reproduction_error_over_diagonal", repro},
         {"automatic_threshold", automatic_threshold(p.weights.W)}}},
@@ -156,7 +167,10 @@ void print_info(const io::Project& p) {
   const auto& w = j["weights"];
   std::cout << "weights " << w["name"].get<std::string>() << (p.weights_computed ? " (computed)" : " (from file)")
             << ": " << w["rows"] << " x " << w["cols"]
-            << (p.weights.sparse ? " sparse (" + std::to_string(w["kept"].get<std::size_t>()) + " kept)" : std::string())
+            << " " << w["stored"].get<std::string>()
+            << (p.weights.W.storage() == WeightStorage::Sparse ? " (" + std::to_string(w["kept"].get<std::size_t>()) + " kept)"
+                                                               : std::string())
+            << ", " << format_bytes(static_cast<double>(w["bytes"].get<std::size_t>()))
             << ", range [" << w["min"] << ", " << w["max"]
             << "], max |row sum - 1| " << w["max_row_sum_error"] << ", rest mesh reproduced to (max / diagonal) "
             << w["max_reproduction_error_over_diagonal"] << "\n";
@@ -421,9 +435,8 @@ int main(int argc, char** argv) {
       io::WeightsData w = p.weights;
       if (sparse_epsilon) {
         SparsifyReport r;
-        const MatrixX3d rest = p.weights.W * p.cage.V;
-        w.sparse = sparsify(p.weights.W, *sparse_epsilon, &r, &p.cage.V, &rest);
-        w.W = densify(*w.sparse);
+        const MatrixX3d rest = p.weights.W.multiply(p.cage.V);
+        w.W = convert_weights(p.weights.W, WeightStorage::Sparse, *sparse_epsilon, &r, &p.cage.V, &rest);
         std::cerr << "sparse    |w| >= " << r.epsilon << ": kept " << r.kept << " of " << r.total << " weights ("
                   << 100.0 * r.share_kept() << " %), " << r.dense_rows << " row(s) kept whole\n"
                   << "          reproduction: max |W_s C - W C| " << r.max_error << " (" << r.max_error / r.diagonal
@@ -433,8 +446,8 @@ int main(int argc, char** argv) {
                        "than dense (8); a larger --sparse helps\n";
       }
       io::save_weights(weights_out, w, p.mesh, p.cage);
-      std::cerr << "wrote " << weights_out << " (" << w.W.rows() << " x " << w.W.cols()
-                << (w.sparse ? ", sparse" : "") << ")\n";
+      std::cerr << "wrote " << weights_out << " (" << w.W.rows() << " x " << w.W.cols() << ", " << to_string(w.W.storage())
+                << ")\n";
       return 0;
     }
     if (*parts) return cmd_parts(p, tau, level, json);

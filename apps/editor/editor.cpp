@@ -186,7 +186,7 @@ bool Editor::load(const io::ProjectPaths& given) {
   io::ProjectPaths paths{absolute(given.mesh), absolute(given.cage), absolute(given.annotations),
                          absolute(given.weights)};
   try {
-    auto project = std::make_unique<io::Project>(io::load_project(paths, load_options(options.coordinates)));
+    auto project = std::make_unique<io::Project>(io::load_project(paths, load_options(options)));
     auto session = io::make_session(*project);
     project_ = std::move(project);
     session_ = std::move(session);

@@ -25,7 +25,7 @@ int run_headless(const Options& given) {
       o.paths.cage = generate_cage(o.paths.mesh, o.auto_cage, state_dir(o) + "/cages", &report);
       for (const auto& line : report) std::cerr << line << "\n";
     }
-    const io::Project project = io::load_project(o.paths, load_options(o.coordinates));
+    const io::Project project = io::load_project(o.paths, load_options(o));
     for (const auto& n : project.notes) std::cerr << "note: " << n << "\n";
     const std::unique_ptr<EditSession> session_owner = io::make_session(project);
     EditSession& session = *session_owner;

@@ -34,6 +34,9 @@ int main(int argc, char** argv) {
   app.add_option("--hands-speed", o.hands_speed, "hand replay speed")->check(CLI::PositiveNumber);
   app.add_option("--coordinates", o.coordinates, "coordinates computed when no weights file is given: mvc, green or harmonic")
       ->check(CLI::IsMember({"mvc", "green", "harmonic"}));
+  app.add_option("--storage", o.storage, "how the weights are held: double, float (half the memory) or sparse")
+      ->check(CLI::IsMember({"double", "float", "sparse"}));
+  app.add_option("--epsilon", o.sparse_epsilon, "--storage sparse: the smallest |w| kept")->check(CLI::NonNegativeNumber);
   app.add_flag("--no-sound", o.no_sound, "no acknowledgement sound when a gesture engages");
   app.add_option("--sound-out", o.sound_out, "write the gestures' acknowledgement sounds to this WAV (at exit; headless: after --hands-time)");
   app.add_flag("--voice", o.voice, "voice commands from the microphone (always listening)");

@@ -13,6 +13,8 @@ struct Options {
   io::ProjectPaths paths;
   std::string script;       ///< edit script to run after loading
   std::string coordinates = "mvc";  ///< computed when no weights file is given: mvc, green or harmonic
+  std::string storage;      ///< how W is held: double, float or sparse; empty: the file's own, or double
+  double sparse_epsilon = 1e-3;  ///< storage sparse: the smallest |w| kept
   std::string screenshot;   ///< headless: render to this PNG and exit
   std::string session;      ///< a saved session to reopen
   int width = 1280, height = 720;
@@ -36,10 +38,12 @@ struct Options {
   int msaa = -1;            ///< window multisampling: samples, or -1 for 4 on a GPU and 0 in software
 };
 
-/// Loading options for `coordinates` ("mvc", "green" or "harmonic").
-inline io::LoadOptions load_options(const std::string& coordinates) {
+/// Loading options: the coordinates ("mvc", "green" or "harmonic") and the storage of W.
+inline io::LoadOptions load_options(const Options& options) {
   io::LoadOptions o;
-  o.coordinates = io::parse_coordinate_type(coordinates).value_or(io::CoordinateType::MeanValue);
+  o.coordinates = io::parse_coordinate_type(options.coordinates).value_or(io::CoordinateType::MeanValue);
+  if (!options.storage.empty()) o.storage = parse_weight_storage(options.storage);
+  o.sparse_epsilon = options.sparse_epsilon;
   return o;
 }
 

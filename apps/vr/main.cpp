@@ -40,6 +40,11 @@ int main(int argc, char** argv) {
   app.add_option("--coordinates", coordinates, "coordinates computed when no weights file is given: mvc, green or harmonic")
       ->check(CLI::IsMember({"mvc", "green", "harmonic"}))
       ->each([&](const std::string& c) { so.coordinates = *io::parse_coordinate_type(c); });
+  app.add_option_function<std::string>(
+         "--storage", [&](const std::string& s) { so.storage = parse_weight_storage(s); },
+         "how the weights are held: double, float (half the memory) or sparse")
+      ->check(CLI::IsMember({"double", "float", "sparse"}));
+  app.add_option("--epsilon", so.sparse_epsilon, "--storage sparse: the smallest |w| kept")->check(CLI::NonNegativeNumber);
   app.add_option("-o,--output", so.output, "write the deformed mesh here at exit (and on a spoken `save`)");
   app.add_option("-s,--script", so.script, "an edit script to run after loading")->check(CLI::ExistingFile);
   app.add_option("--script-out", so.script_out, "write the session's edits as an edit script at exit");

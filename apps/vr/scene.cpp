@@ -33,6 +33,8 @@ bool voice_available() {
 Scene::Scene(const SceneOptions& options) : options_(options), project_(io::load_project(options.paths, [&] {
   io::LoadOptions o;
   o.coordinates = options.coordinates;
+  o.storage = options.storage;
+  o.sparse_epsilon = options.sparse_epsilon;
   return o;
 }())) {
   for (const auto& n : project_.notes) std::cerr << "note: " << n << "\n";

@@ -31,6 +31,8 @@ namespace semcage::vr {
 struct SceneOptions {
   io::ProjectPaths paths;
   io::CoordinateType coordinates = io::CoordinateType::MeanValue;  ///< computed without a weights file
+  std::optional<WeightStorage> storage;  ///< how W is held; unset: the file's own, or double
+  double sparse_epsilon = 1e-3;          ///< storage sparse: the smallest |w| kept
   std::optional<int> level;
   std::string script;          ///< an edit script run after loading
   std::string output;          ///< -o: the deformed mesh, written at exit

@@ -12,6 +12,7 @@
 
 #include "core/mean_value_coordinates.h"
 #include "core/parts.h"
+#include "core/weight_matrix.h"
 
 namespace semcage {
 
@@ -19,12 +20,12 @@ namespace semcage {
 /// W(i, j)), so that every cage vertex belongs at least to the root (the whole object). Because
 /// membership is strict (W > tau), the value returned is the next double below that min-max.
 /// W is #V by #C; 0 for an empty W.
-double automatic_threshold(const Weights& W);
+double automatic_threshold(const WeightMatrix& W);
 
 /// For each part and cage vertex, the largest weight of that cage vertex over the part's
 /// vertices: #parts by #C. Computed once, it answers "control points at tau" for any tau in
 /// O(#C), so a threshold slider can recolour live.
-Eigen::MatrixXd part_influence(const Weights& W, const PartHierarchy& hierarchy);
+Eigen::MatrixXd part_influence(const WeightMatrix& W, const PartHierarchy& hierarchy);
 
 /// Cage vertices j with influence(part, j) > tau, ascending.
 std::vector<int> control_points(const Eigen::MatrixXd& influence, int part, double tau);

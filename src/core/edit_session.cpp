@@ -41,7 +41,7 @@ Eigen::Matrix3d stretch_matrix(double s, const Eigen::Vector3d& axis) {
   return Eigen::Matrix3d::Identity() + (s - 1.0) * a * a.transpose();
 }
 
-EditSession::EditSession(Mesh rest_mesh, Mesh rest_cage, Weights weights, PartHierarchy parts)
+EditSession::EditSession(Mesh rest_mesh, Mesh rest_cage, WeightMatrix weights, PartHierarchy parts)
     : rest_mesh_(std::move(rest_mesh)), rest_cage_(std::move(rest_cage)), W_(std::move(weights)),
       parts_(std::move(parts)) {
   if (W_.rows() != rest_mesh_.num_vertices() || W_.cols() != rest_cage_.num_vertices())

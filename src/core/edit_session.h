@@ -10,6 +10,7 @@
 #include "core/command.h"
 #include "core/control_points.h"
 #include "core/selection_deformer.h"
+#include "core/weight_matrix.h"
 #include "core/mean_value_coordinates.h"
 #include "core/mesh.h"
 #include "core/parts.h"
@@ -54,7 +55,7 @@ class EditSession {
 public:
   /// `weights` is #V by #C for mesh (V #V by 3) and cage (#C by 3). The threshold starts at the
   /// authors' automatic value.
-  EditSession(Mesh rest_mesh, Mesh rest_cage, Weights weights, PartHierarchy parts);
+  EditSession(Mesh rest_mesh, Mesh rest_cage, WeightMatrix weights, PartHierarchy parts);
 
   /// Green coordinates (core/green_coordinates.h): `weights` was their vertex part phi, and
   /// `psi` (#V by #F of the rest cage) is their face part; from now on the deformed mesh is
@@ -91,7 +92,7 @@ public:
   // Views of the state. All matrices are kept current after every command.
   const Mesh& rest_mesh() const { return rest_mesh_; }
   const Mesh& rest_cage() const { return rest_cage_; }
-  const Weights& weights() const { return W_; }
+  const WeightMatrix& weights() const { return W_; }
   const PartHierarchy& parts() const { return parts_; }
   const MatrixX3d& cage_positions() const { return C_; }  ///< #C by 3, current
   const MatrixX3d& deformed_vertices() const { return V_; }  ///< #V by 3, W * C
@@ -144,7 +145,7 @@ private:
   static void move_points(MatrixX3d& C, const AffineEdit& e);
 
   Mesh rest_mesh_, rest_cage_;
-  Weights W_;
+  WeightMatrix W_;
   Eigen::MatrixXd psi_;  ///< Green coordinates' face weights, or empty
   PartHierarchy parts_;
   Eigen::MatrixXd influence_;

@@ -93,21 +93,19 @@ void SelectionDeformer::allocate(Eigen::Index n) {
   data_.assign(static_cast<std::size_t>(stride_) * kStride, 0.0f);
 }
 
-void SelectionDeformer::prepare(const Weights& W, const MatrixX3d& C, const std::vector<int>& selection,
+void SelectionDeformer::prepare(const WeightMatrix& W, const MatrixX3d& C, const std::vector<int>& selection,
                                 const MatrixX3d& V, unsigned threads) {
   allocate(V.rows());
+  std::vector<char> in_selection(static_cast<std::size_t>(W.cols()), 0);
+  for (const int j : selection) in_selection[static_cast<std::size_t>(j)] = 1;
   parallel_for_blocks(
       n_,
       [&](std::ptrdiff_t b, std::ptrdiff_t e) {
-        // Column by column (W is column-major), accumulated in double over the block.
+        // Accumulated in double over the block.
         const Eigen::Index m = e - b;
-        Eigen::MatrixX3d P = Eigen::MatrixX3d::Zero(m, 3);
-        Eigen::VectorXd w = Eigen::VectorXd::Zero(m);
-        for (const int j : selection) {
-          const auto col = W.col(j).segment(b, m);
-          P.noalias() += col * C.row(j);
-          w += col;
-        }
+        Eigen::MatrixX3d P(m, 3);
+        Eigen::VectorXd w(m);
+        W.selection_sums(selection, in_selection, C, b, P, w);
         for (int c = 0; c < 3; ++c) {
           float* r = plane(kRx + c);
           float* p = plane(kPx + c);

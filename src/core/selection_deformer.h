@@ -16,16 +16,16 @@
 
 #include <Eigen/Core>
 
-#include "core/mean_value_coordinates.h"
 #include "core/mesh.h"
+#include "core/weight_matrix.h"
 
 namespace semcage {
 
 class SelectionDeformer {
 public:
-  /// W (#V by #C), the cage C (#C by 3) before the edit, the selection S (cage indices), and
+  /// W (#V by #C, any storage), the cage C (#C by 3) before the edit, the selection S (cage indices), and
   /// V = W C (#V by 3). `threads` as in parallel_for_blocks (0: all cores).
-  void prepare(const Weights& W, const MatrixX3d& C, const std::vector<int>& selection, const MatrixX3d& V,
+  void prepare(const WeightMatrix& W, const MatrixX3d& C, const std::vector<int>& selection, const MatrixX3d& V,
                unsigned threads = 0);
   /// The same when S is every control point (the whole model): P = V, w = 1, R = 0, in O(#V).
   void prepare_all(const MatrixX3d& V);

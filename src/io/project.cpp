@@ -52,15 +52,36 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
                                  paths.annotations.empty() ? paths.mesh : paths.annotations);
   for (const auto& n : p.parts.notes) p.notes.push_back((paths.annotations.empty() ? paths.mesh : paths.annotations) + ": " + n);
 
-  // Dense doubles, #V by `columns`: refused before computing when they would not fit.
-  const auto need_dense = [&](Eigen::Index columns, const std::string& what, const std::string& of) {
-    require_memory(dense_weight_bytes(static_cast<double>(p.mesh.num_vertices()), static_cast<double>(columns)),
+  const WeightStorage storage = options.storage.value_or(WeightStorage::Double);
+  const double nv = static_cast<double>(p.mesh.num_vertices());
+  // Refused before computing when they would not fit: `columns` of weights in the storage asked
+  // for (sparse: counted as dense, the share kept is not known before), plus `transient` bytes
+  // the computation holds on the way.
+  const auto need = [&](Eigen::Index columns, const std::string& what, const std::string& of, double transient = 0.0) {
+    const WeightStorage counted = storage == WeightStorage::Float ? WeightStorage::Float : WeightStorage::Double;
+    require_memory(weight_bytes(counted, nv, static_cast<double>(columns)) + transient,
                    what + " for " + std::to_string(p.mesh.num_vertices()) + " vertices x " + std::to_string(columns) +
-                       " " + of + " (dense doubles)",
+                       " " + of + " (" + (counted == WeightStorage::Float ? "dense floats" : "dense doubles") +
+                       (transient > 0 ? ", and the doubles they are computed in" : "") + ")",
                    paths.mesh);
+  };
+  const auto note_sparse = [&](const SparsifyReport& r, double diagonal) {
+    p.notes.push_back("sparse weights, |w| >= " + std::to_string(r.epsilon) + ": kept " + std::to_string(r.kept) +
+                      " of " + std::to_string(r.total) + ", reproduction error " + std::to_string(r.max_error) +
+                      " (" + std::to_string(diagonal > 0 ? r.max_error / diagonal : 0.0) + " of the diagonal)");
+  };
+  const auto store = [&](WeightMatrix W) {
+    if (W.storage() == storage && storage != WeightStorage::Sparse) return W;
+    if (W.storage() == WeightStorage::Sparse && storage == WeightStorage::Sparse) return W;
+    SparsifyReport r;
+    const MatrixX3d rest = W.multiply(p.cage.V, options.threads);
+    WeightMatrix out = convert_weights(W, storage, options.sparse_epsilon, &r, &p.cage.V, &rest);
+    if (storage == WeightStorage::Sparse) note_sparse(r, r.diagonal);
+    return out;
   };
   if (!paths.weights.empty()) {
     p.weights = load_weights(paths.weights, p.mesh, p.cage);
+    if (options.storage) p.weights.W = store(std::move(p.weights.W));
   } else if (options.coordinates != CoordinateType::MeanValue && !p.cage_report.ok()) {
     // Mean value coordinates tolerate a defective cage (badly, and the notes say so); Green and
     // harmonic coordinates are defined by the cage as a closed surface and mean nothing without one.
@@ -69,35 +90,57 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
     throw InputError(paths.cage, std::string(options.coordinates == CoordinateType::Green ? "Green" : "harmonic") +
                                      " coordinates need a closed, manifold, consistently oriented cage: " + what);
   } else if (options.coordinates == CoordinateType::Harmonic) {
-    need_dense(p.cage.num_vertices(), "harmonic coordinates", "cage vertices");
+    const double transient = storage == WeightStorage::Double ? 0.0 : weight_bytes(WeightStorage::Double, nv, double(p.cage.num_vertices()));
+    need(p.cage.num_vertices(), "harmonic coordinates", "cage vertices", transient);
     HarmonicOptions h;
     h.resolution = options.harmonic_resolution;
     h.threads = options.threads;
     HarmonicReport report;
     p.weights.coordinate_name = "Harmonic Coordinates";
-    p.weights.W = harmonic_coordinates(p.mesh.V, p.cage, h, &report);
+    p.weights.W = store(harmonic_coordinates(p.mesh.V, p.cage, h, &report));
     p.notes.push_back("harmonic coordinates on a " + std::to_string(report.nx) + " x " + std::to_string(report.ny) +
                       " x " + std::to_string(report.nz) + " grid: " + std::to_string(report.iterations) +
                       " solver iterations, " + std::to_string(report.solve_seconds) + " s");
     p.weights_computed = true;
   } else if (options.coordinates == CoordinateType::Green) {
-    need_dense(p.cage.num_vertices() + p.cage.num_faces(), "Green coordinates", "cage vertices and faces");
+    const double transient = storage == WeightStorage::Double ? 0.0 : weight_bytes(WeightStorage::Double, nv, double(p.cage.num_vertices()));
+    need(p.cage.num_vertices() + p.cage.num_faces(), "Green coordinates", "cage vertices and faces", transient);
     if (!p.enclosure.outside.empty())
       p.notes.push_back(paths.cage + ": " + std::to_string(p.enclosure.outside.size()) +
                         " mesh vertices lie outside the cage, where Green coordinates do not reproduce them "
                         "(they follow the cage only inside it)");
     GreenCoordinates g = green_coordinates(p.mesh.V, p.cage, options.threads);
     p.weights.coordinate_name = "Green Coordinates";
-    p.weights.W = std::move(g.phi);
+    p.weights.W = store(std::move(g.phi));
     p.weights.face_weights = std::move(g.psi);
     p.weights_computed = true;
   } else {
-    need_dense(p.cage.num_vertices(), "mean value coordinates", "cage vertices");
     MvcOptions mvc;
     mvc.threads = options.threads;
-    mvc.progress = options.progress;
     p.weights.coordinate_name = "Mean Value Coordinates";
-    p.weights.W = mean_value_coordinates(p.mesh.V, p.cage, mvc);
+    if (storage == WeightStorage::Double) {
+      need(p.cage.num_vertices(), "mean value coordinates", "cage vertices");
+      mvc.progress = options.progress;
+      p.weights.W = mean_value_coordinates(p.mesh.V, p.cage, mvc);
+    } else {
+      // Block by block, each stored as it comes: the dense doubles of one block at a time.
+      const Eigen::Index n = p.mesh.num_vertices(), block = 32768;
+      const double transient = weight_bytes(WeightStorage::Double, double(std::min(n, block)), double(p.cage.num_vertices()));
+      if (storage == WeightStorage::Float) need(p.cage.num_vertices(), "mean value coordinates", "cage vertices", transient);
+      else require_memory(transient, "mean value coordinates, " + std::to_string(block) + " vertices at a time", paths.mesh);
+      WeightAssembler assembler(n, p.cage.num_vertices(), storage, options.sparse_epsilon);
+      for (Eigen::Index b = 0; b < n; b += block) {
+        const Eigen::Index m = std::min(block, n - b);
+        if (options.progress) mvc.progress = [&, b](std::int64_t d, std::int64_t) { options.progress(b + d, n); };
+        const Weights Wb = mean_value_coordinates(p.mesh.V.middleRows(b, m), p.cage, mvc);
+        const MatrixX3d rest = storage == WeightStorage::Sparse ? MatrixX3d(Wb * p.cage.V) : MatrixX3d();
+        assembler.append(Wb, &p.cage.V, storage == WeightStorage::Sparse ? &rest : nullptr);
+      }
+      p.weights.W = assembler.finish();
+      if (storage == WeightStorage::Sparse) {
+        note_sparse(assembler.report(), bounding_box_diagonal(p.mesh.V));
+      }
+    }
     p.weights_computed = true;
   }
   return p;

@@ -44,6 +44,12 @@ struct LoadOptions {
   unsigned threads = 0;
   CoordinateType coordinates = CoordinateType::MeanValue;
   int harmonic_resolution = 64;  ///< grid cells along the cage's longest side (harmonic only)
+  /// How the session stores W: unset keeps a weights file's own storage and computes doubles;
+  /// float halves the memory; sparse keeps |w| >= sparse_epsilon (rows renormalised). Computed
+  /// mean value coordinates in float or sparse form are made block by block, never as a whole
+  /// dense double matrix.
+  std::optional<WeightStorage> storage;
+  double sparse_epsilon = 1e-3;
   std::function<void(std::int64_t, std::int64_t)> progress;  ///< weights computation progress
 };
 

@@ -34,7 +34,7 @@ std::string lower_extension(const std::string& path) {
   return ext;
 }
 
-void check_sizes(const std::string& name, const Weights& W, const Mesh& mesh, const Mesh& cage) {
+void check_sizes(const std::string& name, const WeightMatrix& W, const Mesh& mesh, const Mesh& cage) {
   if (W.rows() != mesh.num_vertices() || W.cols() != cage.num_vertices())
     throw InputError(name, "weights are " + std::to_string(W.rows()) + " by " +
                                std::to_string(W.cols()) + " but the mesh has " +
@@ -98,7 +98,7 @@ WeightsData read_coord(std::istream& in, const std::string& name) {
                                   " bytes that follow");
   require_memory(dense_weight_bytes(static_cast<double>(*nv), static_cast<double>(*nc)),
                  std::to_string(*nv) + " x " + std::to_string(*nc) + " dense weights", name);
-  out.W.resize(*nv, *nc);
+  Weights W(*nv, *nc);
   for (std::int64_t i = 0; i < *nv; ++i) {
     if (!lines.next(line))
       throw InputError(name, lines.line_number() + 1,
@@ -110,7 +110,7 @@ WeightsData read_coord(std::istream& in, const std::string& name) {
         throw InputError(name, lines.line_number(), "more than " + std::to_string(*nc) + " weights in row " + std::to_string(i));
       const auto v = parse_double(token);
       if (!v) throw InputError(name, lines.line_number(), "bad weight " + quote(token));
-      out.W(i, j++) = *v;
+      W(i, j++) = *v;
     }
     if (j != *nc)
       throw InputError(name, lines.line_number(),
@@ -120,6 +120,7 @@ WeightsData read_coord(std::istream& in, const std::string& name) {
   while (lines.next(line))
     if (!trim(line).empty())
       throw InputError(name, lines.line_number(), "unexpected data after the last row: " + quote(line));
+  out.W = std::move(W);
   return out;
 }
 
@@ -170,8 +171,9 @@ WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, c
                                hash_hex(ch) + "); recompute with `semcage weights`");
   std::uint32_t storage = 0;
   if (version >= 2) storage = r.read<std::uint32_t>("the storage kind");
-  if (storage > 2)
-    throw InputError(name, "unknown storage kind " + std::to_string(storage) + " (0 dense, 1 sparse, 2 with face weights)");
+  if (storage > 4)
+    throw InputError(name, "unknown storage kind " + std::to_string(storage) +
+                               " (0 dense, 1 sparse, 2 dense with face weights, 3 float, 4 float with face weights)");
   const std::string dims = std::to_string(nv) + " x " + std::to_string(nc);
   if (storage == 1) {
     // Sizes match real meshes; nnz is checked against them and against the bytes present
@@ -182,7 +184,8 @@ WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, c
     if (r.remaining() != bytes)
       throw InputError(name, "expected " + std::to_string(bytes) + " bytes of sparse weights, found " +
                                  std::to_string(r.remaining()));
-    require_memory(static_cast<double>(nv * nc * sizeof(double) + bytes), dims + " weights (sparse, and dense for editing)", name);
+    require_memory(static_cast<double>(nnz * (sizeof(std::int64_t) + sizeof(double)) + (nv + 1) * sizeof(std::int64_t) * 2),
+                   dims + " sparse weights (" + std::to_string(nnz) + " kept)", name);
     std::vector<std::int64_t> starts(nv + 1);
     std::memcpy(starts.data(), r.take(starts.size() * sizeof(std::int64_t), "the row starts"), starts.size() * sizeof(std::int64_t));
     const char* cols = r.take(nnz * sizeof(std::uint32_t), "the column indices");
@@ -190,13 +193,15 @@ WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, c
     if (starts.front() != 0 || starts.back() != static_cast<std::int64_t>(nnz))
       throw InputError(name, "row starts run from " + std::to_string(starts.front()) + " to " +
                                  std::to_string(starts.back()) + ", expected 0 to " + std::to_string(nnz));
+    // Straight into compressed rows: the file's layout is Eigen's, once checked.
     SparseWeights S(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nc));
-    std::vector<Eigen::Triplet<double, std::int64_t>> entries;
-    entries.reserve(nnz);
-    for (std::uint64_t i = 0; i < nv; ++i) {
+    S.resizeNonZeros(static_cast<Eigen::Index>(nnz));
+    for (std::uint64_t i = 0; i < nv; ++i)  // all of them first: a row must not run past nnz
       if (starts[i + 1] < starts[i])
         throw InputError(name, "row " + std::to_string(i) + " ends before it starts (" + std::to_string(starts[i]) +
                                    " > " + std::to_string(starts[i + 1]) + ")");
+    std::copy(starts.begin(), starts.end(), S.outerIndexPtr());
+    for (std::uint64_t i = 0; i < nv; ++i) {
       std::int64_t previous = -1;
       for (std::int64_t k = starts[i]; k < starts[i + 1]; ++k) {
         std::uint32_t j;
@@ -209,27 +214,36 @@ WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, c
                                               : " is not after the previous one"));
         if (!std::isfinite(w)) throw InputError(name, "row " + std::to_string(i) + ": weight " + std::to_string(w) + " is not finite");
         previous = j;
-        entries.emplace_back(static_cast<std::int64_t>(i), static_cast<std::int64_t>(j), w);
+        S.innerIndexPtr()[k] = j;
+        S.valuePtr()[k] = w;
       }
     }
-    S.setFromTriplets(entries.begin(), entries.end());
-    out.W = densify(S);
-    out.sparse = std::move(S);
+    out.W = WeightMatrix(std::move(S));
     return out;
   }
   // Sizes now match real meshes, so nv * nc cannot be hostile; the byte count still must match.
-  const std::size_t count = static_cast<std::size_t>(nv * nc);
+  const bool single = storage >= 3;
+  const bool with_faces = storage == 2 || storage == 4;
+  const std::size_t count = static_cast<std::size_t>(nv * nc), entry = single ? sizeof(float) : sizeof(double);
   const std::size_t nf = static_cast<std::size_t>(rest_cage.num_faces());
-  const std::size_t face_bytes = storage == 2 ? sizeof(std::uint64_t) + nv * nf * sizeof(double) : 0;
-  if (r.remaining() != count * sizeof(double) + face_bytes)
-    throw InputError(name, "expected " + std::to_string(count * sizeof(double) + face_bytes) + " bytes of weights, found " +
+  const std::size_t face_bytes = with_faces ? sizeof(std::uint64_t) + nv * nf * sizeof(double) : 0;
+  if (r.remaining() != count * entry + face_bytes)
+    throw InputError(name, "expected " + std::to_string(count * entry + face_bytes) + " bytes of weights, found " +
                                std::to_string(r.remaining()));
-  require_memory(static_cast<double>(count * sizeof(double)),
-                 std::to_string(nv) + " x " + std::to_string(nc) + " dense weights", name);
-  out.W.resize(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nc));
-  std::memcpy(out.W.data(), r.take(count * sizeof(double), "the weights"), count * sizeof(double));
-  if (!out.W.allFinite()) throw InputError(name, "weights contain NaN or Inf");
-  if (storage == 2) {
+  require_memory(static_cast<double>(count * entry),
+                 dims + (single ? " dense float weights" : " dense weights"), name);
+  if (single) {
+    Eigen::MatrixXf W(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nc));
+    std::memcpy(W.data(), r.take(count * entry, "the weights"), count * entry);
+    if (!W.allFinite()) throw InputError(name, "weights contain NaN or Inf");
+    out.W = WeightMatrix(std::move(W));
+  } else {
+    Weights W(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nc));
+    std::memcpy(W.data(), r.take(count * entry, "the weights"), count * entry);
+    if (!W.allFinite()) throw InputError(name, "weights contain NaN or Inf");
+    out.W = std::move(W);
+  }
+  if (with_faces) {
     const auto file_nf = r.read<std::uint64_t>("#F");
     if (file_nf != nf)
       throw InputError(name, "stale: face weights for " + std::to_string(file_nf) + " cage faces, but the cage has " +
@@ -296,20 +310,31 @@ void write_weights_binary(std::ostream& out, const WeightsData& weights, const M
   put(static_cast<std::uint64_t>(weights.W.cols()));
   put(mesh_hash(rest_mesh));
   put(mesh_hash(rest_cage));
-  if (weights.sparse && weights.face_weights.size() > 0)
+  const WeightMatrix& W = weights.W;
+  const bool faces = weights.face_weights.size() > 0;
+  if (W.storage() == WeightStorage::Sparse && faces)
     throw std::invalid_argument("write_weights_binary: sparse weights with face weights are not supported");
-  put(static_cast<std::uint32_t>(weights.sparse ? 1 : weights.face_weights.size() > 0 ? 2 : 0));
-  if (weights.sparse) {
-    SparseWeights S = *weights.sparse;
-    S.makeCompressed();
-    put(static_cast<std::uint64_t>(S.nonZeros()));
-    for (Eigen::Index i = 0; i <= S.rows(); ++i) put(static_cast<std::int64_t>(S.outerIndexPtr()[i]));
-    for (Eigen::Index k = 0; k < S.nonZeros(); ++k) put(static_cast<std::uint32_t>(S.innerIndexPtr()[k]));
-    out.write(reinterpret_cast<const char*>(S.valuePtr()), static_cast<std::streamsize>(S.nonZeros() * sizeof(double)));
-    return;
+  switch (W.storage()) {
+    case WeightStorage::Sparse: {
+      put(std::uint32_t{1});
+      const SparseWeights& S = W.as_sparse();  // compressed (WeightMatrix keeps it so)
+      put(static_cast<std::uint64_t>(S.nonZeros()));
+      for (Eigen::Index i = 0; i <= S.rows(); ++i) put(static_cast<std::int64_t>(S.outerIndexPtr()[i]));
+      for (Eigen::Index k = 0; k < S.nonZeros(); ++k) put(static_cast<std::uint32_t>(S.innerIndexPtr()[k]));
+      out.write(reinterpret_cast<const char*>(S.valuePtr()), static_cast<std::streamsize>(S.nonZeros() * sizeof(double)));
+      return;
+    }
+    case WeightStorage::Float:
+      put(static_cast<std::uint32_t>(faces ? 4 : 3));
+      out.write(reinterpret_cast<const char*>(W.as_float().data()),
+                static_cast<std::streamsize>(W.as_float().size() * sizeof(float)));
+      break;
+    case WeightStorage::Double:
+      put(static_cast<std::uint32_t>(faces ? 2 : 0));
+      out.write(reinterpret_cast<const char*>(W.as_double().data()),
+                static_cast<std::streamsize>(W.as_double().size() * sizeof(double)));
+      break;
   }
-  out.write(reinterpret_cast<const char*>(weights.W.data()),
-            static_cast<std::streamsize>(weights.W.size() * sizeof(double)));
   if (weights.face_weights.size() > 0) {
     put(static_cast<std::uint64_t>(weights.face_weights.cols()));
     out.write(reinterpret_cast<const char*>(weights.face_weights.data()),

@@ -13,10 +13,12 @@
 //   u32         length L of the coordinate name, then L bytes of UTF-8
 //   u64 u64     #V, #C
 //   u64 u64     hash of the rest mesh, hash of the rest cage (io::mesh_hash)
-//   u32         storage: 0 dense, 1 sparse, 2 dense with face weights (version 2 only)
+//   u32         storage: 0 dense, 1 sparse, 2 dense with face weights, 3 float, 4 float with
+//               face weights (version 2 only)
 //   dense:  f64 * #V*#C weights, column-major (W(:,0), then W(:,1), ...)
-//   2:      the dense weights, then u64 #F and f64 * #V*#F face weights, column-major (Green
-//           coordinates: phi, then psi)
+//   float:  f32 * #V*#C weights, column-major
+//   2, 4:   the dense or float weights, then u64 #F and f64 * #V*#F face weights, column-major
+//           (Green coordinates: phi, then psi)
 //   sparse: u64 nnz; i64 * (#V+1) row starts; u32 * nnz column indices (increasing within a
 //           row); f64 * nnz weights (compressed sparse rows)
 // all little-endian. Loading it for a mesh or cage whose hash differs is refused with a message
@@ -31,15 +33,13 @@
 #include "core/mean_value_coordinates.h"
 #include "core/mesh.h"
 #include "core/sparse_weights.h"
+#include "core/weight_matrix.h"
 
 namespace semcage::io {
 
 struct WeightsData {
   std::string coordinate_name;  ///< e.g. "Mean Value Coordinates"
-  Weights W;                    ///< #V by #C
-  /// Set when the weights were made sparse (sparsify) or read from a sparse file; then W is the
-  /// same matrix, dense, and writers store this one.
-  std::optional<SparseWeights> sparse;
+  WeightMatrix W;               ///< #V by #C, stored as double, float or sparse rows
   /// Green coordinates' face weights psi (#V by #F of the cage), or empty: then V = W C' + psi
   /// (s N(C')) (EditSession::set_face_weights).
   Eigen::MatrixXd face_weights;

@@ -61,14 +61,15 @@ std::vector<ControlPointLook> control_point_looks(const EditSession& session,
   return looks;
 }
 
-Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 3> weight_heat_map(const Weights& W, int control_point) {
+Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 3> weight_heat_map(const WeightMatrix& W, int control_point) {
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 3> colors(W.rows(), 3);
+  const Eigen::VectorXd column = W.col(control_point);
   // Separate scales: negative MVC weights are small beside the positive ones, and they are the
   // ones users need to see.
-  const double pos = std::max(W.col(control_point).maxCoeff(), 1e-300);
-  const double neg = std::max(-W.col(control_point).minCoeff(), 1e-300);
+  const double pos = std::max(column.size() ? column.maxCoeff() : 0.0, 1e-300);
+  const double neg = std::max(column.size() ? -column.minCoeff() : 0.0, 1e-300);
   for (Eigen::Index i = 0; i < W.rows(); ++i) {
-    const double w = W(i, control_point);
+    const double w = column(i);
     const double t = w >= 0 ? std::min(w / pos, 1.0) : std::max(w / neg, -1.0);
     // white at 0, red at the largest weight, blue at the most negative one
     const double r = t >= 0 ? 1.0 : 1.0 + t, g = 1.0 - std::abs(t), b = t <= 0 ? 1.0 : 1.0 - t;

@@ -52,6 +52,6 @@ std::vector<ControlPointLook> control_point_looks(const EditSession& session,
 /// Heat-map colours for one control point's weights over the mesh (#V by 3): white at 0, red up
 /// to the column's largest weight, blue down to its most negative one (each side on its own
 /// scale, so small negative MVC weights still show).
-Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 3> weight_heat_map(const Weights& W, int control_point);
+Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 3> weight_heat_map(const WeightMatrix& W, int control_point);
 
 }  // namespace semcage::view

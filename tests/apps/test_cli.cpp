@@ -224,6 +224,46 @@ TEST(Cli, SparseWeightsAreStoredSparselyAndEditTheSame) {
                                                            bounding_box_diagonal(rest.V) + 1e-9);
 }
 
+TEST(Cli, FloatAndSparseStorageChosenOnTheCommandLine) {
+  TempDir dir;
+  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off", c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off";
+  const std::string dense = dir.file("d.scw"), single = dir.file("f.scw");
+  ASSERT_EQ(run("weights " + m + " " + c + " -o " + dense).status, 0);
+  const CliRun made = run("weights " + m + " " + c + " -o " + single + " --storage float");
+  ASSERT_EQ(made.status, 0) << made.out;
+  EXPECT_NE(made.out.find(", float)"), std::string::npos) << made.out;
+  // The same header, then 4 bytes a weight instead of 8.
+  const Mesh mesh = io::read_mesh(m), cage = io::read_mesh(c);
+  const std::size_t weights = std::size_t(mesh.num_vertices() * cage.num_vertices());
+  EXPECT_EQ(std::filesystem::file_size(dense) - std::filesystem::file_size(single), weights * 4);
+  const CliRun info = run("info --json " + m + " " + c + " -w " + single);
+  ASSERT_EQ(info.status, 0) << info.out;
+  const auto w = nlohmann::json::parse(info.out)["weights"];
+  EXPECT_EQ(w["stored"], "float");
+  EXPECT_EQ(w["bytes"].get<std::size_t>(), weights * 4);
+  EXPECT_LT(w["max_row_sum_error"].get<double>(), 1e-6);
+  // Sparse in memory, from the dense file: edits like the dense weights, to what sparsifying moved.
+  const CliRun sparse = run("info --json " + m + " " + c + " -w " + dense + " --storage sparse --epsilon 0.01");
+  ASSERT_EQ(sparse.status, 0) << sparse.out;
+  EXPECT_EQ(nlohmann::json::parse(sparse.out)["weights"]["stored"], "sparse");
+  const std::string script = dir.file("e.script", "level 0\nselect all\ntranslate 0.1 0 0\n");
+  const std::string a = dir.file("a.obj"), b = dir.file("b.obj");
+  ASSERT_EQ(run("edit " + m + " " + c + " -w " + single + " -s " + script + " -o " + a).status, 0);
+  ASSERT_EQ(run("edit " + m + " " + c + " --storage sparse --epsilon 0.01 -s " + script + " -o " + b).status, 0);
+  const Mesh ma = io::read_mesh(a), mb = io::read_mesh(b);
+  EXPECT_NEAR((ma.V - mesh.V).rowwise().norm().maxCoeff(), 0.1, 1e-5);
+  // Every control point moved by t: the sparse mesh is its rest (W_s C, off by the reproduction
+  // error) moved by t.
+  const double repro = nlohmann::json::parse(sparse.out)["weights"]["max_reproduction_error_over_diagonal"].get<double>();
+  EXPECT_GT(repro, 1e-6);
+  MatrixX3d moved = mb.V;
+  moved.col(0).array() -= 0.1;
+  EXPECT_LT((moved - mesh.V).rowwise().norm().maxCoeff(), repro * bounding_box_diagonal(mesh.V) * 1.0001 + 1e-9);
+  const CliRun bad = run("info " + m + " " + c + " --storage half");  // a bad value is named
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.out.find("half not in {double,float,sparse}"), std::string::npos) << bad.out;
+}
+
 TEST(Cli, GreenCoordinatesEditAndSaveWithTheirFaceWeights) {
   TempDir dir;
   const std::string d = SEMCAGE_SAMPLE_DIR, m = d + "/critter.off", c = d + "/critter_cage.off", a = d + "/critter.triant";

@@ -46,7 +46,7 @@ TEST(WeightsIo, CoordRoundTripIsExact) {
   write_coord(s, w);
   const WeightsData r = read_coord(s, "w.coord");
   EXPECT_EQ(r.coordinate_name, "Mean Value Coordinates");
-  EXPECT_EQ(r.W, w.W);
+  EXPECT_EQ(r.W.as_double(), w.W.as_double());
 }
 
 TEST(WeightsIo, CoordReadsTheAuthorsLayout) {
@@ -84,7 +84,7 @@ TEST(WeightsIo, BinaryRoundTripIsExact) {
   write_weights_binary(s, w, mesh, cage);
   const WeightsData r = read_weights_binary(s, mesh, cage, "w.scw");
   EXPECT_EQ(r.coordinate_name, w.coordinate_name);
-  EXPECT_EQ(r.W, w.W);
+  EXPECT_EQ(r.W.as_double(), w.W.as_double());
 }
 
 TEST(WeightsIo, BinaryFilesLoadThroughAMemoryMap) {
@@ -94,7 +94,7 @@ TEST(WeightsIo, BinaryFilesLoadThroughAMemoryMap) {
   save_weights(path, w, mesh, cage);
   const WeightsData r = load_weights(path, mesh, cage);
   EXPECT_EQ(r.coordinate_name, w.coordinate_name);
-  EXPECT_EQ(r.W, w.W);
+  EXPECT_EQ(r.W.as_double(), w.W.as_double());
   // A truncated file and an empty one are refused by name, not read past their end.
   std::string bytes;
   {
@@ -162,31 +162,57 @@ TEST(WeightsIo, CorruptBinaryIsRefused) {
 TEST(WeightsIo, SparseBinaryRoundTripIsExact) {
   const Mesh mesh = mesh_inside(), cage = test::box();
   WeightsData w = some_weights();
-  w.sparse = sparsify(w.W, 0.05);
-  w.W = densify(*w.sparse);
+  const Weights dense = w.W.as_double();
+  w.W = WeightMatrix(sparsify(dense, 0.05));
   std::stringstream s;
   write_weights_binary(s, w, mesh, cage);
   // Header, nnz, row starts, then 12 bytes per kept weight: only what was kept is stored.
-  const std::size_t nv = std::size_t(mesh.num_vertices()), nnz = std::size_t(w.sparse->nonZeros());
-  EXPECT_LT(nnz, std::size_t(w.W.size()));
+  const std::size_t nv = std::size_t(mesh.num_vertices()), nnz = w.W.stored();
+  EXPECT_LT(nnz, std::size_t(dense.size()));
   EXPECT_EQ(s.str().size(), 8 + 4 + 4 + w.coordinate_name.size() + 16 + 16 + 4 + 8 + (nv + 1) * 8 + nnz * 12);
   const WeightsData r = read_weights_binary(s, mesh, cage, "w.scw");
-  ASSERT_TRUE(r.sparse.has_value());
-  EXPECT_EQ(r.W, w.W);
-  EXPECT_EQ(r.sparse->nonZeros(), w.sparse->nonZeros());
+  ASSERT_EQ(r.W.storage(), WeightStorage::Sparse);
+  EXPECT_EQ(r.W.to_dense(), w.W.to_dense());
+  EXPECT_EQ(r.W.stored(), nnz);
   EXPECT_EQ(r.coordinate_name, w.coordinate_name);
+}
+
+TEST(WeightsIo, FloatBinaryRoundTripIsExactAndHalfTheSize) {
+  const Mesh mesh = mesh_inside(), cage = test::box();
+  WeightsData w = some_weights();
+  const Weights dense = w.W.as_double();
+  std::stringstream d;
+  write_weights_binary(d, w, mesh, cage);
+  w.W = WeightMatrix(Eigen::MatrixXf(dense.cast<float>()));
+  std::stringstream s;
+  write_weights_binary(s, w, mesh, cage);
+  const std::size_t header = 8 + 4 + 4 + w.coordinate_name.size() + 16 + 16 + 4;
+  EXPECT_EQ(s.str().size(), header + std::size_t(dense.size()) * 4);
+  EXPECT_EQ(d.str().size(), header + std::size_t(dense.size()) * 8);
+  const WeightsData r = read_weights_binary(s, mesh, cage, "w.scw");
+  ASSERT_EQ(r.W.storage(), WeightStorage::Float);
+  EXPECT_EQ(r.W.as_float(), w.W.as_float());
+  // Float rounding of each weight, no more.
+  EXPECT_LT((r.W.to_dense() - dense).cwiseAbs().maxCoeff(), 0x1p-24 * dense.cwiseAbs().maxCoeff());
+  // With face weights (storage 4).
+  w.face_weights = Eigen::MatrixXd::Random(mesh.num_vertices(), cage.num_faces());
+  std::stringstream f;
+  write_weights_binary(f, w, mesh, cage);
+  const WeightsData rf = read_weights_binary(f, mesh, cage, "w.scw");
+  EXPECT_EQ(rf.W.as_float(), w.W.as_float());
+  EXPECT_EQ(rf.face_weights, w.face_weights);
 }
 
 TEST(WeightsIo, CorruptSparseBinaryIsRefused) {
   const Mesh mesh = mesh_inside(), cage = test::box();
   WeightsData w = some_weights();
-  w.sparse = sparsify(w.W, 0.05);
+  w.W = WeightMatrix(sparsify(w.W.as_double(), 0.05));
   std::stringstream s;
   write_weights_binary(s, w, mesh, cage);
   const std::string bytes = s.str();
   // Layout: magic 8, version 4, name length 4 + name, #V #C 16, hashes 16, storage 4, nnz 8.
   const std::size_t nnz_at = 8 + 4 + 4 + w.coordinate_name.size() + 16 + 16 + 4, starts_at = nnz_at + 8;
-  const std::size_t nv = std::size_t(mesh.num_vertices()), nnz = std::size_t(w.sparse->nonZeros());
+  const std::size_t nv = std::size_t(mesh.num_vertices()), nnz = w.W.stored();
   const std::size_t cols_at = starts_at + (nv + 1) * 8;
   auto read = [&](const std::string& b) {
     return error_of([&] {
@@ -202,6 +228,9 @@ TEST(WeightsIo, CorruptSparseBinaryIsRefused) {
   EXPECT_NE(read(patched(nnz_at, std::uint64_t(1) << 60)).find("weights kept of a"), std::string::npos);
   EXPECT_NE(read(patched(nnz_at, std::uint64_t(nnz + 1))).find("bytes of sparse weights"), std::string::npos);
   EXPECT_NE(read(patched(starts_at, std::int64_t(3))).find("row starts run from 3"), std::string::npos);
+  // Row 0 claimed to run far past the entries present (row 1 then ends before it starts): refused
+  // before row 0 is read, not read out of bounds.
+  EXPECT_NE(read(patched(starts_at + 8, std::int64_t(nnz) * 1000)).find("row 1 ends before it starts"), std::string::npos);
   EXPECT_NE(read(patched(cols_at, std::uint32_t(99))).find("column 99 is out of range"), std::string::npos);
   // The second entry of row 0 made equal to the first: not increasing.
   std::uint32_t first;
@@ -221,7 +250,7 @@ TEST(WeightsIo, VersionOneFilesStillLoad) {
   v1.erase(storage_at, 4);
   v1[8] = 1;
   std::istringstream in(v1);
-  EXPECT_EQ(read_weights_binary(in, mesh, cage, "old.scw").W, w.W);
+  EXPECT_EQ(read_weights_binary(in, mesh, cage, "old.scw").W.as_double(), w.W.as_double());
 }
 
 TEST(WeightsIo, GreenCoordinatesKeepTheirFaceWeights) {
@@ -236,7 +265,7 @@ TEST(WeightsIo, GreenCoordinatesKeepTheirFaceWeights) {
   const std::string bytes = s.str();
   std::istringstream in(bytes);
   const WeightsData r = read_weights_binary(in, mesh, cage, "g.scw");
-  EXPECT_EQ(r.W, g.phi);
+  EXPECT_EQ(r.W.as_double(), g.phi);
   EXPECT_EQ(r.face_weights, g.psi);
   // A cage with other faces (the same vertices, one face fewer) is refused.
   Mesh fewer = cage;

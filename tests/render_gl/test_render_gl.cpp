@@ -167,7 +167,7 @@ TEST(RenderGl, HeatMapShowsNegativeWeightsBlue) {
   Scene s("hand");
   // The cage vertex with the most negative weight, and the vertex where it is reached.
   Eigen::Index i = 0, j = 0;
-  s.project.weights.W.minCoeff(&i, &j);
+  s.project.weights.W.as_double().minCoeff(&i, &j);
   SessionRenderer r(*s.session);
   r.options.show_cage = false;
   r.options.show_control_points = false;

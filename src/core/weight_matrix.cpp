@@ -1,0 +1,326 @@
+#include "core/weight_matrix.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "core/parallel.h"
+
+namespace semcage {
+
+const char* to_string(WeightStorage s) {
+  switch (s) {
+    case WeightStorage::Double: return "double";
+    case WeightStorage::Float: return "float";
+    case WeightStorage::Sparse: return "sparse";
+  }
+  return "?";
+}
+
+std::optional<WeightStorage> parse_weight_storage(const std::string& name) {
+  if (name == "double") return WeightStorage::Double;
+  if (name == "float") return WeightStorage::Float;
+  if (name == "sparse") return WeightStorage::Sparse;
+  return std::nullopt;
+}
+
+WeightMatrix::WeightMatrix(SparseWeights W) : storage_(WeightStorage::Sparse), sparse_(std::move(W)) {
+  sparse_.makeCompressed();
+}
+
+Eigen::Index WeightMatrix::rows() const {
+  switch (storage_) {
+    case WeightStorage::Float: return float_.rows();
+    case WeightStorage::Sparse: return sparse_.rows();
+    default: return double_.rows();
+  }
+}
+
+Eigen::Index WeightMatrix::cols() const {
+  switch (storage_) {
+    case WeightStorage::Float: return float_.cols();
+    case WeightStorage::Sparse: return sparse_.cols();
+    default: return double_.cols();
+  }
+}
+
+std::size_t WeightMatrix::stored() const {
+  if (storage_ == WeightStorage::Sparse) return static_cast<std::size_t>(sparse_.nonZeros());
+  return static_cast<std::size_t>(rows()) * static_cast<std::size_t>(cols());
+}
+
+std::size_t WeightMatrix::bytes() const {
+  switch (storage_) {
+    case WeightStorage::Float: return stored() * sizeof(float);
+    case WeightStorage::Sparse:
+      return stored() * (sizeof(double) + sizeof(std::int64_t)) + static_cast<std::size_t>(rows() + 1) * sizeof(std::int64_t);
+    default: return stored() * sizeof(double);
+  }
+}
+
+namespace {
+[[noreturn]] void wrong_storage(const char* wanted, WeightStorage is) {
+  throw std::logic_error(std::string("WeightMatrix: asked for ") + wanted + " weights, stored as " + to_string(is));
+}
+}  // namespace
+
+const Weights& WeightMatrix::as_double() const {
+  if (storage_ != WeightStorage::Double) wrong_storage("double", storage_);
+  return double_;
+}
+const Eigen::MatrixXf& WeightMatrix::as_float() const {
+  if (storage_ != WeightStorage::Float) wrong_storage("float", storage_);
+  return float_;
+}
+const SparseWeights& WeightMatrix::as_sparse() const {
+  if (storage_ != WeightStorage::Sparse) wrong_storage("sparse", storage_);
+  return sparse_;
+}
+
+Weights WeightMatrix::to_dense() const {
+  switch (storage_) {
+    case WeightStorage::Float: return float_.cast<double>();
+    case WeightStorage::Sparse: return densify(sparse_);
+    default: return double_;
+  }
+}
+
+double WeightMatrix::operator()(Eigen::Index i, Eigen::Index j) const {
+  switch (storage_) {
+    case WeightStorage::Float: return float_(i, j);
+    case WeightStorage::Sparse: return sparse_.coeff(i, j);
+    default: return double_(i, j);
+  }
+}
+
+Eigen::VectorXd WeightMatrix::col(Eigen::Index j) const {
+  switch (storage_) {
+    case WeightStorage::Float: return float_.col(j).cast<double>();
+    case WeightStorage::Sparse: {
+      Eigen::VectorXd c = Eigen::VectorXd::Zero(rows());
+      for (Eigen::Index i = 0; i < rows(); ++i) c(i) = sparse_.coeff(i, j);  // binary search per row
+      return c;
+    }
+    default: return double_.col(j);
+  }
+}
+
+Eigen::RowVectorXd WeightMatrix::row(Eigen::Index i) const {
+  switch (storage_) {
+    case WeightStorage::Float: return float_.row(i).cast<double>();
+    case WeightStorage::Sparse: {
+      Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(cols());
+      for (SparseWeights::InnerIterator it(sparse_, i); it; ++it) r(it.col()) = it.value();
+      return r;
+    }
+    default: return double_.row(i);
+  }
+}
+
+Eigen::VectorXd WeightMatrix::row_sums() const {
+  switch (storage_) {
+    case WeightStorage::Float: return float_.cast<double>().rowwise().sum();
+    case WeightStorage::Sparse: {
+      Eigen::VectorXd s = Eigen::VectorXd::Zero(rows());
+      for (Eigen::Index i = 0; i < rows(); ++i)
+        for (SparseWeights::InnerIterator it(sparse_, i); it; ++it) s(i) += it.value();
+      return s;
+    }
+    default: return double_.rowwise().sum();
+  }
+}
+
+double WeightMatrix::min_coeff() const {
+  if (empty()) return 0.0;
+  switch (storage_) {
+    case WeightStorage::Float: return float_.minCoeff();
+    case WeightStorage::Sparse: {
+      double m = stored() < static_cast<std::size_t>(rows() * cols()) ? 0.0 : std::numeric_limits<double>::infinity();
+      for (Eigen::Index k = 0; k < sparse_.nonZeros(); ++k) m = std::min(m, sparse_.valuePtr()[k]);
+      return m;
+    }
+    default: return double_.minCoeff();
+  }
+}
+
+double WeightMatrix::max_coeff() const {
+  if (empty()) return 0.0;
+  switch (storage_) {
+    case WeightStorage::Float: return float_.maxCoeff();
+    case WeightStorage::Sparse: {
+      double m = stored() < static_cast<std::size_t>(rows() * cols()) ? 0.0 : -std::numeric_limits<double>::infinity();
+      for (Eigen::Index k = 0; k < sparse_.nonZeros(); ++k) m = std::max(m, sparse_.valuePtr()[k]);
+      return m;
+    }
+    default: return double_.maxCoeff();
+  }
+}
+
+Eigen::RowVectorXd WeightMatrix::column_max() const {
+  switch (storage_) {
+    case WeightStorage::Float: return float_.colwise().maxCoeff().cast<double>();
+    case WeightStorage::Sparse: {
+      // A column with fewer entries than rows has an implicit 0 somewhere.
+      Eigen::RowVectorXd m = Eigen::RowVectorXd::Constant(cols(), -std::numeric_limits<double>::infinity());
+      std::vector<Eigen::Index> count(static_cast<std::size_t>(cols()), 0);
+      for (Eigen::Index i = 0; i < rows(); ++i)
+        for (SparseWeights::InnerIterator it(sparse_, i); it; ++it) {
+          m(it.col()) = std::max(m(it.col()), it.value());
+          ++count[static_cast<std::size_t>(it.col())];
+        }
+      for (Eigen::Index j = 0; j < cols(); ++j)
+        if (count[static_cast<std::size_t>(j)] < rows()) m(j) = std::max(m(j), 0.0);
+      return m;
+    }
+    default: return double_.colwise().maxCoeff();
+  }
+}
+
+MatrixX3d WeightMatrix::multiply(const MatrixX3d& C, unsigned threads) const {
+  if (C.rows() != cols())
+    throw std::invalid_argument("WeightMatrix::multiply: " + std::to_string(cols()) + " columns, C has " +
+                                std::to_string(C.rows()) + " rows");
+  MatrixX3d V(rows(), 3);
+  parallel_for_blocks(
+      rows(),
+      [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+        const Eigen::Index m = e - b;
+        switch (storage_) {
+          case WeightStorage::Float: {
+            // In blocks of rows, widened to double: the products are summed as exactly as the
+            // double matrix's (the weights themselves carry float rounding).
+            constexpr Eigen::Index kBlock = 1024;
+            for (Eigen::Index s = b; s < e; s += kBlock) {
+              const Eigen::Index k = std::min<Eigen::Index>(kBlock, e - s);
+              V.middleRows(s, k).noalias() = float_.middleRows(s, k).cast<double>() * C;
+            }
+            break;
+          }
+          case WeightStorage::Sparse:
+            for (Eigen::Index i = b; i < e; ++i) {
+              Eigen::RowVector3d v = Eigen::RowVector3d::Zero();
+              for (SparseWeights::InnerIterator it(sparse_, i); it; ++it) v += it.value() * C.row(it.col());
+              V.row(i) = v;
+            }
+            break;
+          default: V.middleRows(b, m).noalias() = double_.middleRows(b, m) * C;
+        }
+      },
+      threads, 4096);
+  return V;
+}
+
+void WeightMatrix::selection_sums(const std::vector<int>& S, const std::vector<char>& in_selection, const MatrixX3d& C,
+                                  Eigen::Index begin, Eigen::MatrixX3d& P, Eigen::VectorXd& w) const {
+  const Eigen::Index m = P.rows();
+  P.setZero();
+  w.setZero(m);
+  switch (storage_) {
+    case WeightStorage::Float:
+      for (const int j : S) {
+        const Eigen::VectorXd col = float_.col(j).segment(begin, m).cast<double>();
+        P.noalias() += col * C.row(j);
+        w += col;
+      }
+      break;
+    case WeightStorage::Sparse:
+      for (Eigen::Index k = 0; k < m; ++k)
+        for (SparseWeights::InnerIterator it(sparse_, begin + k); it; ++it)
+          if (in_selection[static_cast<std::size_t>(it.col())]) {
+            P.row(k) += it.value() * C.row(it.col());
+            w(k) += it.value();
+          }
+      break;
+    default:
+      for (const int j : S) {
+        const auto col = double_.col(j).segment(begin, m);
+        P.noalias() += col * C.row(j);
+        w += col;
+      }
+  }
+}
+
+double weight_bytes(WeightStorage storage, double rows, double cols, double kept_share) {
+  switch (storage) {
+    case WeightStorage::Float: return rows * cols * 4.0;
+    case WeightStorage::Sparse: return rows * cols * kept_share * 16.0 + (rows + 1) * 8.0;
+    default: return rows * cols * 8.0;
+  }
+}
+
+WeightMatrix convert_weights(const WeightMatrix& W, WeightStorage storage, double epsilon, SparsifyReport* report,
+                             const MatrixX3d* cage, const MatrixX3d* rest_vertices) {
+  if (storage == W.storage() && storage != WeightStorage::Sparse) return W;
+  switch (storage) {
+    case WeightStorage::Double: return W.to_dense();
+    case WeightStorage::Float:
+      return W.storage() == WeightStorage::Double ? WeightMatrix(Eigen::MatrixXf(W.as_double().cast<float>()))
+                                                  : WeightMatrix(Eigen::MatrixXf(W.to_dense().cast<float>()));
+    case WeightStorage::Sparse:
+      if (W.storage() == WeightStorage::Double)
+        return WeightMatrix(sparsify(W.as_double(), epsilon, report, cage, rest_vertices));
+      return WeightMatrix(sparsify(W.to_dense(), epsilon, report, cage, rest_vertices));
+  }
+  return W;
+}
+
+WeightAssembler::WeightAssembler(Eigen::Index rows, Eigen::Index cols, WeightStorage storage, double epsilon)
+    : rows_(rows), cols_(cols), storage_(storage), epsilon_(epsilon) {
+  if (storage_ == WeightStorage::Double) double_.resize(rows, cols);
+  if (storage_ == WeightStorage::Float) float_.resize(rows, cols);
+  report_.epsilon = epsilon;
+}
+
+void WeightAssembler::append(const Weights& block, const MatrixX3d* cage, const MatrixX3d* rest) {
+  const Eigen::Index m = block.rows();
+  if (block.cols() != cols_ || next_ + m > rows_)
+    throw std::invalid_argument("WeightAssembler::append: a " + std::to_string(m) + " x " + std::to_string(block.cols()) +
+                                " block does not fit at row " + std::to_string(next_) + " of " +
+                                std::to_string(rows_) + " x " + std::to_string(cols_));
+  switch (storage_) {
+    case WeightStorage::Double: double_.middleRows(next_, m) = block; break;
+    case WeightStorage::Float: float_.middleRows(next_, m) = block.cast<float>(); break;
+    case WeightStorage::Sparse: {
+      SparsifyReport r;
+      const SparseWeights S = sparsify(block, epsilon_, &r, cage, rest);
+      for (Eigen::Index i = 0; i < m; ++i) {
+        for (SparseWeights::InnerIterator it(S, i); it; ++it) {
+          columns_.push_back(it.col());
+          values_.push_back(it.value());
+        }
+        starts_.push_back(static_cast<std::int64_t>(values_.size()));
+      }
+      report_.kept += r.kept;
+      report_.total += r.total;
+      report_.dense_rows += r.dense_rows;
+      report_.max_error = std::max(report_.max_error, r.max_error);
+      break;
+    }
+  }
+  next_ += m;
+}
+
+WeightMatrix WeightAssembler::finish() {
+  if (next_ != rows_)
+    throw std::logic_error("WeightAssembler::finish: " + std::to_string(next_) + " of " + std::to_string(rows_) +
+                           " rows appended");
+  switch (storage_) {
+    case WeightStorage::Double: return WeightMatrix(std::move(double_));
+    case WeightStorage::Float: return WeightMatrix(std::move(float_));
+    case WeightStorage::Sparse: {
+      SparseWeights S(rows_, cols_);
+      S.resizeNonZeros(static_cast<Eigen::Index>(values_.size()));
+      std::copy(starts_.begin(), starts_.end(), S.outerIndexPtr());
+      std::copy(columns_.begin(), columns_.end(), S.innerIndexPtr());
+      std::copy(values_.begin(), values_.end(), S.valuePtr());
+      starts_ = {0};
+      columns_ = {};
+      values_ = {};
+      return WeightMatrix(std::move(S));
+    }
+  }
+  return {};
+}
+
+}  // namespace semcage
