@@ -50,3 +50,14 @@ if(TARGET semcage_vr)
   target_compile_definitions(semcage_vr_bench PRIVATE SEMCAGE_SEED_DIR="${SEMCAGE_BENCH_SEED_DIR}"
     SEMCAGE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/data/sample")
 endif()
+
+# semcage_green_bench: Green coordinates (a plain single-threaded transcription of Lipman et al.
+# 2008, Algorithm 1, and semcage::green_coordinates side by side, reported as their ratio, for
+# each kernel on 1 and 2 threads), on points inside the cage (docs/performance.md):
+#   ./build/bench/semcage_green_bench
+#   ./build/bench/semcage_green_bench --benchmark_filter=BM_GreenLarge    (1M points, 4.8 GB)
+add_executable(semcage_green_bench bench_green_coordinates.cpp)
+target_link_libraries(semcage_green_bench PRIVATE semcage_io semcage_core benchmark::benchmark)
+target_compile_definitions(semcage_green_bench PRIVATE
+  SEMCAGE_SEED_DIR="${SEMCAGE_BENCH_SEED_DIR}"
+  SEMCAGE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/data/sample")

@@ -34,12 +34,22 @@
 //     shared by the triangles around them: per (point, triangle) there is one atan2, no other
 //     transcendental, and a few dot products.
 // Σ_k φ_k(t) = Ω/(4π) exactly (Σ Γ_k = 1, Σ g_k = 0), so φ rows sum to Σ_t Ω_t / (4π) = 1 inside.
+//
+// Two implementations of that form: the scalar path (point_coordinates, one point at a time,
+// GreenKernel::reference) and the blocked kernels (green_coordinates_kernel.inc, compiled once
+// per instruction set and chosen at run time), which take a SIMD register of points through the
+// cage's vertices, edges and triangles with the same formulas in branch-free form, and hand the
+// rare points near the cage (see kNearVertex) to the scalar path.
 #include "core/green_coordinates.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <memory>
+#include <new>
 #include <numbers>
 #include <string>
 #include <unordered_map>
@@ -47,6 +57,17 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#include <immintrin.h>
+#define SEMCAGE_GC_X86 1
+#else
+#define SEMCAGE_GC_X86 0
+#endif
 
 namespace semcage {
 namespace {
@@ -59,6 +80,16 @@ constexpr double kFourPi = 4.0 * std::numbers::pi;
 // neighbours see the point, an inconsistency of about the snapped height over the triangle's size
 // in the row sum (measured 4e-12 with 1e-12, so kept at rounding level).
 constexpr double kOnFace = 1e-14;
+
+// The blocked kernels hand a point to the scalar path when it is within kNearVertex (times the
+// diagonal) of a cage vertex (closer, the two paths' roundings differ by up to a few 1e-12 of
+// the row's largest weight), within 4 kOnFace of a triangle's plane (where they could snap
+// differently), or when, for some triangle, |2A h| + |den| of its solid angle's atan2 is below
+// kNearEdge r_0 r_1 r_2 (the point near the triangle's boundary, where both arguments are small
+// and their rounding is amplified by about 1 / kNearEdge); also when any of its values is not
+// finite. So near the cage the kernels give the scalar path's result.
+constexpr double kNearVertex = 1e-4;
+constexpr double kNearEdge = 1e-3;
 
 void check_faces(const Mesh& cage) {
   const Eigen::Index nc = cage.num_vertices();
@@ -83,6 +114,7 @@ struct FaceRecord {
   double twice_area;
   Eigen::Vector3d m[3];     ///< in-plane outward normal of edge k
   double edge_length[3];
+  double gamma[3];          ///< edge_length / twice_area: Γ_k(p) = d_k gamma_k
   double G[3][3];           ///< g_k · m_e
 };
 
@@ -90,11 +122,27 @@ struct Setup {
   std::vector<EdgeRecord> edges;
   std::vector<FaceRecord> faces;
   double on_face = 0.0;
+  // For the blocked kernels.
+  const Mesh* cage = nullptr;
+  std::vector<double> vx, vy, vz;  ///< the cage's vertices, structure of arrays
+  double near_vertex = 0.0;        ///< a point this close to a cage vertex takes the scalar path
+  double inv_diag3 = 1.0;          ///< 1 / diag³: scales the solid angle's atan2 arguments to about 1
 };
 
 Setup make_setup(const Mesh& cage) {
   Setup s;
-  s.on_face = kOnFace * bounding_box_diagonal(cage.V);
+  const double diag = bounding_box_diagonal(cage.V);
+  s.on_face = kOnFace * diag;
+  s.cage = &cage;
+  s.near_vertex = kNearVertex * diag;
+  s.inv_diag3 = diag > 0.0 ? 1.0 / (diag * diag * diag) : 1.0;
+  const auto nc = static_cast<std::size_t>(cage.num_vertices());
+  s.vx.resize(nc), s.vy.resize(nc), s.vz.resize(nc);
+  for (std::size_t j = 0; j < nc; ++j) {
+    s.vx[j] = cage.V(static_cast<Eigen::Index>(j), 0);
+    s.vy[j] = cage.V(static_cast<Eigen::Index>(j), 1);
+    s.vz[j] = cage.V(static_cast<Eigen::Index>(j), 2);
+  }
   const Eigen::Index nf = cage.num_faces();
   std::unordered_map<std::uint64_t, int> edge_id;
   edge_id.reserve(static_cast<std::size_t>(3 * nf));
@@ -127,9 +175,11 @@ Setup make_setup(const Mesh& cage) {
       r.m[k] = r.degenerate || r.edge_length[k] == 0.0 ? Eigen::Vector3d::Zero()
                                                         : Eigen::Vector3d((d / r.edge_length[k]).cross(r.normal));
     }
-    for (int k = 0; k < 3; ++k)
+    for (int k = 0; k < 3; ++k) {
+      r.gamma[k] = r.degenerate ? 0.0 : r.edge_length[k] / r.twice_area;
       for (int e = 0; e < 3; ++e)
         r.G[k][e] = r.degenerate ? 0.0 : -(r.edge_length[k] / r.twice_area) * r.m[k].dot(r.m[e]);
+    }
   }
   return s;
 }
@@ -208,6 +258,243 @@ void point_coordinates(const Eigen::Vector3d& x, const Mesh& cage, const Setup& 
 }
 
 // ------------------------------------------------------------------------------------------------
+// The blocked kernels: a block of kLanes points taken through the cage's vertices (a_j, r_j),
+// edges (a_a · a_b, L_e) and triangles (Ω, ψ, the corners' φ) with branch-free SIMD arithmetic,
+// the per-point data laid out [item][component][lane], so that a block's coordinates are
+// contiguous in each column of the column-major phi and psi. One division per edge (in L's
+// logarithm) and one per triangle (in Ω's arctangent), no other transcendental.
+
+// Scratch of one thread for the kernels, 64-byte aligned, allocated once per call.
+struct AlignedFree {
+  void operator()(double* p) const { ::operator delete[](p, std::align_val_t{64}); }
+};
+using Buffer = std::unique_ptr<double[], AlignedFree>;
+Buffer make_buffer(std::size_t n) {
+  return Buffer(static_cast<double*>(::operator new[]((n == 0 ? 1 : n) * sizeof(double), std::align_val_t{64})));
+}
+
+struct KernelScratch {
+  Buffer vertex, edge, acc, lane;
+  Scratch scalar;             ///< for the points on the scalar path
+  std::vector<double> psi;    ///< #F, likewise
+  KernelScratch(const Mesh& cage, const Setup& s, int lanes)
+      : vertex(make_buffer(4 * static_cast<std::size_t>(lanes) * s.vx.size())),
+        edge(make_buffer(2 * static_cast<std::size_t>(lanes) * s.edges.size())),
+        acc(make_buffer(static_cast<std::size_t>(lanes) * s.vx.size())),
+        lane(make_buffer(4 * static_cast<std::size_t>(lanes))),
+        scalar(cage, s),
+        psi(s.faces.size()) {}
+};
+
+// The lanes in `reference` of the block at row i, recomputed on the scalar path.
+void reference_lanes(const Setup& s, KernelScratch& scratch, const MatrixX3d& P, GreenCoordinates& g,
+                     std::ptrdiff_t i, unsigned reference) {
+  for (; reference != 0; reference &= reference - 1) {
+    const Eigen::Index row = static_cast<Eigen::Index>(i + std::countr_zero(reference));
+    point_coordinates(P.row(row).transpose(), *s.cage, s, scratch.scalar, scratch.psi.data());
+    for (Eigen::Index j = 0; j < g.phi.cols(); ++j) g.phi(row, j) = scratch.scalar.phi[static_cast<std::size_t>(j)] / kFourPi;
+    for (Eigen::Index f = 0; f < g.psi.cols(); ++f) g.psi(row, f) = scratch.psi[static_cast<std::size_t>(f)] / kFourPi;
+  }
+}
+
+using RangeKernel = void (*)(const Setup&, KernelScratch&, const MatrixX3d&, GreenCoordinates&, std::ptrdiff_t,
+                             std::ptrdiff_t);
+
+// Cephes' arctangent (S. L. Moshier, atan.c): its rational approximation on |r| <= 0.66,
+// P(z) / Q(z) with z = r^2 and Q monic.
+constexpr double kAtanP[5] = {-8.750608600031904122785E-1, -1.615753718733365076637E1, -7.500855792314704667340E1,
+                              -1.228866684490136173410E2, -6.485021904942025371773E1};
+constexpr double kAtanQ[5] = {2.485846490142306297962E1, 1.650270098316988542046E2, 4.328810604912902668951E2,
+                              4.853903996359136964868E2, 1.945506571482613964425E2};
+constexpr double kPiO4 = 7.85398163397448309616E-1;
+constexpr double kPiO2 = 1.57079632679489661923E0;
+// fdlibm's logarithm (e_log.c): R(z) = Lg1 z + ... + Lg7 z^7 with 2 atanh(s) = 2s + s R(s^2) for
+// |s| <= 3 - 2 sqrt 2; ln 2 split so that k ln2_hi is exact.
+constexpr double kLg[7] = {6.666666666666735130e-01, 3.999999999940941908e-01, 2.857142874366239149e-01,
+                           2.222219843214978396e-01, 1.818357216161805012e-01, 1.531383769920937332e-01,
+                           1.479819860511658591e-01};
+constexpr double kLn2Hi = 6.93147180369123816490e-01;
+constexpr double kLn2Lo = 1.90821492927058770002e-10;
+constexpr double kSqrt2 = 1.41421356237309504880;
+
+namespace portable {
+constexpr int kLanes = 1;
+using Vd = double;
+using Mask = bool;
+#define SEMCAGE_GC_OP inline
+#define SEMCAGE_GC_KERNEL
+SEMCAGE_GC_OP Vd set1(double a) { return a; }
+SEMCAGE_GC_OP Vd load(const double* p) { return *p; }
+SEMCAGE_GC_OP void store(double* p, Vd a) { *p = a; }
+SEMCAGE_GC_OP void storeu(double* p, Vd a) { *p = a; }
+SEMCAGE_GC_OP Vd add(Vd a, Vd b) { return a + b; }
+SEMCAGE_GC_OP Vd sub(Vd a, Vd b) { return a - b; }
+SEMCAGE_GC_OP Vd mul(Vd a, Vd b) { return a * b; }
+SEMCAGE_GC_OP Vd div(Vd a, Vd b) { return a / b; }
+SEMCAGE_GC_OP Vd fma(Vd a, Vd b, Vd c) { return a * b + c; }
+SEMCAGE_GC_OP Vd fms(Vd a, Vd b, Vd c) { return a * b - c; }
+SEMCAGE_GC_OP Vd sqrt(Vd a) { return std::sqrt(a); }
+SEMCAGE_GC_OP Vd vmin(Vd a, Vd b) { return b < a ? b : a; }
+SEMCAGE_GC_OP Vd vmax(Vd a, Vd b) { return b > a ? b : a; }
+SEMCAGE_GC_OP Vd vabs(Vd a) { return std::abs(a); }
+// As the AVX2 forms, from the bits (positive normal numbers; anything else is a flagged lane).
+SEMCAGE_GC_OP Vd exponent(Vd a) { return static_cast<double>(static_cast<int>(std::bit_cast<std::uint64_t>(a) >> 52) - 1023); }
+SEMCAGE_GC_OP Vd mantissa(Vd a) {
+  return std::bit_cast<double>((std::bit_cast<std::uint64_t>(a) & 0x000FFFFFFFFFFFFFull) | 0x3FF0000000000000ull);
+}
+SEMCAGE_GC_OP Mask lt(Vd a, Vd b) { return a < b; }
+SEMCAGE_GC_OP Mask gt(Vd a, Vd b) { return a > b; }
+SEMCAGE_GC_OP Mask le(Vd a, Vd b) { return a <= b; }
+SEMCAGE_GC_OP Mask mand(Mask a, Mask b) { return a && b; }
+SEMCAGE_GC_OP Mask mor(Mask a, Mask b) { return a || b; }
+SEMCAGE_GC_OP Vd select(Mask m, Vd a, Vd b) { return m ? a : b; }
+SEMCAGE_GC_OP unsigned bits(Mask m) { return m ? 1u : 0u; }
+#include "core/green_coordinates_kernel.inc"
+#undef SEMCAGE_GC_OP
+#undef SEMCAGE_GC_KERNEL
+}  // namespace portable
+
+#if SEMCAGE_GC_X86
+namespace avx2 {
+constexpr int kLanes = 4;
+using Vd = __m256d;
+using Mask = __m256d;
+#define SEMCAGE_GC_OP __attribute__((always_inline, target("avx2,fma"))) inline
+#define SEMCAGE_GC_KERNEL __attribute__((target("avx2,fma")))
+SEMCAGE_GC_OP Vd set1(double a) { return _mm256_set1_pd(a); }
+SEMCAGE_GC_OP Vd load(const double* p) { return _mm256_load_pd(p); }
+SEMCAGE_GC_OP void store(double* p, Vd a) { _mm256_store_pd(p, a); }
+SEMCAGE_GC_OP void storeu(double* p, Vd a) { _mm256_storeu_pd(p, a); }
+SEMCAGE_GC_OP Vd add(Vd a, Vd b) { return _mm256_add_pd(a, b); }
+SEMCAGE_GC_OP Vd sub(Vd a, Vd b) { return _mm256_sub_pd(a, b); }
+SEMCAGE_GC_OP Vd mul(Vd a, Vd b) { return _mm256_mul_pd(a, b); }
+SEMCAGE_GC_OP Vd div(Vd a, Vd b) { return _mm256_div_pd(a, b); }
+SEMCAGE_GC_OP Vd fma(Vd a, Vd b, Vd c) { return _mm256_fmadd_pd(a, b, c); }
+SEMCAGE_GC_OP Vd fms(Vd a, Vd b, Vd c) { return _mm256_fmsub_pd(a, b, c); }
+SEMCAGE_GC_OP Vd sqrt(Vd a) { return _mm256_sqrt_pd(a); }
+SEMCAGE_GC_OP Vd vmin(Vd a, Vd b) { return _mm256_min_pd(a, b); }
+SEMCAGE_GC_OP Vd vmax(Vd a, Vd b) { return _mm256_max_pd(a, b); }
+SEMCAGE_GC_OP Vd vabs(Vd a) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a); }
+// For positive normal numbers, from the bits: the biased exponent as a double through 2^52, and
+// the significand with the exponent of 1. (Zero, denormals, infinities and NaN: flagged lanes.)
+SEMCAGE_GC_OP Vd exponent(Vd a) {
+  const __m256i e = _mm256_srli_epi64(_mm256_castpd_si256(a), 52);
+  const __m256d two52 = _mm256_set1_pd(4503599627370496.0);
+  return _mm256_sub_pd(_mm256_or_pd(_mm256_castsi256_pd(e), two52), _mm256_set1_pd(4503599627370496.0 + 1023.0));
+}
+SEMCAGE_GC_OP Vd mantissa(Vd a) {
+  const __m256d fraction = _mm256_castsi256_pd(_mm256_set1_epi64x(0x000FFFFFFFFFFFFFLL));
+  return _mm256_or_pd(_mm256_and_pd(a, fraction), _mm256_set1_pd(1.0));
+}
+SEMCAGE_GC_OP Mask lt(Vd a, Vd b) { return _mm256_cmp_pd(a, b, _CMP_LT_OQ); }
+SEMCAGE_GC_OP Mask gt(Vd a, Vd b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
+SEMCAGE_GC_OP Mask le(Vd a, Vd b) { return _mm256_cmp_pd(a, b, _CMP_LE_OQ); }
+SEMCAGE_GC_OP Mask mand(Mask a, Mask b) { return _mm256_and_pd(a, b); }
+SEMCAGE_GC_OP Mask mor(Mask a, Mask b) { return _mm256_or_pd(a, b); }
+SEMCAGE_GC_OP Vd select(Mask m, Vd a, Vd b) { return _mm256_blendv_pd(b, a, m); }
+SEMCAGE_GC_OP unsigned bits(Mask m) { return static_cast<unsigned>(_mm256_movemask_pd(m)); }
+#include "core/green_coordinates_kernel.inc"
+#undef SEMCAGE_GC_OP
+#undef SEMCAGE_GC_KERNEL
+}  // namespace avx2
+
+namespace avx512 {
+constexpr int kLanes = 8;
+using Vd = __m512d;
+using Mask = __mmask8;
+#define SEMCAGE_GC_OP __attribute__((always_inline, target("avx512f"))) inline
+#define SEMCAGE_GC_KERNEL __attribute__((target("avx512f")))
+SEMCAGE_GC_OP Vd set1(double a) { return _mm512_set1_pd(a); }
+SEMCAGE_GC_OP Vd load(const double* p) { return _mm512_load_pd(p); }
+SEMCAGE_GC_OP void store(double* p, Vd a) { _mm512_store_pd(p, a); }
+SEMCAGE_GC_OP void storeu(double* p, Vd a) { _mm512_storeu_pd(p, a); }
+SEMCAGE_GC_OP Vd add(Vd a, Vd b) { return _mm512_add_pd(a, b); }
+SEMCAGE_GC_OP Vd sub(Vd a, Vd b) { return _mm512_sub_pd(a, b); }
+SEMCAGE_GC_OP Vd mul(Vd a, Vd b) { return _mm512_mul_pd(a, b); }
+SEMCAGE_GC_OP Vd fma(Vd a, Vd b, Vd c) { return _mm512_fmadd_pd(a, b, c); }
+SEMCAGE_GC_OP Vd fms(Vd a, Vd b, Vd c) { return _mm512_fmsub_pd(a, b, c); }
+SEMCAGE_GC_OP Vd fnma(Vd a, Vd b, Vd c) { return _mm512_fnmadd_pd(a, b, c); }  // c - a*b
+// Division and square root from the 14-bit estimates (vrcp14pd, vrsqrt14pd) and Newton steps on
+// the FMA units, within an ulp or two of the correctly rounded result; zero gives NaN in div
+// (a flagged lane) and 0 in sqrt.
+SEMCAGE_GC_OP Vd div(Vd a, Vd b) {
+  Vd r = _mm512_mask_rcp14_pd(b, 0xff, b);
+  r = fma(r, fnma(b, r, _mm512_set1_pd(1.0)), r);  // 28 bits
+  const Vd q = _mm512_mul_pd(a, r);
+  return fma(r, fnma(b, q, a), q);  // q + r (a - b q)
+}
+SEMCAGE_GC_OP Vd sqrt(Vd a) {
+  Vd y = _mm512_mask_rsqrt14_pd(a, 0xff, a);
+  y = _mm512_mul_pd(y, fnma(_mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(0.5), a), y), y, _mm512_set1_pd(1.5)));
+  const Vd s = _mm512_mul_pd(a, y);
+  const Vd r = fma(_mm512_mul_pd(_mm512_set1_pd(0.5), y), fnma(s, s, a), s);  // s + (a - s^2) / (2 sqrt a)
+  return _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(a, _mm512_setzero_pd(), _CMP_GT_OQ), r);
+}
+// The _mask forms with an all-ones mask: GCC 12's plain forms start from _mm512_undefined_pd and
+// warn (-Wmaybe-uninitialized, GCC bug 105593); the code generated is the same.
+SEMCAGE_GC_OP Vd vmin(Vd a, Vd b) { return _mm512_mask_min_pd(a, 0xff, a, b); }
+SEMCAGE_GC_OP Vd vmax(Vd a, Vd b) { return _mm512_mask_max_pd(a, 0xff, a, b); }
+SEMCAGE_GC_OP Vd vabs(Vd a) { return _mm512_abs_pd(a); }
+SEMCAGE_GC_OP Vd exponent(Vd a) { return _mm512_mask_getexp_pd(a, 0xff, a); }
+SEMCAGE_GC_OP Vd mantissa(Vd a) { return _mm512_mask_getmant_pd(a, 0xff, a, _MM_MANT_NORM_1_2, _MM_MANT_SIGN_zero); }
+SEMCAGE_GC_OP Mask lt(Vd a, Vd b) { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
+SEMCAGE_GC_OP Mask gt(Vd a, Vd b) { return _mm512_cmp_pd_mask(a, b, _CMP_GT_OQ); }
+SEMCAGE_GC_OP Mask le(Vd a, Vd b) { return _mm512_cmp_pd_mask(a, b, _CMP_LE_OQ); }
+SEMCAGE_GC_OP Mask mand(Mask a, Mask b) { return static_cast<Mask>(a & b); }
+SEMCAGE_GC_OP Mask mor(Mask a, Mask b) { return static_cast<Mask>(a | b); }
+SEMCAGE_GC_OP Vd select(Mask m, Vd a, Vd b) { return _mm512_mask_blend_pd(m, b, a); }
+SEMCAGE_GC_OP unsigned bits(Mask m) { return static_cast<unsigned>(m); }
+#include "core/green_coordinates_kernel.inc"
+#undef SEMCAGE_GC_OP
+#undef SEMCAGE_GC_KERNEL
+}  // namespace avx512
+#endif
+
+bool cpu_has(GreenKernel kernel) {
+#if SEMCAGE_GC_X86
+  switch (kernel) {
+    case GreenKernel::avx2:
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    case GreenKernel::avx512:
+      return __builtin_cpu_supports("avx512f");
+    default:
+      return true;
+  }
+#else
+  return kernel != GreenKernel::avx2 && kernel != GreenKernel::avx512;
+#endif
+}
+
+struct KernelChoice {
+  RangeKernel run;
+  int lanes;
+};
+
+KernelChoice kernel_for(GreenKernel kernel) {
+#if SEMCAGE_GC_X86
+  if (kernel == GreenKernel::avx512) return {avx512::compute_range, avx512::kLanes};
+  if (kernel == GreenKernel::avx2) return {avx2::compute_range, avx2::kLanes};
+#endif
+  return {portable::compute_range, portable::kLanes};
+}
+
+// Fresh memory is faulted in 4 KiB at a time, which on the virtual machines semcage is benchmarked
+// on costs more than the kernels take to fill it; transparent huge pages, where the system offers
+// them on request, cut that (as for mean value coordinates). Only advice.
+void advise_huge_pages(double* data, std::size_t n) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t huge = std::uintptr_t{2} << 20;
+  const std::size_t bytes = n * sizeof(double);
+  if (bytes < 4 * huge) return;
+  const auto begin = (reinterpret_cast<std::uintptr_t>(data) + huge - 1) & ~(huge - 1);
+  const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(huge - 1);
+  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)data, (void)n;
+#endif
+}
+
+// ------------------------------------------------------------------------------------------------
 // The paper's Algorithm 1, as written there, for green_coordinates_reference.
 
 // GCTriInt(p, v1, v2, η): -1/(4π) times the integral of 1/|ξ - η| over the triangle (p, v1, v2),
@@ -245,28 +532,78 @@ double gc_tri_int(const Eigen::Vector3d& p, const Eigen::Vector3d& v1, const Eig
 
 }  // namespace
 
+bool green_kernel_available(GreenKernel kernel) { return cpu_has(kernel); }
+
+GreenKernel green_best_kernel() {
+  static const GreenKernel best = cpu_has(GreenKernel::avx512) ? GreenKernel::avx512
+                                  : cpu_has(GreenKernel::avx2) ? GreenKernel::avx2
+                                                               : GreenKernel::portable;
+  return best;
+}
+
+const char* green_kernel_name(GreenKernel kernel) {
+  switch (kernel) {
+    case GreenKernel::automatic: return "automatic";
+    case GreenKernel::reference: return "reference";
+    case GreenKernel::portable: return "portable";
+    case GreenKernel::avx2: return "avx2";
+    case GreenKernel::avx512: return "avx512";
+  }
+  return "unknown";
+}
+
 GreenCoordinates green_coordinates(const MatrixX3d& P, const Mesh& cage, unsigned threads) {
+  GreenOptions options;
+  options.threads = threads;
+  return green_coordinates(P, cage, options);
+}
+
+GreenCoordinates green_coordinates(const MatrixX3d& P, const Mesh& cage, const GreenOptions& options) {
   check_faces(cage);
   const Eigen::Index np = P.rows(), nc = cage.num_vertices(), nf = cage.num_faces();
   GreenCoordinates g;
-  g.phi.setZero(np, nc);
-  g.psi.setZero(np, nf);
-  if (np == 0 || nf == 0) return g;
+  if (np == 0 || nf == 0) {
+    g.phi.setZero(np, nc);
+    g.psi.setZero(np, nf);
+    return g;
+  }
   const Setup setup = make_setup(cage);
-  // A thread only for at least 2^16 point-triangle pairs: below that, starting one costs more.
-  const std::ptrdiff_t min_points = std::max<std::ptrdiff_t>(1, (std::ptrdiff_t{1} << 16) / nf);
+  GreenKernel kernel = options.kernel;
+  if (kernel == GreenKernel::automatic || !cpu_has(kernel)) kernel = green_best_kernel();
+  if (kernel == GreenKernel::reference) {
+    g.phi.setZero(np, nc);
+    g.psi.setZero(np, nf);
+    // A thread only for at least 2^16 point-triangle pairs: below that, starting one costs more.
+    const std::ptrdiff_t min_points = std::max<std::ptrdiff_t>(1, (std::ptrdiff_t{1} << 16) / nf);
+    parallel_for_blocks(
+        np,
+        [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
+          Scratch scratch(cage, setup);
+          std::vector<double> psi(static_cast<std::size_t>(nf));
+          for (std::ptrdiff_t i = begin; i < end; ++i) {
+            point_coordinates(P.row(i).transpose(), cage, setup, scratch, psi.data());
+            for (Eigen::Index j = 0; j < nc; ++j) g.phi(i, j) = scratch.phi[static_cast<std::size_t>(j)] / kFourPi;
+            for (Eigen::Index f = 0; f < nf; ++f) g.psi(i, f) = psi[static_cast<std::size_t>(f)] / kFourPi;
+          }
+        },
+        options.threads, min_points);
+    return g;
+  }
+  // The kernels write every entry: no zeroing pass, and huge pages asked for where large.
+  g.phi.resize(np, nc);
+  g.psi.resize(np, nf);
+  advise_huge_pages(g.phi.data(), static_cast<std::size_t>(g.phi.size()));
+  advise_huge_pages(g.psi.data(), static_cast<std::size_t>(g.psi.size()));
+  const KernelChoice choice = kernel_for(kernel);
+  // A thread only for at least 2^18 point-triangle pairs (about a millisecond in the kernels).
+  const std::ptrdiff_t min_points = std::max<std::ptrdiff_t>(16, (std::ptrdiff_t{1} << 18) / nf);
   parallel_for_blocks(
       np,
       [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
-        Scratch scratch(cage, setup);
-        std::vector<double> psi(static_cast<std::size_t>(nf));
-        for (std::ptrdiff_t i = begin; i < end; ++i) {
-          point_coordinates(P.row(i).transpose(), cage, setup, scratch, psi.data());
-          for (Eigen::Index j = 0; j < nc; ++j) g.phi(i, j) = scratch.phi[static_cast<std::size_t>(j)] / kFourPi;
-          for (Eigen::Index f = 0; f < nf; ++f) g.psi(i, f) = psi[static_cast<std::size_t>(f)] / kFourPi;
-        }
+        KernelScratch scratch(cage, setup, choice.lanes);
+        choice.run(setup, scratch, P, g, begin, end);
       },
-      threads, min_points);
+      options.threads, min_points);
   return g;
 }
 

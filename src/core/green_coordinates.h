@@ -24,6 +24,32 @@ struct GreenCoordinates {
   Eigen::MatrixXd psi;  ///< #P by #F face weights ψ (column-major); positive
 };
 
+/// Which implementation computes the coordinates. All evaluate the same closed form and agree to
+/// rounding (the tests hold the kernels to 1e-12 of a row's largest entry from the reference
+/// path); they differ in speed (docs/performance.md).
+enum class GreenKernel {
+  automatic,  ///< the widest SIMD kernel this CPU runs (checked at run time)
+  reference,  ///< the scalar closed form, one point and one triangle at a time
+  portable,   ///< the blocked kernel in plain C++, one point at a time (any CPU)
+  avx2,       ///< the blocked kernel on 4 points at a time (x86-64 with AVX2 and FMA)
+  avx512,     ///< the blocked kernel on 8 points at a time (x86-64 with AVX-512F)
+};
+
+/// Whether this CPU (and this build) runs `kernel`; automatic, reference and portable always do.
+bool green_kernel_available(GreenKernel kernel);
+
+/// The kernel that `automatic` resolves to on this CPU.
+GreenKernel green_best_kernel();
+
+/// "automatic", "reference", "portable", "avx2" or "avx512".
+const char* green_kernel_name(GreenKernel kernel);
+
+struct GreenOptions {
+  unsigned threads = 0;  ///< 0: all hardware threads
+  /// For tests and benchmarks; a kernel the CPU lacks falls back to green_best_kernel().
+  GreenKernel kernel = GreenKernel::automatic;
+};
+
 /// Green coordinates of the points P (#P by 3) inside the closed, outward-facing triangle cage
 /// (cage.V #C by 3, cage.F #F by 3, counter-clockwise seen from outside, signed volume > 0 as
 /// check_cage reports). For every point strictly inside, phi * cage.V + psi * N = P to rounding,
@@ -46,7 +72,13 @@ struct GreenCoordinates {
 ///
 /// A zero-area cage triangle contributes nothing (its psi column is 0). Multithreaded over points
 /// (`threads` 0: all hardware threads). Throws InputError when a face index is out of range.
+/// Computed by the widest SIMD kernel of this CPU (GreenKernel::automatic): blocks of points
+/// through the cage with branch-free vector arithmetic; a point near a cage vertex, edge or
+/// face's plane goes to the scalar path, so near the cage the result is the scalar path's.
 GreenCoordinates green_coordinates(const MatrixX3d& P, const Mesh& cage, unsigned threads = 0);
+
+/// The same, with the kernel chosen in `options` (threads as above).
+GreenCoordinates green_coordinates(const MatrixX3d& P, const Mesh& cage, const GreenOptions& options);
 
 /// The same coordinates computed literally as the paper's Algorithm 1 (GCTriInt and the
 /// 3x3 solve through the normals N_l), one point and one triangle at a time on the calling thread:

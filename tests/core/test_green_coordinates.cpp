@@ -2,7 +2,9 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <cmath>
 #include <iostream>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -403,6 +405,172 @@ TEST(GreenCoordinates, SeedModelsReproduceTheirRestPose) {
     const Mesh mesh = io::read_mesh(test::seed_path(std::string(model) + ".obj"));
     const Mesh cage = io::read_mesh(test::seed_path(std::string(model) + "_cage.obj"));
     expect_model_reproduced(model, mesh, cage);
+  }
+}
+
+}  // namespace semcage
+
+// ------------------------------------------------------------------------------------------------
+// The blocked kernels (GreenKernel): every one this CPU has against the scalar path.
+
+namespace semcage {
+namespace {
+
+std::vector<GreenKernel> blocked_kernels() {
+  std::vector<GreenKernel> k;
+  for (GreenKernel kernel : {GreenKernel::portable, GreenKernel::avx2, GreenKernel::avx512})
+    if (green_kernel_available(kernel)) k.push_back(kernel);
+  return k;
+}
+
+GreenCoordinates with_kernel(const MatrixX3d& P, const Mesh& cage, GreenKernel kernel, unsigned threads = 1) {
+  GreenOptions options;
+  options.kernel = kernel;
+  options.threads = threads;
+  return green_coordinates(P, cage, options);
+}
+
+/// max over rows of max_j |a_ij - b_ij| / max_j |b_ij| (rows of b that are all 0 compare absolutely).
+double row_relative_difference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < a.rows(); ++i) {
+    const double scale = std::max(b.row(i).cwiseAbs().maxCoeff(), 1e-300);
+    const double d = (a.row(i) - b.row(i)).cwiseAbs().maxCoeff() / scale;
+    worst = std::isnan(d) ? INFINITY : std::max(worst, d);
+  }
+  return worst;
+}
+
+/// Points that exercise every case: random inside, under and beside faces at heights from 1e-2
+/// to 1e-16 of the diagonal, on faces, near and on edges and vertices, outside, and a count that
+/// is not a multiple of any block size.
+MatrixX3d hard_points(const Mesh& cage, unsigned seed) {
+  const double diag = bounding_box_diagonal(cage.V);
+  std::vector<Eigen::RowVector3d> pts;
+  const MatrixX3d inside = test::points_inside(cage, 203, seed, 8);
+  for (Eigen::Index i = 0; i < inside.rows(); ++i) pts.push_back(inside.row(i));
+  for (Eigen::Index f = 0; f < cage.num_faces(); ++f) {
+    const Eigen::RowVector3d a = cage.V.row(cage.F(f, 0)), b = cage.V.row(cage.F(f, 1)), c = cage.V.row(cage.F(f, 2));
+    const Eigen::RowVector3d n = (b - a).cross(c - a).normalized();
+    const Eigen::RowVector3d centre = (a + b + c) / 3.0, beside = 0.5 * (a + b) + 0.05 * (0.5 * (a + b) - c);
+    for (double e = 1e-2; e > 1e-16; e *= 0.1) {
+      pts.push_back(centre - e * diag * n);
+      pts.push_back(centre + e * diag * n);
+      pts.push_back(beside - e * diag * n);
+      pts.push_back(0.5 * (a + b) - e * diag * (n + (c - 0.5 * (a + b)).normalized()));  // near the edge
+      pts.push_back(a + e * diag * (centre - a).normalized());                           // near the vertex
+    }
+    pts.push_back(centre);
+    pts.push_back(0.3 * a + 0.7 * b);  // on the edge
+    pts.push_back(a);                   // on the vertex
+    pts.push_back(centre + 0.5 * diag * n);  // outside
+  }
+  MatrixX3d P(static_cast<Eigen::Index>(pts.size()), 3);
+  for (std::size_t i = 0; i < pts.size(); ++i) P.row(static_cast<Eigen::Index>(i)) = pts[i];
+  return P;
+}
+
+/// The distance from x to the nearest cage edge (segment).
+double distance_to_edges(const Mesh& cage, const Eigen::RowVector3d& x) {
+  double best = INFINITY;
+  for (Eigen::Index f = 0; f < cage.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::RowVector3d a = cage.V.row(cage.F(f, k)), b = cage.V.row(cage.F(f, (k + 1) % 3));
+      const double t = std::clamp((x - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+      best = std::min(best, (x - a - t * (b - a)).norm());
+    }
+  return best;
+}
+
+}  // namespace
+
+TEST(GreenKernels, AutomaticIsTheBestKernelOfThisCpu) {
+  EXPECT_TRUE(green_kernel_available(GreenKernel::reference));
+  EXPECT_TRUE(green_kernel_available(GreenKernel::portable));
+  EXPECT_TRUE(green_kernel_available(green_best_kernel()));
+  EXPECT_NE(green_best_kernel(), GreenKernel::automatic);
+  std::cout << "[ green    ] best kernel on this CPU: " << green_kernel_name(green_best_kernel()) << "\n";
+}
+
+TEST(GreenKernels, AgreeWithTheScalarPath) {
+  for (const auto& [name, cage] : cages()) {
+    const MatrixX3d P = hard_points(cage, 41);
+    const GreenCoordinates r = with_kernel(P, cage, GreenKernel::reference);
+    for (GreenKernel kernel : blocked_kernels()) {
+      const GreenCoordinates g = with_kernel(P, cage, kernel);
+      ASSERT_TRUE(g.phi.allFinite() && g.psi.allFinite()) << name << " " << green_kernel_name(kernel);
+      const double phi = row_relative_difference(g.phi, r.phi), psi = row_relative_difference(g.psi, r.psi);
+      std::cout << "[ green    ] " << name << ", " << green_kernel_name(kernel) << ": max difference from the scalar path / row max: phi "
+                << phi << ", psi " << psi << "\n";
+      EXPECT_LT(phi, 1e-12) << name << " " << green_kernel_name(kernel);
+      EXPECT_LT(psi, 1e-12) << name << " " << green_kernel_name(kernel);
+    }
+  }
+}
+
+TEST(GreenKernels, ReproduceInteriorPointsAndNearFacePoints) {
+  for (const auto& [name, cage] : cages()) {
+    const MatrixX3d P = hard_points(cage, 43);
+    const Eigen::VectorXd w = winding_numbers(P, cage);
+    std::vector<Eigen::Index> inside;
+    for (Eigen::Index i = 0; i < P.rows(); ++i)
+      if (w(i) > 0.5 + 1e-9 && distance_to_edges(cage, P.row(i)) > 1e-6 * bounding_box_diagonal(cage.V))
+        inside.push_back(i);  // inside (under faces too), not on an edge or vertex, where it is not reproduced
+    MatrixX3d Q(static_cast<Eigen::Index>(inside.size()), 3);
+    for (std::size_t i = 0; i < inside.size(); ++i) Q.row(static_cast<Eigen::Index>(i)) = P.row(inside[i]);
+    // Near edges (1e-6 to 1e-2 of the diagonal) the closed form itself loses a few digits, on every
+    // path: each kernel must be as accurate as the scalar path, and within 1e-11 anyway.
+    const GreenCoordinates r = with_kernel(Q, cage, GreenKernel::reference);
+    const double r_sum = row_sum_error(r), r_rep = reproduction_error(r, Q, cage);
+    EXPECT_LT(r_sum, 1e-11) << name;
+    EXPECT_LT(r_rep, 1e-11) << name;
+    for (GreenKernel kernel : blocked_kernels()) {
+      const GreenCoordinates g = with_kernel(Q, cage, kernel, 2);
+      const double sum = row_sum_error(g), rep = reproduction_error(g, Q, cage);
+      std::cout << "[ green    ] " << name << ", " << green_kernel_name(kernel) << ": row sums within " << sum
+                << " of 1 (scalar path " << r_sum << "), reproduction " << rep << " (" << r_rep << ")\n";
+      EXPECT_LE(sum, std::max(1e-12, 1.5 * r_sum)) << name << " " << green_kernel_name(kernel);
+      EXPECT_LE(rep, std::max(1e-12, 1.5 * r_rep)) << name << " " << green_kernel_name(kernel);
+      EXPECT_GT(g.psi.minCoeff(), 0.0) << name << " " << green_kernel_name(kernel);
+    }
+  }
+}
+
+TEST(GreenKernels, ThreadCountAndBlockDoNotChangeTheResult) {
+  const Mesh cage = test::torus(16, 8);
+  const MatrixX3d P = test::points_inside(cage, 601, 29, 8);
+  for (GreenKernel kernel : blocked_kernels()) {
+    const GreenCoordinates one = with_kernel(P, cage, kernel, 1), four = with_kernel(P, cage, kernel, 4);
+    EXPECT_EQ(one.phi, four.phi) << green_kernel_name(kernel);
+    EXPECT_EQ(one.psi, four.psi) << green_kernel_name(kernel);
+    // A point's coordinates do not depend on its place in a block.
+    const GreenCoordinates shifted = with_kernel(P.bottomRows(P.rows() - 3), cage, kernel, 1);
+    EXPECT_EQ(shifted.phi, one.phi.bottomRows(P.rows() - 3)) << green_kernel_name(kernel);
+    EXPECT_EQ(shifted.psi, one.psi.bottomRows(P.rows() - 3)) << green_kernel_name(kernel);
+  }
+}
+
+TEST(GreenKernels, NonFiniteAndDegenerateInput) {
+  // A zero-area triangle in the cage (a box with one face collapsed onto an edge is not closed, so
+  // take the box and add a degenerate triangle on one of its edges) gets a psi column of 0;
+  // a point with a NaN coordinate gets NaN, as on the scalar path, and does not disturb its block.
+  Mesh cage = test::box();
+  cage.F.conservativeResize(cage.F.rows() + 1, 3);
+  cage.F.row(cage.F.rows() - 1) << 0, 1, 1;
+  MatrixX3d P = test::points_inside(test::box(), 20, 5, 4);
+  P(3, 1) = std::numeric_limits<double>::quiet_NaN();
+  const GreenCoordinates r = with_kernel(P, cage, GreenKernel::reference);
+  for (GreenKernel kernel : blocked_kernels()) {
+    const GreenCoordinates g = with_kernel(P, cage, kernel);
+    EXPECT_TRUE((g.psi.col(cage.F.rows() - 1).array() == 0.0).all()) << green_kernel_name(kernel);
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
+      if (i == 3) {
+        EXPECT_FALSE(g.phi.row(i).allFinite()) << green_kernel_name(kernel);
+        continue;
+      }
+      EXPECT_LT((g.phi.row(i) - r.phi.row(i)).cwiseAbs().maxCoeff(), 1e-13) << green_kernel_name(kernel) << " row " << i;
+      EXPECT_LT((g.psi.row(i) - r.psi.row(i)).cwiseAbs().maxCoeff(), 1e-13) << green_kernel_name(kernel) << " row " << i;
+    }
   }
 }
 
