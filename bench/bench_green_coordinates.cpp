@@ -62,6 +62,7 @@
 #include "core/green_coordinates.h"
 #include "core/mesh.h"
 #include "io/mesh_io.h"
+#include "bench_support.h"
 
 namespace {
 
@@ -173,41 +174,14 @@ struct Model {
   std::string error;
 };
 
-// A torus around the z axis: radius R to the tube's centre, tube radius r(a, b) at major angle a
-// and minor angle b; nu x nv vertices, 2 nu nv triangles facing outwards.
-Mesh torus(int nu, int nv, double R, double r, double bump, double phase) {
-  Mesh m;
-  m.V.resize(nu * nv, 3);
-  m.F.resize(2 * nu * nv, 3);
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const double a = 2.0 * std::numbers::pi * (i + phase) / nu, b = 2.0 * std::numbers::pi * (j + phase) / nv;
-      const double t = r + bump * std::sin(5.0 * a) * std::cos(3.0 * b);
-      m.V.row(i * nv + j) << (R + t * std::cos(b)) * std::cos(a), (R + t * std::cos(b)) * std::sin(a), t * std::sin(b);
-    }
-  int f = 0;
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const int a = i * nv + j, b = ((i + 1) % nu) * nv + j, c = ((i + 1) % nu) * nv + (j + 1) % nv,
-                d = i * nv + (j + 1) % nv;
-      m.F.row(f++) << a, b, c;
-      m.F.row(f++) << a, c, d;
-    }
-  return m;
-}
-
-// Generated cases: the cage is a torus of tube radius 0.5 (C = nu x nv vertices); the points are
-// the vertices of a bumpy torus of tube radius 0.3 +- 0.03 inside it, its grid offset from the
-// cage's. Checked to lie inside (winding number) at start-up.
+// Generated cases (bench_support.h): the points are the vertices of the bumpy torus inside the
+// cage. Checked to lie inside (winding number) at start-up.
 Model generated(int points, int cage_vertices) {
+  semcage::bench::GeneratedCase g = semcage::bench::generated_case(points, cage_vertices);
   Model m;
-  m.name = "points:" + std::to_string(points) + "/cage:" + std::to_string(cage_vertices);
-  const std::map<int, std::pair<int, int>> cage_grid = {{50, {10, 5}}, {200, {20, 10}}, {1000, {50, 20}}};
-  const std::map<int, std::pair<int, int>> mesh_grid = {{10000, {100, 100}}, {1000000, {1000, 1000}}};
-  const auto [cu, cv] = cage_grid.at(cage_vertices);
-  const auto [mu, mv] = mesh_grid.at(points);
-  m.cage = torus(cu, cv, 1.0, 0.5, 0.0, 0.0);
-  m.points = torus(mu, mv, 1.0, 0.3, 0.03, 0.37).V;
+  m.name = std::move(g.name);
+  m.cage = std::move(g.cage);
+  m.points = std::move(g.mesh.V);
   m.all_points = m.points.rows();
   m.ok = true;
   return m;
@@ -239,19 +213,11 @@ const Model& model(const std::string& name) {
     }
     return m;
   }
-  const bool sample = name == "critter";
-  const std::filesystem::path dir = sample ? SEMCAGE_SAMPLE_DIR : SEMCAGE_SEED_DIR;
-  const std::string ext = sample ? ".off" : ".obj";
-  const std::filesystem::path mesh_path = dir / (name + ext), cage_path = dir / (name + "_cage" + ext);
-  std::error_code ec;
-  if (!std::filesystem::exists(mesh_path, ec) || !std::filesystem::exists(cage_path, ec)) {
-    m.error = std::string(sample ? "sample data" : "seed data") + " not found at " + dir.string() + " (" +
-              mesh_path.filename().string() + ", " + cage_path.filename().string() + ")";
-    return m;
-  }
+  std::string mesh_path, cage_path;
+  if (!semcage::bench::model_paths(name, SEMCAGE_SAMPLE_DIR, SEMCAGE_SEED_DIR, mesh_path, cage_path, m.error)) return m;
   try {
-    const Mesh mesh = semcage::io::read_mesh(mesh_path.string());
-    m.cage = semcage::io::read_mesh(cage_path.string());
+    const Mesh mesh = semcage::io::read_mesh(mesh_path);
+    m.cage = semcage::io::read_mesh(cage_path);
     m.points = inside_rows(mesh.V, semcage::winding_numbers(mesh.V, m.cage));
     m.all_points = mesh.V.rows();
     m.ok = true;
@@ -331,10 +297,6 @@ struct GreenCase {
   Eigen::Index baseline_stride;  ///< the baseline runs on every k-th point, its time scaled by k
 };
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 void BM_Green(benchmark::State& state, const GreenCase& c) {
   const Model& m = model(c.model);
   if (!m.ok) {
@@ -362,7 +324,7 @@ void BM_Green(benchmark::State& state, const GreenCase& c) {
       benchmark::DoNotOptimize(r.psi.data());
       benchmark::ClobberMemory();
     }
-    base_s += seconds_since(t0) * base_scale;
+    base_s += semcage::bench::seconds_since(t0) * base_scale;
     t0 = std::chrono::steady_clock::now();
     {
       GreenCoordinates g = semcage::green_coordinates(m.points, m.cage, options);
@@ -370,15 +332,11 @@ void BM_Green(benchmark::State& state, const GreenCase& c) {
       benchmark::DoNotOptimize(g.psi.data());
       benchmark::ClobberMemory();
     }
-    const double t = seconds_since(t0);
+    const double t = semcage::bench::seconds_since(t0);
     fast_s += t;
     state.SetIterationTime(t);
   }
-  const double n = static_cast<double>(state.iterations());
-  state.counters["baseline_ms"] = 1e3 * base_s / n;
-  state.counters["fast_ms"] = 1e3 * fast_s / n;
-  state.counters["speedup"] = base_s / fast_s;
-  state.counters["evals_per_s"] = evaluations(m) * n / fast_s;
+  semcage::bench::report_speedup(state, base_s, fast_s, evaluations(m));
   state.counters["points"] = static_cast<double>(np);
   state.SetLabel(semcage::green_kernel_name(c.kernel == semcage::GreenKernel::automatic ? semcage::green_best_kernel()
                                                                                          : c.kernel));
@@ -386,20 +344,10 @@ void BM_Green(benchmark::State& state, const GreenCase& c) {
 
 void register_green(const std::string& family, const std::string& model_name, int iterations,
                     Eigen::Index baseline_stride, bool all_kernels) {
-  using semcage::GreenKernel;
-  std::vector<std::pair<GreenKernel, unsigned>> variants = {{GreenKernel::automatic, 1}, {GreenKernel::automatic, 2}};
-  if (all_kernels) {
-    for (GreenKernel k : {GreenKernel::avx2, GreenKernel::portable, GreenKernel::reference})
-      if (semcage::green_kernel_available(k) && k != semcage::green_best_kernel()) variants.emplace_back(k, 1);
-  }
-  for (const auto& [kernel, threads] : variants) {
-    const std::string name = family + "/" + model_name + "/kernel:" + semcage::green_kernel_name(kernel) +
-                             "/threads:" + std::to_string(threads);
-    benchmark::RegisterBenchmark(name.c_str(), BM_Green, GreenCase{model_name, kernel, threads, baseline_stride})
-        ->Unit(benchmark::kMillisecond)
-        ->UseManualTime()
-        ->Iterations(iterations);
-  }
+  semcage::bench::register_kernels(
+      family, model_name, iterations, baseline_stride, all_kernels, BM_Green,
+      semcage::bench::KernelApi<semcage::GreenKernel>{semcage::green_kernel_available, semcage::green_best_kernel,
+                                                      semcage::green_kernel_name});
 }
 
 void register_benchmarks(bool large) {

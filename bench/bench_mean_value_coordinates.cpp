@@ -60,6 +60,7 @@
 #include "core/mesh.h"
 #include "io/mesh_io.h"
 #include "io/weights_io.h"
+#include "bench_support.h"
 
 namespace {
 
@@ -164,40 +165,13 @@ struct Model {
   std::string error;
 };
 
-// A torus around the z axis: radius R to the tube's centre, tube radius r(a, b) at major angle a
-// and minor angle b; nu x nv vertices, 2 nu nv triangles facing outwards.
-Mesh torus(int nu, int nv, double R, double r, double bump, double phase) {
-  Mesh m;
-  m.V.resize(nu * nv, 3);
-  m.F.resize(2 * nu * nv, 3);
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const double a = 2.0 * std::numbers::pi * (i + phase) / nu, b = 2.0 * std::numbers::pi * (j + phase) / nv;
-      const double t = r + bump * std::sin(5.0 * a) * std::cos(3.0 * b);
-      m.V.row(i * nv + j) << (R + t * std::cos(b)) * std::cos(a), (R + t * std::cos(b)) * std::sin(a), t * std::sin(b);
-    }
-  int f = 0;
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const int a = i * nv + j, b = ((i + 1) % nu) * nv + j, c = ((i + 1) % nu) * nv + (j + 1) % nv,
-                d = i * nv + (j + 1) % nv;
-      m.F.row(f++) << a, b, c;
-      m.F.row(f++) << a, c, d;
-    }
-  return m;
-}
-
-// Generated cases: the cage is a torus of tube radius 0.5 (C = nu x nv vertices); the mesh a
-// bumpy torus of tube radius 0.3 +- 0.03 inside it, its grid offset from the cage's.
+// Generated cases: see bench_support.h.
 Model generated(int points, int cage_vertices) {
+  semcage::bench::GeneratedCase g = semcage::bench::generated_case(points, cage_vertices);
   Model m;
-  m.name = "points:" + std::to_string(points) + "/cage:" + std::to_string(cage_vertices);
-  const std::map<int, std::pair<int, int>> cage_grid = {{50, {10, 5}}, {200, {20, 10}}, {1000, {50, 20}}};
-  const std::map<int, std::pair<int, int>> mesh_grid = {{10000, {100, 100}}, {1000000, {1000, 1000}}};
-  const auto [cu, cv] = cage_grid.at(cage_vertices);
-  const auto [mu, mv] = mesh_grid.at(points);
-  m.cage = torus(cu, cv, 1.0, 0.5, 0.0, 0.0);
-  m.mesh = torus(mu, mv, 1.0, 0.3, 0.03, 0.37);
+  m.name = std::move(g.name);
+  m.cage = std::move(g.cage);
+  m.mesh = std::move(g.mesh);
   m.ok = true;
   return m;
 }
@@ -213,19 +187,11 @@ const Model& model(const std::string& name) {
     m = generated(points, cage);
     return m;
   }
-  const bool sample = name == "critter";
-  const std::filesystem::path dir = sample ? SEMCAGE_SAMPLE_DIR : SEMCAGE_SEED_DIR;
-  const std::string ext = sample ? ".off" : ".obj";
-  const std::filesystem::path mesh_path = dir / (name + ext), cage_path = dir / (name + "_cage" + ext);
-  std::error_code ec;
-  if (!std::filesystem::exists(mesh_path, ec) || !std::filesystem::exists(cage_path, ec)) {
-    m.error = std::string(sample ? "sample data" : "seed data") + " not found at " + dir.string() +
-              " (" + mesh_path.filename().string() + ", " + cage_path.filename().string() + ")";
-    return m;
-  }
+  std::string mesh_path, cage_path;
+  if (!semcage::bench::model_paths(name, SEMCAGE_SAMPLE_DIR, SEMCAGE_SEED_DIR, mesh_path, cage_path, m.error)) return m;
   try {
-    m.mesh = semcage::io::read_mesh(mesh_path.string());
-    m.cage = semcage::io::read_mesh(cage_path.string());
+    m.mesh = semcage::io::read_mesh(mesh_path);
+    m.cage = semcage::io::read_mesh(cage_path);
     m.ok = true;
   } catch (const std::exception& e) {
     m.error = e.what();
@@ -286,10 +252,6 @@ struct WeightsCase {
   Eigen::Index baseline_stride;  ///< the baseline runs on every k-th point, its time scaled by k
 };
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 void BM_Weights(benchmark::State& state, const WeightsCase& c) {
   const Model& m = model(c.model);
   if (!m.ok) {
@@ -316,42 +278,28 @@ void BM_Weights(benchmark::State& state, const WeightsCase& c) {
       benchmark::DoNotOptimize(r.W.data());
       benchmark::ClobberMemory();
     }
-    base_s += seconds_since(t0) * base_scale;
+    base_s += semcage::bench::seconds_since(t0) * base_scale;
     t0 = std::chrono::steady_clock::now();
     {
       Weights W = semcage::mean_value_coordinates(m.mesh.V, m.cage, options);
       benchmark::DoNotOptimize(W.data());
       benchmark::ClobberMemory();
     }
-    const double t = seconds_since(t0);
+    const double t = semcage::bench::seconds_since(t0);
     fast_s += t;
     state.SetIterationTime(t);
   }
-  const double n = static_cast<double>(state.iterations());
-  state.counters["baseline_ms"] = 1e3 * base_s / n;
-  state.counters["fast_ms"] = 1e3 * fast_s / n;
-  state.counters["speedup"] = base_s / fast_s;
-  state.counters["evals_per_s"] = evaluations(m) * n / fast_s;
+  semcage::bench::report_speedup(state, base_s, fast_s, evaluations(m));
   state.SetLabel(semcage::mvc_kernel_name(c.kernel == semcage::MvcKernel::automatic ? semcage::mvc_best_kernel()
                                                                                      : c.kernel));
 }
 
 void register_weights(const std::string& family, const std::string& model_name, int iterations,
                       Eigen::Index baseline_stride, bool all_kernels) {
-  using semcage::MvcKernel;
-  std::vector<std::pair<MvcKernel, unsigned>> variants = {{MvcKernel::automatic, 1}, {MvcKernel::automatic, 2}};
-  if (all_kernels) {
-    for (MvcKernel k : {MvcKernel::avx2, MvcKernel::portable, MvcKernel::reference})
-      if (semcage::mvc_kernel_available(k) && k != semcage::mvc_best_kernel()) variants.emplace_back(k, 1);
-  }
-  for (const auto& [kernel, threads] : variants) {
-    const std::string name = family + "/" + model_name + "/kernel:" + semcage::mvc_kernel_name(kernel) +
-                             "/threads:" + std::to_string(threads);
-    benchmark::RegisterBenchmark(name.c_str(), BM_Weights, WeightsCase{model_name, kernel, threads, baseline_stride})
-        ->Unit(benchmark::kMillisecond)
-        ->UseManualTime()
-        ->Iterations(iterations);
-  }
+  semcage::bench::register_kernels(
+      family, model_name, iterations, baseline_stride, all_kernels, BM_Weights,
+      semcage::bench::KernelApi<semcage::MvcKernel>{semcage::mvc_kernel_available, semcage::mvc_best_kernel,
+                                                    semcage::mvc_kernel_name});
 }
 
 void register_weights_benchmarks(bool large) {

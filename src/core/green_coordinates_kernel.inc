@@ -1,7 +1,7 @@
 // The blocked Green coordinates kernel (see green_coordinates.cpp for the closed form it evaluates).
-// Included by green_coordinates.cpp once per instruction set, inside a namespace that provides:
-// kLanes (points per block), the vector type Vd and its mask type Mask, SEMCAGE_GC_KERNEL (the
-// target attribute of the kernel) and SEMCAGE_GC_OP (that of its inline helpers), and the
+// Included by green_coordinates.cpp once per instruction set (through simd_lanes.h), inside a namespace that provides:
+// kLanes (points per block), the vector type Vd and its mask type Mask, SEMCAGE_SIMD_KERNEL (the
+// target attribute of the kernel) and SEMCAGE_SIMD_OP (that of its inline helpers), and the
 // operations
 //   set1 load store storeu            (load/store: 64-byte aligned; storeu: any address)
 //   add sub mul div sqrt vmin vmax vabs  (div and sqrt may be off by an ulp or two)
@@ -17,7 +17,7 @@
 // |s| <= 3 - 2 sqrt 2, where m1 - m2 is exact; 2 atanh(s) = 2s + s R(s^2) with the degree-7
 // minimax polynomial of fdlibm's log (error below 2^-58). The rounding of N + D costs an ulp of
 // the result, not of N / D: ample here, as L multiplies bounded factors.
-SEMCAGE_GC_OP Vd log_ratio(Vd sum, Vd den) {
+SEMCAGE_SIMD_OP Vd log_ratio(Vd sum, Vd den) {
   const Vd e1 = exponent(sum), e2 = exponent(den);
   Vd m1 = mantissa(sum);
   const Vd m2 = mantissa(den);
@@ -42,7 +42,7 @@ SEMCAGE_GC_OP Vd log_ratio(Vd sum, Vd den) {
 // for r = n / d and homogenised in (n^2, d^2), atan(n / d) = n (Q~ + n^2 P~) / (d Q~), so that
 // with the octant (B + S atan(r), B a multiple of pi/4, S = ±1) it costs one division. x and y
 // must be scaled so that max(|x|, |y|) is not far from 1 (d^10 is formed).
-SEMCAGE_GC_OP Vd twice_atan2(Vd y, Vd x) {
+SEMCAGE_SIMD_OP Vd twice_atan2(Vd y, Vd x) {
   const Vd ay = vabs(y), ax = vabs(x);
   const Vd num = vmin(ay, ax), den = vmax(ay, ax);
   const Mask big = gt(num, mul(set1(0.66), den));
@@ -69,7 +69,7 @@ SEMCAGE_GC_OP Vd twice_atan2(Vd y, Vd x) {
   return select(lt(y, set1(0.0)), sub(set1(0.0), theta), theta);
 }
 
-SEMCAGE_GC_KERNEL
+SEMCAGE_SIMD_KERNEL
 void compute_range(const Setup& s, KernelScratch& scratch, const MatrixX3d& P, GreenCoordinates& g, std::ptrdiff_t begin,
                    std::ptrdiff_t end) {
   constexpr int L = kLanes;

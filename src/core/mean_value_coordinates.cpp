@@ -45,17 +45,7 @@
 #include <vector>
 
 #include "core/parallel.h"
-
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-#include <immintrin.h>
-#define SEMCAGE_MVC_X86 1
-#else
-#define SEMCAGE_MVC_X86 0
-#endif
+#include "core/simd_lanes.h"
 
 namespace semcage {
 namespace {
@@ -456,184 +446,13 @@ void reference_lanes(const Setup& s, Scratch& scratch, const MatrixX3d& P, Weigh
 using RangeKernel = void (*)(const Setup&, Scratch&, const MatrixX3d&, Weights&, std::ptrdiff_t, std::ptrdiff_t,
                              Progress&);
 
-// The arctangent of Cephes (S. L. Moshier, atan.c, in the kernel's edge_terms): its rational
-// approximation on |r| <= 0.66, P(z) / Q(z) with z = r^2 and Q monic.
-constexpr double kAtanP[5] = {-8.750608600031904122785E-1, -1.615753718733365076637E1, -7.500855792314704667340E1,
-                              -1.228866684490136173410E2, -6.485021904942025371773E1};
-constexpr double kAtanQ[5] = {2.485846490142306297962E1, 1.650270098316988542046E2, 4.328810604912902668951E2,
-                              4.853903996359136964868E2, 1.945506571482613964425E2};
-constexpr double kPiO4 = 7.85398163397448309616E-1;
-constexpr double kPiO2 = 1.57079632679489661923E0;
-
 // ------------------------------------------------------------------------------------------------
-// The kernel, once per instruction set. Each namespace supplies the operations the kernel uses.
-
-namespace portable {
-constexpr int kLanes = 1;
-using Vd = double;
-using Mask = bool;
-#define SEMCAGE_MVC_OP inline
-#define SEMCAGE_MVC_KERNEL
-SEMCAGE_MVC_OP Vd set1(double a) { return a; }
-SEMCAGE_MVC_OP Vd load(const double* p) { return *p; }
-SEMCAGE_MVC_OP void store(double* p, Vd a) { *p = a; }
-SEMCAGE_MVC_OP void storeu(double* p, Vd a) { *p = a; }
-SEMCAGE_MVC_OP Vd add(Vd a, Vd b) { return a + b; }
-SEMCAGE_MVC_OP Vd sub(Vd a, Vd b) { return a - b; }
-SEMCAGE_MVC_OP Vd mul(Vd a, Vd b) { return a * b; }
-SEMCAGE_MVC_OP Vd div(Vd a, Vd b) { return a / b; }
-SEMCAGE_MVC_OP Vd fma(Vd a, Vd b, Vd c) { return a * b + c; }
-SEMCAGE_MVC_OP Vd fms(Vd a, Vd b, Vd c) { return a * b - c; }
-SEMCAGE_MVC_OP Vd sqrt(Vd a) { return std::sqrt(a); }
-SEMCAGE_MVC_OP Vd rsqrt(Vd a) { return 1.0 / std::sqrt(a); }
-SEMCAGE_MVC_OP Vd vmin(Vd a, Vd b) { return b < a ? b : a; }
-SEMCAGE_MVC_OP Vd vmax(Vd a, Vd b) { return b > a ? b : a; }
-SEMCAGE_MVC_OP Vd vabs(Vd a) { return std::abs(a); }
-SEMCAGE_MVC_OP Mask lt(Vd a, Vd b) { return a < b; }
-SEMCAGE_MVC_OP Mask gt(Vd a, Vd b) { return a > b; }
-SEMCAGE_MVC_OP Mask mand(Mask a, Mask b) { return a && b; }
-SEMCAGE_MVC_OP Vd select(Mask m, Vd a, Vd b) { return m ? a : b; }
-SEMCAGE_MVC_OP Vd masked_add(Vd acc, Mask m, Vd a) { return m ? acc + a : acc; }
-SEMCAGE_MVC_OP unsigned bits(Mask m) { return m ? 1u : 0u; }
-#include "core/mean_value_coordinates_kernel.inc"
-#undef SEMCAGE_MVC_OP
-#undef SEMCAGE_MVC_KERNEL
-}  // namespace portable
-
-#if SEMCAGE_MVC_X86
-namespace avx2 {
-constexpr int kLanes = 4;
-using Vd = __m256d;
-using Mask = __m256d;
-#define SEMCAGE_MVC_OP __attribute__((always_inline, target("avx2,fma"))) inline
-#define SEMCAGE_MVC_KERNEL __attribute__((target("avx2,fma")))
-SEMCAGE_MVC_OP Vd set1(double a) { return _mm256_set1_pd(a); }
-SEMCAGE_MVC_OP Vd load(const double* p) { return _mm256_load_pd(p); }
-SEMCAGE_MVC_OP void store(double* p, Vd a) { _mm256_store_pd(p, a); }
-SEMCAGE_MVC_OP void storeu(double* p, Vd a) { _mm256_storeu_pd(p, a); }
-SEMCAGE_MVC_OP Vd add(Vd a, Vd b) { return _mm256_add_pd(a, b); }
-SEMCAGE_MVC_OP Vd sub(Vd a, Vd b) { return _mm256_sub_pd(a, b); }
-SEMCAGE_MVC_OP Vd mul(Vd a, Vd b) { return _mm256_mul_pd(a, b); }
-SEMCAGE_MVC_OP Vd div(Vd a, Vd b) { return _mm256_div_pd(a, b); }
-SEMCAGE_MVC_OP Vd fma(Vd a, Vd b, Vd c) { return _mm256_fmadd_pd(a, b, c); }
-SEMCAGE_MVC_OP Vd fms(Vd a, Vd b, Vd c) { return _mm256_fmsub_pd(a, b, c); }
-SEMCAGE_MVC_OP Vd sqrt(Vd a) { return _mm256_sqrt_pd(a); }
-SEMCAGE_MVC_OP Vd rsqrt(Vd a) { return _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_sqrt_pd(a)); }
-SEMCAGE_MVC_OP Vd vmin(Vd a, Vd b) { return _mm256_min_pd(a, b); }
-SEMCAGE_MVC_OP Vd vmax(Vd a, Vd b) { return _mm256_max_pd(a, b); }
-SEMCAGE_MVC_OP Vd vabs(Vd a) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a); }
-SEMCAGE_MVC_OP Mask lt(Vd a, Vd b) { return _mm256_cmp_pd(a, b, _CMP_LT_OQ); }
-SEMCAGE_MVC_OP Mask gt(Vd a, Vd b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
-SEMCAGE_MVC_OP Mask mand(Mask a, Mask b) { return _mm256_and_pd(a, b); }
-SEMCAGE_MVC_OP Vd select(Mask m, Vd a, Vd b) { return _mm256_blendv_pd(b, a, m); }
-SEMCAGE_MVC_OP Vd masked_add(Vd acc, Mask m, Vd a) { return _mm256_add_pd(acc, _mm256_and_pd(m, a)); }
-SEMCAGE_MVC_OP unsigned bits(Mask m) { return static_cast<unsigned>(_mm256_movemask_pd(m)); }
-#include "core/mean_value_coordinates_kernel.inc"
-#undef SEMCAGE_MVC_OP
-#undef SEMCAGE_MVC_KERNEL
-}  // namespace avx2
-
-namespace avx512 {
-constexpr int kLanes = 8;
-using Vd = __m512d;
-using Mask = __mmask8;
-#define SEMCAGE_MVC_OP __attribute__((always_inline, target("avx512f"))) inline
-#define SEMCAGE_MVC_KERNEL __attribute__((target("avx512f")))
-SEMCAGE_MVC_OP Vd set1(double a) { return _mm512_set1_pd(a); }
-SEMCAGE_MVC_OP Vd load(const double* p) { return _mm512_load_pd(p); }
-SEMCAGE_MVC_OP void store(double* p, Vd a) { _mm512_store_pd(p, a); }
-SEMCAGE_MVC_OP void storeu(double* p, Vd a) { _mm512_storeu_pd(p, a); }
-SEMCAGE_MVC_OP Vd add(Vd a, Vd b) { return _mm512_add_pd(a, b); }
-SEMCAGE_MVC_OP Vd sub(Vd a, Vd b) { return _mm512_sub_pd(a, b); }
-SEMCAGE_MVC_OP Vd mul(Vd a, Vd b) { return _mm512_mul_pd(a, b); }
-SEMCAGE_MVC_OP Vd fma(Vd a, Vd b, Vd c) { return _mm512_fmadd_pd(a, b, c); }
-SEMCAGE_MVC_OP Vd fms(Vd a, Vd b, Vd c) { return _mm512_fmsub_pd(a, b, c); }
-SEMCAGE_MVC_OP Vd fnma(Vd a, Vd b, Vd c) { return _mm512_fnmadd_pd(a, b, c); }  // c - a*b
-// Division and square roots from the 14-bit estimates (vrcp14pd, vrsqrt14pd) and Newton steps on
-// the FMA units, which keep up with the rest of the kernel where vdivpd and vsqrtpd do not;
-// within an ulp or two of the correctly rounded result. Zero gives NaN (a flagged lane) in div
-// and rsqrt, and 0 in sqrt.
-SEMCAGE_MVC_OP Vd div(Vd a, Vd b) {
-  Vd r = _mm512_mask_rcp14_pd(b, 0xff, b);
-  r = fma(r, fnma(b, r, _mm512_set1_pd(1.0)), r);  // 28 bits
-  const Vd q = _mm512_mul_pd(a, r);
-  return fma(r, fnma(b, q, a), q);  // q + r (a - b q)
-}
-SEMCAGE_MVC_OP Vd rsqrt(Vd a) {
-  const Vd h = _mm512_mul_pd(_mm512_set1_pd(0.5), a), three_halves = _mm512_set1_pd(1.5);
-  Vd y = _mm512_mask_rsqrt14_pd(a, 0xff, a);
-  y = _mm512_mul_pd(y, fnma(_mm512_mul_pd(h, y), y, three_halves));  // 28 bits
-  return _mm512_mul_pd(y, fnma(_mm512_mul_pd(h, y), y, three_halves));
-}
-SEMCAGE_MVC_OP Vd sqrt(Vd a) {
-  Vd y = _mm512_mask_rsqrt14_pd(a, 0xff, a);
-  y = _mm512_mul_pd(y, fnma(_mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(0.5), a), y), y, _mm512_set1_pd(1.5)));
-  const Vd s = _mm512_mul_pd(a, y);
-  const Vd r = fma(_mm512_mul_pd(_mm512_set1_pd(0.5), y), fnma(s, s, a), s);  // s + (a - s^2) / (2 sqrt a)
-  return _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(a, _mm512_setzero_pd(), _CMP_GT_OQ), r);
-}
-// The _mask forms with an all-ones mask: GCC 12's plain forms start from _mm512_undefined_pd and
-// warn (-Wmaybe-uninitialized, GCC bug 105593); the code generated is the same.
-SEMCAGE_MVC_OP Vd vmin(Vd a, Vd b) { return _mm512_mask_min_pd(a, 0xff, a, b); }
-SEMCAGE_MVC_OP Vd vmax(Vd a, Vd b) { return _mm512_mask_max_pd(a, 0xff, a, b); }
-SEMCAGE_MVC_OP Vd vabs(Vd a) { return _mm512_abs_pd(a); }
-SEMCAGE_MVC_OP Mask lt(Vd a, Vd b) { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
-SEMCAGE_MVC_OP Mask gt(Vd a, Vd b) { return _mm512_cmp_pd_mask(a, b, _CMP_GT_OQ); }
-SEMCAGE_MVC_OP Mask mand(Mask a, Mask b) { return static_cast<Mask>(a & b); }
-SEMCAGE_MVC_OP Vd select(Mask m, Vd a, Vd b) { return _mm512_mask_blend_pd(m, b, a); }
-SEMCAGE_MVC_OP Vd masked_add(Vd acc, Mask m, Vd a) { return _mm512_mask_add_pd(acc, m, acc, a); }
-SEMCAGE_MVC_OP unsigned bits(Mask m) { return static_cast<unsigned>(m); }
-#include "core/mean_value_coordinates_kernel.inc"
-#undef SEMCAGE_MVC_OP
-#undef SEMCAGE_MVC_KERNEL
-}  // namespace avx512
-#endif
-
-bool cpu_has(MvcKernel kernel) {
-#if SEMCAGE_MVC_X86
-  switch (kernel) {
-    case MvcKernel::avx2:
-      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-    case MvcKernel::avx512:
-      return __builtin_cpu_supports("avx512f");
-    default:
-      return true;
-  }
-#else
-  return kernel != MvcKernel::avx2 && kernel != MvcKernel::avx512;
-#endif
-}
-
-struct KernelChoice {
-  RangeKernel run;
-  int lanes;
-};
-
-KernelChoice kernel_for(MvcKernel kernel) {
-#if SEMCAGE_MVC_X86
-  if (kernel == MvcKernel::avx512) return {avx512::compute_range, avx512::kLanes};
-  if (kernel == MvcKernel::avx2) return {avx2::compute_range, avx2::kLanes};
-#endif
-  return {portable::compute_range, portable::kLanes};
-}
-
-// Fresh memory is faulted in 4 KiB at a time; on the virtual machines semcage is benchmarked on
-// that costs about 4 ms per MiB, more than the kernels take to fill it (W is 8 GB for 1M points
-// and 1,000 cage vertices). Transparent huge pages, where the system offers them on request
-// (/sys/kernel/mm/transparent_hugepage/enabled = madvise), cut it about 30 times. Only advice:
-// without them, or on other systems, nothing changes.
-void advise_huge_pages(double* data, std::size_t n) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr std::uintptr_t huge = std::uintptr_t{2} << 20;
-  const std::size_t bytes = n * sizeof(double);
-  if (bytes < 4 * huge) return;
-  const auto begin = (reinterpret_cast<std::uintptr_t>(data) + huge - 1) & ~(huge - 1);
-  const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(huge - 1);
-  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-#else
-  (void)data, (void)n;
-#endif
-}
+// The kernel once per instruction set (namespaces portable, avx2, avx512, with Cephes' arctangent
+// constants, used in the kernel's edge_terms), cpu_has, kernel_for and advise_huge_pages: see
+// simd_lanes.h.
+#define SEMCAGE_SIMD_KERNEL_INC "core/mean_value_coordinates_kernel.inc"
+#include "core/simd_lanes.h"
+#undef SEMCAGE_SIMD_KERNEL_INC
 
 }  // namespace
 

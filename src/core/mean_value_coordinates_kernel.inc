@@ -1,7 +1,7 @@
 // The blocked mean value coordinates kernel (see mean_value_coordinates.cpp for the method).
-// Included by mean_value_coordinates.cpp once per instruction set, inside a namespace that
+// Included by mean_value_coordinates.cpp once per instruction set (through simd_lanes.h), inside a namespace that
 // provides: kLanes (points per block), the vector type Vd and its mask type Mask,
-// SEMCAGE_MVC_KERNEL (the target attribute of the kernel) and SEMCAGE_MVC_OP (that of its inline
+// SEMCAGE_SIMD_KERNEL (the target attribute of the kernel) and SEMCAGE_SIMD_OP (that of its inline
 // helpers), and the operations
 //   set1 load store storeu            (load/store: 64-byte aligned; storeu: any address)
 //   add sub mul div sqrt rsqrt vmin vmax vabs  (div, sqrt and rsqrt may be off by an ulp or two)
@@ -19,7 +19,7 @@
 // homogenised in (n^2, d^2), atan(r) = n (Q~ + n^2 P~) / (d Q~), so that together with the octant
 // (θ = B + S atan(r), B a multiple of pi/4, S = ±1) and the division by |C| the edge costs one
 // division: θ / |C| = (B d Q~ + S n (Q~ + n^2 P~)) / (d Q~ |C|).
-SEMCAGE_MVC_OP void edge_terms(const double* ua, const double* ub, double* out) {
+SEMCAGE_SIMD_OP void edge_terms(const double* ua, const double* ub, double* out) {
   constexpr int L = kLanes;
   const Vd ax = load(ua), ay = load(ua + L), az = load(ua + 2 * L);
   const Vd bx = load(ub), by = load(ub + L), bz = load(ub + 2 * L);
@@ -59,7 +59,7 @@ SEMCAGE_MVC_OP void edge_terms(const double* ua, const double* ub, double* out) 
   store(out + 4 * L, select(mand(negative, lt(sn, set1(kNearEdge))), set1(0.0), sn));
 }
 
-SEMCAGE_MVC_KERNEL
+SEMCAGE_SIMD_KERNEL
 void compute_range(const Setup& s, Scratch& scratch, const MatrixX3d& P, Weights& W, std::ptrdiff_t begin,
                    std::ptrdiff_t end, Progress& progress) {
   constexpr int L = kLanes;
