@@ -251,7 +251,9 @@ int cmd_demo(const std::string& sample_dir, const std::string& out_dir) {
   io::ProjectPaths paths{sample_dir + "/critter.off", sample_dir + "/critter_cage.off", sample_dir + "/critter.triant", ""};
   for (const auto* f : {&paths.mesh, &paths.cage, &paths.annotations})
     if (!std::filesystem::exists(*f)) throw InputError(*f, "bundled sample not found (use --sample-dir)");
-  const io::Project p = load({paths, 0});
+  Inputs in;
+  in.paths = paths;
+  const io::Project p = load(in);
   print_info(p);
   std::cout << "\n";
   cmd_parts(p, std::nullopt, std::nullopt, false);

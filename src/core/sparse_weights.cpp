@@ -1,5 +1,6 @@
 #include "core/sparse_weights.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -14,37 +15,60 @@ SparseWeights sparsify(const Weights& W, double epsilon, SparsifyReport* report,
   SparsifyReport r;
   r.epsilon = epsilon;
   r.total = static_cast<std::size_t>(n) * static_cast<std::size_t>(m);
-  // Two passes over W (column-major, so read row by row through a transposed block would be
-  // slower than counting per row in one sweep of each column).
-  std::vector<std::int64_t> count(static_cast<std::size_t>(n), 0);
-  Eigen::VectorXd sum_all = W.rowwise().sum(), sum_kept = Eigen::VectorXd::Zero(n), sum_abs = W.cwiseAbs().rowwise().sum();
-  for (Eigen::Index j = 0; j < m; ++j)
-    for (Eigen::Index i = 0; i < n; ++i)
-      if (std::abs(W(i, j)) >= epsilon) {
-        ++count[static_cast<std::size_t>(i)];
-        sum_kept[i] += W(i, j);
-      }
-  std::vector<bool> whole(static_cast<std::size_t>(n), false);
-  for (Eigen::Index i = 0; i < n; ++i)
-    if (std::abs(sum_kept[i]) < 1e-3 * sum_abs[i] || count[static_cast<std::size_t>(i)] == 0) {
-      whole[static_cast<std::size_t>(i)] = true;
-      count[static_cast<std::size_t>(i)] = m;
-      ++r.dense_rows;
-    }
+  // Row by row, through row-major copies of a few rows at a time (W is column-major), in two
+  // passes: the first decides each row (its scale, or kept whole) and counts what it keeps, so
+  // the compressed rows are allocated once at their size; the second fills them.
+  std::vector<double> scale(static_cast<std::size_t>(n), 1.0);
+  std::vector<char> whole(static_cast<std::size_t>(n), 0);
   SparseWeights S(n, m);
-  S.reserve(Eigen::Map<const Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>>(count.data(), n));
-  for (Eigen::Index j = 0; j < m; ++j)
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double w = W(i, j);
-      if (whole[static_cast<std::size_t>(i)]) {
-        if (w != 0.0) S.insert(i, j) = w;
-      } else if (std::abs(w) >= epsilon) {
-        S.insert(i, j) = w * (sum_all[i] / sum_kept[i]);
+  std::int64_t* starts = S.outerIndexPtr();
+  starts[0] = 0;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows;
+  constexpr Eigen::Index kRows = 256;
+  for (Eigen::Index b = 0; b < n; b += kRows) {
+    const Eigen::Index k = std::min(kRows, n - b);
+    rows = W.middleRows(b, k);
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const double* w = rows.row(i).data();
+      double sum_all = 0.0, sum_abs = 0.0, sum_kept = 0.0;
+      std::int64_t count = 0, nonzero = 0;
+      for (Eigen::Index j = 0; j < m; ++j) {
+        sum_all += w[j];
+        sum_abs += std::abs(w[j]);
+        nonzero += w[j] != 0.0;
+        if (std::abs(w[j]) >= epsilon) {
+          sum_kept += w[j];
+          ++count;
+        }
       }
+      // A row whose kept weights would sum to almost nothing is kept whole.
+      const bool keep_all = std::abs(sum_kept) < 1e-3 * sum_abs || count == 0;
+      if (keep_all) ++r.dense_rows;
+      else scale[static_cast<std::size_t>(b + i)] = sum_all / sum_kept;
+      whole[static_cast<std::size_t>(b + i)] = keep_all;
+      starts[b + i + 1] = starts[b + i] + (keep_all ? nonzero : count);
     }
-  S.makeCompressed();
+  }
+  S.resizeNonZeros(static_cast<Eigen::Index>(starts[n]));
+  std::int64_t* columns = S.innerIndexPtr();
+  double* values = S.valuePtr();
+  for (Eigen::Index b = 0; b < n; b += kRows) {
+    const Eigen::Index k = std::min(kRows, n - b);
+    rows = W.middleRows(b, k);
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const double* w = rows.row(i).data();
+      const double f = scale[static_cast<std::size_t>(b + i)];
+      const bool keep_all = whole[static_cast<std::size_t>(b + i)];
+      std::int64_t out = starts[b + i];
+      for (Eigen::Index j = 0; j < m; ++j)
+        if (keep_all ? w[j] != 0.0 : std::abs(w[j]) >= epsilon) {
+          columns[out] = j;
+          values[out++] = keep_all ? w[j] : w[j] * f;
+        }
+    }
+  }
   r.kept = static_cast<std::size_t>(S.nonZeros());
-  if (cage != nullptr && rest_vertices != nullptr) {
+  if (cage != nullptr && rest_vertices != nullptr && n > 0) {
     const MatrixX3d V = S * *cage;
     r.max_error = (V - *rest_vertices).rowwise().norm().maxCoeff();
     r.diagonal = bounding_box_diagonal(*rest_vertices);

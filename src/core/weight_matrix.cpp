@@ -25,33 +25,55 @@ std::optional<WeightStorage> parse_weight_storage(const std::string& name) {
   return std::nullopt;
 }
 
-WeightMatrix::WeightMatrix(SparseWeights W) : storage_(WeightStorage::Sparse), sparse_(std::move(W)) {
-  sparse_.makeCompressed();
+WeightMatrix::WeightMatrix() {
+  static const std::shared_ptr<const Data> empty = std::make_shared<const Data>();
+  d_ = empty;
+}
+
+WeightMatrix::WeightMatrix(Weights W) {
+  auto d = std::make_shared<Data>();
+  d->dbl = std::move(W);
+  d_ = std::move(d);
+}
+
+WeightMatrix::WeightMatrix(Eigen::MatrixXf W) {
+  auto d = std::make_shared<Data>();
+  d->storage = WeightStorage::Float;
+  d->flt = std::move(W);
+  d_ = std::move(d);
+}
+
+WeightMatrix::WeightMatrix(SparseWeights W) {
+  auto d = std::make_shared<Data>();
+  d->storage = WeightStorage::Sparse;
+  d->sp = std::move(W);
+  d->sp.makeCompressed();
+  d_ = std::move(d);
 }
 
 Eigen::Index WeightMatrix::rows() const {
-  switch (storage_) {
-    case WeightStorage::Float: return float_.rows();
-    case WeightStorage::Sparse: return sparse_.rows();
-    default: return double_.rows();
+  switch (d_->storage) {
+    case WeightStorage::Float: return d_->flt.rows();
+    case WeightStorage::Sparse: return d_->sp.rows();
+    default: return d_->dbl.rows();
   }
 }
 
 Eigen::Index WeightMatrix::cols() const {
-  switch (storage_) {
-    case WeightStorage::Float: return float_.cols();
-    case WeightStorage::Sparse: return sparse_.cols();
-    default: return double_.cols();
+  switch (d_->storage) {
+    case WeightStorage::Float: return d_->flt.cols();
+    case WeightStorage::Sparse: return d_->sp.cols();
+    default: return d_->dbl.cols();
   }
 }
 
 std::size_t WeightMatrix::stored() const {
-  if (storage_ == WeightStorage::Sparse) return static_cast<std::size_t>(sparse_.nonZeros());
+  if (d_->storage == WeightStorage::Sparse) return static_cast<std::size_t>(d_->sp.nonZeros());
   return static_cast<std::size_t>(rows()) * static_cast<std::size_t>(cols());
 }
 
 std::size_t WeightMatrix::bytes() const {
-  switch (storage_) {
+  switch (d_->storage) {
     case WeightStorage::Float: return stored() * sizeof(float);
     case WeightStorage::Sparse:
       return stored() * (sizeof(double) + sizeof(std::int64_t)) + static_cast<std::size_t>(rows() + 1) * sizeof(std::int64_t);
@@ -66,106 +88,106 @@ namespace {
 }  // namespace
 
 const Weights& WeightMatrix::as_double() const {
-  if (storage_ != WeightStorage::Double) wrong_storage("double", storage_);
-  return double_;
+  if (d_->storage != WeightStorage::Double) wrong_storage("double", d_->storage);
+  return d_->dbl;
 }
 const Eigen::MatrixXf& WeightMatrix::as_float() const {
-  if (storage_ != WeightStorage::Float) wrong_storage("float", storage_);
-  return float_;
+  if (d_->storage != WeightStorage::Float) wrong_storage("float", d_->storage);
+  return d_->flt;
 }
 const SparseWeights& WeightMatrix::as_sparse() const {
-  if (storage_ != WeightStorage::Sparse) wrong_storage("sparse", storage_);
-  return sparse_;
+  if (d_->storage != WeightStorage::Sparse) wrong_storage("sparse", d_->storage);
+  return d_->sp;
 }
 
 Weights WeightMatrix::to_dense() const {
-  switch (storage_) {
-    case WeightStorage::Float: return float_.cast<double>();
-    case WeightStorage::Sparse: return densify(sparse_);
-    default: return double_;
+  switch (d_->storage) {
+    case WeightStorage::Float: return d_->flt.cast<double>();
+    case WeightStorage::Sparse: return densify(d_->sp);
+    default: return d_->dbl;
   }
 }
 
 double WeightMatrix::operator()(Eigen::Index i, Eigen::Index j) const {
-  switch (storage_) {
-    case WeightStorage::Float: return float_(i, j);
-    case WeightStorage::Sparse: return sparse_.coeff(i, j);
-    default: return double_(i, j);
+  switch (d_->storage) {
+    case WeightStorage::Float: return d_->flt(i, j);
+    case WeightStorage::Sparse: return d_->sp.coeff(i, j);
+    default: return d_->dbl(i, j);
   }
 }
 
 Eigen::VectorXd WeightMatrix::col(Eigen::Index j) const {
-  switch (storage_) {
-    case WeightStorage::Float: return float_.col(j).cast<double>();
+  switch (d_->storage) {
+    case WeightStorage::Float: return d_->flt.col(j).cast<double>();
     case WeightStorage::Sparse: {
       Eigen::VectorXd c = Eigen::VectorXd::Zero(rows());
-      for (Eigen::Index i = 0; i < rows(); ++i) c(i) = sparse_.coeff(i, j);  // binary search per row
+      for (Eigen::Index i = 0; i < rows(); ++i) c(i) = d_->sp.coeff(i, j);  // binary search per row
       return c;
     }
-    default: return double_.col(j);
+    default: return d_->dbl.col(j);
   }
 }
 
 Eigen::RowVectorXd WeightMatrix::row(Eigen::Index i) const {
-  switch (storage_) {
-    case WeightStorage::Float: return float_.row(i).cast<double>();
+  switch (d_->storage) {
+    case WeightStorage::Float: return d_->flt.row(i).cast<double>();
     case WeightStorage::Sparse: {
       Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(cols());
-      for (SparseWeights::InnerIterator it(sparse_, i); it; ++it) r(it.col()) = it.value();
+      for (SparseWeights::InnerIterator it(d_->sp, i); it; ++it) r(it.col()) = it.value();
       return r;
     }
-    default: return double_.row(i);
+    default: return d_->dbl.row(i);
   }
 }
 
 Eigen::VectorXd WeightMatrix::row_sums() const {
-  switch (storage_) {
-    case WeightStorage::Float: return float_.cast<double>().rowwise().sum();
+  switch (d_->storage) {
+    case WeightStorage::Float: return d_->flt.cast<double>().rowwise().sum();
     case WeightStorage::Sparse: {
       Eigen::VectorXd s = Eigen::VectorXd::Zero(rows());
       for (Eigen::Index i = 0; i < rows(); ++i)
-        for (SparseWeights::InnerIterator it(sparse_, i); it; ++it) s(i) += it.value();
+        for (SparseWeights::InnerIterator it(d_->sp, i); it; ++it) s(i) += it.value();
       return s;
     }
-    default: return double_.rowwise().sum();
+    default: return d_->dbl.rowwise().sum();
   }
 }
 
 double WeightMatrix::min_coeff() const {
   if (empty()) return 0.0;
-  switch (storage_) {
-    case WeightStorage::Float: return float_.minCoeff();
+  switch (d_->storage) {
+    case WeightStorage::Float: return d_->flt.minCoeff();
     case WeightStorage::Sparse: {
       double m = stored() < static_cast<std::size_t>(rows() * cols()) ? 0.0 : std::numeric_limits<double>::infinity();
-      for (Eigen::Index k = 0; k < sparse_.nonZeros(); ++k) m = std::min(m, sparse_.valuePtr()[k]);
+      for (Eigen::Index k = 0; k < d_->sp.nonZeros(); ++k) m = std::min(m, d_->sp.valuePtr()[k]);
       return m;
     }
-    default: return double_.minCoeff();
+    default: return d_->dbl.minCoeff();
   }
 }
 
 double WeightMatrix::max_coeff() const {
   if (empty()) return 0.0;
-  switch (storage_) {
-    case WeightStorage::Float: return float_.maxCoeff();
+  switch (d_->storage) {
+    case WeightStorage::Float: return d_->flt.maxCoeff();
     case WeightStorage::Sparse: {
       double m = stored() < static_cast<std::size_t>(rows() * cols()) ? 0.0 : -std::numeric_limits<double>::infinity();
-      for (Eigen::Index k = 0; k < sparse_.nonZeros(); ++k) m = std::max(m, sparse_.valuePtr()[k]);
+      for (Eigen::Index k = 0; k < d_->sp.nonZeros(); ++k) m = std::max(m, d_->sp.valuePtr()[k]);
       return m;
     }
-    default: return double_.maxCoeff();
+    default: return d_->dbl.maxCoeff();
   }
 }
 
 Eigen::RowVectorXd WeightMatrix::column_max() const {
-  switch (storage_) {
-    case WeightStorage::Float: return float_.colwise().maxCoeff().cast<double>();
+  switch (d_->storage) {
+    case WeightStorage::Float: return d_->flt.colwise().maxCoeff().cast<double>();
     case WeightStorage::Sparse: {
       // A column with fewer entries than rows has an implicit 0 somewhere.
       Eigen::RowVectorXd m = Eigen::RowVectorXd::Constant(cols(), -std::numeric_limits<double>::infinity());
       std::vector<Eigen::Index> count(static_cast<std::size_t>(cols()), 0);
       for (Eigen::Index i = 0; i < rows(); ++i)
-        for (SparseWeights::InnerIterator it(sparse_, i); it; ++it) {
+        for (SparseWeights::InnerIterator it(d_->sp, i); it; ++it) {
           m(it.col()) = std::max(m(it.col()), it.value());
           ++count[static_cast<std::size_t>(it.col())];
         }
@@ -173,7 +195,7 @@ Eigen::RowVectorXd WeightMatrix::column_max() const {
         if (count[static_cast<std::size_t>(j)] < rows()) m(j) = std::max(m(j), 0.0);
       return m;
     }
-    default: return double_.colwise().maxCoeff();
+    default: return d_->dbl.colwise().maxCoeff();
   }
 }
 
@@ -186,25 +208,25 @@ MatrixX3d WeightMatrix::multiply(const MatrixX3d& C, unsigned threads) const {
       rows(),
       [&](std::ptrdiff_t b, std::ptrdiff_t e) {
         const Eigen::Index m = e - b;
-        switch (storage_) {
+        switch (d_->storage) {
           case WeightStorage::Float: {
             // In blocks of rows, widened to double: the products are summed as exactly as the
             // double matrix's (the weights themselves carry float rounding).
             constexpr Eigen::Index kBlock = 1024;
             for (Eigen::Index s = b; s < e; s += kBlock) {
               const Eigen::Index k = std::min<Eigen::Index>(kBlock, e - s);
-              V.middleRows(s, k).noalias() = float_.middleRows(s, k).cast<double>() * C;
+              V.middleRows(s, k).noalias() = d_->flt.middleRows(s, k).cast<double>() * C;
             }
             break;
           }
           case WeightStorage::Sparse:
             for (Eigen::Index i = b; i < e; ++i) {
               Eigen::RowVector3d v = Eigen::RowVector3d::Zero();
-              for (SparseWeights::InnerIterator it(sparse_, i); it; ++it) v += it.value() * C.row(it.col());
+              for (SparseWeights::InnerIterator it(d_->sp, i); it; ++it) v += it.value() * C.row(it.col());
               V.row(i) = v;
             }
             break;
-          default: V.middleRows(b, m).noalias() = double_.middleRows(b, m) * C;
+          default: V.middleRows(b, m).noalias() = d_->dbl.middleRows(b, m) * C;
         }
       },
       threads, 4096);
@@ -216,17 +238,17 @@ void WeightMatrix::selection_sums(const std::vector<int>& S, const std::vector<c
   const Eigen::Index m = P.rows();
   P.setZero();
   w.setZero(m);
-  switch (storage_) {
+  switch (d_->storage) {
     case WeightStorage::Float:
       for (const int j : S) {
-        const Eigen::VectorXd col = float_.col(j).segment(begin, m).cast<double>();
+        const Eigen::VectorXd col = d_->flt.col(j).segment(begin, m).cast<double>();
         P.noalias() += col * C.row(j);
         w += col;
       }
       break;
     case WeightStorage::Sparse:
       for (Eigen::Index k = 0; k < m; ++k)
-        for (SparseWeights::InnerIterator it(sparse_, begin + k); it; ++it)
+        for (SparseWeights::InnerIterator it(d_->sp, begin + k); it; ++it)
           if (in_selection[static_cast<std::size_t>(it.col())]) {
             P.row(k) += it.value() * C.row(it.col());
             w(k) += it.value();
@@ -234,7 +256,7 @@ void WeightMatrix::selection_sums(const std::vector<int>& S, const std::vector<c
       break;
     default:
       for (const int j : S) {
-        const auto col = double_.col(j).segment(begin, m);
+        const auto col = d_->dbl.col(j).segment(begin, m);
         P.noalias() += col * C.row(j);
         w += col;
       }
@@ -283,14 +305,7 @@ void WeightAssembler::append(const Weights& block, const MatrixX3d* cage, const 
     case WeightStorage::Float: float_.middleRows(next_, m) = block.cast<float>(); break;
     case WeightStorage::Sparse: {
       SparsifyReport r;
-      const SparseWeights S = sparsify(block, epsilon_, &r, cage, rest);
-      for (Eigen::Index i = 0; i < m; ++i) {
-        for (SparseWeights::InnerIterator it(S, i); it; ++it) {
-          columns_.push_back(it.col());
-          values_.push_back(it.value());
-        }
-        starts_.push_back(static_cast<std::int64_t>(values_.size()));
-      }
+      blocks_.push_back(sparsify(block, epsilon_, &r, cage, rest));
       report_.kept += r.kept;
       report_.total += r.total;
       report_.dense_rows += r.dense_rows;
@@ -309,14 +324,23 @@ WeightMatrix WeightAssembler::finish() {
     case WeightStorage::Double: return WeightMatrix(std::move(double_));
     case WeightStorage::Float: return WeightMatrix(std::move(float_));
     case WeightStorage::Sparse: {
+      // One allocation at the final size; each block is freed once copied (at most the blocks
+      // and the whole are held at once: twice the sparse matrix, briefly).
+      Eigen::Index nnz = 0;
+      for (const auto& b : blocks_) nnz += b.nonZeros();
       SparseWeights S(rows_, cols_);
-      S.resizeNonZeros(static_cast<Eigen::Index>(values_.size()));
-      std::copy(starts_.begin(), starts_.end(), S.outerIndexPtr());
-      std::copy(columns_.begin(), columns_.end(), S.innerIndexPtr());
-      std::copy(values_.begin(), values_.end(), S.valuePtr());
-      starts_ = {0};
-      columns_ = {};
-      values_ = {};
+      S.resizeNonZeros(nnz);
+      Eigen::Index row = 0, at = 0;
+      S.outerIndexPtr()[0] = 0;
+      for (auto& b : blocks_) {
+        for (Eigen::Index i = 0; i < b.rows(); ++i) S.outerIndexPtr()[row + i + 1] = at + b.outerIndexPtr()[i + 1];
+        std::copy(b.innerIndexPtr(), b.innerIndexPtr() + b.nonZeros(), S.innerIndexPtr() + at);
+        std::copy(b.valuePtr(), b.valuePtr() + b.nonZeros(), S.valuePtr() + at);
+        row += b.rows();
+        at += b.nonZeros();
+        b = SparseWeights();
+      }
+      blocks_.clear();
       return WeightMatrix(std::move(S));
     }
   }

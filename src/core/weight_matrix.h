@@ -7,6 +7,7 @@
 // session never needs the dense double matrix of a float or sparse one.
 
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,15 +26,16 @@ enum class WeightStorage { Double, Float, Sparse };
 const char* to_string(WeightStorage s);
 std::optional<WeightStorage> parse_weight_storage(const std::string& name);
 
+/// Immutable; copies share the matrix.
 class WeightMatrix {
 public:
-  WeightMatrix() = default;
+  WeightMatrix();
   /// Implicit, so that computed dense weights are stored as they are.
-  WeightMatrix(Weights W) : storage_(WeightStorage::Double), double_(std::move(W)) {}
-  explicit WeightMatrix(Eigen::MatrixXf W) : storage_(WeightStorage::Float), float_(std::move(W)) {}
+  WeightMatrix(Weights W);
+  explicit WeightMatrix(Eigen::MatrixXf W);
   explicit WeightMatrix(SparseWeights W);
 
-  WeightStorage storage() const { return storage_; }
+  WeightStorage storage() const { return d_->storage; }
   Eigen::Index rows() const;
   Eigen::Index cols() const;
   bool empty() const { return rows() == 0 || cols() == 0; }
@@ -68,10 +70,15 @@ public:
                       Eigen::Index begin, Eigen::MatrixX3d& P, Eigen::VectorXd& w) const;
 
 private:
-  WeightStorage storage_ = WeightStorage::Double;
-  Weights double_;
-  Eigen::MatrixXf float_;
-  SparseWeights sparse_;
+  // Weights never change once made, so copies share them: a session made from a project holds
+  // the project's matrix, not a second one.
+  struct Data {
+    WeightStorage storage = WeightStorage::Double;
+    Weights dbl;
+    Eigen::MatrixXf flt;
+    SparseWeights sp;
+  };
+  std::shared_ptr<const Data> d_;
 };
 
 /// Bytes `storage` needs for a #V x #C matrix (sparse: for `kept_share` of the entries).
@@ -105,9 +112,7 @@ private:
   double epsilon_;
   Weights double_;
   Eigen::MatrixXf float_;
-  std::vector<std::int64_t> starts_{0};
-  std::vector<std::int64_t> columns_;
-  std::vector<double> values_;
+  std::vector<SparseWeights> blocks_;  ///< sparse: each block's rows, joined by finish()
   SparsifyReport report_;
 };
 

@@ -129,7 +129,9 @@ TEST(WeightMatrix, BlockByBlockEqualsTheWholeConverted) {
     EXPECT_EQ(blocks.storage(), storage);
     EXPECT_EQ(blocks.stored(), whole.stored()) << to_string(storage);
     EXPECT_EQ(blocks.to_dense(), whole.to_dense()) << to_string(storage);
-    if (storage == WeightStorage::Sparse) EXPECT_EQ(a.report().kept, whole.stored());
+    if (storage == WeightStorage::Sparse) {
+      EXPECT_EQ(a.report().kept, whole.stored());
+    }
   }
   WeightAssembler short_of_rows(10, 10, WeightStorage::Float);
   short_of_rows.append(dense.topRows(4));
