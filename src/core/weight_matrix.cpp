@@ -43,10 +43,10 @@ WeightMatrix::WeightMatrix(Eigen::MatrixXf W) {
   d_ = std::move(d);
 }
 
-WeightMatrix::WeightMatrix(SparseWeights W) {
+WeightMatrix::WeightMatrix(SparseWeights&& W) {
   auto d = std::make_shared<Data>();
   d->storage = WeightStorage::Sparse;
-  d->sp = std::move(W);
+  d->sp.swap(W);
   d->sp.makeCompressed();
   d_ = std::move(d);
 }
@@ -305,7 +305,8 @@ void WeightAssembler::append(const Weights& block, const MatrixX3d* cage, const 
     case WeightStorage::Float: float_.middleRows(next_, m) = block.cast<float>(); break;
     case WeightStorage::Sparse: {
       SparsifyReport r;
-      blocks_.push_back(sparsify(block, epsilon_, &r, cage, rest));
+      SparseWeights S = sparsify(block, epsilon_, &r, cage, rest);
+      blocks_.emplace_back().swap(S);  // swapped in: SparseMatrix has no move constructor
       report_.kept += r.kept;
       report_.total += r.total;
       report_.dense_rows += r.dense_rows;
@@ -338,7 +339,7 @@ WeightMatrix WeightAssembler::finish() {
         std::copy(b.valuePtr(), b.valuePtr() + b.nonZeros(), S.valuePtr() + at);
         row += b.rows();
         at += b.nonZeros();
-        b = SparseWeights();
+        SparseWeights().swap(b);  // frees it (an assignment would keep its capacity)
       }
       blocks_.clear();
       return WeightMatrix(std::move(S));

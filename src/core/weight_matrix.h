@@ -7,6 +7,7 @@
 // session never needs the dense double matrix of a float or sparse one.
 
 #include <cstddef>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -33,7 +34,8 @@ public:
   /// Implicit, so that computed dense weights are stored as they are.
   WeightMatrix(Weights W);
   explicit WeightMatrix(Eigen::MatrixXf W);
-  explicit WeightMatrix(SparseWeights W);
+  /// Takes W's contents (Eigen 3.4's SparseMatrix has no move constructor: a move would copy).
+  explicit WeightMatrix(SparseWeights&& W);
 
   WeightStorage storage() const { return d_->storage; }
   Eigen::Index rows() const;
@@ -112,7 +114,7 @@ private:
   double epsilon_;
   Weights double_;
   Eigen::MatrixXf float_;
-  std::vector<SparseWeights> blocks_;  ///< sparse: each block's rows, joined by finish()
+  std::deque<SparseWeights> blocks_;  ///< sparse: each block's rows, joined by finish() (a deque: never copied on growth)
   SparsifyReport report_;
 };
 

@@ -103,7 +103,7 @@ TEST(WeightMatrix, EntriesNotStoredCountAsZero) {
   S.insert(0, 1) = -0.25;
   S.insert(1, 0) = 1.0;
   S.insert(2, 0) = 1.0;
-  const WeightMatrix W(S);
+  const WeightMatrix W(std::move(S));
   EXPECT_EQ(W.column_max()(1), 0.0);
   EXPECT_EQ(W.column_max()(0), 1.25);
   EXPECT_EQ(W.min_coeff(), -0.25);
