@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "core/memory.h"
 #include "core/parallel.h"
 
 namespace semcage {
@@ -274,6 +275,13 @@ double weight_bytes(WeightStorage storage, double rows, double cols, double kept
 WeightMatrix convert_weights(const WeightMatrix& W, WeightStorage storage, double epsilon, SparsifyReport* report,
                              const MatrixX3d* cage, const MatrixX3d* rest_vertices) {
   if (storage == W.storage() && storage != WeightStorage::Sparse) return W;
+  // Every conversion but from double goes through the dense doubles: refused before they are
+  // made when they would not fit.
+  if (W.storage() != WeightStorage::Double)
+    require_memory(weight_bytes(WeightStorage::Double, double(W.rows()), double(W.cols())),
+                   std::to_string(W.rows()) + " x " + std::to_string(W.cols()) + " dense doubles to convert " +
+                       to_string(W.storage()) + " weights to " + to_string(storage),
+                   "weights");
   switch (storage) {
     case WeightStorage::Double: return W.to_dense();
     case WeightStorage::Float:

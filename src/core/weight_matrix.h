@@ -88,7 +88,8 @@ double weight_bytes(WeightStorage storage, double rows, double cols, double kept
 
 /// W in another storage. To sparse: sparsify(W, epsilon) with its report (reproduction error
 /// when `cage` and `rest_vertices` are given); from sparse to dense: zeros where entries were
-/// dropped.
+/// dropped. From float or sparse storage the dense doubles are made on the way: throws
+/// InputError (file "weights") when they would not fit in memory.
 WeightMatrix convert_weights(const WeightMatrix& W, WeightStorage storage, double epsilon = 1e-3,
                              SparsifyReport* report = nullptr, const MatrixX3d* cage = nullptr,
                              const MatrixX3d* rest_vertices = nullptr);
