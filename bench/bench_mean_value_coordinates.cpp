@@ -398,7 +398,31 @@ void load_weights_benchmark(benchmark::State& state, bool binary) {
     semcage::io::WeightsData w = semcage::io::load_weights(path.string(), m.mesh, m.cage);
     benchmark::DoNotOptimize(w.W.as_double().data());
   }
-  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(std::filesystem::file_size(path)));
+  const auto bytes = static_cast<std::size_t>(std::filesystem::file_size(path));
+  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(bytes));
+  if (!binary) return;
+  // Against reading the same bytes into fresh memory, as any loader must (the file is in the page
+  // cache after the first run, so "disk speed" is the copy from it): the loader (map, check
+  // sizes and hashes, one copy into the matrix) next to the bare cost of the bytes.
+  double read_s = 1e300, load_s = 1e300;
+  for (int run = 0; run < 10; ++run) {
+    auto t0 = std::chrono::steady_clock::now();
+    std::unique_ptr<char[]> buffer(new char[bytes]);
+    std::FILE* f = std::fopen(path.string().c_str(), "rb");
+    const std::size_t got = f ? std::fread(buffer.get(), 1, bytes, f) : 0;
+    if (f) std::fclose(f);
+    benchmark::DoNotOptimize(buffer.get());
+    buffer.reset();
+    read_s = std::min(read_s, semcage::bench::seconds_since(t0));
+    if (got != bytes) state.SkipWithError("could not read the .scw back");
+    t0 = std::chrono::steady_clock::now();
+    semcage::io::WeightsData w = semcage::io::load_weights(path.string(), m.mesh, m.cage);
+    benchmark::DoNotOptimize(w.W.as_double().data());
+    load_s = std::min(load_s, semcage::bench::seconds_since(t0));
+  }
+  state.counters["read_ms"] = 1e3 * read_s;
+  state.counters["load_ms"] = 1e3 * load_s;
+  state.counters["x_read"] = load_s / read_s;
 }
 
 void BM_LoadWeights_scw_hand(benchmark::State& state) { load_weights_benchmark(state, true); }

@@ -56,6 +56,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/memory.h"
 #include "core/parallel.h"
 #include "core/simd_lanes.h"
 
@@ -300,7 +301,7 @@ constexpr double kLn2Lo = 1.90821492927058770002e-10;
 constexpr double kSqrt2 = 1.41421356237309504880;
 
 // The kernel once per instruction set (namespaces portable, avx2, avx512, with Cephes' arctangent
-// constants), cpu_has, kernel_for and advise_huge_pages: see simd_lanes.h.
+// constants), cpu_has and kernel_for: see simd_lanes.h.
 #define SEMCAGE_SIMD_KERNEL_INC "core/green_coordinates_kernel.inc"
 #include "core/simd_lanes.h"
 #undef SEMCAGE_SIMD_KERNEL_INC
@@ -403,8 +404,8 @@ GreenCoordinates green_coordinates(const MatrixX3d& P, const Mesh& cage, const G
   // The kernels write every entry: no zeroing pass, and huge pages asked for where large.
   g.phi.resize(np, nc);
   g.psi.resize(np, nf);
-  advise_huge_pages(g.phi.data(), static_cast<std::size_t>(g.phi.size()));
-  advise_huge_pages(g.psi.data(), static_cast<std::size_t>(g.psi.size()));
+  advise_huge_pages(g.phi.data(), static_cast<std::size_t>(g.phi.size()) * sizeof(double));
+  advise_huge_pages(g.psi.data(), static_cast<std::size_t>(g.psi.size()) * sizeof(double));
   const KernelChoice choice = kernel_for(kernel);
   // A thread only for at least 2^18 point-triangle pairs (about a millisecond in the kernels).
   const std::ptrdiff_t min_points = std::max<std::ptrdiff_t>(16, (std::ptrdiff_t{1} << 18) / nf);

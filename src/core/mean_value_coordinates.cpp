@@ -44,6 +44,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "core/memory.h"
 #include "core/parallel.h"
 #include "core/simd_lanes.h"
 
@@ -448,7 +449,7 @@ using RangeKernel = void (*)(const Setup&, Scratch&, const MatrixX3d&, Weights&,
 
 // ------------------------------------------------------------------------------------------------
 // The kernel once per instruction set (namespaces portable, avx2, avx512, with Cephes' arctangent
-// constants, used in the kernel's edge_terms), cpu_has, kernel_for and advise_huge_pages: see
+// constants, used in the kernel's edge_terms), cpu_has and kernel_for: see
 // simd_lanes.h.
 #define SEMCAGE_SIMD_KERNEL_INC "core/mean_value_coordinates_kernel.inc"
 #include "core/simd_lanes.h"
@@ -479,7 +480,7 @@ const char* mvc_kernel_name(MvcKernel kernel) {
 Weights mean_value_coordinates(const MatrixX3d& P, const Mesh& cage, const MvcOptions& options) {
   const Eigen::Index np = P.rows(), nc = cage.num_vertices();
   Weights W(np, nc);
-  advise_huge_pages(W.data(), static_cast<std::size_t>(W.size()));
+  advise_huge_pages(W.data(), static_cast<std::size_t>(W.size()) * sizeof(double));
   const double snap = options.epsilon * bounding_box_diagonal(cage.V);
   std::atomic<std::int64_t> done{0};
   const std::thread::id caller = std::this_thread::get_id();

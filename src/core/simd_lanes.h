@@ -11,7 +11,7 @@
 //      avx512, each with kLanes, the vector type Vd, its mask type Mask, the lane operations and
 //      the kernel .inc compiled there (SEMCAGE_SIMD_OP and SEMCAGE_SIMD_KERNEL are the target
 //      attributes of the kernel's inline helpers and of the kernel), and then cpu_has(kernel),
-//      KernelChoice, kernel_for(kernel) and advise_huge_pages for the file's kernel enum.
+//      KernelChoice and kernel_for(kernel) for the file's kernel enum (huge pages: core/memory.h).
 //
 // The operations (a superset of what each kernel uses; see the kernels' .inc for theirs):
 //   set1 load store storeu            (load/store: 64-byte aligned; storeu: any address)
@@ -31,10 +31,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
 
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
 #include <immintrin.h>
@@ -233,24 +229,6 @@ KernelChoice kernel_for(Kernel kernel) {
   (void)kernel;
 #endif
   return {portable::compute_range, portable::kLanes};
-}
-
-// Fresh memory is faulted in 4 KiB at a time; on the virtual machines semcage is benchmarked on
-// that costs about 4 ms per MiB, more than the kernels take to fill it (MVC's W is 8 GB for 1M
-// points and 1,000 cage vertices). Transparent huge pages, where the system offers them on
-// request (/sys/kernel/mm/transparent_hugepage/enabled = madvise), cut it about 30 times. Only
-// advice: without them, or on other systems, nothing changes.
-void advise_huge_pages(double* data, std::size_t n) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr std::uintptr_t huge = std::uintptr_t{2} << 20;
-  const std::size_t bytes = n * sizeof(double);
-  if (bytes < 4 * huge) return;
-  const auto begin = (reinterpret_cast<std::uintptr_t>(data) + huge - 1) & ~(huge - 1);
-  const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(huge - 1);
-  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-#else
-  (void)data, (void)n;
-#endif
 }
 
 #endif  // SEMCAGE_SIMD_KERNEL_INC

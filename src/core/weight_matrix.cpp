@@ -297,8 +297,14 @@ WeightMatrix convert_weights(const WeightMatrix& W, WeightStorage storage, doubl
 
 WeightAssembler::WeightAssembler(Eigen::Index rows, Eigen::Index cols, WeightStorage storage, double epsilon)
     : rows_(rows), cols_(cols), storage_(storage), epsilon_(epsilon) {
-  if (storage_ == WeightStorage::Double) double_.resize(rows, cols);
-  if (storage_ == WeightStorage::Float) float_.resize(rows, cols);
+  if (storage_ == WeightStorage::Double) {
+    double_.resize(rows, cols);
+    advise_huge_pages(double_.data(), static_cast<std::size_t>(double_.size()) * sizeof(double));
+  }
+  if (storage_ == WeightStorage::Float) {
+    float_.resize(rows, cols);
+    advise_huge_pages(float_.data(), static_cast<std::size_t>(float_.size()) * sizeof(float));
+  }
   report_.epsilon = epsilon;
 }
 

@@ -234,11 +234,13 @@ WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, c
                  dims + (single ? " dense float weights" : " dense weights"), name);
   if (single) {
     Eigen::MatrixXf W(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nc));
+    advise_huge_pages(W.data(), count * entry);
     std::memcpy(W.data(), r.take(count * entry, "the weights"), count * entry);
     if (!W.allFinite()) throw InputError(name, "weights contain NaN or Inf");
     out.W = WeightMatrix(std::move(W));
   } else {
     Weights W(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nc));
+    advise_huge_pages(W.data(), count * entry);
     std::memcpy(W.data(), r.take(count * entry, "the weights"), count * entry);
     if (!W.allFinite()) throw InputError(name, "weights contain NaN or Inf");
     out.W = std::move(W);
@@ -269,7 +271,7 @@ public:
     }
     size_ = static_cast<std::size_t>(st.st_size);
     if (size_ > 0) {
-      void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
+      void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
       if (p == MAP_FAILED) {
         ::close(fd);
         throw InputError(path, "cannot map file into memory");
