@@ -304,39 +304,25 @@ void BM_Green(benchmark::State& state, const GreenCase& c) {
     return;
   }
   const Eigen::Index np = m.points.rows();
-  MatrixX3d strided;
-  if (c.baseline_stride > 1) {
-    strided.resize((np + c.baseline_stride - 1) / c.baseline_stride, 3);
-    for (Eigen::Index i = 0; i < strided.rows(); ++i) strided.row(i) = m.points.row(i * c.baseline_stride);
-  }
+  const MatrixX3d strided = c.baseline_stride > 1 ? semcage::bench::every_kth(m.points, c.baseline_stride) : MatrixX3d();
   const MatrixX3d& base_P = c.baseline_stride > 1 ? strided : m.points;
   const double base_scale = static_cast<double>(np) / static_cast<double>(base_P.rows());
   const double epsilon = baseline_epsilon(m.cage);
   semcage::GreenOptions options;
   options.threads = c.threads;
   options.kernel = c.kernel;
-  double base_s = 0.0, fast_s = 0.0;
-  for (auto _ : state) {
-    auto t0 = std::chrono::steady_clock::now();
-    {
-      baseline::Result<double> r = baseline::green_coordinates<double>(base_P, m.cage, epsilon);
-      benchmark::DoNotOptimize(r.phi.data());
-      benchmark::DoNotOptimize(r.psi.data());
-      benchmark::ClobberMemory();
-    }
-    base_s += semcage::bench::seconds_since(t0) * base_scale;
-    t0 = std::chrono::steady_clock::now();
-    {
-      GreenCoordinates g = semcage::green_coordinates(m.points, m.cage, options);
-      benchmark::DoNotOptimize(g.phi.data());
-      benchmark::DoNotOptimize(g.psi.data());
-      benchmark::ClobberMemory();
-    }
-    const double t = semcage::bench::seconds_since(t0);
-    fast_s += t;
-    state.SetIterationTime(t);
-  }
-  semcage::bench::report_speedup(state, base_s, fast_s, evaluations(m));
+  semcage::bench::run_side_by_side(
+      state, base_scale, evaluations(m),
+      [&] {
+        baseline::Result<double> r = baseline::green_coordinates<double>(base_P, m.cage, epsilon);
+        benchmark::DoNotOptimize(r.phi.data());
+        benchmark::DoNotOptimize(r.psi.data());
+      },
+      [&] {
+        GreenCoordinates g = semcage::green_coordinates(m.points, m.cage, options);
+        benchmark::DoNotOptimize(g.phi.data());
+        benchmark::DoNotOptimize(g.psi.data());
+      });
   state.counters["points"] = static_cast<double>(np);
   state.SetLabel(semcage::green_kernel_name(c.kernel == semcage::GreenKernel::automatic ? semcage::green_best_kernel()
                                                                                          : c.kernel));

@@ -259,37 +259,23 @@ void BM_Weights(benchmark::State& state, const WeightsCase& c) {
     return;
   }
   const Eigen::Index np = m.mesh.num_vertices();
-  MatrixX3d baseline_points;
-  if (c.baseline_stride > 1) {
-    baseline_points.resize((np + c.baseline_stride - 1) / c.baseline_stride, 3);
-    for (Eigen::Index i = 0; i < baseline_points.rows(); ++i)
-      baseline_points.row(i) = m.mesh.V.row(i * c.baseline_stride);
-  }
+  const MatrixX3d baseline_points =
+      c.baseline_stride > 1 ? semcage::bench::every_kth(m.mesh.V, c.baseline_stride) : MatrixX3d();
   const MatrixX3d& base_P = c.baseline_stride > 1 ? baseline_points : m.mesh.V;
   const double base_scale = static_cast<double>(np) / static_cast<double>(base_P.rows());
   semcage::MvcOptions options;
   options.threads = c.threads;
   options.kernel = c.kernel;
-  double base_s = 0.0, fast_s = 0.0;
-  for (auto _ : state) {
-    auto t0 = std::chrono::steady_clock::now();
-    {
-      baseline::Result r = baseline::mean_value_coordinates(base_P, m.cage);
-      benchmark::DoNotOptimize(r.W.data());
-      benchmark::ClobberMemory();
-    }
-    base_s += semcage::bench::seconds_since(t0) * base_scale;
-    t0 = std::chrono::steady_clock::now();
-    {
-      Weights W = semcage::mean_value_coordinates(m.mesh.V, m.cage, options);
-      benchmark::DoNotOptimize(W.data());
-      benchmark::ClobberMemory();
-    }
-    const double t = semcage::bench::seconds_since(t0);
-    fast_s += t;
-    state.SetIterationTime(t);
-  }
-  semcage::bench::report_speedup(state, base_s, fast_s, evaluations(m));
+  semcage::bench::run_side_by_side(
+      state, base_scale, evaluations(m),
+      [&] {
+        baseline::Result r = baseline::mean_value_coordinates(base_P, m.cage);
+        benchmark::DoNotOptimize(r.W.data());
+      },
+      [&] {
+        Weights W = semcage::mean_value_coordinates(m.mesh.V, m.cage, options);
+        benchmark::DoNotOptimize(W.data());
+      });
   state.SetLabel(semcage::mvc_kernel_name(c.kernel == semcage::MvcKernel::automatic ? semcage::mvc_best_kernel()
                                                                                      : c.kernel));
 }

@@ -96,6 +96,35 @@ inline void report_speedup(benchmark::State& state, double base_s, double fast_s
   state.counters["evals_per_s"] = evaluations * n / fast_s;
 }
 
+// Every k-th row of P (k >= 1): the points a subsampled baseline runs on.
+inline MatrixX3d every_kth(const MatrixX3d& P, Eigen::Index k) {
+  MatrixX3d out((P.rows() + k - 1) / k, 3);
+  for (Eigen::Index i = 0; i < out.rows(); ++i) out.row(i) = P.row(i * k);
+  return out;
+}
+
+// The baseline and semcage side by side: each iteration runs baseline() (its time multiplied by
+// base_scale, for a subsampled baseline) then fast() (the iteration's time), each keeping what
+// it computed from being optimised away; then the counters of report_speedup.
+template <class Baseline, class Fast>
+void run_side_by_side(benchmark::State& state, double base_scale, double evaluations, Baseline&& baseline,
+                      Fast&& fast) {
+  double base_s = 0.0, fast_s = 0.0;
+  for (auto _ : state) {
+    auto t0 = std::chrono::steady_clock::now();
+    baseline();
+    benchmark::ClobberMemory();
+    base_s += seconds_since(t0) * base_scale;
+    t0 = std::chrono::steady_clock::now();
+    fast();
+    benchmark::ClobberMemory();
+    const double t = seconds_since(t0);
+    fast_s += t;
+    state.SetIterationTime(t);
+  }
+  report_speedup(state, base_s, fast_s, evaluations);
+}
+
 // Functions of one kind of coordinates' kernels (MvcKernel, GreenKernel).
 template <class Kernel>
 struct KernelApi {

@@ -15,6 +15,20 @@
 
 namespace semcage::test {
 
+/// Random weights (#n by #c) with rows summing to 1, as generalized barycentric coordinates do:
+/// each entry u^power for u uniform in [low, 1) (low < 0 gives negative weights, as MVC's in
+/// concave cages; power 3 makes most of them small, as far from their cage vertex), then each
+/// row divided by its sum.
+inline Eigen::MatrixXd random_weights(Eigen::Index n, Eigen::Index c, std::mt19937& rng, double low = -0.2,
+                                      int power = 1) {
+  std::uniform_real_distribution<double> u(low, 1.0);
+  Eigen::MatrixXd W(n, c);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < c; ++j) W(i, j) = std::pow(u(rng), power);
+  for (Eigen::Index i = 0; i < n; ++i) W.row(i) /= W.row(i).sum();
+  return W;
+}
+
 /// `xvfb-run` with a server number of this process's own: xvfb-run -a alone picks the first free
 /// number after 99, and two tests starting at once (ctest -j) can both pick the same one and one
 /// fails to open its display. Starting each process from a different number avoids the race.

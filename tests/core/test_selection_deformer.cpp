@@ -13,16 +13,6 @@
 namespace semcage {
 namespace {
 
-// Random weights with rows summing to 1, some negative as MVC's are.
-Weights random_weights(Eigen::Index n, Eigen::Index c, std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(-0.2, 1.0);
-  Weights W(n, c);
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index j = 0; j < c; ++j) W(i, j) = u(rng);
-  for (Eigen::Index i = 0; i < n; ++i) W.row(i) /= W.row(i).sum();
-  return W;
-}
-
 Eigen::Matrix3d random_affine(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
@@ -45,7 +35,7 @@ TEST(SelectionDeformer, EqualsTheFullProductToFloatRounding) {
   // 600000: two threads really split it.
   for (const Eigen::Index n : {Eigen::Index{5000}, Eigen::Index{5003}, Eigen::Index{13}, Eigen::Index{600000}}) {
     const Eigen::Index c = 60;
-    const Weights W = random_weights(n, c, rng);
+    const Weights W = test::random_weights(n, c, rng);
     MatrixX3d C = MatrixX3d::Random(c, 3) * 3.0;
     const MatrixX3d V = W * C;
     std::vector<int> S;
@@ -73,7 +63,7 @@ TEST(SelectionDeformer, EqualsTheFullProductToFloatRounding) {
 
 TEST(SelectionDeformer, PrepareAllMovesTheWholeModel) {
   std::mt19937 rng(3);
-  const Weights W = random_weights(300, 10, rng);
+  const Weights W = test::random_weights(300, 10, rng);
   const MatrixX3d C = MatrixX3d::Random(10, 3);
   const MatrixX3d V = W * C;
   SelectionDeformer d;

@@ -17,19 +17,6 @@
 namespace semcage {
 namespace {
 
-// Rows summing to 1, some weights negative and some tiny, as mean value coordinates are.
-Weights random_weights(Eigen::Index n, Eigen::Index c, std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(-0.1, 1.0);
-  Weights W(n, c);
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index j = 0; j < c; ++j) {
-      const double x = u(rng);
-      W(i, j) = x * x * x;
-    }
-  for (Eigen::Index i = 0; i < n; ++i) W.row(i) /= W.row(i).sum();
-  return W;
-}
-
 // Every operation of `W` against Eigen's on `dense`, to `tol` relative to the largest weight.
 void expect_same_operations(const WeightMatrix& W, const Weights& dense, double tol) {
   ASSERT_EQ(W.rows(), dense.rows());
@@ -68,7 +55,7 @@ void expect_same_operations(const WeightMatrix& W, const Weights& dense, double 
 
 TEST(WeightMatrix, EveryStorageAgreesWithItsDenseMatrix) {
   std::mt19937 rng(5);
-  const Weights dense = random_weights(400, 12, rng);
+  const Weights dense = test::random_weights(400, 12, rng, -0.1, 3);
   {
     SCOPED_TRACE("double");
     const WeightMatrix W(dense);
@@ -120,7 +107,7 @@ TEST(WeightMatrix, EntriesNotStoredCountAsZero) {
 
 TEST(WeightMatrix, BlockByBlockEqualsTheWholeConverted) {
   std::mt19937 rng(9);
-  const Weights dense = random_weights(1000, 10, rng);
+  const Weights dense = test::random_weights(1000, 10, rng, -0.1, 3);
   for (const WeightStorage storage : {WeightStorage::Double, WeightStorage::Float, WeightStorage::Sparse}) {
     WeightAssembler a(1000, 10, storage, 0.02);
     for (Eigen::Index b = 0; b < 1000; b += 300) a.append(dense.middleRows(b, std::min<Eigen::Index>(300, 1000 - b)));
