@@ -92,9 +92,11 @@ fsg_model_t* build_search_graph(ps_decoder_t* ps, cmd_ln_t* config, const Recogn
   }
   const int final_state = static_cast<int>(tree.size());
   const int garbage_state = final_state + 1;
+  const bool escape = !std::isnan(options.garbage_escape_penalty);
+  const int escape_state = escape ? garbage_state + 1 : -1;  // the loop's entry after a prefix
   logmath_t* lmath = ps_get_logmath(ps);
   const float lw = cmd_ln_float32_r(config, "-lw");
-  fsg_model_t* fsg = fsg_model_init(name.c_str(), lmath, lw, garbage_state + 1);
+  fsg_model_t* fsg = fsg_model_init(name.c_str(), lmath, lw, escape ? escape_state + 1 : garbage_state + 1);
   fsg->start_state = 0;
   fsg->final_state = final_state;
   auto logp = [&](double natural_log) {
@@ -117,6 +119,14 @@ fsg_model_t* build_search_graph(ps_decoder_t* ps, cmd_ln_t* config, const Recogn
     const int32 wid = fsg_model_word_add(fsg, w.c_str());
     fsg_model_trans_add(fsg, 0, garbage_state, entry + phone, wid);
     fsg_model_trans_add(fsg, garbage_state, garbage_state, phone, wid);
+    // At least one phone after a prefix, else "select part" + nothing would pass as
+    // "select part" + garbage only by the ending's cost.
+    if (escape) fsg_model_trans_add(fsg, escape_state, garbage_state, phone, wid);
+  }
+  if (escape) {
+    const int32 leave = logp(-options.garbage_escape_penalty - options.garbage_entry_penalty);
+    for (std::size_t s = 1; s < tree.size(); ++s)
+      if (!tree[s].ends) fsg_model_null_trans_add(fsg, static_cast<int32>(s), escape_state, leave);
   }
   fsg_model_null_trans_add(fsg, garbage_state, final_state, 0);
   // Silence may come before, between and after the words of a command; breath and noise only

@@ -57,6 +57,14 @@ struct RecognizerOptions {
   /// sentences the test suite does not use (docs/voice.md has the trade-off measured).
   double garbage_phone_penalty = 1.0;
   double garbage_entry_penalty = 0.0;
+  /// Extra natural-log cost (before the language weight) for leaving the command tree
+  /// part-way: after the first words of an unfinished command the rest of the utterance may be
+  /// explained by the phone loop instead, so "previously" is weighed as "previous" + a free
+  /// phone string against "previous level", the mismatch judged on the words that differ.
+  /// Never after a complete command (a trailing breath would take real commands). 8 was chosen
+  /// on the development set (docs/voice.md: 0 rejects most but costs a quarter of the
+  /// commands; 10 and above change nothing). NaN: the loop explains whole utterances only.
+  double garbage_escape_penalty = 8.0;
   /// The penalty for an utterance when the speech so far stands at least quiet_snr_db over the
   /// VAD's noise floor (the previous utterances' peak level against the floor; the first
   /// utterance of a stream gets garbage_phone_penalty). In quiet, commands keep their acoustic

@@ -161,6 +161,8 @@ Results measure(Rejection rejection, std::size_t voices = 0) {
   RecognizerOptions ropt;
   ropt.rejection = rejection;
   if (const char* p = env("SEMCAGE_VOICE_PENALTY")) ropt.garbage_phone_penalty = std::stod(p);
+  if (const char* e = env("SEMCAGE_VOICE_ESCAPE"))  // "off", or the cost of leaving a command part-way
+    ropt.garbage_escape_penalty = std::string(e) == "off" ? std::numeric_limits<double>::quiet_NaN() : std::stod(e);
   if (const char* q = env("SEMCAGE_VOICE_QUIET")) {  // "penalty snr_db" in quiet; "off": one penalty
     if (std::string(q) == "off") ropt.quiet_garbage_phone_penalty = std::numeric_limits<double>::quiet_NaN();
     else std::istringstream(q) >> ropt.quiet_garbage_phone_penalty >> ropt.quiet_snr_db;
@@ -320,7 +322,7 @@ void report_target(const char* what, double value, double target, bool higher_is
 }
 
 bool tuning() {
-  for (const char* v : {"SEMCAGE_VOICE_SET", "SEMCAGE_VOICE_PENALTY", "SEMCAGE_VOICE_QUIET", "SEMCAGE_VOICE_ARGS",
+  for (const char* v : {"SEMCAGE_VOICE_SET", "SEMCAGE_VOICE_PENALTY", "SEMCAGE_VOICE_ESCAPE", "SEMCAGE_VOICE_QUIET", "SEMCAGE_VOICE_ARGS",
                         "SEMCAGE_VOICE_FLOOR", "SEMCAGE_VOICE_DENOISE", "SEMCAGE_VOICE_VAD", "SEMCAGE_VOICE_NO_FILLER",
                         "SEMCAGE_VOICE_WHOLE"})
     if (env(v)) return true;

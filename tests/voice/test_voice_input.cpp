@@ -6,12 +6,14 @@
 
 #include <chrono>
 #include <fstream>
+#include <limits>
 #include <thread>
 
 #include "core/parts.h"
 #include "speech_corpus.h"
 #include "voice/recognizer.h"
 #include "voice/voice_input.h"
+#include "voice/wav.h"
 
 namespace semcage::voice {
 namespace {
@@ -169,6 +171,35 @@ TEST(VoiceInput, TheModelsPartNamesBecomeCommands) {
   ASSERT_EQ(messages.size(), 1u);
   EXPECT_NE(messages[0].find("Qxzzy"), std::string::npos) << messages[0];
   EXPECT_EQ(drain(voice), std::vector<std::string>{"select part \"Wrist\""});
+}
+
+// The phone loop may take over after the first words of an unfinished command: "level eleven"
+// is "level" + a free phone string, not "level one" with a poor last word. With the escape off
+// the same recording passes as a command, which is what shows the escape is doing the work.
+TEST(VoiceRecognizer, ACommandsFirstWordFollowedByOtherSpeechIsRejected) {
+  SEMCAGE_REQUIRE_SPEECH_TOOLS();
+  SEMCAGE_REQUIRE_MODEL();
+  test::TempDir dir;
+  const Pcm pcm = read_wav_16k(spoken_wav(dir, "level eleven"));
+  auto decode = [&](double escape) {
+    RecognizerOptions o;
+    o.garbage_escape_penalty = escape;
+    Recognizer rec(o);
+    rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
+    std::vector<Recognition> got;
+    rec.on_result = [&](const Recognition& r) { got.push_back(r); };
+    rec.feed(pcm.samples.data(), pcm.samples.size());
+    rec.flush();
+    return got;
+  };
+  const auto with = decode(RecognizerOptions{}.garbage_escape_penalty);
+  ASSERT_EQ(with.size(), 1u);
+  EXPECT_FALSE(with[0].accepted) << with[0].command_text;
+  EXPECT_EQ(with[0].phrase.rfind("level ph_", 0), 0u) << with[0].phrase;  // "level", then phones
+  const auto without = decode(std::numeric_limits<double>::quiet_NaN());
+  ASSERT_EQ(without.size(), 1u);
+  EXPECT_TRUE(without[0].accepted) << without[0].reason;
+  EXPECT_EQ(without[0].command_text, "level 1");
 }
 
 }  // namespace
