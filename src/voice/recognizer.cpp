@@ -6,7 +6,9 @@
 #include "voice/recognizer.h"
 
 #include <pocketsphinx.h>
+#include <sphinxbase/cmn.h>
 #include <sphinxbase/err.h>
+#include <sphinxbase/feat.h>
 #include <sphinxbase/fsg_model.h>
 
 #include <algorithm>
@@ -157,6 +159,19 @@ struct Recognizer::Impl {
   std::string search;                  ///< the one in use
   std::vector<std::string> searches;   ///< one per penalty: [0] the default, [1] the quiet one
   std::vector<double> penalties;
+  std::vector<mfcc_t> initial_cmn;     ///< the model's cepstral mean (feat.params' -cmninit)
+  bool cmn_cold = true;                ///< no utterance of this stream has set the mean yet
+  /// Back to the state ps_init leaves: the initial mean with no frames behind it, so that the
+  /// next utterance's mean replaces it whole (cmn_live_set would weigh it as 500 frames).
+  void reset_cmn() {
+    cmn_t* c = ps_get_feat(ps)->cmn_struct;
+    for (int32 i = 0; i < c->veclen && i < static_cast<int32>(initial_cmn.size()); ++i) {
+      c->cmn_mean[i] = initial_cmn[static_cast<std::size_t>(i)];
+      c->sum[i] = 0;
+    }
+    c->nframe = 0;
+    cmn_cold = true;
+  }
   ~Impl() {
     if (ps) ps_free(ps);
     if (config) cmd_ln_free_r(config);
@@ -216,6 +231,8 @@ Recognizer::Recognizer(RecognizerOptions options, std::shared_ptr<const Pronounc
   if (!impl_->config) throw VoiceError("PocketSphinx refused its arguments (see --decoder-arg values)");
   impl_->ps = ps_init(impl_->config);
   if (!impl_->ps) throw VoiceError("PocketSphinx could not load the acoustic model at '" + hmm.string() + "'");
+  const cmn_t* cmn = ps_get_feat(impl_->ps)->cmn_struct;
+  impl_->initial_cmn.assign(cmn->cmn_mean, cmn->cmn_mean + cmn->veclen);
   reset_stream();
 }
 
@@ -369,7 +386,7 @@ void Recognizer::decode(const std::int16_t* samples, std::size_t n) {
     }
     data = noisy_.data();
   }
-  if (options_.keep_audio || options_.whole_utterance) kept_.insert(kept_.end(), data, data + n);
+  kept_.insert(kept_.end(), data, data + n);
   if (!options_.whole_utterance) SEMCAGE_PS_CHECK(ps_process_raw(impl_->ps, data, n, FALSE, FALSE));
 }
 
@@ -377,6 +394,7 @@ void Recognizer::reset_stream() {
   noise_state_ = 2463534242u;
   if (in_utterance_) ps_end_utt(impl_->ps);
   in_utterance_ = false;
+  impl_->reset_cmn();
   vad_.reset();
   denoiser_.reset();
   heard_.clear();
@@ -421,6 +439,7 @@ int Recognizer::handle(std::vector<VadEvent>& events, double call_start_ms) {
       case VadEvent::Dropped:
         if (in_utterance_) ps_end_utt(ps);
         in_utterance_ = false;
+        if (impl_->cmn_cold) impl_->reset_cmn();  // a click must not become the stream's mean
         break;
       case VadEvent::End: {
         if (!in_utterance_) break;
@@ -448,13 +467,32 @@ Recognition Recognizer::finish(std::int64_t start, std::int64_t end) {
   ps_decoder_t* ps = impl_->ps;
   if (options_.whole_utterance && !kept_.empty())
     SEMCAGE_PS_CHECK(ps_process_raw(ps, kept_.data(), kept_.size(), FALSE, TRUE));
-  SEMCAGE_PS_CHECK(ps_end_utt(ps));
+  SEMCAGE_PS_CHECK(ps_end_utt(ps));  // the mean now includes this utterance
   in_utterance_ = false;
   Recognition r;
-  r.audio = std::move(kept_);
-  kept_.clear();
   r.start_sample = start;
   r.end_sample = end;
+  read_hypothesis(r);
+  if (impl_->cmn_cold && options_.first_utterance_second_pass && !options_.whole_utterance && !kept_.empty()) {
+    // Heard against the model's initial mean: again, against this utterance's own. The
+    // second ps_end_utt adds the same frames to the mean once more, which leaves it as it is.
+    SEMCAGE_PS_CHECK(ps_start_utt(ps));
+    SEMCAGE_PS_CHECK(ps_process_raw(ps, kept_.data(), kept_.size(), FALSE, TRUE));
+    SEMCAGE_PS_CHECK(ps_end_utt(ps));
+    r = Recognition{};
+    r.start_sample = start;
+    r.end_sample = end;
+    read_hypothesis(r);
+    r.second_pass = true;
+  }
+  impl_->cmn_cold = false;
+  if (options_.keep_audio) r.audio = std::move(kept_);
+  kept_.clear();
+  return r;
+}
+
+void Recognizer::read_hypothesis(Recognition& r) {
+  ps_decoder_t* ps = impl_->ps;
   int32 score = 0;
   const char* hyp = ps_get_hyp(ps, &score);
   r.score = score;
@@ -480,7 +518,6 @@ Recognition Recognizer::finish(std::int64_t start, std::int64_t end) {
   } else {
     r.reason = "not a complete command: '" + phrase + "'";
   }
-  return r;
 }
 
 Recognition Recognizer::recognize_utterance(const std::int16_t* samples, std::size_t n) {

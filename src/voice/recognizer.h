@@ -91,6 +91,9 @@ struct RecognizerOptions {
   /// Decode each utterance whole at its endpoint (batch cepstral mean normalisation) instead
   /// of while it is spoken: more latency.
   bool whole_utterance = false;
+  /// Decode a stream's first utterance again at its endpoint, against its own cepstral mean
+  /// (see Recognizer::feed). Off only to measure what it gains.
+  bool first_utterance_second_pass = true;
   /// Keep each utterance's samples in Recognition::audio (for --dump-utterances, tests).
   bool keep_audio = false;
   /// PocketSphinx's own log; empty silences it.
@@ -109,6 +112,9 @@ struct Recognition {
   double snr_db = 0.0;       ///< the speech-to-noise estimate that chose the penalty (NaN: none yet)
   double garbage_phone_penalty = 0.0;  ///< the penalty this utterance was decoded with
   std::vector<std::int16_t> audio;  ///< what the decoder was given, when keep_audio
+  /// The stream's first utterance: heard while it was spoken against the acoustic model's
+  /// initial cepstral mean, then decoded again against its own (see Recognizer::feed).
+  bool second_pass = false;
 };
 
 /// The default model directory: $SEMCAGE_POCKETSPHINX_MODELDIR, else the one found at build time.
@@ -135,12 +141,19 @@ public:
 
   /// Feeds samples (16 kHz mono); every utterance they complete is reported to `on_result`
   /// and, when accepted and a queue is attached, pushed there. Returns how many were completed.
+  ///
+  /// The decoder normalises each utterance by the cepstral mean of the utterances before it
+  /// (it decodes while the user speaks, before the utterance's own mean is known). The first
+  /// utterance of a stream has none before it and would be heard against the model's training
+  /// mean -- measured: lone commands in a fresh stream were rejected for 16 of 24 espeak-ng
+  /// voices and speeds ("undo" 23 of 24). So that one is decoded a second time, at its
+  /// endpoint, against its own mean (Recognition::second_pass); the ones after it are not.
   int feed(const std::int16_t* samples, std::size_t n);
   /// Ends the utterance now (the end of a file, a push-to-talk key released): one still open is
   /// decoded at once. More audio may follow.
   int flush();
-  /// Starts a new stream: sample positions count from 0 again, the noise floor is relearnt,
-  /// an utterance in progress is abandoned.
+  /// Starts a new stream: sample positions count from 0 again, the noise floor and the
+  /// cepstral mean are relearnt, an utterance in progress is abandoned.
   void reset_stream();
 
   std::function<void(const Recognition&)> on_result;
@@ -159,6 +172,7 @@ private:
   struct Impl;
   int handle(std::vector<VadEvent>& events, double call_start_ms);
   Recognition finish(std::int64_t start, std::int64_t end);
+  void read_hypothesis(Recognition& r);
 
   RecognizerOptions options_;
   std::shared_ptr<const PronouncingDictionary> dictionary_;
@@ -170,7 +184,7 @@ private:
   bool in_utterance_ = false;
   std::uint32_t noise_state_ = 2463534242u;  ///< xorshift32, reset with the stream
   std::vector<std::int16_t> noisy_;          ///< scratch: samples with the noise floor added
-  std::vector<std::int16_t> kept_;           ///< the open utterance's samples, when keep_audio
+  std::vector<std::int16_t> kept_;           ///< the open utterance's samples, as decoded
   // What the decoder hears: the stream, denoised (or as it is), kept from a little before the
   // VAD's preroll so that an utterance's samples can be taken from it by stream position. The
   // VAD measures the input itself: on the denoiser's output, whose residual noise fluctuates,

@@ -211,8 +211,8 @@ Results measure(Rejection rejection, std::size_t voices = 0) {
   for (std::size_t v = 0; v < set.voices.size(); ++v)
     for (const double snr : {std::numeric_limits<double>::infinity(), 6.0}) jobs.push_back({v, snr});
   std::mutex mutex;
-  // Jobs are dealt out statically (worker k takes jobs k, k+2, ...): the decoder's running
-  // cepstral mean carries from one stream to the next, so a fixed order keeps runs identical.
+  // Jobs are dealt out statically (worker k takes jobs k, k+2, ...); each stream starts the
+  // recogniser afresh (reset_stream: noise floor and cepstral mean), so runs are identical.
   const bool two = !env("SEMCAGE_VOICE_THREADS") || std::string(env("SEMCAGE_VOICE_THREADS")) != "1";
   auto worker = [&](std::unique_ptr<Recognizer> rec, std::size_t first) {
     rec->set_grammar(grammar);
@@ -394,6 +394,65 @@ TEST(VoiceAccuracy, GeneratedSpeechAccuracyRejectionAndLatency) {
   EXPECT_GE(r.rate(false, -1, 1), 0.83);
   EXPECT_GE(r.rate(false), 0.62);
   EXPECT_LE(p95, 50.0);
+}
+
+// The first command after the recogniser starts (or after reset_stream), when no utterance
+// before it has set the cepstral mean: each command of the set, clean, as the only utterance of
+// a fresh stream, with the second pass and without it (the same clips, the same run).
+TEST(VoiceAccuracy, TheFirstCommandOfAStreamIsRecognised) {
+  if (kSanitized) GTEST_SKIP() << "accuracy is not measured under the sanitizers";
+  if (!test::have_program("espeak-ng") || !test::have_program("sox"))
+    GTEST_SKIP() << "espeak-ng and sox are needed to make test speech (apt-get install espeak-ng sox)";
+  RecognizerOptions with, without;
+  without.first_utterance_second_pass = false;
+  std::unique_ptr<Recognizer> a, b;
+  try {
+    a = std::make_unique<Recognizer>(with);
+    b = std::make_unique<Recognizer>(without, a->shared_dictionary());
+  } catch (const VoiceError& e) {
+    GTEST_SKIP() << e.what();
+  }
+  const Set set = env("SEMCAGE_VOICE_SET") && std::string(env("SEMCAGE_VOICE_SET")) == "dev" ? dev_set() : test_set();
+  const PartHierarchy parts = hand_parts();
+  const Grammar grammar = build_grammar(a->dictionary(), &parts);
+  test::TempDir dir;
+  const char* cache = env("SEMCAGE_VOICE_CACHE");
+  if (cache) std::filesystem::create_directories(cache);
+  const auto clips = test::synthesize(set.voices, set.in_grammar, cache ? std::string(cache) : dir.path());
+  // Recognised: exactly one accepted command, the expected one.
+  auto rate = [&](Recognizer& rec, int* second_passes) {
+    rec.set_grammar(grammar);
+    int ok = 0, n = 0;
+    for (std::size_t v = 0; v < set.voices.size(); ++v)
+      for (std::size_t t = 0; t < set.in_grammar.size(); ++t) {
+        const auto stream = test::make_stream({&clips[v][t]}, 0.5, std::numeric_limits<double>::infinity(), 0);
+        std::vector<Recognition> got;
+        rec.reset_stream();
+        rec.on_result = [&](const Recognition& r) { got.push_back(r); };
+        for (std::size_t i = 0; i < stream.pcm.samples.size(); i += 320)
+          rec.feed(stream.pcm.samples.data() + i, std::min<std::size_t>(320, stream.pcm.samples.size() - i));
+        rec.flush();
+        ++n;
+        ok += got.size() == 1 && got[0].accepted && got[0].command_text == command_text(grammar, set.in_grammar[t]);
+        if (second_passes) *second_passes += !got.empty() && got[0].second_pass;
+      }
+    return double(ok) / n;
+  };
+  int second_passes = 0;
+  double without_rate = 0.0;
+  std::thread other([&] { without_rate = rate(*b, nullptr); });
+  const double with_rate = rate(*a, &second_passes);
+  other.join();
+  const std::size_t n = set.voices.size() * set.in_grammar.size();
+  std::printf("[ first command of a stream ] %zu clean commands, each alone in a fresh stream: recognised %.1f %% "
+              "with the second pass, %.1f %% without\n",
+              n, 100 * with_rate, 100 * without_rate);
+  EXPECT_EQ(second_passes, static_cast<int>(n)) << "every first utterance is decoded twice";
+  if (tuning()) return;
+  // Regression floors under this build's test-set figures (docs/voice.md: 93.9 % with the
+  // second pass, 85.6 % without).
+  EXPECT_GE(with_rate, 0.90);
+  EXPECT_GE(with_rate - without_rate, 0.04);
 }
 
 // The observation, measured: a plain grammar turns unrelated speech into commands. Two
