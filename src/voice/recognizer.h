@@ -8,8 +8,9 @@
 // Markov model based keyword recognition system", ICASSP 1990; J. G. Wilpon et al.,
 // "Automatic recognition of keywords in unconstrained speech using hidden Markov models",
 // IEEE TASSP 38(11), 1990). Every utterance is explained either as one complete command or as
-// a free phone sequence; the loop pays `garbage_phone_penalty` per phone, so a command wins
-// only when its words fit the sound better than any phone string does by that margin. This is
+// a free phone sequence (or the first words of an unfinished command followed by one); the
+// loop pays `garbage_phone_penalty` per phone, so a command wins only when its words fit the
+// sound better than any phone string does by that margin. This is
 // the likelihood-ratio test of utterance verification (Jiang, "Confidence measures for speech
 // recognition: a survey", Speech Communication 45, 2005, §3) computed inside one search pass,
 // so it costs no second decode after the endpoint. The penalty follows the speech-to-noise ratio
