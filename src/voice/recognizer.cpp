@@ -20,6 +20,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <unordered_set>
 
 #include "core/error.h"
 
@@ -159,6 +160,9 @@ struct Recognizer::Impl {
   std::string search;                  ///< the one in use
   std::vector<std::string> searches;   ///< one per penalty: [0] the default, [1] the quiet one
   std::vector<double> penalties;
+  /// The phrases no other phrase extends, as the decoder spells them: the endpoint may end
+  /// an utterance early on these.
+  std::unordered_set<std::string> final_phrases;
   std::vector<mfcc_t> initial_cmn;     ///< the model's cepstral mean (feat.params' -cmninit)
   bool cmn_cold = true;                ///< no utterance of this stream has set the mean yet
   /// Back to the state ps_init leaves: the initial mean with no frames behind it, so that the
@@ -305,6 +309,17 @@ void Recognizer::set_grammar(const Grammar& grammar) {
     }
     names.push_back(name);
   }
+  std::unordered_set<std::string> whole, begun;  // phrases; the word sequences that begin a longer one
+  for (const auto& p : grammar.phrases) {
+    std::string text;
+    for (std::size_t k = 0; k < p.words.size(); ++k) {
+      text += (k ? " " : "") + p.words[k];
+      (k + 1 == p.words.size() ? whole : begun).insert(text);
+    }
+  }
+  impl_->final_phrases.clear();
+  for (const auto& t : whole)
+    if (!begun.count(t)) impl_->final_phrases.insert(t);
   SEMCAGE_PS_CHECK(ps_set_search(ps, names[0].c_str()));
   for (const auto& old : impl_->searches) ps_unset_search(ps, old.c_str());
   impl_->searches = names;
@@ -324,7 +339,22 @@ int Recognizer::feed(const std::int16_t* samples, std::size_t n) {
   vad_.process(samples, n, events);
   hear(samples, n);
   fed_ += static_cast<std::int64_t>(n);
-  return handle(events, t0);
+  const int completed = handle(events, t0);
+  steer_endpoint();
+  return completed;
+}
+
+void Recognizer::steer_endpoint() {
+  if (!in_utterance_ || options_.whole_utterance || options_.complete_hangover_frames <= 0) return;
+  // Under noise (or before the stream's level is known), and while the user speaks: the VAD's
+  // own hangover. In a pause: the short one if the best path so far is a final command.
+  if (!(snr_db_ >= options_.quiet_snr_db) || vad_.quiet_frames() == 0) {
+    vad_.set_hangover(0);
+    return;
+  }
+  int32 score = 0;
+  const char* hyp = ps_get_hyp(impl_->ps, &score);  // garbage phones are in no phrase
+  vad_.set_hangover(hyp && impl_->final_phrases.count(hyp) ? options_.complete_hangover_frames : 0);
 }
 
 int Recognizer::flush() {

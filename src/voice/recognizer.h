@@ -74,6 +74,13 @@ struct RecognizerOptions {
   /// speech at 96 % recognised, against 63 % at 1.0 (docs/voice.md). NaN: one penalty always.
   double quiet_garbage_phone_penalty = 0.5;
   double quiet_snr_db = 25.0;
+  /// The grammar-aware endpoint: while the VAD hears quiet, the best path so far is looked at,
+  /// and when it is a whole command that no other command extends ("hide cage", "level five";
+  /// not "select", which "select part ..." extends) the utterance ends after this many quiet
+  /// frames (10 ms each) instead of the VAD's 300 ms. In quiet only (the speech at least
+  /// quiet_snr_db over the floor): under noise the weak end of a word sinks under the VAD's
+  /// threshold with the pause, and "saves" ended as "save". 0: the VAD's hangover always.
+  int complete_hangover_frames = 12;
   /// A breath/noise filler may come before and after a command (never inside the garbage loop).
   bool edge_noise_filler = true;
   VadOptions vad;
@@ -174,6 +181,7 @@ private:
   int handle(std::vector<VadEvent>& events, double call_start_ms);
   Recognition finish(std::int64_t start, std::int64_t end);
   void read_hypothesis(Recognition& r);
+  void steer_endpoint();
 
   RecognizerOptions options_;
   std::shared_ptr<const PronouncingDictionary> dictionary_;

@@ -57,7 +57,7 @@ void VoiceActivityDetector::reset() {
   recent_loud_.clear();
   smooth_db_ = floor_db_ = last_db_ = -200.0;
   position_ = speech_start_ = last_loud_end_ = 0;
-  quiet_run_ = speech_frames_ = loud_frames_ = 0;
+  quiet_run_ = speech_frames_ = loud_frames_ = hangover_override_ = 0;
   std::fill(std::begin(hp_), std::end(hp_), 0.0);
   std::fill(std::begin(lp_), std::end(lp_), 0.0);
 }
@@ -142,8 +142,9 @@ void VoiceActivityDetector::frame(const std::int16_t* f, std::vector<VadEvent>& 
     last_loud_end_ = position_;
     if (e > floor_db_ + options_.onset_db) ++loud_frames_;
   }
-  const int hangover =
-      peak_db_ - floor_db_ < options_.noisy_snr_db ? options_.noisy_hangover_frames : options_.hangover_frames;
+  const int hangover = hangover_override_ > 0                       ? hangover_override_
+                       : peak_db_ - floor_db_ < options_.noisy_snr_db ? options_.noisy_hangover_frames
+                                                                      : options_.hangover_frames;
   if (quiet_run_ >= hangover || speech_frames_ >= options_.max_speech_frames)
     close(events);
 }
@@ -156,7 +157,7 @@ void VoiceActivityDetector::close(std::vector<VadEvent>& events) {
   ev.peak_db = peak_db_;
   events.push_back(std::move(ev));
   state_ = State::Silence;
-  quiet_run_ = speech_frames_ = loud_frames_ = 0;
+  quiet_run_ = speech_frames_ = loud_frames_ = hangover_override_ = 0;
 }
 
 void VoiceActivityDetector::flush(std::vector<VadEvent>& events) {

@@ -60,6 +60,12 @@ public:
   bool in_speech() const { return state_ == State::Speech; }
   double noise_floor_db() const { return floor_db_; }
   double last_frame_db() const { return last_db_; }  ///< the input level meter
+  /// Quiet frames since the open utterance's last loud one (0 while loud, or outside speech).
+  int quiet_frames() const { return state_ == State::Speech ? quiet_run_ : 0; }
+  /// The open utterance closes after this many quiet frames instead of the hangover its level
+  /// gives (the recogniser's grammar-aware endpoint); 0 gives the default back. Each utterance
+  /// starts with the default.
+  void set_hangover(int frames) { hangover_override_ = frames; }
   const VadOptions& options() const { return options_; }
 
 private:
@@ -81,6 +87,7 @@ private:
   std::int64_t position_ = 0;           ///< stream samples consumed, frame-aligned
   std::int64_t speech_start_ = 0, last_loud_end_ = 0;
   int quiet_run_ = 0, speech_frames_ = 0, loud_frames_ = 0;
+  int hangover_override_ = 0;
   // Band-pass state: a 2nd-order high-pass at 200 Hz and low-pass at 3500 Hz (RBJ biquads).
   double hp_[4] = {0, 0, 0, 0}, lp_[4] = {0, 0, 0, 0};
   double hb_[5], lb_[5];

@@ -168,6 +168,8 @@ Results measure(Rejection rejection, std::size_t voices = 0) {
     else std::istringstream(q) >> ropt.quiet_garbage_phone_penalty >> ropt.quiet_snr_db;
   }
   if (env("SEMCAGE_VOICE_WHOLE")) ropt.whole_utterance = true;
+  if (const char* e = env("SEMCAGE_VOICE_ENDPOINT"))  // quiet frames after a final command; 0: the VAD alone
+    ropt.complete_hangover_frames = std::stoi(e);
   if (const char* f = env("SEMCAGE_VOICE_FLOOR")) ropt.noise_floor_dbfs = std::stod(f);
   if (env("SEMCAGE_VOICE_NO_FILLER")) ropt.edge_noise_filler = false;
   if (const char* v = env("SEMCAGE_VOICE_VAD"))  // "onset_db offset_db hangover_frames noisy_hangover_frames"
@@ -208,8 +210,11 @@ Results measure(Rejection rejection, std::size_t voices = 0) {
     double snr;
   };
   std::vector<Job> jobs;
+  // "Clean" is the clips between digital zeros; SEMCAGE_VOICE_CLEAN_SNR gives it a noise floor.
+  const double clean_snr = env("SEMCAGE_VOICE_CLEAN_SNR") ? std::stod(env("SEMCAGE_VOICE_CLEAN_SNR"))
+                                                          : std::numeric_limits<double>::infinity();
   for (std::size_t v = 0; v < set.voices.size(); ++v)
-    for (const double snr : {std::numeric_limits<double>::infinity(), 6.0}) jobs.push_back({v, snr});
+    for (const double snr : {clean_snr, 6.0}) jobs.push_back({v, snr});
   std::mutex mutex;
   // Jobs are dealt out statically (worker k takes jobs k, k+2, ...); each stream starts the
   // recogniser afresh (reset_stream: noise floor and cepstral mean), so runs are identical.
@@ -221,7 +226,7 @@ Results measure(Rejection rejection, std::size_t voices = 0) {
       std::vector<const Pcm*> seq;
       for (const auto& c : clips[job.voice]) seq.push_back(&c);
       const auto stream = test::make_stream(seq, 1.2, job.snr, 1234u + static_cast<unsigned>(job.voice));
-      const std::string cond = set.voices[job.voice].label() + (std::isfinite(job.snr) ? " noise+6dB" : " clean");
+      const std::string cond = set.voices[job.voice].label() + (job.snr < 10.0 ? " noise+6dB" : " clean");
       if (const char* d = env("SEMCAGE_VOICE_DUMP")) {  // the streams, for replay with semcage-voice --wav
         std::string f = cond;
         for (auto& c : f) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
@@ -322,7 +327,7 @@ void report_target(const char* what, double value, double target, bool higher_is
 }
 
 bool tuning() {
-  for (const char* v : {"SEMCAGE_VOICE_SET", "SEMCAGE_VOICE_PENALTY", "SEMCAGE_VOICE_ESCAPE", "SEMCAGE_VOICE_QUIET", "SEMCAGE_VOICE_ARGS",
+  for (const char* v : {"SEMCAGE_VOICE_SET", "SEMCAGE_VOICE_PENALTY", "SEMCAGE_VOICE_ESCAPE", "SEMCAGE_VOICE_ENDPOINT", "SEMCAGE_VOICE_CLEAN_SNR", "SEMCAGE_VOICE_QUIET", "SEMCAGE_VOICE_ARGS",
                         "SEMCAGE_VOICE_FLOOR", "SEMCAGE_VOICE_DENOISE", "SEMCAGE_VOICE_VAD", "SEMCAGE_VOICE_NO_FILLER",
                         "SEMCAGE_VOICE_WHOLE"})
     if (env(v)) return true;
@@ -359,10 +364,13 @@ TEST(VoiceAccuracy, GeneratedSpeechAccuracyRejectionAndLatency) {
   const Results r = measure(Rejection::GarbageLoop, kSanitized ? 1 : 0);
   if (!r.skip.empty()) GTEST_SKIP() << r.skip;
   print("phone-loop rejection", r);
-  std::vector<double> decode, total;
+  std::vector<double> decode, total, total_clean, total_noisy;
   for (const auto& o : r.outcomes) {
     if (o.decode_ms >= 0) decode.push_back(o.decode_ms);
-    if (o.in_grammar && o.ok) total.push_back(o.speech_end_ms);
+    if (o.in_grammar && o.ok) {
+      total.push_back(o.speech_end_ms);
+      (o.condition.find("noise") != std::string::npos ? total_noisy : total_clean).push_back(o.speech_end_ms);
+    }
   }
   ASSERT_FALSE(decode.empty());
   const double p95 = percentile(decode, 0.95);
@@ -370,8 +378,9 @@ TEST(VoiceAccuracy, GeneratedSpeechAccuracyRejectionAndLatency) {
               "max %.2f ms\n",
               decode.size(), percentile(decode, 0.5), p95, percentile(decode, 1.0));
   std::printf("[ latency ] end of speech to command (the VAD's hangover included) over %zu recognised commands: "
-              "median %.0f ms, 95th percentile %.0f ms\n",
-              total.size(), percentile(total, 0.5), percentile(total, 0.95));
+              "median %.0f ms, 95th percentile %.0f ms (clean: median %.0f ms; +6 dB: median %.0f ms)\n",
+              total.size(), percentile(total, 0.5), percentile(total, 0.95), percentile(total_clean, 0.5),
+              percentile(total_noisy, 0.5));
   report_target("in-grammar recognised, all (%)", 100 * r.rate(true), 97);
   report_target("in-grammar recognised, +6 dB noise (%)", 100 * r.rate(true, 1), 97);
   report_target("in-grammar recognised, clean (%)", 100 * r.rate(true, 0), 97);

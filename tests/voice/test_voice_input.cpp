@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <thread>
@@ -200,6 +202,43 @@ TEST(VoiceRecognizer, ACommandsFirstWordFollowedByOtherSpeechIsRejected) {
   ASSERT_EQ(without.size(), 1u);
   EXPECT_TRUE(without[0].accepted) << without[0].reason;
   EXPECT_EQ(without[0].command_text, "level 1");
+}
+
+// The grammar-aware endpoint: in quiet, once the best path is a command nothing extends, a short
+// pause ends the utterance. "hide cage" twice in one clean stream (the first tells the
+// recogniser the stream is quiet); the second is timed from its last sound to its result.
+TEST(VoiceRecognizer, InQuietAFinalCommandEndsAfterAShortPause) {
+  SEMCAGE_REQUIRE_SPEECH_TOOLS();
+  SEMCAGE_REQUIRE_MODEL();
+  test::TempDir dir;
+  const Pcm clip = read_wav_16k(spoken_wav(dir, "hide cage"));
+  std::size_t last = 0;  // the clip's last sample above -60 dBFS: the end of its speech
+  for (std::size_t i = 0; i < clip.samples.size(); ++i)
+    if (std::abs(int(clip.samples[i])) > 33) last = i;
+  std::vector<std::int16_t> stream = clip.samples;
+  stream.insert(stream.end(), clip.samples.begin(), clip.samples.end());
+  const auto second_end = static_cast<std::int64_t>(clip.samples.size() + last + 1);
+  auto delay_ms = [&](int frames) {
+    RecognizerOptions o;
+    o.complete_hangover_frames = frames;
+    Recognizer rec(o);
+    rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
+    std::vector<std::string> got;
+    std::int64_t at = -1;
+    rec.on_result = [&](const Recognition& r) {
+      got.push_back(r.accepted ? r.command_text : "(rejected) " + r.reason);
+      at = rec.samples_fed();
+    };
+    for (std::size_t i = 0; i < stream.size(); i += 320) rec.feed(stream.data() + i, std::min<std::size_t>(320, stream.size() - i));
+    EXPECT_EQ(got, (std::vector<std::string>{"hide cage", "hide cage"}));
+    return 1000.0 * double(at - second_end) / kSampleRate;
+  };
+  const double early = delay_ms(RecognizerOptions{}.complete_hangover_frames);
+  const double vad = delay_ms(0);
+  std::printf("[ endpoint ] last sound of the second \"hide cage\" to its result: %.0f ms, with the VAD alone %.0f ms\n",
+              early, vad);
+  EXPECT_LT(early, 200.0);  // 120 ms of quiet and the block that completes it
+  EXPECT_GE(vad, 290.0);    // the VAD's 300 ms
 }
 
 }  // namespace
