@@ -327,9 +327,9 @@ void report_target(const char* what, double value, double target, bool higher_is
 }
 
 bool tuning() {
-  for (const char* v : {"SEMCAGE_VOICE_SET", "SEMCAGE_VOICE_PENALTY", "SEMCAGE_VOICE_ESCAPE", "SEMCAGE_VOICE_ENDPOINT", "SEMCAGE_VOICE_CLEAN_SNR", "SEMCAGE_VOICE_QUIET", "SEMCAGE_VOICE_ARGS",
-                        "SEMCAGE_VOICE_FLOOR", "SEMCAGE_VOICE_DENOISE", "SEMCAGE_VOICE_VAD", "SEMCAGE_VOICE_NO_FILLER",
-                        "SEMCAGE_VOICE_WHOLE"})
+  for (const char* v : {"SEMCAGE_VOICE_SET", "SEMCAGE_VOICE_PENALTY", "SEMCAGE_VOICE_ESCAPE", "SEMCAGE_VOICE_ENDPOINT",
+                        "SEMCAGE_VOICE_CLEAN_SNR", "SEMCAGE_VOICE_QUIET", "SEMCAGE_VOICE_ARGS", "SEMCAGE_VOICE_FLOOR",
+                        "SEMCAGE_VOICE_DENOISE", "SEMCAGE_VOICE_VAD", "SEMCAGE_VOICE_NO_FILLER", "SEMCAGE_VOICE_WHOLE"})
     if (env(v)) return true;
   return false;
 }
@@ -395,14 +395,15 @@ TEST(VoiceAccuracy, GeneratedSpeechAccuracyRejectionAndLatency) {
     EXPECT_GE(r.rate(true, 0), 0.80);
     return;
   }
-  // Regression floors, a little under this build's test-set figures (docs/voice.md: clean 93.2,
-  // noisy 72.0, all 82.6 % recognised; sentences 88.5, all 66.4 % rejected).
+  // Regression floors, a little under this build's test-set figures (docs/voice.md: clean 95.5,
+  // noisy 74.2, all 84.8 % recognised; sentences 90.6, all 66.0 % rejected).
   EXPECT_GE(r.rate(true, 0), 0.90);
   EXPECT_GE(r.rate(true, 1), 0.67);
   EXPECT_GE(r.rate(true), 0.79);
   EXPECT_GE(r.rate(false, -1, 1), 0.83);
   EXPECT_GE(r.rate(false), 0.62);
   EXPECT_LE(p95, 50.0);
+  EXPECT_LE(percentile(total_clean, 0.5), 200.0);  // the grammar-aware endpoint (131 ms; 306 without)
 }
 
 // The first command after the recogniser starts (or after reset_stream), when no utterance
