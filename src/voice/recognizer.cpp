@@ -160,9 +160,10 @@ struct Recognizer::Impl {
   std::string search;                  ///< the one in use
   std::vector<std::string> searches;   ///< one per penalty: [0] the default, [1] the quiet one
   std::vector<double> penalties;
-  /// The phrases no other phrase extends, as the decoder spells them: the endpoint may end
-  /// an utterance early on these.
-  std::unordered_set<std::string> final_phrases;
+  /// The phrases no other phrase extends, as the decoder spells them (the endpoint may end an
+  /// utterance early on these), and the word sequences that begin a phrase and are none (it
+  /// waits longer on these).
+  std::unordered_set<std::string> final_phrases, unfinished;
   std::vector<mfcc_t> initial_cmn;     ///< the model's cepstral mean (feat.params' -cmninit)
   bool cmn_cold = true;                ///< no utterance of this stream has set the mean yet
   /// Back to the state ps_init leaves: the initial mean with no frames behind it, so that the
@@ -318,8 +319,11 @@ void Recognizer::set_grammar(const Grammar& grammar) {
     }
   }
   impl_->final_phrases.clear();
+  impl_->unfinished.clear();
   for (const auto& t : whole)
     if (!begun.count(t)) impl_->final_phrases.insert(t);
+  for (const auto& t : begun)
+    if (!whole.count(t)) impl_->unfinished.insert(t);
   SEMCAGE_PS_CHECK(ps_set_search(ps, names[0].c_str()));
   for (const auto& old : impl_->searches) ps_unset_search(ps, old.c_str());
   impl_->searches = names;
@@ -345,16 +349,21 @@ int Recognizer::feed(const std::int16_t* samples, std::size_t n) {
 }
 
 void Recognizer::steer_endpoint() {
-  if (!in_utterance_ || options_.whole_utterance || options_.complete_hangover_frames <= 0) return;
-  // Under noise (or before the stream's level is known), and while the user speaks: the VAD's
-  // own hangover. In a pause: the short one if the best path so far is a final command.
-  if (!(snr_db_ >= options_.quiet_snr_db) || vad_.quiet_frames() == 0) {
+  if (!in_utterance_ || options_.whole_utterance) return;
+  // While the user speaks: the VAD's own hangover. In a pause: the short one if the best path
+  // so far is a final command and the stream is quiet, the long one if it is an unfinished one.
+  if (vad_.quiet_frames() == 0) {
     vad_.set_hangover(0);
     return;
   }
+  const bool quiet = snr_db_ >= options_.quiet_snr_db;  // false before the stream's level is known
+  if (options_.prefix_hangover_frames <= 0 && (options_.complete_hangover_frames <= 0 || !quiet)) return;
   int32 score = 0;
   const char* hyp = ps_get_hyp(impl_->ps, &score);  // garbage phones are in no phrase
-  vad_.set_hangover(hyp && impl_->final_phrases.count(hyp) ? options_.complete_hangover_frames : 0);
+  int frames = 0;
+  if (hyp && quiet && impl_->final_phrases.count(hyp)) frames = options_.complete_hangover_frames;
+  if (hyp && impl_->unfinished.count(hyp)) frames = options_.prefix_hangover_frames;
+  vad_.set_hangover(std::max(frames, 0));
 }
 
 int Recognizer::flush() {

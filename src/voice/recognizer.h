@@ -81,6 +81,11 @@ struct RecognizerOptions {
   /// quiet_snr_db over the floor): under noise the weak end of a word sinks under the VAD's
   /// threshold with the pause, and "saves" ended as "save". 0: the VAD's hangover always.
   int complete_hangover_frames = 12;
+  /// ... and while the best path is the start of a command that is not a command yet ("select
+  /// part"), in quiet or not, the VAD waits this many quiet frames for the rest: people pause
+  /// before a part's name (measured: with 450 ms before the name 85 % of part commands are
+  /// one right command, 0 % without; docs/voice.md has what it costs). 0: the VAD's hangover.
+  int prefix_hangover_frames = 60;
   /// A breath/noise filler may come before and after a command (never inside the garbage loop).
   bool edge_noise_filler = true;
   VadOptions vad;

@@ -168,8 +168,8 @@ Results measure(Rejection rejection, std::size_t voices = 0) {
     else std::istringstream(q) >> ropt.quiet_garbage_phone_penalty >> ropt.quiet_snr_db;
   }
   if (env("SEMCAGE_VOICE_WHOLE")) ropt.whole_utterance = true;
-  if (const char* e = env("SEMCAGE_VOICE_ENDPOINT"))  // quiet frames after a final command; 0: the VAD alone
-    ropt.complete_hangover_frames = std::stoi(e);
+  if (const char* e = env("SEMCAGE_VOICE_ENDPOINT"))  // "complete_frames prefix_frames"; "0 0": the VAD alone
+    std::istringstream(e) >> ropt.complete_hangover_frames >> ropt.prefix_hangover_frames;
   if (const char* f = env("SEMCAGE_VOICE_FLOOR")) ropt.noise_floor_dbfs = std::stod(f);
   if (env("SEMCAGE_VOICE_NO_FILLER")) ropt.edge_noise_filler = false;
   if (const char* v = env("SEMCAGE_VOICE_VAD"))  // "onset_db offset_db hangover_frames noisy_hangover_frames"
@@ -396,7 +396,7 @@ TEST(VoiceAccuracy, GeneratedSpeechAccuracyRejectionAndLatency) {
     return;
   }
   // Regression floors, a little under this build's test-set figures (docs/voice.md: clean 95.5,
-  // noisy 74.2, all 84.8 % recognised; sentences 90.6, all 66.0 % rejected).
+  // noisy 74.2, all 84.8 % recognised; sentences 89.6, all 64.8 % rejected).
   EXPECT_GE(r.rate(true, 0), 0.90);
   EXPECT_GE(r.rate(true, 1), 0.67);
   EXPECT_GE(r.rate(true), 0.79);
@@ -463,6 +463,90 @@ TEST(VoiceAccuracy, TheFirstCommandOfAStreamIsRecognised) {
   // second pass, 85.6 % without).
   EXPECT_GE(with_rate, 0.90);
   EXPECT_GE(with_rate - without_rate, 0.04);
+}
+
+// People pause before a part's name ("select part ... index finger"). Each part command of the
+// set, clean, spoken as its first two words and the name apart with 450 ms of silence between
+// (longer than the VAD's 300 ms hangover), in one stream per voice: one command each, with the
+// longer wait after an unfinished command and without it (same clips, same run).
+TEST(VoiceAccuracy, APauseBeforeAPartsNameDoesNotSplitTheCommand) {
+  if (kSanitized) GTEST_SKIP() << "accuracy is not measured under the sanitizers";
+  if (!test::have_program("espeak-ng") || !test::have_program("sox"))
+    GTEST_SKIP() << "espeak-ng and sox are needed to make test speech (apt-get install espeak-ng sox)";
+  RecognizerOptions with, without;
+  without.prefix_hangover_frames = 0;
+  std::unique_ptr<Recognizer> a, b;
+  try {
+    a = std::make_unique<Recognizer>(with);
+    b = std::make_unique<Recognizer>(without, a->shared_dictionary());
+  } catch (const VoiceError& e) {
+    GTEST_SKIP() << e.what();
+  }
+  const Set set = env("SEMCAGE_VOICE_SET") && std::string(env("SEMCAGE_VOICE_SET")) == "dev" ? dev_set() : test_set();
+  const PartHierarchy parts = hand_parts();
+  const Grammar grammar = build_grammar(a->dictionary(), &parts);
+  std::vector<std::string> commands, texts;  // the part commands; their heads and names
+  std::vector<std::pair<std::size_t, std::size_t>> halves;
+  auto text_index = [&](const std::string& t) {
+    const auto it = std::find(texts.begin(), texts.end(), t);
+    if (it != texts.end()) return static_cast<std::size_t>(it - texts.begin());
+    texts.push_back(t);
+    return texts.size() - 1;
+  };
+  for (const auto& c : set.in_grammar) {
+    if (c.rfind("select part ", 0) != 0 && c.rfind("discard part ", 0) != 0) continue;
+    const std::size_t cut = c.find(' ', c.find(' ') + 1);
+    commands.push_back(c);
+    halves.emplace_back(text_index(c.substr(0, cut)), text_index(c.substr(cut + 1)));
+  }
+  ASSERT_GE(commands.size(), 5u);
+  test::TempDir dir;
+  const char* cache = env("SEMCAGE_VOICE_CACHE");
+  if (cache) std::filesystem::create_directories(cache);
+  const auto clips = test::synthesize(set.voices, texts, cache ? std::string(cache) : dir.path());
+  auto rate = [&](Recognizer& rec) {
+    rec.set_grammar(grammar);
+    int ok = 0, n = 0;
+    for (std::size_t v = 0; v < set.voices.size(); ++v) {
+      std::vector<Pcm> paused;
+      for (const auto& [head, name] : halves) {
+        Pcm p = clips[v][head];
+        p.samples.resize(static_cast<std::size_t>(speech_end(p)));
+        p.samples.resize(p.samples.size() + static_cast<std::size_t>(0.45 * kSampleRate), 0);
+        p.samples.insert(p.samples.end(), clips[v][name].samples.begin(), clips[v][name].samples.end());
+        paused.push_back(std::move(p));
+      }
+      std::vector<const Pcm*> seq;
+      for (const auto& p : paused) seq.push_back(&p);
+      const auto stream = test::make_stream(seq, 1.2, std::numeric_limits<double>::infinity(), 0);
+      std::vector<Recognition> got;
+      rec.reset_stream();
+      rec.on_result = [&](const Recognition& r) { got.push_back(r); };
+      for (std::size_t i = 0; i < stream.pcm.samples.size(); i += 320)
+        rec.feed(stream.pcm.samples.data() + i, std::min<std::size_t>(320, stream.pcm.samples.size() - i));
+      rec.flush();
+      for (std::size_t t = 0; t < commands.size(); ++t) {
+        const auto [s0, s1] = stream.spans[t];
+        std::vector<std::string> accepted;
+        for (const auto& r : got)
+          if (r.accepted && r.end_sample >= s0 - 1600 && r.start_sample <= s1 + 1600) accepted.push_back(r.command_text);
+        ++n;
+        ok += accepted.size() == 1 && accepted[0] == command_text(grammar, commands[t]);
+      }
+    }
+    return double(ok) / n;
+  };
+  double without_rate = 0.0;
+  std::thread other([&] { without_rate = rate(*b); });
+  const double with_rate = rate(*a);
+  other.join();
+  std::printf("[ a pause before the name ] %zu part commands x %zu voices, 450 ms before the name: %.1f %% one "
+              "command with the longer wait, %.1f %% without\n",
+              commands.size(), set.voices.size(), 100 * with_rate, 100 * without_rate);
+  if (tuning()) return;
+  // Floors under this build's test-set figures (docs/voice.md: 85.0 % with the wait, 0 % without).
+  EXPECT_GE(with_rate, 0.75);
+  EXPECT_GE(with_rate - without_rate, 0.5);
 }
 
 // The observation, measured: a plain grammar turns unrelated speech into commands. Two
