@@ -75,6 +75,15 @@ int main(int argc, char** argv) {
   double quiet_penalty = RecognizerOptions{}.quiet_garbage_phone_penalty;
   app.add_option("--quiet-garbage-penalty", quiet_penalty,
                  "the penalty once the speech stands well over the noise (NaN: --garbage-penalty always)");
+  double escape = RecognizerOptions{}.garbage_escape_penalty;
+  app.add_option("--escape-penalty", escape,
+                 "cost of leaving an unfinished command for the phone loop (NaN: whole utterances only)");
+  int complete_hangover = RecognizerOptions{}.complete_hangover_frames;
+  app.add_option("--complete-hangover", complete_hangover,
+                 "10 ms frames of quiet that end a complete command in quiet (0: the VAD's 300 ms)");
+  int prefix_hangover = RecognizerOptions{}.prefix_hangover_frames;
+  app.add_option("--prefix-hangover", prefix_hangover,
+                 "10 ms frames of quiet waited for after an unfinished command (0: the VAD's)");
   app.add_flag("--no-denoise", no_denoise, "decode the input as it is, without noise suppression");
   app.add_option("--decoder-arg", decoder_args, "extra PocketSphinx argument pairs: --decoder-arg -beam 1e-60");
   app.add_option("--device", device, "microphone device index (see --list-devices)");
@@ -125,6 +134,9 @@ int main(int argc, char** argv) {
     ropt.rejection = rejection == "none" ? Rejection::None : Rejection::GarbageLoop;
     ropt.garbage_phone_penalty = penalty;
     ropt.quiet_garbage_phone_penalty = quiet_penalty;
+    ropt.garbage_escape_penalty = escape;
+    ropt.complete_hangover_frames = complete_hangover;
+    ropt.prefix_hangover_frames = prefix_hangover;
     ropt.denoise = !no_denoise;
     ropt.keep_audio = !dump_dir.empty();
     for (std::size_t i = 0; i + 1 < decoder_args.size(); i += 2) ropt.decoder_args.emplace_back(decoder_args[i], decoder_args[i + 1]);
@@ -181,7 +193,8 @@ int main(int argc, char** argv) {
         else
           std::cout << clock(r.start_sample) << " -" << clock(r.end_sample) << " s  \"" << r.phrase << "\"  ->  "
                     << r.command_text << "   (decoded " << std::fixed << std::setprecision(1) << r.decode_ms
-                    << " ms after the endpoint)\n";
+                    << " ms after the endpoint" << (r.second_pass ? ", decoded twice: the stream's first" : "")
+                    << ")\n";
         if (player) player->play(earcon);
         stops = r.phrase == "stop" ? stops + 1 : 0;
         if (mic && stops >= 2) g_stop = true;
