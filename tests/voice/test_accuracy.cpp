@@ -529,7 +529,8 @@ TEST(VoiceAccuracy, APauseBeforeAPartsNameDoesNotSplitTheCommand) {
         const auto [s0, s1] = stream.spans[t];
         std::vector<std::string> accepted;
         for (const auto& r : got)
-          if (r.accepted && r.end_sample >= s0 - 1600 && r.start_sample <= s1 + 1600) accepted.push_back(r.command_text);
+          if (r.accepted && r.end_sample >= s0 - 1600 && r.start_sample <= s1 + 1600)
+            accepted.push_back(r.command_text);
         ++n;
         ok += accepted.size() == 1 && accepted[0] == command_text(grammar, commands[t]);
       }

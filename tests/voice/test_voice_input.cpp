@@ -229,13 +229,15 @@ TEST(VoiceRecognizer, InQuietAFinalCommandEndsAfterAShortPause) {
       got.push_back(r.accepted ? r.command_text : "(rejected) " + r.reason);
       at = rec.samples_fed();
     };
-    for (std::size_t i = 0; i < stream.size(); i += 320) rec.feed(stream.data() + i, std::min<std::size_t>(320, stream.size() - i));
+    for (std::size_t i = 0; i < stream.size(); i += 320)
+      rec.feed(stream.data() + i, std::min<std::size_t>(320, stream.size() - i));
     EXPECT_EQ(got, (std::vector<std::string>{"hide cage", "hide cage"}));
     return 1000.0 * double(at - second_end) / kSampleRate;
   };
   const double early = delay_ms(RecognizerOptions{}.complete_hangover_frames);
   const double vad = delay_ms(0);
-  std::printf("[ endpoint ] last sound of the second \"hide cage\" to its result: %.0f ms, with the VAD alone %.0f ms\n",
+  std::printf("[ endpoint ] last sound of the second \"hide cage\" to its result: %.0f ms, "
+              "with the VAD alone %.0f ms\n",
               early, vad);
   EXPECT_LT(early, 200.0);  // 120 ms of quiet and the block that completes it
   EXPECT_GE(vad, 290.0);    // the VAD's 300 ms
