@@ -129,9 +129,70 @@ struct Results {
   }
 };
 
+// Under AddressSanitizer the suite checks memory, not accuracy: one voice (both conditions) goes
+// through the same code, and the CI's sanitizer run stays short.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+
 const char* env(const char* name) {
   const char* v = std::getenv(name);
   return v && *v ? v : nullptr;
+}
+
+/// The set the run measures: SEMCAGE_VOICE_SET=dev chooses the development set.
+Set chosen_set() { return env("SEMCAGE_VOICE_SET") && std::string(env("SEMCAGE_VOICE_SET")) == "dev" ? dev_set() : test_set(); }
+
+/// The clips of `texts` in every voice, in `dir` or in SEMCAGE_VOICE_CACHE (kept between runs).
+std::vector<std::vector<Pcm>> clips_of(const std::vector<Voice>& voices, const std::vector<std::string>& texts,
+                                       const test::TempDir& dir) {
+  const char* cache = env("SEMCAGE_VOICE_CACHE");
+  if (cache) std::filesystem::create_directories(cache);
+  return test::synthesize(voices, texts, cache ? std::string(cache) : dir.path());
+}
+
+/// Feeds `pcm` in 20 ms blocks, as a microphone delivers it, then ends the stream.
+void feed_all(Recognizer& rec, const Pcm& pcm) {
+  for (std::size_t i = 0; i < pcm.samples.size(); i += 320)
+    rec.feed(pcm.samples.data() + i, std::min<std::size_t>(320, pcm.samples.size() - i));
+  rec.flush();
+}
+
+/// The same measurement with two option sets, on two recognisers that share one dictionary and
+/// run in parallel; `skip` says why there are none.
+struct Compared {
+  std::unique_ptr<Recognizer> with, without;
+  std::string skip;
+};
+Compared load_compared(const RecognizerOptions& with, const RecognizerOptions& without) {
+  Compared c;
+  if (kSanitized) c.skip = "accuracy is not measured under the sanitizers";
+  else if (!test::have_program("espeak-ng") || !test::have_program("sox"))
+    c.skip = "espeak-ng and sox are needed to make test speech (apt-get install espeak-ng sox)";
+  if (!c.skip.empty()) return c;
+  try {
+    c.with = std::make_unique<Recognizer>(with);
+    c.without = std::make_unique<Recognizer>(without, c.with->shared_dictionary());
+  } catch (const VoiceError& e) {
+    c.skip = e.what();
+  }
+  return c;
+}
+template <class Rate>
+std::pair<double, double> rates(Compared& c, Rate rate) {
+  double without = 0.0;
+  std::thread other([&] { without = rate(*c.without, false); });
+  const double with = rate(*c.with, true);
+  other.join();
+  return {with, without};
 }
 
 /// Where the speech in a clip ends: the end of its last 10 ms frame within 50 dB of its loudest
@@ -190,7 +251,7 @@ Results measure(Rejection rejection, std::size_t voices = 0) {
     res.skip = e.what();
     return res;
   }
-  Set set = env("SEMCAGE_VOICE_SET") && std::string(env("SEMCAGE_VOICE_SET")) == "dev" ? dev_set() : test_set();
+  Set set = chosen_set();
   if (voices > 0 && voices < set.voices.size()) set.voices.resize(voices);
   const PartHierarchy parts = hand_parts();
   const Grammar grammar = build_grammar(probe->dictionary(), &parts);
@@ -199,10 +260,8 @@ Results measure(Rejection rejection, std::size_t voices = 0) {
   texts.insert(texts.end(), set.sentences.begin(), set.sentences.end());
   texts.insert(texts.end(), set.near_misses.begin(), set.near_misses.end());
   test::TempDir dir;
-  const char* cache = env("SEMCAGE_VOICE_CACHE");  // keep the clips between tuning runs
-  if (cache) std::filesystem::create_directories(cache);
   const auto t0 = std::chrono::steady_clock::now();
-  const auto clips = test::synthesize(set.voices, texts, cache ? std::string(cache) : dir.path());
+  const auto clips = clips_of(set.voices, texts, dir);
 
   // One stream per (voice, noise) condition; two recognisers in parallel.
   struct Job {
@@ -239,9 +298,7 @@ Results measure(Rejection rejection, std::size_t voices = 0) {
         got.push_back(r);
         fed_at.push_back(rec->samples_fed());
       };
-      for (std::size_t i = 0; i < stream.pcm.samples.size(); i += 320)
-        rec->feed(stream.pcm.samples.data() + i, std::min<std::size_t>(320, stream.pcm.samples.size() - i));
-      rec->flush();
+      feed_all(*rec, stream.pcm);
       std::vector<Outcome> outs;
       std::vector<bool> used(got.size(), false);
       for (std::size_t t = 0; t < texts.size(); ++t) {
@@ -334,20 +391,6 @@ bool tuning() {
   return false;
 }
 
-// Under AddressSanitizer the suite checks memory, not accuracy: one voice (both conditions) goes
-// through the same code, and the CI's sanitizer run stays short.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-#else
-constexpr bool kSanitized = false;
-#endif
-
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   std::sort(v.begin(), v.end());
@@ -410,27 +453,18 @@ TEST(VoiceAccuracy, GeneratedSpeechAccuracyRejectionAndLatency) {
 // before it has set the cepstral mean: each command of the set, clean, as the only utterance of
 // a fresh stream, with the second pass and without it (the same clips, the same run).
 TEST(VoiceAccuracy, TheFirstCommandOfAStreamIsRecognised) {
-  if (kSanitized) GTEST_SKIP() << "accuracy is not measured under the sanitizers";
-  if (!test::have_program("espeak-ng") || !test::have_program("sox"))
-    GTEST_SKIP() << "espeak-ng and sox are needed to make test speech (apt-get install espeak-ng sox)";
-  RecognizerOptions with, without;
+  RecognizerOptions without;
   without.first_utterance_second_pass = false;
-  std::unique_ptr<Recognizer> a, b;
-  try {
-    a = std::make_unique<Recognizer>(with);
-    b = std::make_unique<Recognizer>(without, a->shared_dictionary());
-  } catch (const VoiceError& e) {
-    GTEST_SKIP() << e.what();
-  }
-  const Set set = env("SEMCAGE_VOICE_SET") && std::string(env("SEMCAGE_VOICE_SET")) == "dev" ? dev_set() : test_set();
+  Compared c = load_compared({}, without);
+  if (!c.skip.empty()) GTEST_SKIP() << c.skip;
+  const Set set = chosen_set();
   const PartHierarchy parts = hand_parts();
-  const Grammar grammar = build_grammar(a->dictionary(), &parts);
+  const Grammar grammar = build_grammar(c.with->dictionary(), &parts);
   test::TempDir dir;
-  const char* cache = env("SEMCAGE_VOICE_CACHE");
-  if (cache) std::filesystem::create_directories(cache);
-  const auto clips = test::synthesize(set.voices, set.in_grammar, cache ? std::string(cache) : dir.path());
+  const auto clips = clips_of(set.voices, set.in_grammar, dir);
   // Recognised: exactly one accepted command, the expected one.
-  auto rate = [&](Recognizer& rec, int* second_passes) {
+  int second_passes = 0;
+  auto rate = [&](Recognizer& rec, bool with) {
     rec.set_grammar(grammar);
     int ok = 0, n = 0;
     for (std::size_t v = 0; v < set.voices.size(); ++v)
@@ -439,20 +473,14 @@ TEST(VoiceAccuracy, TheFirstCommandOfAStreamIsRecognised) {
         std::vector<Recognition> got;
         rec.reset_stream();
         rec.on_result = [&](const Recognition& r) { got.push_back(r); };
-        for (std::size_t i = 0; i < stream.pcm.samples.size(); i += 320)
-          rec.feed(stream.pcm.samples.data() + i, std::min<std::size_t>(320, stream.pcm.samples.size() - i));
-        rec.flush();
+        feed_all(rec, stream.pcm);
         ++n;
         ok += got.size() == 1 && got[0].accepted && got[0].command_text == command_text(grammar, set.in_grammar[t]);
-        if (second_passes) *second_passes += !got.empty() && got[0].second_pass;
+        if (with) second_passes += !got.empty() && got[0].second_pass;
       }
     return double(ok) / n;
   };
-  int second_passes = 0;
-  double without_rate = 0.0;
-  std::thread other([&] { without_rate = rate(*b, nullptr); });
-  const double with_rate = rate(*a, &second_passes);
-  other.join();
+  const auto [with_rate, without_rate] = rates(c, rate);
   const std::size_t n = set.voices.size() * set.in_grammar.size();
   std::printf("[ first command of a stream ] %zu clean commands, each alone in a fresh stream: recognised %.1f %% "
               "with the second pass, %.1f %% without\n",
@@ -470,21 +498,13 @@ TEST(VoiceAccuracy, TheFirstCommandOfAStreamIsRecognised) {
 // (longer than the VAD's 300 ms hangover), in one stream per voice: one command each, with the
 // longer wait after an unfinished command and without it (same clips, same run).
 TEST(VoiceAccuracy, APauseBeforeAPartsNameDoesNotSplitTheCommand) {
-  if (kSanitized) GTEST_SKIP() << "accuracy is not measured under the sanitizers";
-  if (!test::have_program("espeak-ng") || !test::have_program("sox"))
-    GTEST_SKIP() << "espeak-ng and sox are needed to make test speech (apt-get install espeak-ng sox)";
-  RecognizerOptions with, without;
+  RecognizerOptions without;
   without.prefix_hangover_frames = 0;
-  std::unique_ptr<Recognizer> a, b;
-  try {
-    a = std::make_unique<Recognizer>(with);
-    b = std::make_unique<Recognizer>(without, a->shared_dictionary());
-  } catch (const VoiceError& e) {
-    GTEST_SKIP() << e.what();
-  }
-  const Set set = env("SEMCAGE_VOICE_SET") && std::string(env("SEMCAGE_VOICE_SET")) == "dev" ? dev_set() : test_set();
+  Compared c = load_compared({}, without);
+  if (!c.skip.empty()) GTEST_SKIP() << c.skip;
+  const Set set = chosen_set();
   const PartHierarchy parts = hand_parts();
-  const Grammar grammar = build_grammar(a->dictionary(), &parts);
+  const Grammar grammar = build_grammar(c.with->dictionary(), &parts);
   std::vector<std::string> commands, texts;  // the part commands; their heads and names
   std::vector<std::pair<std::size_t, std::size_t>> halves;
   auto text_index = [&](const std::string& t) {
@@ -501,10 +521,8 @@ TEST(VoiceAccuracy, APauseBeforeAPartsNameDoesNotSplitTheCommand) {
   }
   ASSERT_GE(commands.size(), 5u);
   test::TempDir dir;
-  const char* cache = env("SEMCAGE_VOICE_CACHE");
-  if (cache) std::filesystem::create_directories(cache);
-  const auto clips = test::synthesize(set.voices, texts, cache ? std::string(cache) : dir.path());
-  auto rate = [&](Recognizer& rec) {
+  const auto clips = clips_of(set.voices, texts, dir);
+  auto rate = [&](Recognizer& rec, bool) {
     rec.set_grammar(grammar);
     int ok = 0, n = 0;
     for (std::size_t v = 0; v < set.voices.size(); ++v) {
@@ -522,9 +540,7 @@ TEST(VoiceAccuracy, APauseBeforeAPartsNameDoesNotSplitTheCommand) {
       std::vector<Recognition> got;
       rec.reset_stream();
       rec.on_result = [&](const Recognition& r) { got.push_back(r); };
-      for (std::size_t i = 0; i < stream.pcm.samples.size(); i += 320)
-        rec.feed(stream.pcm.samples.data() + i, std::min<std::size_t>(320, stream.pcm.samples.size() - i));
-      rec.flush();
+      feed_all(rec, stream.pcm);
       for (std::size_t t = 0; t < commands.size(); ++t) {
         const auto [s0, s1] = stream.spans[t];
         std::vector<std::string> accepted;
@@ -537,10 +553,7 @@ TEST(VoiceAccuracy, APauseBeforeAPartsNameDoesNotSplitTheCommand) {
     }
     return double(ok) / n;
   };
-  double without_rate = 0.0;
-  std::thread other([&] { without_rate = rate(*b); });
-  const double with_rate = rate(*a);
-  other.join();
+  const auto [with_rate, without_rate] = rates(c, rate);
   std::printf("[ a pause before the name ] %zu part commands x %zu voices, 450 ms before the name: %.1f %% one "
               "command with the longer wait, %.1f %% without\n",
               commands.size(), set.voices.size(), 100 * with_rate, 100 * without_rate);
