@@ -15,7 +15,7 @@ packages=(cmake g++ make pkg-config python3 ccache
           libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us portaudio19-dev espeak-ng sox
           libopenxr-dev libopenxr-loader1
           libcgal-dev libcgal-demo
-          xvfb xauth xdotool)
+          xvfb xdotool)
 
 install_packages() {
   local missing=()

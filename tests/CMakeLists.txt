@@ -10,7 +10,8 @@ function(semcage_test_program name)
   target_compile_definitions(${name} PRIVATE
     SEMCAGE_SEED_DIR="${SEMCAGE_SEED_DIR}"
     SEMCAGE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/data/sample"
-    SEMCAGE_CLI="$<TARGET_FILE:semcage>")
+    SEMCAGE_CLI="$<TARGET_FILE:semcage>"
+    SEMCAGE_WITH_XVFB="${PROJECT_SOURCE_DIR}/tests/with-xvfb")
   add_dependencies(${name} semcage)
   # A skipped test is reported as skipped, never as passed.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

@@ -29,13 +29,10 @@ inline Eigen::MatrixXd random_weights(Eigen::Index n, Eigen::Index c, std::mt199
   return W;
 }
 
-/// `xvfb-run` with a server number of this process's own: xvfb-run -a alone picks the first free
-/// number after 99, and two tests starting at once (ctest -j) can both pick the same one and one
-/// fails to open its display. Starting each process from a different number avoids the race.
-/// `error_file`, when given, receives Xvfb's and xauth's messages (for a failure's report).
-inline std::string xvfb_run(const std::string& program = "xvfb-run", const std::string& error_file = "") {
-  return program + " -a -n " + std::to_string(100 + ::getpid() % 4000) + (error_file.empty() ? "" : " -e '" + error_file + "'");
-}
+/// The command prefix that runs a program under an Xvfb server of its own with one screen of
+/// `screen` ("1280x720x24"): tests/with-xvfb, whose server picks its own free display number, so
+/// tests run at once (ctest -j) never share one. It exits 125 when no server could start.
+inline std::string with_xvfb(const std::string& screen) { return std::string(SEMCAGE_WITH_XVFB) + " " + screen + " "; }
 
 inline std::string seed_path(const std::string& file) {
   return std::string(SEMCAGE_SEED_DIR) + "/" + file;

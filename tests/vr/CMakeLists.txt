@@ -12,9 +12,9 @@ target_link_libraries(semcage_vr_tests PRIVATE semcage_vr semcage_gestures semca
 target_compile_definitions(semcage_vr_tests PRIVATE
   SEMCAGE_VR="$<TARGET_FILE:semcage-vr>"
   SEMCAGE_XR_TEST_RUNTIME_JSON="${SEMCAGE_XR_TEST_RUNTIME_JSON}")
-find_program(SEMCAGE_XVFB_RUN xvfb-run)
-if(SEMCAGE_XVFB_RUN)
-  target_compile_definitions(semcage_vr_tests PRIVATE SEMCAGE_XVFB_RUN="${SEMCAGE_XVFB_RUN}")
+find_program(SEMCAGE_XVFB Xvfb)
+if(SEMCAGE_XVFB)
+  target_compile_definitions(semcage_vr_tests PRIVATE SEMCAGE_HAVE_XVFB=1)
 endif()
 if(TARGET semcage_voice AND EXISTS ${PROJECT_SOURCE_DIR}/src/voice/voice_input.h)
   target_compile_definitions(semcage_vr_tests PRIVATE SEMCAGE_VR_VOICE=1)

@@ -679,13 +679,13 @@ TEST(VrApp, BothFistsMoveAndScaleTheWholeScene) {
 }
 
 TEST(VrApp, TheXlibBindingAndTheMirrorWindowWorkUnderXvfb) {
-#ifndef SEMCAGE_XVFB_RUN
-  GTEST_SKIP() << "xvfb-run not found (apt-get install xvfb)";
+#ifndef SEMCAGE_HAVE_XVFB
+  GTEST_SKIP() << "Xvfb not found (apt-get install xvfb)";
 #else
   TempDir dir;
   const std::string script = dir.file("s.xrscript", "semcage-xr-script 1\nframes 6\neye-size 64 48\n");
   const std::string log_path = dir.file("log");
-  const std::string xvfb = test::xvfb_run(SEMCAGE_XVFB_RUN) + " -s '-screen 0 1024x768x24' ";
+  const std::string xvfb = test::with_xvfb("1024x768x24");
   for (const std::string args : {"--graphics xlib", "--graphics xlib --mirror", "--graphics egl --mirror"}) {
     SCOPED_TRACE(args);
     const ProcessRun r = run_vr(critter_args() + " " + args, script, log_path, SEMCAGE_XR_TEST_RUNTIME_JSON, xvfb);

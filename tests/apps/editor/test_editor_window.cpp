@@ -26,11 +26,6 @@ int sh(const std::string& cmd) {
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
-// The X server accepts connections (xvfb-run waits for it, but a display that is not there yet
-// has been seen once under load; the editor would then fail to open its window).
-constexpr const char* kWaitForDisplay =
-    "for i in $(seq 50); do xdotool getdisplaygeometry >/dev/null 2>&1 && break; sleep 0.2; done\n";
-
 bool have(const char* tool) { return sh(std::string("command -v ") + tool + " >/dev/null 2>&1") == 0; }
 
 #if SEMCAGE_HAVE_VOICE
@@ -43,7 +38,7 @@ std::string window_sound_args(const std::string&) { return ""; }
 
 TEST(EditorWindow, HoverSelectDragSaveUnderXvfb) {
   SEMCAGE_REQUIRE_SEED();
-  ASSERT_TRUE(have("xvfb-run") && have("xdotool")) << "xvfb-run and xdotool are needed (scripts/setup.sh installs them)";
+  ASSERT_TRUE(have("Xvfb") && have("xdotool")) << "Xvfb and xdotool are needed (scripts/setup.sh installs them)";
   const std::string dir = (std::filesystem::temp_directory_path() / ("semcage-window-" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(dir);
   const std::string mesh = test::seed_path("hand.obj"), cage = test::seed_path("hand_cage.obj"),
@@ -90,7 +85,7 @@ TEST(EditorWindow, HoverSelectDragSaveUnderXvfb) {
   const int x = static_cast<int>(std::lround(target.x())), y = static_cast<int>(std::lround(target.y()));
 
   const std::string script = dir + "/drive.sh";
-  std::ofstream(script) << "set -e\n" << kWaitForDisplay
+  std::ofstream(script) << "set -e\n"
                         << SEMCAGE_EDITOR << " '" << mesh << "' '" << cage << "' -a '" << ann << "' -o '" << out
                         << "' --width " << W << " --height " << H << " --autosave-dir '" << dir << "' &\n"
                         << "pid=$!\n"
@@ -105,8 +100,7 @@ TEST(EditorWindow, HoverSelectDragSaveUnderXvfb) {
                         << "xdotool key ctrl+s; sleep 1\n"
                         << "xdotool key Escape\n"
                         << "wait $pid\n";
-  ASSERT_EQ(sh("timeout 120 " + test::xvfb_run() + " -s '-screen 0 " + std::to_string(W) + "x" + std::to_string(H) +
-               "x24' bash " + script + " > " + dir + "/log.txt 2>&1"),
+  ASSERT_EQ(sh("timeout 120 " + test::with_xvfb(std::to_string(W) + "x" + std::to_string(H) + "x24") + "bash " + script + " > " + dir + "/log.txt 2>&1"),
             0)
       << std::ifstream(dir + "/log.txt").rdbuf();
 
@@ -141,7 +135,7 @@ TEST(EditorWindow, HoverSelectDragSaveUnderXvfb) {
 }
 
 TEST(EditorWindow, ReplayedHandsEditTheModelUnderXvfb) {
-  ASSERT_TRUE(have("xvfb-run") && have("xdotool")) << "xvfb-run and xdotool are needed (scripts/setup.sh installs them)";
+  ASSERT_TRUE(have("Xvfb") && have("xdotool")) << "Xvfb and xdotool are needed (scripts/setup.sh installs them)";
   const std::string dir = (std::filesystem::temp_directory_path() / ("semcage-hands-" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(dir);
   const std::string sample = SEMCAGE_SAMPLE_DIR, mesh = sample + "/critter.off", cage = sample + "/critter_cage.off",
@@ -149,7 +143,7 @@ TEST(EditorWindow, ReplayedHandsEditTheModelUnderXvfb) {
   ASSERT_EQ(sh(std::string(SEMCAGE_CLI) + " gestures demo -o " + hands + " > /dev/null 2>&1"), 0);
   // The stream plays at twice its speed (about 4.6 s); the window saves once it is over.
   const std::string script = dir + "/drive.sh";
-  std::ofstream(script) << "set -e\n" << kWaitForDisplay
+  std::ofstream(script) << "set -e\n"
                         << SEMCAGE_EDITOR << " '" << mesh << "' '" << cage << "' -a '" << ann << "' -o '" << out
                         << "' --hands '" << hands << "' --hands-speed 2 --autosave-dir '" << dir << "'" << window_sound_args(dir)
                         << " &\n"
@@ -159,10 +153,8 @@ TEST(EditorWindow, ReplayedHandsEditTheModelUnderXvfb) {
                         << "xdotool key ctrl+s; sleep 1\n"
                         << "xdotool key Escape\n"
                         << "wait $pid\n";
-  ASSERT_EQ(sh("timeout 120 " + test::xvfb_run("xvfb-run", dir + "/xvfb.txt") + " -s '-screen 0 1280x720x24' bash " +
-               script + " > " + dir + "/log.txt 2>&1"),
-            0)
-      << std::ifstream(dir + "/log.txt").rdbuf() << "\nXvfb:\n" << std::ifstream(dir + "/xvfb.txt").rdbuf();
+  ASSERT_EQ(sh("timeout 120 " + test::with_xvfb("1280x720x24") + "bash " + script + " > " + dir + "/log.txt 2>&1"), 0)
+      << std::ifstream(dir + "/log.txt").rdbuf();
 
   // The gestures' edits, as `semcage gestures replay` makes them from the same stream.
   const auto session = nlohmann::json::parse(std::ifstream(out + ".semcage"));
@@ -244,7 +236,7 @@ std::string spoken(const std::string& dir, const std::string& text) {
 
 TEST(EditorVoice, ARecordingsCommandsRunHeadlessAndInTheWindow) {
   ASSERT_TRUE(have("espeak-ng") && have("sox")) << "espeak-ng and sox are needed (scripts/setup.sh installs them)";
-  ASSERT_TRUE(have("xvfb-run") && have("xdotool")) << "xvfb-run and xdotool are needed";
+  ASSERT_TRUE(have("Xvfb") && have("xdotool")) << "Xvfb and xdotool are needed";
   const std::string dir = (std::filesystem::temp_directory_path() / ("semcage-voice-" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(dir);
   const std::string sample = SEMCAGE_SAMPLE_DIR, inputs = "'" + sample + "/critter.off' '" + sample +
@@ -263,7 +255,7 @@ TEST(EditorVoice, ARecordingsCommandsRunHeadlessAndInTheWindow) {
 
   // The window: the recording plays in real time; the saved session is at level 2.
   const std::string out = dir + "/out.obj", script = dir + "/drive.sh";
-  std::ofstream(script) << "set -e\n" << kWaitForDisplay
+  std::ofstream(script) << "set -e\n"
                         << SEMCAGE_EDITOR << " " << inputs << " -o '" << out << "' --voice-wav " << wav
                         << " --autosave-dir '" << dir << "' &\n"
                         << "pid=$!\n"
@@ -272,7 +264,7 @@ TEST(EditorVoice, ARecordingsCommandsRunHeadlessAndInTheWindow) {
                         << "xdotool key ctrl+s; sleep 1\n"
                         << "xdotool key Escape\n"
                         << "wait $pid\n";
-  ASSERT_EQ(sh("timeout 120 " + test::xvfb_run() + " -s '-screen 0 1280x720x24' bash " + script + " > " + dir + "/log.txt 2>&1"), 0)
+  ASSERT_EQ(sh("timeout 120 " + test::with_xvfb("1280x720x24") + "bash " + script + " > " + dir + "/log.txt 2>&1"), 0)
       << std::ifstream(dir + "/log.txt").rdbuf();
   const auto session = nlohmann::json::parse(std::ifstream(out + ".semcage"));
   EXPECT_EQ(session["level"], 2) << session.dump();
