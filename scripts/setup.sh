@@ -13,6 +13,7 @@ packages=(cmake g++ make pkg-config python3 ccache
           libgtest-dev libgmock-dev libbenchmark-dev
           clang-14 libclang-rt-14-dev
           libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us portaudio19-dev espeak-ng sox
+          sphinxtrain sphinxbase-utils pocketsphinx
           libopenxr-dev libopenxr-loader1
           libcgal-dev libcgal-demo
           xvfb xdotool)

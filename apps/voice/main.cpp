@@ -4,7 +4,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -18,6 +20,7 @@
 #include "io/annotations_io.h"
 #include "io/mesh_io.h"
 #include "io/project.h"
+#include "voice/adaptation.h"
 #include "voice/audio_device.h"
 #include "voice/earcon.h"
 #include "voice/grammar.h"
@@ -45,6 +48,78 @@ std::string clock(std::int64_t sample) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%7.2f", double(sample) / kSampleRate);
   return buf;
+}
+
+std::vector<std::string> read_prompts(const std::string& path) {
+  if (path.empty()) return enrolment_prompts();
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot open");
+  std::vector<std::string> prompts;
+  std::size_t line_no = 0;
+  for (std::string l; std::getline(in, l);) {
+    ++line_no;
+    std::string words;
+    for (const char c : l) {
+      if (std::isalpha(static_cast<unsigned char>(c)) || c == '\'') words += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      else if (!words.empty() && words.back() != ' ') words += ' ';
+    }
+    while (!words.empty() && words.back() == ' ') words.pop_back();
+    if (!words.empty()) prompts.push_back(words);
+    if (prompts.size() > 1000) throw InputError(path, line_no, "more than 1000 sentences");
+  }
+  if (prompts.empty()) throw InputError(path, "no sentences (one per line)");
+  return prompts;
+}
+
+// Enrolment: the prompts read from a recording (--wav) or at the microphone, one at a time;
+// the transform is written to `out`.
+int enrol(const std::string& out, const std::string& wav, bool mic, int device, const std::vector<std::string>& prompts,
+          RecognizerOptions ropt) {
+  std::vector<EnrolmentUtterance> utts;
+  if (!wav.empty()) {
+    utts = enrolment_utterances(read_wav_16k(wav), prompts, ropt, wav);
+  } else if (mic) {
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    ropt.keep_audio = true;
+    Recognizer rec(ropt);
+    rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
+    std::vector<Recognition> heard;
+    rec.on_result = [&](const Recognition& r) { heard.push_back(r); };
+    BlockingQueue<std::vector<std::int16_t>> audio(512);
+    Microphone m([&](const std::int16_t* s, std::size_t n) { audio.push(std::vector<std::int16_t>(s, s + n)); },
+                 MicrophoneOptions{device});
+    std::cerr << "semcage-voice: enrolling on " << m.device_name() << ": read each sentence aloud, where you will use "
+              << "semcage, then pause (Ctrl+C stops)\n";
+    while (utts.size() < prompts.size() && !g_stop && m.running()) {
+      const std::string& p = prompts[utts.size()];
+      std::cout << "[" << utts.size() + 1 << "/" << prompts.size() << "]  " << p << "\n" << std::flush;
+      heard.clear();
+      while (heard.empty() && !g_stop && m.running())
+        if (auto block = audio.pop_for(std::chrono::milliseconds(100))) rec.feed(block->data(), block->size());
+      if (heard.empty()) break;
+      // A sentence takes about a third of a second a word; much less is a cough or half of it.
+      const double seconds = heard.front().audio.size() / double(kSampleRate);
+      const auto words = static_cast<double>(std::count(p.begin(), p.end(), ' ') + 1);
+      if (seconds < 0.12 * words) {
+        std::cout << "    (that was " << std::fixed << std::setprecision(1) << seconds << " s; again, please)\n";
+        continue;
+      }
+      utts.push_back({p, std::move(heard.front().audio)});
+    }
+    if (!m.error().empty()) std::cerr << "semcage-voice: " << m.error() << "\n";
+    m.stop();
+    if (utts.size() < prompts.size()) {
+      std::cerr << "semcage-voice: enrolment stopped after " << utts.size() << " of " << prompts.size()
+                << " sentences; " << out << " is unchanged\n";
+      return 1;
+    }
+  }
+  const EnrolmentReport r = estimate_adaptation(utts, out, ropt.model_dir);
+  for (const auto& s : r.skipped) std::cerr << "semcage-voice: skipped: " << s << "\n";
+  std::cout << "wrote " << out << ": adapted to " << r.utterances << " sentences, " << std::fixed << std::setprecision(1)
+            << r.seconds << " s; use it with --adaptation " << out << "\n";
+  return 0;
 }
 
 }  // namespace
@@ -91,6 +166,14 @@ int main(int argc, char** argv) {
   app.add_option("--earcon-wav", earcon_out, "write the acknowledgement sound to this WAV and exit");
   app.add_flag("--no-earcon", no_earcon, "do not play the acknowledgement sound");
   app.add_flag("--quiet,-q", quiet, "print only accepted commands, one per line");
+  std::string adaptation, enrol_out, prompts_file;
+  bool print_prompts = false;
+  app.add_option("--adaptation", adaptation, "the speaker's enrolment (an MLLR file written by --enrol)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--enrol", enrol_out,
+                 "enrol: adapt the model to the prompts read in --wav (in order) or at --mic, write it to FILE");
+  app.add_option("--prompts", prompts_file, "the sentences to enrol with, one per line (default: --print-prompts)");
+  app.add_flag("--print-prompts", print_prompts, "print the enrolment sentences and exit");
   CLI11_PARSE(app, argc, argv);
 
   if (!earcon_out.empty()) {
@@ -114,8 +197,16 @@ int main(int argc, char** argv) {
     for (const auto& i : d.inputs) std::cout << "input " << i << "\n";
     return 0;
   }
+  if (print_prompts) {
+    for (const auto& p : enrolment_prompts()) std::cout << p << "\n";
+    return 0;
+  }
   if (annotations.empty() != mesh.empty()) {
     std::cerr << "semcage-voice: --annotations and --mesh go together\n";
+    return 2;
+  }
+  if (!enrol_out.empty() && wav.empty() == !mic) {
+    std::cerr << "semcage-voice: --enrol needs the sentences read in --wav FILE, or --mic\n";
     return 2;
   }
   if (!list_grammar && !mic && wav.empty() && raw.empty()) {
@@ -140,6 +231,8 @@ int main(int argc, char** argv) {
     ropt.denoise = !no_denoise;
     ropt.keep_audio = !dump_dir.empty();
     for (std::size_t i = 0; i + 1 < decoder_args.size(); i += 2) ropt.decoder_args.emplace_back(decoder_args[i], decoder_args[i + 1]);
+    if (!enrol_out.empty()) return enrol(enrol_out, wav, mic, device, read_prompts(prompts_file), ropt);
+    ropt.adaptation = adaptation;
 
     // The grammar only needs the dictionary; --list-grammar works without starting the decoder.
     std::shared_ptr<const PronouncingDictionary> dict;

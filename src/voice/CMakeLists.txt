@@ -62,6 +62,7 @@ add_library(semcage_voice
   earcon.cpp
   acknowledgement.cpp
   recognizer.cpp
+  adaptation.cpp
   voice_input.cpp
   audio_device.cpp
 )

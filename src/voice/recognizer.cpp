@@ -23,6 +23,7 @@
 #include <unordered_set>
 
 #include "core/error.h"
+#include "voice/adaptation.h"
 
 #ifndef SEMCAGE_POCKETSPHINX_MODELDIR
 #define SEMCAGE_POCKETSPHINX_MODELDIR "/usr/share/pocketsphinx/model"
@@ -218,6 +219,14 @@ Recognizer::Recognizer(RecognizerOptions options, std::shared_ptr<const Pronounc
       // inside the garbage loop explains any speech for one fixed cost.
       {"-fsgusefiller", "no"},
       {"-logfn", options_.decoder_log.empty() ? "/dev/null" : options_.decoder_log}};
+  if (!options_.adaptation.empty()) {
+    try {
+      check_adaptation(options_.adaptation);
+    } catch (const InputError& e) {
+      throw VoiceError(std::string("adaptation: ") + e.what());
+    }
+    pairs.emplace_back("-mllr", options_.adaptation);
+  }
   for (const auto& [k, v] : options_.decoder_args) {  // later ones replace earlier ones
     const auto& key = k;  // clang 14 cannot capture a structured binding
     auto it = std::find_if(pairs.begin(), pairs.end(), [&](const auto& p) { return p.first == key; });

@@ -99,6 +99,10 @@ struct RecognizerOptions {
   /// input as it is). Costs denoise.latency() samples (16 ms) of the utterance's last quiet.
   bool denoise = true;
   DenoiseOptions denoise_options;
+  /// The user's enrolment: an MLLR transform of the acoustic model's means (adaptation.h writes
+  /// it), applied at load. Empty: the model as trained. A file that does not fit the model is
+  /// refused with its line (VoiceError).
+  std::string adaptation;
   /// Extra PocketSphinx arguments ("-beam", "1e-60"), applied last (for tuning).
   std::vector<std::pair<std::string, std::string>> decoder_args;
   /// Decode each utterance whole at its endpoint (batch cepstral mean normalisation) instead

@@ -1,0 +1,348 @@
+// Enrolment: MLLR adaptation of the en-us model with CMU's trainer (see adaptation.h).
+
+#include "voice/adaptation.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "core/error.h"
+
+extern char** environ;
+
+namespace semcage::voice {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Sentences written for semcage: everyday words, no command words, every phone of the model.
+const std::vector<std::string> kPrompts = {
+    "the quick brown fox jumps over the lazy dog",
+    "she sells fresh fish at the market by the shore",
+    "please move the chair closer to the window",
+    "a warm breeze came through the open door this morning",
+    "my brother keeps his bicycle in the garage",
+    "we watched the boats sail past the harbour lights",
+    "the children laughed as the puppy chased its tail",
+    "turn the handle slowly until you hear a click",
+    "there is a small yellow house at the end of the road",
+    "he forgot his keys and had to climb through the kitchen",
+    "the orange cat sleeps on the sofa every afternoon",
+    "six thick thistle sticks were stacked near the fence",
+    "could you pass the salt and pepper please",
+    "the teacher wrote three questions on the board",
+    "our train leaves the station at seven fifteen",
+    "she measured the length of the table with a ruler",
+    "the soup was too hot so we waited a minute",
+    "a heavy storm knocked down the old oak tree",
+    "bring your jacket because it may rain tonight",
+    "the machine buzzed quietly in the corner of the room",
+    "they painted the fence a bright shade of green",
+    "just a few drops of oil will stop the squeaking",
+    "the pilot checked the engines before take off",
+    "we need two loaves of bread and a jar of honey",
+    "frogs called loudly beside the muddy pond",
+    "he wrapped the gift in shiny silver paper",
+    "the museum shows paintings from many countries",
+    "sweep the floor and then wash the dishes",
+    "a thousand stars were shining over the valley",
+    "the shoes were too big so he exchanged them",
+};
+
+std::string tail_of(const std::string& path, std::size_t lines) {
+  std::ifstream in(path);
+  std::vector<std::string> all;
+  for (std::string l; std::getline(in, l);) all.push_back(l);
+  std::string s;
+  for (std::size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i) s += "\n  " + all[i];
+  return s;
+}
+
+// Runs argv[0] (searched on PATH unless it holds a '/') with stdout and stderr into `log`.
+void run_tool(const std::vector<std::string>& argv, const std::string& log, const std::string& package) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  const int err = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (err != 0)
+    throw VoiceError("enrolment needs '" + argv[0] + "' (" + std::strerror(err) + "): apt-get install " + package);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) throw VoiceError("enrolment: waiting for " + argv[0] + ": " + std::strerror(errno));
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
+    throw VoiceError("enrolment needs '" + argv[0] + "': apt-get install " + package);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw VoiceError("enrolment: " + fs::path(argv[0]).filename().string() + " failed (its log, " + log +
+                     ", ends:" + tail_of(log, 6) + ")");
+}
+
+std::string trainer_dir() {
+  const char* d = std::getenv("SEMCAGE_SPHINXTRAIN_DIR");
+  return d && *d ? d : "/usr/lib/sphinxtrain";
+}
+
+// A scratch directory, removed when this goes out of scope.
+struct ScratchDir {
+  fs::path path;
+  ScratchDir() {
+    std::string t = (fs::temp_directory_path() / "semcage-enrol-XXXXXX").string();
+    if (!::mkdtemp(t.data())) throw VoiceError("enrolment: cannot make a directory in " + fs::temp_directory_path().string());
+    path = t;
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    if (!std::getenv("SEMCAGE_KEEP_ENROLMENT")) fs::remove_all(path, ec);
+  }
+};
+
+std::uint32_t read_u32(std::istream& in, bool swap) {
+  unsigned char b[4];
+  if (!in.read(reinterpret_cast<char*>(b), 4)) return 0;
+  return swap ? (std::uint32_t(b[0]) << 24 | std::uint32_t(b[1]) << 16 | std::uint32_t(b[2]) << 8 | b[3])
+              : (std::uint32_t(b[3]) << 24 | std::uint32_t(b[2]) << 16 | std::uint32_t(b[1]) << 8 | b[0]);
+}
+
+}  // namespace
+
+const std::vector<std::string>& enrolment_prompts() { return kPrompts; }
+
+std::vector<EnrolmentUtterance> enrolment_utterances(const Pcm& recording, const std::vector<std::string>& prompts,
+                                                     RecognizerOptions options, const std::string& source) {
+  options.keep_audio = true;
+  Recognizer rec(options);
+  rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
+  std::vector<Recognition> found;
+  rec.on_result = [&](const Recognition& r) { found.push_back(r); };
+  const Pcm pcm = recording.sample_rate == kSampleRate ? recording : resample(recording, kSampleRate);
+  for (std::size_t i = 0; i < pcm.samples.size(); i += 320)
+    rec.feed(pcm.samples.data() + i, std::min<std::size_t>(320, pcm.samples.size() - i));
+  rec.flush();
+  if (found.size() != prompts.size()) {
+    std::ostringstream msg;
+    msg << found.size() << " utterances for " << prompts.size() << " sentences (read each sentence once, in order, "
+        << "with a pause of a second between them); heard at";
+    for (std::size_t k = 0; k < found.size() && k < 40; ++k)
+      msg << (k ? ", " : " ") << std::fixed << std::setprecision(1) << found[k].start_sample / double(kSampleRate)
+          << "-" << found[k].end_sample / double(kSampleRate) << " s";
+    throw InputError(source, msg.str());
+  }
+  std::vector<EnrolmentUtterance> out;
+  for (std::size_t k = 0; k < found.size(); ++k) out.push_back({prompts[k], std::move(found[k].audio)});
+  return out;
+}
+
+void write_mixture_weights(const std::string& sendump_path, const std::string& out_path) {
+  std::ifstream in(sendump_path, std::ios::binary);
+  if (!in) throw InputError(sendump_path, "cannot open");
+  const auto file_size = static_cast<std::uint64_t>(fs::file_size(sendump_path));
+  // Length-prefixed strings (the title, then "key value" headers, then an empty one). The byte
+  // order is the one that gives a plausible first length.
+  bool swap = false;
+  auto read_string = [&](std::string& s) {
+    const auto at = in.tellg();
+    std::uint32_t n = read_u32(in, swap);
+    if (n > 65536 && !swap) {
+      swap = true;
+      in.seekg(at);
+      n = read_u32(in, swap);
+    }
+    if (!in || n > 65536) throw InputError(sendump_path, "not a sendump file (a header string of " + std::to_string(n) + " bytes)");
+    s.assign(n, '\0');
+    if (n && !in.read(s.data(), n)) throw InputError(sendump_path, "truncated header");
+    if (!s.empty() && s.back() == '\0') s.pop_back();
+    return n > 0;
+  };
+  std::string s;
+  read_string(s);  // title
+  std::uint32_t senones = 0, codewords = 0, streams = 0, shift = 10, clusters = 0;
+  for (int k = 0; read_string(s); ++k) {
+    if (k > 100) throw InputError(sendump_path, "more than 100 header lines");
+    std::istringstream h(s);
+    std::string key;
+    std::uint64_t v = 0;
+    if (!(h >> key >> v)) continue;
+    if (v > (1u << 24)) throw InputError(sendump_path, "header '" + s + "': value out of range");
+    if (key == "mixture_count") senones = static_cast<std::uint32_t>(v);
+    if (key == "model_count") codewords = static_cast<std::uint32_t>(v);
+    if (key == "feature_count") streams = static_cast<std::uint32_t>(v);
+    if (key == "mixw_shift") shift = static_cast<std::uint32_t>(v);
+    if (key == "cluster_count") clusters = static_cast<std::uint32_t>(v);
+  }
+  if (clusters != 0) throw InputError(sendump_path, "clustered weights (cluster_count " + std::to_string(clusters) + ") are not supported");
+  if (senones == 0) {
+    codewords = read_u32(in, swap);
+    senones = read_u32(in, swap);
+  }
+  const std::uint64_t body = std::uint64_t(streams) * codewords * senones;
+  const auto left = file_size - static_cast<std::uint64_t>(in.tellg());
+  if (!in || streams == 0 || codewords == 0 || senones == 0 || shift > 20 || body != left)
+    throw InputError(sendump_path, std::to_string(streams) + " streams x " + std::to_string(codewords) + " codewords x " +
+                                       std::to_string(senones) + " senones do not match the " + std::to_string(left) +
+                                       " bytes of weights");
+  std::vector<float> w(body);  // [senone][stream][codeword]
+  std::vector<unsigned char> row(senones);
+  for (std::uint32_t f = 0; f < streams; ++f)
+    for (std::uint32_t c = 0; c < codewords; ++c) {
+      in.read(reinterpret_cast<char*>(row.data()), senones);
+      for (std::uint32_t sn = 0; sn < senones; ++sn)
+        w[(std::uint64_t(sn) * streams + f) * codewords + c] =
+            static_cast<float>(std::pow(1.0001, -double(std::uint32_t(row[sn]) << shift)));
+    }
+  std::ofstream out(out_path, std::ios::binary);
+  std::string header = "s3\nversion 1.0\n";
+  header += std::string((4 - (header.size() + 7) % 4) % 4, ' ') + "endhdr\n";  // data on 4 bytes
+  out << header;
+  const std::uint32_t head[] = {0x11223344u, senones, streams, codewords, static_cast<std::uint32_t>(body)};
+  out.write(reinterpret_cast<const char*>(head), sizeof head);
+  out.write(reinterpret_cast<const char*>(w.data()), static_cast<std::streamsize>(w.size() * sizeof(float)));
+  if (!out) throw VoiceError("cannot write " + out_path);
+}
+
+void check_adaptation(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot open the adaptation file");
+  std::size_t line_no = 0;
+  std::istringstream line;
+  auto next = [&](const char* what) {
+    double v = 0.0;
+    std::string tok;
+    while (!(line >> tok)) {
+      std::string l;
+      if (!std::getline(in, l)) throw InputError(path, line_no, std::string("ends before ") + what);
+      ++line_no;
+      line.clear();
+      line.str(l);
+    }
+    char* end = nullptr;
+    v = std::strtod(tok.c_str(), &end);
+    if (*end != '\0' || !std::isfinite(v))
+      throw InputError(path, line_no, std::string("'") + tok + "' is not a number (" + what + ")");
+    return v;
+  };
+  const double classes = next("the number of classes");
+  if (classes != std::floor(classes) || classes < 1 || classes > 256)
+    throw InputError(path, line_no, "the number of classes is " + std::to_string(classes) + ", expected 1 to 256");
+  const double streams = next("the number of streams");
+  if (streams != 3)
+    throw InputError(path, line_no, "the file is for " + std::to_string(int(streams)) + " feature streams; the en-us model has 3");
+  for (int f = 0; f < 3; ++f) {
+    const double dim = next("a stream's dimension");
+    if (dim != 13) throw InputError(path, line_no, "stream " + std::to_string(f) + " has dimension " + std::to_string(dim) + ", expected 13");
+    for (int c = 0; c < int(classes); ++c)
+      for (int k = 0; k < 13 * 13 + 13 + 13; ++k) next("the transform's numbers");
+  }
+  std::string rest;
+  if (line >> rest) throw InputError(path, line_no, "'" + rest + "' after the end of the transform");
+  for (std::string l; std::getline(in, l);) {
+    ++line_no;
+    if (l.find_first_not_of(" \t\r") != std::string::npos)
+      throw InputError(path, line_no, "'" + l + "' after the end of the transform");
+  }
+}
+
+EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utterances, const std::string& out_path,
+                                    const std::string& model_dir_in) {
+  const std::string model_dir = model_dir_in.empty() ? default_model_dir() : model_dir_in;
+  const fs::path lang = fs::path(model_dir) / "en-us", hmm = lang / "en-us", dict_path = lang / "cmudict-en-us.dict";
+  for (const fs::path& p : {hmm / "mdef", hmm / "means", hmm / "variances", hmm / "sendump", hmm / "feat.params", dict_path})
+    if (!fs::exists(p)) throw VoiceError("enrolment: no " + p.string() + " (apt-get install pocketsphinx-en-us)");
+  const std::string bw = trainer_dir() + "/bw", solve = trainer_dir() + "/mllr_solve";
+  for (const std::string& t : {bw, solve})
+    if (::access(t.c_str(), X_OK) != 0)
+      throw VoiceError("enrolment needs " + t + " (apt-get install sphinxtrain; SEMCAGE_SPHINXTRAIN_DIR points elsewhere)");
+
+  EnrolmentReport report;
+  PronouncingDictionary dict;
+  try {
+    dict = PronouncingDictionary::load(dict_path.string());
+  } catch (const InputError& e) {
+    throw VoiceError(e.what());
+  }
+  ScratchDir dir;
+  const fs::path wav = dir.path / "wav", feats = dir.path / "feats";
+  fs::create_directories(wav);
+  fs::create_directories(feats);
+  std::ofstream ctl(dir.path / "ctl"), trans(dir.path / "transcription");
+  for (std::size_t k = 0; k < utterances.size(); ++k) {
+    const auto& u = utterances[k];
+    std::istringstream words(u.text);
+    std::string missing;
+    for (std::string w; words >> w;)
+      if (!dict.contains(w)) missing += (missing.empty() ? "" : ", ") + w;
+    if (!missing.empty()) {
+      report.skipped.push_back(u.text + ": not in the dictionary: " + missing);
+      continue;
+    }
+    if (u.samples.size() < std::size_t(kSampleRate) / 4) {
+      report.skipped.push_back(u.text + ": under 250 ms of audio");
+      continue;
+    }
+    const std::string id = "u" + std::to_string(k);
+    write_wav((wav / (id + ".wav")).string(), Pcm{kSampleRate, u.samples});
+    ctl << id << "\n";
+    trans << "<s> " << u.text << " </s> (" << id << ")\n";
+    ++report.utterances;
+    report.seconds += u.samples.size() / double(kSampleRate);
+  }
+  ctl.close();
+  trans.close();
+  if (report.utterances < 10 || report.seconds < 15.0) {
+    std::ostringstream msg;
+    msg << "enrolment needs at least 10 sentences and 15 s of speech; " << report.utterances << " sentences, "
+        << std::fixed << std::setprecision(1) << report.seconds << " s remain";
+    for (const auto& s : report.skipped) msg << "; skipped " << s;
+    throw InputError("<enrolment>", msg.str());
+  }
+
+  const std::string d = dir.path.string();
+  run_tool({"sphinx_fe", "-argfile", (hmm / "feat.params").string(), "-samprate", std::to_string(kSampleRate), "-c",
+            d + "/ctl", "-di", wav.string(), "-do", feats.string(), "-ei", "wav", "-eo", "mfc", "-mswav", "yes"},
+           d + "/fe.log", "sphinxbase-utils");
+  run_tool({"pocketsphinx_mdef_convert", "-text", (hmm / "mdef").string(), d + "/mdef.txt"}, d + "/mdef.log", "pocketsphinx");
+  try {
+    write_mixture_weights((hmm / "sendump").string(), d + "/mixture_weights");
+  } catch (const InputError& e) {
+    throw VoiceError(std::string("enrolment: ") + e.what());
+  }
+  fs::create_directories(dir.path / "acc");
+  run_tool({bw, "-hmmdir", hmm.string(), "-moddeffn", d + "/mdef.txt", "-ts2cbfn", ".ptm.", "-feat", "1s_c_d_dd", "-svspec",
+            "0-12/13-25/26-38", "-cmn", "batch", "-agc", "none", "-dictfn", dict_path.string(), "-fdictfn",
+            (hmm / "noisedict").string(), "-ctlfn", d + "/ctl", "-lsnfn", d + "/transcription", "-accumdir", d + "/acc",
+            "-mixwfn", d + "/mixture_weights", "-cepdir", feats.string(), "-cepext", "mfc"},
+           d + "/bw.log", "sphinxtrain");
+  const std::string fresh = d + "/mllr";
+  run_tool({solve, "-meanfn", (hmm / "means").string(), "-varfn", (hmm / "variances").string(), "-outmllrfn", fresh,
+            "-accumdir", d + "/acc"},
+           d + "/mllr_solve.log", "sphinxtrain");
+  check_adaptation(fresh);
+  // Replaced only now, in one step: a failed enrolment leaves the user's previous file as it was.
+  const std::string tmp = out_path + ".part";
+  std::error_code ec;
+  fs::copy_file(fresh, tmp, fs::copy_options::overwrite_existing, ec);
+  if (!ec) fs::rename(tmp, out_path, ec);
+  if (ec) {
+    const std::string why = ec.message();
+    fs::remove(tmp, ec);
+    throw VoiceError("enrolment: cannot write " + out_path + ": " + why);
+  }
+  return report;
+}
+
+}  // namespace semcage::voice
