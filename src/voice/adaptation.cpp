@@ -39,21 +39,21 @@ const std::vector<std::string> kPrompts = {
     "there is a small yellow house at the end of the road",
     "he forgot his keys and had to climb through the kitchen",
     "the orange cat sleeps on the sofa every afternoon",
-    "six thick thistle sticks were stacked near the fence",
+    "thick thistle sticks were stacked near the fence",
     "could you pass the salt and pepper please",
-    "the teacher wrote three questions on the board",
-    "our train leaves the station at seven fifteen",
+    "the teacher wrote a few questions on the board",
+    "our train leaves the station at noon",
     "she measured the length of the table with a ruler",
     "the soup was too hot so we waited a minute",
     "a heavy storm knocked down the old oak tree",
     "bring your jacket because it may rain tonight",
     "the machine buzzed quietly in the corner of the room",
     "they painted the fence a bright shade of green",
-    "just a few drops of oil will stop the squeaking",
+    "just a few drops of oil will end the squeaking",
     "the pilot checked the engines before take off",
-    "we need two loaves of bread and a jar of honey",
+    "we need some loaves of bread and a jar of honey",
     "frogs called loudly beside the muddy pond",
-    "he wrapped the gift in shiny silver paper",
+    "the boy put a good book on the wooden shelf",
     "the museum shows paintings from many countries",
     "sweep the floor and then wash the dishes",
     "a thousand stars were shining over the valley",
@@ -126,6 +126,7 @@ const std::vector<std::string>& enrolment_prompts() { return kPrompts; }
 std::vector<EnrolmentUtterance> enrolment_utterances(const Pcm& recording, const std::vector<std::string>& prompts,
                                                      RecognizerOptions options, const std::string& source) {
   options.keep_audio = true;
+  options.complete_hangover_frames = 0;  // a sentence may begin like a command ("stop the car")
   Recognizer rec(options);
   rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
   std::vector<Recognition> found;
@@ -134,6 +135,17 @@ std::vector<EnrolmentUtterance> enrolment_utterances(const Pcm& recording, const
   for (std::size_t i = 0; i < pcm.samples.size(); i += 320)
     rec.feed(pcm.samples.data() + i, std::min<std::size_t>(320, pcm.samples.size() - i));
   rec.flush();
+  // Pieces of one sentence (a stop closure or a breath under the VAD's threshold) are joined:
+  // the reader was asked to pause for a second between sentences.
+  for (std::size_t k = 1; k < found.size();) {
+    if (found[k].start_sample - found[k - 1].end_sample < kSampleRate * 4 / 10) {
+      found[k - 1].audio.insert(found[k - 1].audio.end(), found[k].audio.begin(), found[k].audio.end());
+      found[k - 1].end_sample = found[k].end_sample;
+      found.erase(found.begin() + static_cast<std::ptrdiff_t>(k));
+    } else {
+      ++k;
+    }
+  }
   if (found.size() != prompts.size()) {
     std::ostringstream msg;
     msg << found.size() << " utterances for " << prompts.size() << " sentences (read each sentence once, in order, "

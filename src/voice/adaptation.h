@@ -26,9 +26,9 @@
 
 namespace semcage::voice {
 
-/// The sentences a user reads to enrol: 30 everyday sentences (about two minutes), none of them
-/// a command, every word in the model's dictionary, together covering every phone of the model
-/// several times.
+/// The sentences a user reads to enrol: 30 everyday sentences (about two minutes) with no
+/// command word in them, every word in the model's dictionary, every phone of the model read at
+/// least twice.
 const std::vector<std::string>& enrolment_prompts();
 
 /// One sentence as read, and what the decoder heard of it.
@@ -39,7 +39,8 @@ struct EnrolmentUtterance {
 
 /// The utterances of `recording` (the prompts read in order, with a pause between them), cut by
 /// the recogniser's VAD and taken as its decoder hears them (`options` as for recognition, so
-/// the denoiser and the noise floor match). Throws InputError naming `source` when the number
+/// the denoiser and the noise floor match). Pieces less than 0.4 s apart are one sentence.
+/// Throws InputError naming `source` when the number
 /// of utterances found is not the number of prompts (a sentence split by a long pause, or one
 /// left out), with the times of those found.
 std::vector<EnrolmentUtterance> enrolment_utterances(const Pcm& recording, const std::vector<std::string>& prompts,

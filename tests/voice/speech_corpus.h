@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "voice/recognizer.h"
 #include "voice/wav.h"
 
 namespace semcage::voice::test {
@@ -153,5 +154,24 @@ inline Stream make_stream(const std::vector<const Pcm*>& clips, double gap_s, do
   }
   return s;
 }
+
+/// `text` spoken by espeak-ng, with half a second of silence before and after, as a 16 kHz WAV.
+inline std::string spoken_wav(const TempDir& dir, const std::string& text) {
+  const std::string path = dir.path() + "/" + clip_name({"en-us", 160}, text);
+  const std::string cmd = "espeak-ng -v en-us -s 160 --stdout " + shell_quote(text) +
+                          " | sox -q -t wav - -r 16000 -c 1 -b 16 -e signed-integer " + shell_quote(path) +
+                          " pad 0.5 0.5";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  return path;
+}
+
+/// Skips when there is no acoustic model (the service would only report that). A look at the
+/// files, not a Recognizer: loading the dictionary twice per test is what would cost time.
+#define SEMCAGE_REQUIRE_MODEL()                                                                   \
+  do {                                                                                            \
+    if (!std::filesystem::exists(::semcage::voice::default_model_dir() + "/en-us/en-us/mdef"))                      \
+      GTEST_SKIP() << "no PocketSphinx model under " << ::semcage::voice::default_model_dir() << " (pocketsphinx-en-us)"; \
+  } while (0)
+
 
 }  // namespace semcage::voice::test

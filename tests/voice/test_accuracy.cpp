@@ -15,9 +15,13 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -26,6 +30,7 @@
 #include <thread>
 
 #include "speech_corpus.h"
+#include "voice/adaptation.h"
 #include "voice/grammar.h"
 #include "voice/recognizer.h"
 
@@ -212,15 +217,22 @@ std::int64_t speech_end(const Pcm& clip) {
   return static_cast<std::int64_t>((last + 1) * 160);
 }
 
-/// `voices` limits the measurement to the set's first voices (0: all of them).
-Results measure(Rejection rejection, std::size_t voices = 0) {
+struct Measure {
+  Rejection rejection = Rejection::GarbageLoop;
+  std::size_t voices = 0;  ///< the set's first voices only (0: all of them)
+  bool clean = true, noisy = true;
+  /// The enrolment each (voice, noisy) stream is decoded with: an MLLR file, or "" for none.
+  std::function<std::string(std::size_t voice, bool noisy)> adaptation;
+};
+
+Results measure(const Measure& m) {
   Results res;
   if (!test::have_program("espeak-ng") || !test::have_program("sox")) {
     res.skip = "espeak-ng and sox are needed to make test speech (apt-get install espeak-ng sox)";
     return res;
   }
   RecognizerOptions ropt;
-  ropt.rejection = rejection;
+  ropt.rejection = m.rejection;
   if (const char* p = env("SEMCAGE_VOICE_PENALTY")) ropt.garbage_phone_penalty = std::stod(p);
   if (const char* e = env("SEMCAGE_VOICE_ESCAPE"))  // "off", or the cost of leaving a command part-way
     ropt.garbage_escape_penalty = std::string(e) == "off" ? std::numeric_limits<double>::quiet_NaN() : std::stod(e);
@@ -252,7 +264,7 @@ Results measure(Rejection rejection, std::size_t voices = 0) {
     return res;
   }
   Set set = chosen_set();
-  if (voices > 0 && voices < set.voices.size()) set.voices.resize(voices);
+  if (m.voices > 0 && m.voices < set.voices.size()) set.voices.resize(m.voices);
   const PartHierarchy parts = hand_parts();
   const Grammar grammar = build_grammar(probe->dictionary(), &parts);
 
@@ -272,16 +284,28 @@ Results measure(Rejection rejection, std::size_t voices = 0) {
   // "Clean" is the clips between digital zeros; SEMCAGE_VOICE_CLEAN_SNR gives it a noise floor.
   const double clean_snr = env("SEMCAGE_VOICE_CLEAN_SNR") ? std::stod(env("SEMCAGE_VOICE_CLEAN_SNR"))
                                                           : std::numeric_limits<double>::infinity();
-  for (std::size_t v = 0; v < set.voices.size(); ++v)
-    for (const double snr : {clean_snr, 6.0}) jobs.push_back({v, snr});
+  for (std::size_t v = 0; v < set.voices.size(); ++v) {
+    if (m.clean) jobs.push_back({v, clean_snr});
+    if (m.noisy) jobs.push_back({v, 6.0});
+  }
   std::mutex mutex;
   // Jobs are dealt out statically (worker k takes jobs k, k+2, ...); each stream starts the
   // recogniser afresh (reset_stream: noise floor and cepstral mean), so runs are identical.
   const bool two = !env("SEMCAGE_VOICE_THREADS") || std::string(env("SEMCAGE_VOICE_THREADS")) != "1";
-  auto worker = [&](std::unique_ptr<Recognizer> rec, std::size_t first) {
-    rec->set_grammar(grammar);
+  auto worker = [&](std::unique_ptr<Recognizer> plain, std::size_t first) {
+    plain->set_grammar(grammar);
     for (std::size_t j = first; j < jobs.size(); j += two ? 2 : 1) {
       const Job job = jobs[j];
+      // A stream with an enrolment gets a recogniser loaded with it (the transform is applied
+      // to the model at load).
+      std::unique_ptr<Recognizer> adapted;
+      if (const std::string a = m.adaptation ? m.adaptation(job.voice, job.snr < 10.0) : ""; !a.empty()) {
+        RecognizerOptions o = ropt;
+        o.adaptation = a;
+        adapted = std::make_unique<Recognizer>(o, plain->shared_dictionary());
+        adapted->set_grammar(grammar);
+      }
+      Recognizer* rec = adapted ? adapted.get() : plain.get();
       std::vector<const Pcm*> seq;
       for (const auto& c : clips[job.voice]) seq.push_back(&c);
       const auto stream = test::make_stream(seq, 1.2, job.snr, 1234u + static_cast<unsigned>(job.voice));
@@ -404,7 +428,9 @@ double percentile(std::vector<double> v, double q) {
 // under what this build measures (docs/voice.md), so a regression fails the suite while the gap
 // to the targets stays visible in its output instead of failing every build.
 TEST(VoiceAccuracy, GeneratedSpeechAccuracyRejectionAndLatency) {
-  const Results r = measure(Rejection::GarbageLoop, kSanitized ? 1 : 0);
+  Measure m;
+  m.voices = kSanitized ? 1 : 0;
+  const Results r = measure(m);
   if (!r.skip.empty()) GTEST_SKIP() << r.skip;
   print("phone-loop rejection", r);
   std::vector<double> decode, total, total_clean, total_noisy;
@@ -563,12 +589,91 @@ TEST(VoiceAccuracy, APauseBeforeAPartsNameDoesNotSplitTheCommand) {
   EXPECT_GE(with_rate - without_rate, 0.5);
 }
 
+// Enrolment (adaptation.h): each test voice reads the 30 enrolment sentences under the same
+// +6 dB white noise (its own noise, another seed), a transform is estimated from them, and the
+// voice's noisy stream of commands and out-of-grammar speech is decoded with it and without it.
+// The sentences share no command word; what the transform learns is the voice and the room.
+// SEMCAGE_VOICE_ENROL=clean measures the clean streams instead (enrolled in quiet), =both both.
+TEST(VoiceAccuracy, EnrolmentAdaptsTheModelToTheVoiceAndTheRoom) {
+  if (kSanitized) GTEST_SKIP() << "accuracy is not measured under the sanitizers";
+  if (!test::have_program("espeak-ng") || !test::have_program("sox"))
+    GTEST_SKIP() << "espeak-ng and sox are needed to make test speech (apt-get install espeak-ng sox)";
+  if (::access("/usr/lib/sphinxtrain/bw", X_OK) != 0 && !env("SEMCAGE_SPHINXTRAIN_DIR"))
+    GTEST_SKIP() << "enrolment needs sphinxtrain (apt-get install sphinxtrain sphinxbase-utils pocketsphinx)";
+  const std::string which = env("SEMCAGE_VOICE_ENROL") ? env("SEMCAGE_VOICE_ENROL") : "noisy";
+  const bool clean = which != "noisy", noisy = which != "clean";
+  const Set set = chosen_set();
+  test::TempDir dir;
+  const auto& prompts = enrolment_prompts();
+  const auto clips = clips_of(set.voices, prompts, dir);
+  std::map<std::pair<std::size_t, bool>, std::string> files;
+  std::vector<std::pair<std::size_t, bool>> todo;
+  for (std::size_t v = 0; v < set.voices.size(); ++v) {
+    if (clean) todo.emplace_back(v, false);
+    if (noisy) todo.emplace_back(v, true);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  std::mutex mutex;
+  std::string failure;
+  auto enrol = [&](std::size_t first) {
+    for (std::size_t k = first; k < todo.size(); k += 2) {
+      const auto [v, is_noisy] = todo[k];
+      std::vector<const Pcm*> seq;
+      for (const auto& c : clips[v]) seq.push_back(&c);
+      const auto stream = test::make_stream(seq, 1.2, is_noisy ? 6.0 : std::numeric_limits<double>::infinity(),
+                                            4321u + static_cast<unsigned>(v));
+      const std::string file = dir.path() + "/enrol" + std::to_string(k) + ".mllr";
+      try {
+        const auto utts = enrolment_utterances(stream.pcm, prompts, {}, set.voices[v].label());
+        const EnrolmentReport rep = estimate_adaptation(utts, file);
+        std::lock_guard lock(mutex);
+        if (!rep.skipped.empty()) failure += set.voices[v].label() + ": skipped " + rep.skipped.front() + "\n";
+        files[todo[k]] = file;
+      } catch (const std::exception& e) {
+        std::lock_guard lock(mutex);
+        failure += set.voices[v].label() + (is_noisy ? " noisy: " : " clean: ") + e.what() + "\n";
+      }
+    }
+  };
+  std::thread other(enrol, std::size_t{1});
+  enrol(0);
+  other.join();
+  ASSERT_TRUE(failure.empty()) << failure;
+  std::printf("[ enrolment ] %zu transforms from %zu sentences each, %.1f s wall (synthesis included)\n", files.size(),
+              prompts.size(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+
+  Measure without;
+  without.clean = clean;
+  without.noisy = noisy;
+  Measure with = without;
+  with.adaptation = [&](std::size_t v, bool is_noisy) { return files.at({v, is_noisy}); };
+  const Results adapted = measure(with), plain = measure(without);
+  ASSERT_TRUE(adapted.skip.empty() && plain.skip.empty()) << adapted.skip << plain.skip;
+  print("enrolled", adapted);
+  print("not enrolled", plain);
+  const int cond = clean && noisy ? -1 : noisy ? 1 : 0;
+  std::printf("[ enrolment ] in-grammar recognised %.1f %% enrolled vs %.1f %% not; out-of-grammar rejected %.1f %% vs "
+              "%.1f %% (sentences %.1f vs %.1f, near misses %.1f vs %.1f)\n",
+              100 * adapted.rate(true, cond), 100 * plain.rate(true, cond), 100 * adapted.rate(false, cond),
+              100 * plain.rate(false, cond), 100 * adapted.rate(false, cond, 1), 100 * plain.rate(false, cond, 1),
+              100 * adapted.rate(false, cond, 0), 100 * plain.rate(false, cond, 0));
+  report_target("enrolled: in-grammar recognised (%)", 100 * adapted.rate(true, cond), 97);
+  report_target("enrolled: out-of-grammar rejected (%)", 100 * adapted.rate(false, cond), 90);
+  if (tuning() || which != "noisy") return;
+  // Floors under what this build measures on the test set (docs/voice.md).
+  EXPECT_GE(adapted.rate(true, 1), plain.rate(true, 1) + 0.05) << "enrolment should recognise more noisy commands";
+  EXPECT_GE(adapted.rate(false, 1), plain.rate(false, 1) - 0.05) << "... without accepting much more else";
+}
+
 // The observation, measured: a plain grammar turns unrelated speech into commands. Two
 // of the test voices are enough to show it.
 TEST(VoiceAccuracy, PlainGrammarWithoutRejectionAcceptsMostUnrelatedSpeech) {
   if (env("SEMCAGE_VOICE_SET")) GTEST_SKIP() << "only on the test set";
   if (kSanitized) GTEST_SKIP() << "accuracy baselines are not measured under the sanitizers";
-  const Results r = measure(Rejection::None, 2);
+  Measure m;
+  m.rejection = Rejection::None;
+  m.voices = 2;
+  const Results r = measure(m);
   if (!r.skip.empty()) GTEST_SKIP() << r.skip;
   std::printf("[ no rejection ] in-grammar recognised %.1f %% (clean %.1f %%, noise %.1f %%), out-of-grammar rejected "
               "%.1f %% (sentences %.1f %%, near misses %.1f %%)\n",

@@ -21,24 +21,7 @@ namespace semcage::voice {
 namespace {
 
 using Source = VoiceInputOptions::Source;
-
-/// `text` spoken by espeak-ng, with half a second of silence before and after, as a 16 kHz WAV.
-std::string spoken_wav(const test::TempDir& dir, const std::string& text) {
-  const std::string path = dir.path() + "/" + test::clip_name({"en-us", 160}, text);
-  const std::string cmd = "espeak-ng -v en-us -s 160 --stdout " + test::shell_quote(text) +
-                          " | sox -q -t wav - -r 16000 -c 1 -b 16 -e signed-integer " + test::shell_quote(path) +
-                          " pad 0.5 0.5";
-  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  return path;
-}
-
-/// Skips when there is no acoustic model (the service would only report that). A look at the
-/// files, not a Recognizer: loading the dictionary twice per test is what would cost time.
-#define SEMCAGE_REQUIRE_MODEL()                                                                   \
-  do {                                                                                            \
-    if (!std::filesystem::exists(default_model_dir() + "/en-us/en-us/mdef"))                      \
-      GTEST_SKIP() << "no PocketSphinx model under " << default_model_dir() << " (pocketsphinx-en-us)"; \
-  } while (0)
+using test::spoken_wav;
 
 /// Polls until the source is used up (and a little after), collecting commands.
 std::vector<std::string> drain(VoiceInput& voice, double timeout_s = 20.0) {

@@ -1,0 +1,347 @@
+// Enrolment (voice/adaptation.h): the expansion of the model's compressed mixture weights, the
+// check of an MLLR file, that a loaded transform is what the decoder uses, and one enrolment end
+// to end (espeak-ng reads the prompts; sphinxtrain estimates), through the library and through
+// semcage-voice --enrol. How much it gains is measured in test_accuracy.cpp.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "core/error.h"
+#include "speech_corpus.h"
+#include "voice/adaptation.h"
+#include "voice/grammar.h"
+#include "voice/recognizer.h"
+
+namespace semcage::voice {
+namespace {
+
+namespace fs = std::filesystem;
+
+void put_u32(std::string& s, std::uint32_t v) { s.append(reinterpret_cast<const char*>(&v), 4); }
+void put_string(std::string& s, const std::string& text) {
+  put_u32(s, static_cast<std::uint32_t>(text.size() + 1));
+  s += text;
+  s += '\0';
+}
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A sendump of 2 streams x 3 codewords x 4 senones, the layout PocketSphinx writes (the counts
+// after the headers, then for each stream and codeword one byte per senone).
+std::string small_sendump(std::uint32_t senones_claimed = 4, std::size_t body_bytes = 24) {
+  std::string s;
+  put_string(s, "BEGIN FILE FORMAT DESCRIPTION");
+  put_string(s, "feature_count 2");
+  put_string(s, "mixw_shift 10");
+  put_u32(s, 0);                // end of the headers
+  put_u32(s, 3);                // codewords
+  put_u32(s, senones_claimed);  // senones
+  for (std::size_t k = 0; k < body_bytes; ++k) s += static_cast<char>(k * 7 % 256);
+  return s;
+}
+
+TEST(VoiceAdaptation, MixtureWeightsAreExpandedFromTheCompressedForm) {
+  test::TempDir dir;
+  const std::string in = dir.path() + "/sendump", out = dir.path() + "/mixw";
+  std::ofstream(in, std::ios::binary) << small_sendump();
+  write_mixture_weights(in, out);
+  const std::string f = slurp(out);
+  const std::size_t end = f.find("endhdr\n");
+  ASSERT_NE(end, std::string::npos);
+  ASSERT_EQ(f.rfind("s3\n", 0), 0u);
+  const std::size_t data = end + 7;
+  EXPECT_EQ(data % 4, 0u) << "the trainer reads the numbers from a 4-byte boundary";
+  std::uint32_t head[5];
+  ASSERT_EQ(f.size(), data + sizeof head + 24 * 4);
+  std::memcpy(head, f.data() + data, sizeof head);
+  EXPECT_EQ(head[0], 0x11223344u);  // byte order mark
+  EXPECT_EQ(head[1], 4u);           // senones
+  EXPECT_EQ(head[2], 2u);           // streams
+  EXPECT_EQ(head[3], 3u);           // codewords
+  EXPECT_EQ(head[4], 24u);
+  std::vector<float> w(24);
+  std::memcpy(w.data(), f.data() + data + sizeof head, 24 * 4);
+  // The byte for (stream f, codeword c, senone s) is at (f * 3 + c) * 4 + s; its weight is
+  // 1.0001^-(byte << shift), stored at (s * 2 + f) * 3 + c.
+  for (int st = 0; st < 2; ++st)
+    for (int c = 0; c < 3; ++c)
+      for (int sn = 0; sn < 4; ++sn) {
+        const int byte = ((st * 3 + c) * 4 + sn) * 7 % 256;
+        EXPECT_FLOAT_EQ(w[static_cast<std::size_t>((sn * 2 + st) * 3 + c)], static_cast<float>(std::pow(1.0001, -(byte << 10))))
+            << "stream " << st << " codeword " << c << " senone " << sn;
+      }
+}
+
+TEST(VoiceAdaptation, AMalformedSendumpIsRefusedBeforeAnythingIsAllocated) {
+  test::TempDir dir;
+  const std::string in = dir.path() + "/sendump", out = dir.path() + "/mixw";
+  // A hostile count: 2 x 3 x 4e6 senones claimed for 24 bytes of weights.
+  std::ofstream(in, std::ios::binary) << small_sendump(4000000u);
+  try {
+    write_mixture_weights(in, out);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("do not match the 24 bytes"), std::string::npos) << e.what();
+    EXPECT_EQ(e.file(), in);
+  }
+  std::ofstream(in, std::ios::binary | std::ios::trunc) << small_sendump(4, 20);  // truncated
+  EXPECT_THROW(write_mixture_weights(in, out), InputError);
+  std::ofstream(in, std::ios::binary | std::ios::trunc) << "not a sendump at all, just text";
+  EXPECT_THROW(write_mixture_weights(in, out), InputError);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(VoiceAdaptation, TheModelsOwnWeightsExpandToDistributions) {
+  const std::string sendump = default_model_dir() + "/en-us/en-us/sendump";
+  if (!fs::exists(sendump)) GTEST_SKIP() << "no " << sendump << " (pocketsphinx-en-us)";
+  test::TempDir dir;
+  const std::string out = dir.path() + "/mixw";
+  write_mixture_weights(sendump, out);
+  const std::string f = slurp(out);
+  const std::size_t data = f.find("endhdr\n") + 7;
+  std::uint32_t head[5];
+  std::memcpy(head, f.data() + data, sizeof head);
+  const std::uint32_t senones = head[1], streams = head[2], codewords = head[3];
+  EXPECT_EQ(streams, 3u);
+  EXPECT_EQ(codewords, 128u);
+  ASSERT_GT(senones, 1000u);
+  ASSERT_EQ(f.size(), data + sizeof head + std::size_t(senones) * streams * codewords * 4);
+  // Each senone's weights over one stream's codewords are a distribution (quantised: within 10 %).
+  const float* w = reinterpret_cast<const float*>(f.data() + data + sizeof head);
+  int off = 0;
+  for (std::uint32_t s = 0; s < senones; ++s)
+    for (std::uint32_t st = 0; st < streams; ++st) {
+      double sum = 0.0;
+      for (std::uint32_t c = 0; c < codewords; ++c) sum += w[(std::size_t(s) * streams + st) * codewords + c];
+      off += sum < 0.9 || sum > 1.1;
+    }
+  EXPECT_EQ(off, 0) << "senone/stream weight sums outside [0.9, 1.1]";
+}
+
+// One class, 3 streams of 13: A = I, b = `shift` on the first coefficient of stream 0, h = 1.
+std::string transform_text(double shift = 0.0) {
+  std::ostringstream s;
+  s << "1\n3\n";
+  for (int f = 0; f < 3; ++f) {
+    s << "13\n";
+    for (int r = 0; r < 13; ++r) {
+      for (int c = 0; c < 13; ++c) s << (r == c ? 1.0 : 0.0) << ' ';
+      s << '\n';
+    }
+    for (int c = 0; c < 13; ++c) s << (f == 0 && c == 0 ? shift : 0.0) << ' ';
+    s << '\n';
+    for (int c = 0; c < 13; ++c) s << 1.0 << ' ';
+    s << '\n';
+  }
+  return s.str();
+}
+
+TEST(VoiceAdaptation, ABadTransformIsRefusedWithItsLine) {
+  test::TempDir dir;
+  const std::string p = dir.path() + "/t.mllr";
+  std::ofstream(p) << transform_text();
+  EXPECT_NO_THROW(check_adaptation(p));
+  auto refused = [&](const std::string& text) -> std::string {
+    std::ofstream(p, std::ios::trunc) << text;
+    try {
+      check_adaptation(p);
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), p);
+      return e.what();
+    }
+    ADD_FAILURE() << "accepted:\n" << text.substr(0, 80);
+    return "";
+  };
+  std::string t = transform_text();
+  EXPECT_NE(refused("1\n2\n" + t.substr(4)).find(":2: the file is for 2 feature streams"), std::string::npos);
+  std::string bad = t;
+  bad.replace(bad.find("13\n1 0"), 6, "13\nnan 0");  // line 4: the first row of A
+  EXPECT_NE(refused(bad).find(":4: 'nan' is not a number"), std::string::npos) << refused(bad);
+  EXPECT_NE(refused(t.substr(0, t.size() / 2)).find("ends before the transform's numbers"), std::string::npos);
+  EXPECT_NE(refused(t + "7\n").find(":51: '7' after the end"), std::string::npos) << refused(t + "7\n");
+  EXPECT_NE(refused("").find("ends before the number of classes"), std::string::npos);
+}
+
+// The transform is what the decoder scores with: the identity changes nothing (the same path
+// score), means moved away (the first cepstral coefficient of every Gaussian, by 30) change it.
+TEST(VoiceAdaptation, TheRecogniserDecodesWithTheTransformItLoads) {
+  SEMCAGE_REQUIRE_SPEECH_TOOLS();
+  SEMCAGE_REQUIRE_MODEL();
+  test::TempDir dir;
+  const Pcm pcm = read_wav_16k(test::spoken_wav(dir, "hide control points"));
+  auto decode = [&](const std::string& text) {
+    RecognizerOptions o;
+    if (!text.empty()) {
+      o.adaptation = dir.path() + "/t" + std::to_string(text.size()) + ".mllr";
+      std::ofstream(o.adaptation) << text;
+    }
+    Recognizer rec(o);
+    rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
+    std::vector<Recognition> got;
+    rec.on_result = [&](const Recognition& r) { got.push_back(r); };
+    rec.feed(pcm.samples.data(), pcm.samples.size());
+    rec.flush();
+    return got;
+  };
+  const auto plain = decode(""), identity = decode(transform_text()), moved = decode(transform_text(30.0));
+  ASSERT_EQ(plain.size(), 1u);
+  ASSERT_EQ(identity.size(), 1u);
+  EXPECT_TRUE(plain[0].accepted) << plain[0].reason;
+  EXPECT_EQ(identity[0].command_text, plain[0].command_text);
+  EXPECT_EQ(identity[0].score, plain[0].score);
+  ASSERT_EQ(moved.size(), 1u);
+  EXPECT_NE(moved[0].score, plain[0].score) << "the moved means were not used";
+
+  RecognizerOptions o;
+  o.adaptation = dir.path() + "/broken.mllr";
+  std::ofstream(o.adaptation) << "1\n3\n12\n";
+  try {
+    Recognizer rec(o);
+    FAIL() << "a transform for another model was loaded";
+  } catch (const VoiceError& e) {
+    EXPECT_NE(std::string(e.what()).find("broken.mllr:3: stream 0 has dimension 12"), std::string::npos) << e.what();
+  }
+}
+
+TEST(VoiceAdaptation, EveryPromptWordIsInTheDictionaryAndEveryPhoneIsRead) {
+  const std::string path = default_model_dir() + "/en-us/cmudict-en-us.dict";
+  if (!fs::exists(path)) GTEST_SKIP() << "no pronouncing dictionary at " << path;
+  const auto dict = PronouncingDictionary::load(path);
+  std::map<std::string, int> phones;
+  const Grammar commands = build_grammar(dict, nullptr);
+  std::set<std::string> command_words;
+  for (const auto& p : commands.phrases) command_words.insert(p.words.begin(), p.words.end());
+  for (const auto& sentence : enrolment_prompts()) {
+    std::istringstream words(sentence);
+    for (std::string w; words >> w;) {
+      ASSERT_TRUE(dict.contains(w)) << "'" << w << "' (in \"" << sentence << "\") is not in the dictionary";
+      EXPECT_FALSE(command_words.count(w)) << "'" << w << "' is a command word: enrolment would train on commands";
+      std::istringstream ph(dict.pronunciations(w).front());
+      for (std::string p; ph >> p;) ++phones[p];
+    }
+  }
+  EXPECT_EQ(phones.size(), 39u);
+  for (const auto& [p, n] : phones) EXPECT_GE(n, 2) << "phone " << p << " is read " << n << " time(s)";
+}
+
+TEST(VoiceAdaptation, TheToolsThatAreMissingAreNamed) {
+  SEMCAGE_REQUIRE_MODEL();
+  const char* before = std::getenv("SEMCAGE_SPHINXTRAIN_DIR");
+  const std::string saved = before ? before : "";
+  ::setenv("SEMCAGE_SPHINXTRAIN_DIR", "/nonexistent/sphinxtrain", 1);
+  try {
+    estimate_adaptation({}, "/nonexistent/out.mllr");
+    ADD_FAILURE() << "no error without the trainer";
+  } catch (const VoiceError& e) {
+    EXPECT_NE(std::string(e.what()).find("apt-get install sphinxtrain"), std::string::npos) << e.what();
+  }
+  if (before) ::setenv("SEMCAGE_SPHINXTRAIN_DIR", saved.c_str(), 1);
+  else ::unsetenv("SEMCAGE_SPHINXTRAIN_DIR");
+}
+
+// The whole enrolment, once: en-us reads the 30 prompts (clean, 1.2 s apart); the utterances are
+// cut, the transform is estimated and written, and a recogniser loads it and recognises. Then the
+// ways it fails: too few sentences (the previous file stays), a word the dictionary lacks, a
+// recording with a sentence missing -- and the same through semcage-voice --enrol.
+TEST(VoiceAdaptation, AnEnrolmentFromARecordingIsWrittenAndLoaded) {
+  SEMCAGE_REQUIRE_SPEECH_TOOLS();
+  SEMCAGE_REQUIRE_MODEL();
+  if (::access("/usr/lib/sphinxtrain/bw", X_OK) != 0 && !std::getenv("SEMCAGE_SPHINXTRAIN_DIR"))
+    GTEST_SKIP() << "enrolment needs sphinxtrain (apt-get install sphinxtrain sphinxbase-utils pocketsphinx)";
+  test::TempDir dir;
+  const auto& prompts = enrolment_prompts();
+  const auto clips = test::synthesize({{"en-us", 160}}, prompts, dir.path());
+  std::vector<const Pcm*> seq;
+  for (const auto& c : clips[0]) seq.push_back(&c);
+  const test::Stream stream = test::make_stream(seq, 1.2, std::numeric_limits<double>::infinity(), 1u);
+
+  const auto utts = enrolment_utterances(stream.pcm, prompts, {}, "reading.wav");
+  ASSERT_EQ(utts.size(), prompts.size());
+  for (std::size_t k = 0; k < utts.size(); ++k) {
+    EXPECT_EQ(utts[k].text, prompts[k]);
+    // Each utterance holds its sentence: within the VAD's preroll and hangover of the clip.
+    const double clip_s = clips[0][k].seconds(), got_s = utts[k].samples.size() / double(kSampleRate);
+    EXPECT_GT(got_s, clip_s - 0.3) << prompts[k];
+    EXPECT_LT(got_s, clip_s + 1.0) << prompts[k];
+  }
+  const std::string out = dir.path() + "/me.mllr";
+  const EnrolmentReport rep = estimate_adaptation(utts, out);
+  EXPECT_EQ(rep.utterances, 30);
+  EXPECT_TRUE(rep.skipped.empty());
+  EXPECT_GT(rep.seconds, 60.0);
+  EXPECT_NO_THROW(check_adaptation(out));
+  {
+    RecognizerOptions o;
+    o.adaptation = out;
+    Recognizer rec(o);
+    rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
+    const Pcm cmd = read_wav_16k(test::spoken_wav(dir, "show control points"));
+    std::vector<std::string> got;
+    rec.on_result = [&](const Recognition& r) { got.push_back(r.accepted ? r.command_text : "(rejected) " + r.reason); };
+    rec.feed(cmd.samples.data(), cmd.samples.size());
+    rec.flush();
+    EXPECT_EQ(got, std::vector<std::string>{"show control points"});
+  }
+
+  // Too few sentences: an error, and the file written before is as it was.
+  const std::string before = slurp(out);
+  std::vector<EnrolmentUtterance> few(utts.begin(), utts.begin() + 5);
+  try {
+    estimate_adaptation(few, out);
+    ADD_FAILURE() << "5 sentences were enough";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("at least 10 sentences"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(slurp(out), before);
+  // A word the dictionary lacks: that sentence is left out and named.
+  std::vector<EnrolmentUtterance> odd = utts;
+  odd[3].text = "the zzqxv sat on the mat";
+  const EnrolmentReport rep2 = estimate_adaptation(odd, dir.path() + "/odd.mllr");
+  EXPECT_EQ(rep2.utterances, 29);
+  ASSERT_EQ(rep2.skipped.size(), 1u);
+  EXPECT_NE(rep2.skipped[0].find("zzqxv"), std::string::npos) << rep2.skipped[0];
+  // A sentence missing from the recording.
+  std::vector<std::string> more = prompts;
+  more.push_back("one sentence nobody read");
+  try {
+    enrolment_utterances(stream.pcm, more, {}, "reading.wav");
+    ADD_FAILURE() << "30 utterances were taken for 31 sentences";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("reading.wav: 30 utterances for 31 sentences"), std::string::npos) << e.what();
+  }
+
+  // The command line: the recording in, the transform out; a bad recording leaves it alone.
+  const std::string wav = dir.path() + "/reading.wav", cli_out = dir.path() + "/cli.mllr";
+  write_wav(wav, stream.pcm);
+  const std::string cli = std::string(SEMCAGE_VOICE_CLI) + " --enrol " + cli_out + " --wav " + wav;
+  ASSERT_EQ(std::system((cli + " > " + dir.path() + "/cli.txt 2>&1").c_str()), 0) << slurp(dir.path() + "/cli.txt");
+  EXPECT_NE(slurp(dir.path() + "/cli.txt").find("adapted to 30 sentences"), std::string::npos);
+  EXPECT_NO_THROW(check_adaptation(cli_out));
+  const std::string prompts_file = dir.path() + "/more.txt";
+  std::ofstream pf(prompts_file);
+  for (const auto& p : more) pf << p << "\n";
+  pf.close();
+  const std::string cli_before = slurp(cli_out);
+  EXPECT_NE(std::system((cli + " --prompts " + prompts_file + " > " + dir.path() + "/cli2.txt 2>&1").c_str()), 0);
+  EXPECT_NE(slurp(dir.path() + "/cli2.txt").find("30 utterances for 31 sentences"), std::string::npos)
+      << slurp(dir.path() + "/cli2.txt");
+  EXPECT_EQ(slurp(cli_out), cli_before);
+}
+
+}  // namespace
+}  // namespace semcage::voice
