@@ -106,6 +106,7 @@ bool Editor::start_voice() {
     o.wav_path = options.voice_wav;
   }
   o.push_to_talk = options.push_to_talk;
+  o.adaptation = options.voice_adaptation;
   o.save_path = options.output.empty() ? "edited.obj" : options.output;
   if (session_) o.parts = &session_->parts();
   voice_ = std::make_shared<Voice>(o);

@@ -34,6 +34,7 @@ struct Options {
   bool voice = false;        ///< listen to the microphone (always listening, or push-to-talk)
   bool push_to_talk = false; ///< voice: heard only while V is held
   std::string voice_wav;    ///< voice from this WAV file instead of the microphone
+  std::string voice_adaptation;  ///< the user's enrolment (semcage-voice --enrol)
   int auto_cage = 0;        ///< no cage given: make one with this many vertices (CGAL builds)
   int msaa = -1;            ///< window multisampling: samples, or -1 for 4 on a GPU and 0 in software
 };

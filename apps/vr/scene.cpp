@@ -73,6 +73,7 @@ bool Scene::start_voice() {
   vo.source = wav ? voice::VoiceInputOptions::Source::WavFile : voice::VoiceInputOptions::Source::Microphone;
   vo.wav_path = options_.voice_wav;
   vo.realtime = options_.voice_realtime;
+  vo.adaptation = options_.voice_adaptation;
   vo.save_path = options_.output.empty() ? "edited.obj" : options_.output;
   vo.earcon = !wav;  // a recording being played has nobody to hear the chirp
   voice_ = std::make_unique<voice::VoiceInput>(vo);

@@ -41,6 +41,7 @@ struct SceneOptions {
   std::string voice_wav;       ///< voice commands from a WAV file (when built with voice)
   bool voice_microphone = false;  ///< voice commands from the default microphone
   bool voice_realtime = true;  ///< feed the WAV at real-time pace
+  std::string voice_adaptation;  ///< the user's enrolment (semcage-voice --enrol)
   bool sound = true;           ///< the gesture chime on the sound output (when built with voice)
   std::string sound_out;       ///< the gesture chimes as a WAV on the session's clock, written at exit
   double point_size = 0.02;    ///< control point radius and gaze pick radius, fraction of the diagonal

@@ -139,6 +139,7 @@ VoiceInput::VoiceInput(VoiceInputOptions options) : impl_(std::make_unique<Impl>
     }
     RecognizerOptions ropt;
     ropt.model_dir = m.options.model_dir;
+    ropt.adaptation = m.options.adaptation;
     m.recognizer = std::make_unique<Recognizer>(ropt);
     GrammarOptions gopt;
     gopt.save_path = m.options.save_path;

@@ -105,6 +105,23 @@ TEST(VoiceInput, NoModelDirectoryIsOneMessage) {
   EXPECT_NE(voice.error().find("/nonexistent/pocketsphinx"), std::string::npos) << voice.error();
 }
 
+// An enrolment that does not fit the model: one message naming the file and line, no voice (the
+// front end goes on without it).
+TEST(VoiceInput, ABadEnrolmentIsOneMessageNamingItsLine) {
+  SEMCAGE_REQUIRE_MODEL();
+  VoiceInputOptions o;
+  o.source = Source::WavFile;
+  o.wav_path = testing::TempDir() + "/voice_input_silence2.wav";
+  Pcm silence;
+  silence.samples.assign(1600, 0);
+  write_wav(o.wav_path, silence);
+  o.adaptation = testing::TempDir() + "/voice_input_bad.mllr";
+  std::ofstream(o.adaptation) << "1\n3\n13\n1 0 zero\n";
+  VoiceInput voice(o);
+  EXPECT_FALSE(voice.ok());
+  EXPECT_NE(voice.error().find("voice_input_bad.mllr:4: 'zero' is not a number"), std::string::npos) << voice.error();
+}
+
 TEST(VoiceInput, PushToTalkHearsOnlyWhileTheKeyIsHeld) {
   SEMCAGE_REQUIRE_SPEECH_TOOLS();
   SEMCAGE_REQUIRE_MODEL();
