@@ -14,7 +14,7 @@
 // compressed form (sendump), which the trainer cannot read; write_mixture_weights expands it.
 //
 //   auto utts = voice::enrolment_utterances(recording, voice::enrolment_prompts(), ropt);
-//   voice::estimate_adaptation(utts, "me.mllr", ropt.model_dir);   // ~5 s on 2 cores
+//   voice::estimate_adaptation(utts, "me.mllr", ropt.model_dir);   // a few seconds
 //   ropt.adaptation = "me.mllr";                                    // every recogniser after
 
 #include <cstdint>
