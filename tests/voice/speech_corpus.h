@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "voice/grammar.h"
 #include "voice/recognizer.h"
 #include "voice/wav.h"
 
@@ -173,5 +174,26 @@ inline std::string spoken_wav(const TempDir& dir, const std::string& text) {
       GTEST_SKIP() << "no PocketSphinx model under " << ::semcage::voice::default_model_dir() << " (pocketsphinx-en-us)"; \
   } while (0)
 
+
+/// Every utterance a fresh recogniser with `options` and the fixed vocabulary finds in `pcm`,
+/// fed at once and flushed.
+inline std::vector<Recognition> recognise(const RecognizerOptions& options, const Pcm& pcm) {
+  Recognizer rec(options);
+  rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
+  std::vector<Recognition> got;
+  rec.on_result = [&](const Recognition& r) { got.push_back(r); };
+  rec.feed(pcm.samples.data(), pcm.samples.size());
+  rec.flush();
+  return got;
+}
+
+/// A WAV of 0.1 s of digital silence under the test's temporary directory.
+inline std::string silent_wav(const std::string& name) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  Pcm silence;
+  silence.samples.assign(1600, 0);
+  write_wav(path, silence);
+  return path;
+}
 
 }  // namespace semcage::voice::test

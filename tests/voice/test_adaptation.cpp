@@ -190,13 +190,7 @@ TEST(VoiceAdaptation, TheRecogniserDecodesWithTheTransformItLoads) {
       o.adaptation = dir.path() + "/t" + std::to_string(text.size()) + ".mllr";
       std::ofstream(o.adaptation) << text;
     }
-    Recognizer rec(o);
-    rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
-    std::vector<Recognition> got;
-    rec.on_result = [&](const Recognition& r) { got.push_back(r); };
-    rec.feed(pcm.samples.data(), pcm.samples.size());
-    rec.flush();
-    return got;
+    return test::recognise(o, pcm);
   };
   const auto plain = decode(""), identity = decode(transform_text()), moved = decode(transform_text(30.0));
   ASSERT_EQ(plain.size(), 1u);
@@ -288,14 +282,9 @@ TEST(VoiceAdaptation, AnEnrolmentFromARecordingIsWrittenAndLoaded) {
   {
     RecognizerOptions o;
     o.adaptation = out;
-    Recognizer rec(o);
-    rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
-    const Pcm cmd = read_wav_16k(test::spoken_wav(dir, "show control points"));
-    std::vector<std::string> got;
-    rec.on_result = [&](const Recognition& r) { got.push_back(r.accepted ? r.command_text : "(rejected) " + r.reason); };
-    rec.feed(cmd.samples.data(), cmd.samples.size());
-    rec.flush();
-    EXPECT_EQ(got, std::vector<std::string>{"show control points"});
+    const auto got = test::recognise(o, read_wav_16k(test::spoken_wav(dir, "show control points")));
+    ASSERT_EQ(got.size(), 1u);
+    EXPECT_EQ(got[0].accepted ? got[0].command_text : "(rejected) " + got[0].reason, "show control points");
   }
 
   // Too few sentences: an error, and the file written before is as it was.

@@ -95,10 +95,7 @@ TEST(VoiceInput, AFileThatIsNotAWavIsOneMessage) {
 TEST(VoiceInput, NoModelDirectoryIsOneMessage) {
   VoiceInputOptions o;
   o.source = Source::WavFile;
-  o.wav_path = testing::TempDir() + "/voice_input_silence.wav";
-  Pcm silence;
-  silence.samples.assign(1600, 0);
-  write_wav(o.wav_path, silence);
+  o.wav_path = test::silent_wav("voice_input_silence.wav");
   o.model_dir = "/nonexistent/pocketsphinx";
   VoiceInput voice(o);
   EXPECT_FALSE(voice.ok());
@@ -111,10 +108,7 @@ TEST(VoiceInput, ABadEnrolmentIsOneMessageNamingItsLine) {
   SEMCAGE_REQUIRE_MODEL();
   VoiceInputOptions o;
   o.source = Source::WavFile;
-  o.wav_path = testing::TempDir() + "/voice_input_silence2.wav";
-  Pcm silence;
-  silence.samples.assign(1600, 0);
-  write_wav(o.wav_path, silence);
+  o.wav_path = test::silent_wav("voice_input_silence2.wav");
   o.adaptation = testing::TempDir() + "/voice_input_bad.mllr";
   std::ofstream(o.adaptation) << "1\n3\n13\n1 0 zero\n";
   VoiceInput voice(o);
@@ -186,13 +180,7 @@ TEST(VoiceRecognizer, ACommandsFirstWordFollowedByOtherSpeechIsRejected) {
   auto decode = [&](double escape) {
     RecognizerOptions o;
     o.garbage_escape_penalty = escape;
-    Recognizer rec(o);
-    rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
-    std::vector<Recognition> got;
-    rec.on_result = [&](const Recognition& r) { got.push_back(r); };
-    rec.feed(pcm.samples.data(), pcm.samples.size());
-    rec.flush();
-    return got;
+    return test::recognise(o, pcm);
   };
   const auto with = decode(RecognizerOptions{}.garbage_escape_penalty);
   ASSERT_EQ(with.size(), 1u);
