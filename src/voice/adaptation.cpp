@@ -98,9 +98,11 @@ std::string trainer_dir() {
   return d && *d ? d : "/usr/lib/sphinxtrain";
 }
 
-// A scratch directory, removed when this goes out of scope.
+// A scratch directory, removed when this goes out of scope unless `keep` (a failed tool's log
+// stays for the user to read).
 struct ScratchDir {
   fs::path path;
+  bool keep = false;
   ScratchDir() {
     std::string t = (fs::temp_directory_path() / "semcage-enrol-XXXXXX").string();
     if (!::mkdtemp(t.data())) throw VoiceError("enrolment: cannot make a directory in " + fs::temp_directory_path().string());
@@ -108,7 +110,7 @@ struct ScratchDir {
   }
   ~ScratchDir() {
     std::error_code ec;
-    if (!std::getenv("SEMCAGE_KEEP_ENROLMENT")) fs::remove_all(path, ec);
+    if (!keep) fs::remove_all(path, ec);
   }
 };
 
@@ -324,26 +326,31 @@ EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utter
   }
 
   const std::string d = dir.path.string();
-  run_tool({"sphinx_fe", "-argfile", (hmm / "feat.params").string(), "-samprate", std::to_string(kSampleRate), "-c",
-            d + "/ctl", "-di", wav.string(), "-do", feats.string(), "-ei", "wav", "-eo", "mfc", "-mswav", "yes"},
-           d + "/fe.log", "sphinxbase-utils");
-  run_tool({"pocketsphinx_mdef_convert", "-text", (hmm / "mdef").string(), d + "/mdef.txt"}, d + "/mdef.log", "pocketsphinx");
-  try {
-    write_mixture_weights((hmm / "sendump").string(), d + "/mixture_weights");
-  } catch (const InputError& e) {
-    throw VoiceError(std::string("enrolment: ") + e.what());
-  }
-  fs::create_directories(dir.path / "acc");
-  run_tool({bw, "-hmmdir", hmm.string(), "-moddeffn", d + "/mdef.txt", "-ts2cbfn", ".ptm.", "-feat", "1s_c_d_dd", "-svspec",
-            "0-12/13-25/26-38", "-cmn", "batch", "-agc", "none", "-dictfn", dict_path.string(), "-fdictfn",
-            (hmm / "noisedict").string(), "-ctlfn", d + "/ctl", "-lsnfn", d + "/transcription", "-accumdir", d + "/acc",
-            "-mixwfn", d + "/mixture_weights", "-cepdir", feats.string(), "-cepext", "mfc"},
-           d + "/bw.log", "sphinxtrain");
   const std::string fresh = d + "/mllr";
-  run_tool({solve, "-meanfn", (hmm / "means").string(), "-varfn", (hmm / "variances").string(), "-outmllrfn", fresh,
-            "-accumdir", d + "/acc"},
-           d + "/mllr_solve.log", "sphinxtrain");
-  check_adaptation(fresh);
+  try {  // on failure the directory stays: the error names a log in it
+    run_tool({"sphinx_fe", "-argfile", (hmm / "feat.params").string(), "-samprate", std::to_string(kSampleRate), "-c",
+              d + "/ctl", "-di", wav.string(), "-do", feats.string(), "-ei", "wav", "-eo", "mfc", "-mswav", "yes"},
+             d + "/fe.log", "sphinxbase-utils");
+    run_tool({"pocketsphinx_mdef_convert", "-text", (hmm / "mdef").string(), d + "/mdef.txt"}, d + "/mdef.log", "pocketsphinx");
+    try {
+      write_mixture_weights((hmm / "sendump").string(), d + "/mixture_weights");
+    } catch (const InputError& e) {
+      throw VoiceError(std::string("enrolment: ") + e.what());
+    }
+    fs::create_directories(dir.path / "acc");
+    run_tool({bw, "-hmmdir", hmm.string(), "-moddeffn", d + "/mdef.txt", "-ts2cbfn", ".ptm.", "-feat", "1s_c_d_dd", "-svspec",
+              "0-12/13-25/26-38", "-cmn", "batch", "-agc", "none", "-dictfn", dict_path.string(), "-fdictfn",
+              (hmm / "noisedict").string(), "-ctlfn", d + "/ctl", "-lsnfn", d + "/transcription", "-accumdir", d + "/acc",
+              "-mixwfn", d + "/mixture_weights", "-cepdir", feats.string(), "-cepext", "mfc"},
+             d + "/bw.log", "sphinxtrain");
+    run_tool({solve, "-meanfn", (hmm / "means").string(), "-varfn", (hmm / "variances").string(), "-outmllrfn", fresh,
+              "-accumdir", d + "/acc"},
+             d + "/mllr_solve.log", "sphinxtrain");
+    check_adaptation(fresh);
+  } catch (...) {
+    dir.keep = true;
+    throw;
+  }
   // Replaced only now, in one step: a failed enrolment leaves the user's previous file as it was.
   const std::string tmp = out_path + ".part";
   std::error_code ec;

@@ -233,8 +233,12 @@ TEST(VoiceAdaptation, EveryPromptWordIsInTheDictionaryAndEveryPhoneIsRead) {
   for (const auto& [p, n] : phones) EXPECT_GE(n, 2) << "phone " << p << " is read " << n << " time(s)";
 }
 
-TEST(VoiceAdaptation, TheToolsThatAreMissingAreNamed) {
+// A trainer that is not there names its package; one that fails leaves its log, named in the
+// message (a stand-in bw that prints and exits 1).
+TEST(VoiceAdaptation, AMissingOrFailingToolIsNamed) {
   SEMCAGE_REQUIRE_MODEL();
+  if (!test::have_program("sphinx_fe") || !test::have_program("pocketsphinx_mdef_convert"))
+    GTEST_SKIP() << "enrolment needs sphinxbase-utils and pocketsphinx";
   const char* before = std::getenv("SEMCAGE_SPHINXTRAIN_DIR");
   const std::string saved = before ? before : "";
   ::setenv("SEMCAGE_SPHINXTRAIN_DIR", "/nonexistent/sphinxtrain", 1);
@@ -244,6 +248,31 @@ TEST(VoiceAdaptation, TheToolsThatAreMissingAreNamed) {
   } catch (const VoiceError& e) {
     EXPECT_NE(std::string(e.what()).find("apt-get install sphinxtrain"), std::string::npos) << e.what();
   }
+  test::TempDir dir;
+  for (const char* tool : {"bw", "mllr_solve"}) {
+    const std::string path = dir.path() + "/" + tool;
+    std::ofstream(path) << "#!/bin/sh\necho 'stand-in " << tool << ": refusing' >&2\nexit 1\n";
+    fs::permissions(path, fs::perms::owner_all);
+  }
+  ::setenv("SEMCAGE_SPHINXTRAIN_DIR", dir.path().c_str(), 1);
+  std::vector<EnrolmentUtterance> utts(10, {"the cat sat on the mat", std::vector<std::int16_t>(kSampleRate * 2)});
+  for (auto& u : utts)
+    for (std::size_t i = 0; i < u.samples.size(); ++i) u.samples[i] = static_cast<std::int16_t>((i * 7919) % 2001) - 1000;
+  const std::string out = dir.path() + "/out.mllr";
+  try {
+    estimate_adaptation(utts, out);
+    ADD_FAILURE() << "a failing bw went unnoticed";
+  } catch (const VoiceError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("bw failed"), std::string::npos) << m;
+    EXPECT_NE(m.find("stand-in bw: refusing"), std::string::npos) << m;
+    const auto at = m.find("its log, "), end = m.find(", ends:");
+    ASSERT_TRUE(at != std::string::npos && end != std::string::npos) << m;
+    const std::string log = m.substr(at + 9, end - at - 9);
+    EXPECT_NE(slurp(log).find("refusing"), std::string::npos) << log;
+    fs::remove_all(fs::path(log).parent_path());
+  }
+  EXPECT_FALSE(fs::exists(out));
   if (before) ::setenv("SEMCAGE_SPHINXTRAIN_DIR", saved.c_str(), 1);
   else ::unsetenv("SEMCAGE_SPHINXTRAIN_DIR");
 }
