@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   app.add_flag("--push-to-talk", o.push_to_talk, "voice commands only while V is held (implies --voice)");
   app.add_option("--voice-wav", o.voice_wav, "voice commands from a WAV file, at its own pace")->check(CLI::ExistingFile);
   app.add_option("--voice-adaptation", o.voice_adaptation, "your voice's enrolment, written by semcage-voice --enrol")
-      ->check(CLI::ExistingFile);
+      ->check(CLI::ExistingPath);
   app.add_option("--auto-cage", o.auto_cage, "without a cage: make one with this many vertices")->check(CLI::Range(4, 5000));
   app.add_option("--msaa", o.msaa, "window multisampling (samples; default 4 on a GPU, 0 with a software renderer)")
       ->check(CLI::Range(0, 16));

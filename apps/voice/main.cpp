@@ -168,10 +168,10 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet,-q", quiet, "print only accepted commands, one per line");
   std::string adaptation, enrol_out, prompts_file;
   bool print_prompts = false;
-  app.add_option("--adaptation", adaptation, "the speaker's enrolment (an MLLR file written by --enrol)")
-      ->check(CLI::ExistingFile);
+  app.add_option("--adaptation", adaptation, "the speaker's enrolment (the directory --enrol writes)")
+      ->check(CLI::ExistingPath);
   app.add_option("--enrol", enrol_out,
-                 "enrol: adapt the model to the prompts read in --wav (in order) or at --mic, write it to FILE");
+                 "enrol: adapt the model to the prompts read in --wav (in order) or at --mic, into DIR");
   app.add_option("--prompts", prompts_file, "the sentences to enrol with, one per line (default: --print-prompts)");
   app.add_flag("--print-prompts", print_prompts, "print the enrolment sentences and exit");
   CLI11_PARSE(app, argc, argv);

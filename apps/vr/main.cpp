@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
   app.add_option("--sound-out", so.sound_out, "write the gestures' acknowledgement sounds to this WAV at exit");
   app.add_flag("--voice", so.voice_microphone, "voice commands from the default microphone");
   app.add_option("--voice-adaptation", so.voice_adaptation, "your voice's enrolment, written by semcage-voice --enrol")
-      ->check(CLI::ExistingFile);
+      ->check(CLI::ExistingPath);
   app.add_flag("--voice-fast", [&](std::int64_t) { so.voice_realtime = false; },
                "feed --voice-wav as fast as it is recognised, not at real-time pace");
   std::string binding = "auto";

@@ -229,56 +229,68 @@ void write_mixture_weights(const std::string& sendump_path, const std::string& o
   if (!out) throw VoiceError("cannot write " + out_path);
 }
 
-void check_adaptation(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open the adaptation file");
-  std::size_t line_no = 0;
-  std::istringstream line;
-  auto next = [&](const char* what) {
-    double v = 0.0;
-    std::string tok;
-    while (!(line >> tok)) {
-      std::string l;
-      if (!std::getline(in, l)) throw InputError(path, line_no, std::string("ends before ") + what);
-      ++line_no;
-      line.clear();
-      line.str(l);
-    }
-    char* end = nullptr;
-    v = std::strtod(tok.c_str(), &end);
-    if (*end != '\0' || !std::isfinite(v))
-      throw InputError(path, line_no, std::string("'") + tok + "' is not a number (" + what + ")");
-    return v;
-  };
-  const double classes = next("the number of classes");
-  if (classes != std::floor(classes) || classes < 1 || classes > 256)
-    throw InputError(path, line_no, "the number of classes is " + std::to_string(classes) + ", expected 1 to 256");
-  const double streams = next("the number of streams");
-  if (streams != 3)
-    throw InputError(path, line_no, "the file is for " + std::to_string(int(streams)) + " feature streams; the en-us model has 3");
-  for (int f = 0; f < 3; ++f) {
-    const double dim = next("a stream's dimension");
-    if (dim != 13) throw InputError(path, line_no, "stream " + std::to_string(f) + " has dimension " + std::to_string(dim) + ", expected 13");
-    for (int c = 0; c < int(classes); ++c)
-      for (int k = 0; k < 13 * 13 + 13 + 13; ++k) next("the transform's numbers");
+namespace {
+
+// The dimensions of a Sphinx-3 binary parameter file (after its "s3 ... endhdr" header and byte
+// order mark), checked against the file's size: 3 for a mixture weights file, 4 for Gaussians.
+std::vector<std::uint32_t> s3_dimensions(const std::string& path, int count) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "missing");
+  std::string line;
+  if (!std::getline(in, line) || line != "s3") throw InputError(path, "not a Sphinx-3 parameter file");
+  for (int k = 0; std::getline(in, line); ++k) {
+    if (k > 50) throw InputError(path, "no end to its header");
+    if (line.find("endhdr") != std::string::npos) break;
   }
-  std::string rest;
-  if (line >> rest) throw InputError(path, line_no, "'" + rest + "' after the end of the transform");
-  for (std::string l; std::getline(in, l);) {
-    ++line_no;
-    if (l.find_first_not_of(" \t\r") != std::string::npos)
-      throw InputError(path, line_no, "'" + l + "' after the end of the transform");
-  }
+  const std::uint32_t mark = read_u32(in, false);
+  const bool swap = mark != 0x11223344u;
+  if (swap && mark != 0x44332211u) throw InputError(path, "no byte order mark after the header");
+  std::vector<std::uint32_t> dims;
+  for (int k = 0; k < count; ++k) dims.push_back(read_u32(in, swap));
+  if (!in) throw InputError(path, "truncated header");
+  return dims;
 }
 
-EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utterances, const std::string& out_path,
+}  // namespace
+
+void check_adaptation(const std::string& dir, const std::string& model_dir_in) {
+  const std::string model_dir = model_dir_in.empty() ? default_model_dir() : model_dir_in;
+  const fs::path stock = fs::path(model_dir) / "en-us" / "en-us", mine = dir;
+  std::error_code ec;
+  if (!fs::is_directory(mine, ec))
+    throw InputError(dir, "not an enrolment directory (semcage-voice --enrol writes one)");
+  for (const char* f : {"mdef", "feat.params", "noisedict", "transition_matrices", "means", "variances", "mixture_weights"})
+    if (!fs::is_regular_file(mine / f, ec)) throw InputError((mine / f).string(), "missing from the enrolment");
+  // The Gaussians: the stock model's shape (codebooks, streams, densities, each stream's length,
+  // the count); the numbers are the user's.
+  for (const char* f : {"means", "variances"}) {
+    const auto want = s3_dimensions((stock / f).string(), 7), have = s3_dimensions((mine / f).string(), 7);
+    if (want != have) {
+      auto shape = [](const std::vector<std::uint32_t>& d) {
+        return std::to_string(d[0]) + " x " + std::to_string(d[1]) + " x " + std::to_string(d[2]);
+      };
+      throw InputError((mine / f).string(), shape(have) + " Gaussians where the model has " + shape(want) +
+                                                ": an enrolment of another model");
+    }
+    const std::uint64_t bytes = fs::file_size(mine / f, ec);
+    if (bytes < std::uint64_t(have[6]) * 4) throw InputError((mine / f).string(), "truncated");
+  }
+  const std::string mixw = (mine / "mixture_weights").string();
+  const auto d = s3_dimensions(mixw, 4);  // senones, streams, codewords, count
+  const std::uint64_t n = std::uint64_t(d[0]) * d[1] * d[2];
+  if (d[1] != 3 || d[2] != 128 || d[3] != n || fs::file_size(mixw, ec) < n * 4)
+    throw InputError(mixw, std::to_string(d[0]) + " x " + std::to_string(d[1]) + " x " + std::to_string(d[2]) +
+                               " weights, expected senones x 3 streams x 128 codewords, all of them in the file");
+}
+
+EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utterances, const std::string& out_dir,
                                     const std::string& model_dir_in) {
   const std::string model_dir = model_dir_in.empty() ? default_model_dir() : model_dir_in;
   const fs::path lang = fs::path(model_dir) / "en-us", hmm = lang / "en-us", dict_path = lang / "cmudict-en-us.dict";
   for (const fs::path& p : {hmm / "mdef", hmm / "means", hmm / "variances", hmm / "sendump", hmm / "feat.params", dict_path})
     if (!fs::exists(p)) throw VoiceError("enrolment: no " + p.string() + " (apt-get install pocketsphinx-en-us)");
-  const std::string bw = trainer_dir() + "/bw", solve = trainer_dir() + "/mllr_solve";
-  for (const std::string& t : {bw, solve})
+  const std::string bw = trainer_dir() + "/bw", map = trainer_dir() + "/map_adapt";
+  for (const std::string& t : {bw, map})
     if (::access(t.c_str(), X_OK) != 0)
       throw VoiceError("enrolment needs " + t + " (apt-get install sphinxtrain; SEMCAGE_SPHINXTRAIN_DIR points elsewhere)");
 
@@ -326,8 +338,13 @@ EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utter
   }
 
   const std::string d = dir.path.string();
-  const std::string fresh = d + "/mllr";
-  try {  // on failure the directory stays: the error names a log in it
+  // The new model is made beside the old one and swapped in whole.
+  const fs::path out = out_dir, fresh = out.string() + ".part", old = out.string() + ".old";
+  std::error_code ec;
+  fs::remove_all(fresh, ec);
+  fs::create_directories(fresh, ec);
+  if (ec) throw VoiceError("enrolment: cannot make " + fresh.string() + ": " + ec.message());
+  try {  // on failure the scratch directory stays: the error names a log in it
     run_tool({"sphinx_fe", "-argfile", (hmm / "feat.params").string(), "-samprate", std::to_string(kSampleRate), "-c",
               d + "/ctl", "-di", wav.string(), "-do", feats.string(), "-ei", "wav", "-eo", "mfc", "-mswav", "yes"},
              d + "/fe.log", "sphinxbase-utils");
@@ -343,24 +360,33 @@ EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utter
               (hmm / "noisedict").string(), "-ctlfn", d + "/ctl", "-lsnfn", d + "/transcription", "-accumdir", d + "/acc",
               "-mixwfn", d + "/mixture_weights", "-cepdir", feats.string(), "-cepext", "mfc"},
              d + "/bw.log", "sphinxtrain");
-    run_tool({solve, "-meanfn", (hmm / "means").string(), "-varfn", (hmm / "variances").string(), "-outmllrfn", fresh,
-              "-accumdir", d + "/acc"},
-             d + "/mllr_solve.log", "sphinxtrain");
-    check_adaptation(fresh);
+    // Transitions are kept as trained: a few sentences say little about durations.
+    run_tool({map, "-moddeffn", d + "/mdef.txt", "-ts2cbfn", ".ptm.", "-meanfn", (hmm / "means").string(), "-varfn",
+              (hmm / "variances").string(), "-mixwfn", d + "/mixture_weights", "-tmatfn",
+              (hmm / "transition_matrices").string(), "-accumdir", d + "/acc", "-mapmeanfn", (fresh / "means").string(),
+              "-mapvarfn", (fresh / "variances").string(), "-mapmixwfn", (fresh / "mixture_weights").string(),
+              "-maptmatfn", d + "/transition_matrices"},
+             d + "/map_adapt.log", "sphinxtrain");
+    for (const char* f : {"mdef", "feat.params", "noisedict", "transition_matrices"}) {
+      fs::copy_file(hmm / f, fresh / f, fs::copy_options::overwrite_existing, ec);
+      if (ec) throw VoiceError("enrolment: cannot write " + (fresh / f).string() + ": " + ec.message());
+    }
+    std::ofstream(fresh / "README") << "semcage voice enrolment: the en-us model of " << hmm.string()
+                                    << " adapted (MAP) to " << report.utterances << " sentences, " << report.seconds
+                                    << " s of speech. Load it with --adaptation / --voice-adaptation.\n";
+    check_adaptation(fresh.string(), model_dir);
   } catch (...) {
     dir.keep = true;
+    fs::remove_all(fresh, ec);
     throw;
   }
-  // Replaced only now, in one step: a failed enrolment leaves the user's previous file as it was.
-  const std::string tmp = out_path + ".part";
-  std::error_code ec;
-  fs::copy_file(fresh, tmp, fs::copy_options::overwrite_existing, ec);
-  if (!ec) fs::rename(tmp, out_path, ec);
-  if (ec) {
-    const std::string why = ec.message();
-    fs::remove(tmp, ec);
-    throw VoiceError("enrolment: cannot write " + out_path + ": " + why);
-  }
+  // Replaced only now: a failed enrolment leaves the user's previous one as it was.
+  fs::remove_all(old, ec);
+  if (fs::exists(out, ec)) fs::rename(out, old, ec);
+  if (!ec) fs::rename(fresh, out, ec);
+  if (ec) throw VoiceError("enrolment: cannot put the new enrolment at " + out.string() + ": " + ec.message() +
+                           " (it is in " + fresh.string() + ")");
+  fs::remove_all(old, ec);
   return report;
 }
 

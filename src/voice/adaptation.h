@@ -1,21 +1,25 @@
 #pragma once
 // Speaker and room adaptation ("enrolment"): the user reads a few sentences where they will
-// use the headset, and one global linear transform of the acoustic model's Gaussian means is
-// estimated from them -- maximum likelihood linear regression, C. J. Leggetter and P. C.
-// Woodland, "Maximum likelihood linear regression for speaker adaptation of continuous density
-// hidden Markov models", Computer Speech and Language 9, 1995. The decoder applies it at load
-// (RecognizerOptions::adaptation). It moves the model towards this voice, this microphone and
-// this room's noise at once; enrol again when one of them changes.
+// use the headset, and the acoustic model's Gaussians (means, variances) and mixture weights
+// are re-estimated from them by maximum a posteriori adaptation -- J.-L. Gauvain and C.-H. Lee,
+// "Maximum a posteriori estimation for multivariate Gaussian mixture observations of Markov
+// chains", IEEE Transactions on Speech and Audio Processing 2(2), 1994: each parameter moves
+// towards what the user's speech says in proportion to how much of it that parameter saw, and
+// stays the speaker-independent one where it saw none. The result is a model directory of the
+// user's own, which the decoder loads instead of the stock one (RecognizerOptions::adaptation).
+// It fits this voice, this microphone and this room's noise at once; enrol again when one of
+// them changes. (A global MLLR transform of the means was measured first and gained about half
+// as much under noise; docs/voice.md.)
 //
-// The statistics are gathered and the transform solved by CMU's own trainer (Debian package
-// sphinxtrain: bw, mllr_solve), on features made by sphinx_fe (sphinxbase-utils) with the
+// The statistics are gathered and the parameters re-estimated by CMU's own trainer (Debian
+// package sphinxtrain: bw, map_adapt), on features made by sphinx_fe (sphinxbase-utils) with the
 // model's feat.params, from exactly the samples the decoder hears (denoised, with its noise
 // floor: Recognition::audio). The PTM model's mixture weights ship only in the decoder's
 // compressed form (sendump), which the trainer cannot read; write_mixture_weights expands it.
 //
 //   auto utts = voice::enrolment_utterances(recording, voice::enrolment_prompts(), ropt);
-//   voice::estimate_adaptation(utts, "me.mllr", ropt.model_dir);   // a few seconds
-//   ropt.adaptation = "me.mllr";                                    // every recogniser after
+//   voice::estimate_adaptation(utts, "me.enrolment", ropt.model_dir);   // a few seconds
+//   ropt.adaptation = "me.enrolment";                                    // every recogniser after
 
 #include <cstdint>
 #include <string>
@@ -52,16 +56,19 @@ struct EnrolmentReport {
   std::vector<std::string> skipped;  ///< "sentence: why" (words the dictionary lacks)
 };
 
-/// Estimates the transform from `utterances` and writes it to `out_path` (a text MLLR file,
-/// PocketSphinx's -mllr format). The file is replaced only when the estimate succeeded. Throws
-/// VoiceError when a tool is missing (naming the Debian package) or fails (with its log), and
-/// InputError when fewer than 10 utterances or 15 s of speech remain to estimate from.
-EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utterances, const std::string& out_path,
+/// Adapts the model to `utterances` and writes the adapted model to the directory `out_dir`
+/// (about 10 MB: the adapted means, variances and mixture weights, and copies of the stock
+/// model's other files). A directory there from an earlier enrolment is replaced only when the
+/// new one is complete. Throws VoiceError when a tool is missing (naming the Debian package) or
+/// fails (with its log, which is kept), and InputError when fewer than 10 utterances or 15 s of
+/// speech remain to adapt from.
+EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utterances, const std::string& out_dir,
                                     const std::string& model_dir = "");
 
-/// Reads an MLLR file and checks it fits the en-us model (one or more classes, 3 feature
-/// streams of 13 dimensions, finite numbers). Throws InputError naming the file, line and value.
-void check_adaptation(const std::string& path);
+/// Checks that `dir` is an enrolment of the en-us model in `model_dir` (default_model_dir() when
+/// empty): every file the decoder loads is there, and the means, variances and mixture weights
+/// have the stock model's shape. Throws InputError naming the file and what is wrong.
+void check_adaptation(const std::string& dir, const std::string& model_dir = "");
 
 /// Expands PocketSphinx's compressed mixture weights (`sendump`: 8-bit negative log weights,
 /// stream by codeword by senone) into a Sphinx-3 binary `mixture_weights` file (senone by stream

@@ -219,13 +219,13 @@ Recognizer::Recognizer(RecognizerOptions options, std::shared_ptr<const Pronounc
       // inside the garbage loop explains any speech for one fixed cost.
       {"-fsgusefiller", "no"},
       {"-logfn", options_.decoder_log.empty() ? "/dev/null" : options_.decoder_log}};
-  if (!options_.adaptation.empty()) {
+  if (!options_.adaptation.empty()) {  // the user's enrolment: their own copy of the model
     try {
-      check_adaptation(options_.adaptation);
+      check_adaptation(options_.adaptation, dir);
     } catch (const InputError& e) {
-      throw VoiceError(std::string("adaptation: ") + e.what());
+      throw VoiceError(std::string("enrolment: ") + e.what());
     }
-    pairs.emplace_back("-mllr", options_.adaptation);
+    pairs[0].second = options_.adaptation;
   }
   for (const auto& [k, v] : options_.decoder_args) {  // later ones replace earlier ones
     const auto& key = k;  // clang 14 cannot capture a structured binding

@@ -99,9 +99,9 @@ struct RecognizerOptions {
   /// input as it is). Costs denoise.latency() samples (16 ms) of the utterance's last quiet.
   bool denoise = true;
   DenoiseOptions denoise_options;
-  /// The user's enrolment: an MLLR transform of the acoustic model's means (adaptation.h writes
-  /// it), applied at load. Empty: the model as trained. A file that does not fit the model is
-  /// refused with its line (VoiceError).
+  /// The user's enrolment: the directory of the acoustic model adapted to their voice and room
+  /// (adaptation.h writes it), loaded instead of the stock one. Empty: the model as trained. One
+  /// that does not fit the model is refused, naming the file (VoiceError).
   std::string adaptation;
   /// Extra PocketSphinx arguments ("-beam", "1e-60"), applied last (for tuning).
   std::vector<std::pair<std::string, std::string>> decoder_args;

@@ -221,7 +221,7 @@ struct Measure {
   Rejection rejection = Rejection::GarbageLoop;
   std::size_t voices = 0;  ///< the set's first voices only (0: all of them)
   bool clean = true, noisy = true;
-  /// The enrolment each (voice, noisy) stream is decoded with: an MLLR file, or "" for none.
+  /// The enrolment each (voice, noisy) stream is decoded with: its directory, or "" for none.
   std::function<std::string(std::size_t voice, bool noisy)> adaptation;
 };
 
@@ -622,7 +622,7 @@ TEST(VoiceAccuracy, EnrolmentAdaptsTheModelToTheVoiceAndTheRoom) {
       for (const auto& c : clips[v]) seq.push_back(&c);
       const auto stream = test::make_stream(seq, 1.2, is_noisy ? 6.0 : std::numeric_limits<double>::infinity(),
                                             4321u + static_cast<unsigned>(v));
-      const std::string file = dir.path() + "/enrol" + std::to_string(k) + ".mllr";
+      const std::string file = dir.path() + "/enrol" + std::to_string(k);
       try {
         const auto utts = enrolment_utterances(stream.pcm, prompts, {}, set.voices[v].label());
         const EnrolmentReport rep = estimate_adaptation(utts, file);

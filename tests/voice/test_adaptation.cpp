@@ -1,7 +1,7 @@
 // Enrolment (voice/adaptation.h): the expansion of the model's compressed mixture weights, the
-// check of an MLLR file, that a loaded transform is what the decoder uses, and one enrolment end
-// to end (espeak-ng reads the prompts; sphinxtrain estimates), through the library and through
-// semcage-voice --enrol. How much it gains is measured in test_accuracy.cpp.
+// check of an enrolment directory, that a loaded enrolment is what the decoder uses, and one
+// enrolment end to end (espeak-ng reads the prompts; sphinxtrain adapts), through the library
+// and through semcage-voice --enrol. How much it gains is measured in test_accuracy.cpp.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -133,82 +133,98 @@ TEST(VoiceAdaptation, TheModelsOwnWeightsExpandToDistributions) {
   EXPECT_EQ(off, 0) << "senone/stream weight sums outside [0.9, 1.1]";
 }
 
-// One class, 3 streams of 13: A = I, b = `shift` on the first coefficient of stream 0, h = 1.
-std::string transform_text(double shift = 0.0) {
-  std::ostringstream s;
-  s << "1\n3\n";
-  for (int f = 0; f < 3; ++f) {
-    s << "13\n";
-    for (int r = 0; r < 13; ++r) {
-      for (int c = 0; c < 13; ++c) s << (r == c ? 1.0 : 0.0) << ' ';
-      s << '\n';
-    }
-    for (int c = 0; c < 13; ++c) s << (f == 0 && c == 0 ? shift : 0.0) << ' ';
-    s << '\n';
-    for (int c = 0; c < 13; ++c) s << 1.0 << ' ';
-    s << '\n';
+// An enrolment directory made from the stock model itself: its files copied, the weights
+// expanded, and every mean moved by `shift` (the file rewritten without its checksum).
+std::string stock_enrolment(const std::string& dir, double shift = 0.0) {
+  const fs::path stock = fs::path(default_model_dir()) / "en-us" / "en-us", out = dir;
+  fs::create_directories(out);
+  for (const char* f : {"mdef", "feat.params", "noisedict", "transition_matrices", "variances"})
+    fs::copy_file(stock / f, out / f, fs::copy_options::overwrite_existing);
+  write_mixture_weights((stock / "sendump").string(), (out / "mixture_weights").string());
+  std::string means = slurp((stock / "means").string());
+  const std::size_t end = means.find("endhdr\n") + 7;
+  std::string body = means.substr(end);
+  if (means.find("chksum0 yes") < end) body.resize(body.size() - 4);
+  // After the byte order mark: 3 dimensions, 3 vector lengths, the count, then the floats.
+  for (std::size_t at = 4 + 12 + 12 + 4; at + 4 <= body.size(); at += 4) {
+    float v = 0.0f;
+    std::memcpy(&v, body.data() + at, 4);
+    v += static_cast<float>(shift);
+    std::memcpy(body.data() + at, &v, 4);
   }
-  return s.str();
+  std::string header = "s3\nversion 1.0\n";
+  header += std::string((4 - (header.size() + 7) % 4) % 4, ' ') + "endhdr\n";
+  std::ofstream(out / "means", std::ios::binary) << header << body;
+  return dir;
 }
 
-TEST(VoiceAdaptation, ABadTransformIsRefusedWithItsLine) {
+TEST(VoiceAdaptation, AnEnrolmentThatDoesNotFitTheModelIsRefused) {
+  SEMCAGE_REQUIRE_MODEL();
   test::TempDir dir;
-  const std::string p = dir.path() + "/t.mllr";
-  std::ofstream(p) << transform_text();
-  EXPECT_NO_THROW(check_adaptation(p));
-  auto refused = [&](const std::string& text) -> std::string {
-    std::ofstream(p, std::ios::trunc) << text;
+  const std::string e = stock_enrolment(dir.path() + "/me");
+  EXPECT_NO_THROW(check_adaptation(e));
+  auto refused = [&](const std::string& path) -> std::string {
     try {
-      check_adaptation(p);
-    } catch (const InputError& e) {
-      EXPECT_EQ(e.file(), p);
-      return e.what();
+      check_adaptation(path);
+    } catch (const InputError& err) {
+      return err.what();
     }
-    ADD_FAILURE() << "accepted:\n" << text.substr(0, 80);
+    ADD_FAILURE() << "accepted " << path;
     return "";
   };
-  std::string t = transform_text();
-  EXPECT_NE(refused("1\n2\n" + t.substr(4)).find(":2: the file is for 2 feature streams"), std::string::npos);
-  std::string bad = t;
-  bad.replace(bad.find("13\n1 0"), 6, "13\nnan 0");  // line 4: the first row of A
-  EXPECT_NE(refused(bad).find(":4: 'nan' is not a number"), std::string::npos) << refused(bad);
-  EXPECT_NE(refused(t.substr(0, t.size() / 2)).find("ends before the transform's numbers"), std::string::npos);
-  EXPECT_NE(refused(t + "7\n").find(":51: '7' after the end"), std::string::npos) << refused(t + "7\n");
-  EXPECT_NE(refused("").find("ends before the number of classes"), std::string::npos);
+  std::ofstream(dir.path() + "/a_file") << "1\n3\n13\n";
+  EXPECT_NE(refused(dir.path() + "/a_file").find("a_file: not an enrolment directory"), std::string::npos);
+  const std::string vars = slurp(e + "/variances");
+  fs::remove(e + "/variances");
+  EXPECT_NE(refused(e).find("me/variances: missing from the enrolment"), std::string::npos) << refused(e);
+  std::string other = vars;  // 42 codebooks of 64 densities
+  const std::uint32_t densities = 64;
+  std::memcpy(other.data() + other.find("endhdr\n") + 7 + 4 + 8, &densities, 4);
+  std::ofstream(e + "/variances", std::ios::binary) << other;
+  EXPECT_NE(refused(e).find("me/variances: 42 x 3 x 64 Gaussians where the model has 42 x 3 x 128"), std::string::npos)
+      << refused(e);
+  std::ofstream(e + "/variances", std::ios::binary | std::ios::trunc) << vars.substr(0, vars.size() / 2);
+  EXPECT_NE(refused(e).find("me/variances: truncated"), std::string::npos) << refused(e);
+  std::ofstream(e + "/variances", std::ios::binary) << vars;
+  EXPECT_NO_THROW(check_adaptation(e));
+  std::string mixw = slurp(e + "/mixture_weights");
+  const std::size_t dims = mixw.find("endhdr\n") + 7 + 4;
+  const std::uint32_t streams = 2;
+  std::memcpy(mixw.data() + dims + 4, &streams, 4);
+  std::ofstream(e + "/mixture_weights", std::ios::binary) << mixw;
+  EXPECT_NE(refused(e).find("x 2 x 128 weights, expected"), std::string::npos) << refused(e);
+  std::ofstream(e + "/mixture_weights", std::ios::binary) << "s3\nno header end";
+  EXPECT_NE(refused(e).find("mixture_weights: no byte order mark"), std::string::npos) << refused(e);
 }
 
-// The transform is what the decoder scores with: the identity changes nothing (the same path
-// score), means moved away (the first cepstral coefficient of every Gaussian, by 30) change it.
-TEST(VoiceAdaptation, TheRecogniserDecodesWithTheTransformItLoads) {
+// The enrolment is what the decoder scores with: the stock model copied into one recognises as
+// the stock model does, the same model with its means moved scores the same clip differently.
+TEST(VoiceAdaptation, TheRecogniserDecodesWithTheEnrolmentItLoads) {
   SEMCAGE_REQUIRE_SPEECH_TOOLS();
   SEMCAGE_REQUIRE_MODEL();
   test::TempDir dir;
   const Pcm pcm = read_wav_16k(test::spoken_wav(dir, "hide control points"));
-  auto decode = [&](const std::string& text) {
+  auto decode = [&](const std::string& enrolment) {
     RecognizerOptions o;
-    if (!text.empty()) {
-      o.adaptation = dir.path() + "/t" + std::to_string(text.size()) + ".mllr";
-      std::ofstream(o.adaptation) << text;
-    }
+    o.adaptation = enrolment;
     return test::recognise(o, pcm);
   };
-  const auto plain = decode(""), identity = decode(transform_text()), moved = decode(transform_text(30.0));
+  const auto plain = decode(""), copy = decode(stock_enrolment(dir.path() + "/copy"));
+  const auto moved = decode(stock_enrolment(dir.path() + "/moved", 0.5));
   ASSERT_EQ(plain.size(), 1u);
-  ASSERT_EQ(identity.size(), 1u);
-  EXPECT_TRUE(plain[0].accepted) << plain[0].reason;
-  EXPECT_EQ(identity[0].command_text, plain[0].command_text);
-  EXPECT_EQ(identity[0].score, plain[0].score);
+  ASSERT_EQ(copy.size(), 1u);
   ASSERT_EQ(moved.size(), 1u);
-  EXPECT_NE(moved[0].score, plain[0].score) << "the moved means were not used";
+  EXPECT_TRUE(plain[0].accepted) << plain[0].reason;
+  EXPECT_EQ(copy[0].command_text, plain[0].command_text);
+  EXPECT_NE(moved[0].score, copy[0].score) << "the moved means were not used";
 
   RecognizerOptions o;
-  o.adaptation = dir.path() + "/broken.mllr";
-  std::ofstream(o.adaptation) << "1\n3\n12\n";
+  o.adaptation = dir.path() + "/nothing_there";
   try {
     Recognizer rec(o);
-    FAIL() << "a transform for another model was loaded";
+    FAIL() << "a missing enrolment was accepted";
   } catch (const VoiceError& e) {
-    EXPECT_NE(std::string(e.what()).find("broken.mllr:3: stream 0 has dimension 12"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("nothing_there: not an enrolment directory"), std::string::npos) << e.what();
   }
 }
 
@@ -243,13 +259,13 @@ TEST(VoiceAdaptation, AMissingOrFailingToolIsNamed) {
   const std::string saved = before ? before : "";
   ::setenv("SEMCAGE_SPHINXTRAIN_DIR", "/nonexistent/sphinxtrain", 1);
   try {
-    estimate_adaptation({}, "/nonexistent/out.mllr");
+    estimate_adaptation({}, "/nonexistent/out.enrolment");
     ADD_FAILURE() << "no error without the trainer";
   } catch (const VoiceError& e) {
     EXPECT_NE(std::string(e.what()).find("apt-get install sphinxtrain"), std::string::npos) << e.what();
   }
   test::TempDir dir;
-  for (const char* tool : {"bw", "mllr_solve"}) {
+  for (const char* tool : {"bw", "map_adapt"}) {
     const std::string path = dir.path() + "/" + tool;
     std::ofstream(path) << "#!/bin/sh\necho 'stand-in " << tool << ": refusing' >&2\nexit 1\n";
     fs::permissions(path, fs::perms::owner_all);
@@ -258,7 +274,7 @@ TEST(VoiceAdaptation, AMissingOrFailingToolIsNamed) {
   std::vector<EnrolmentUtterance> utts(10, {"the cat sat on the mat", std::vector<std::int16_t>(kSampleRate * 2)});
   for (auto& u : utts)
     for (std::size_t i = 0; i < u.samples.size(); ++i) u.samples[i] = static_cast<std::int16_t>((i * 7919) % 2001) - 1000;
-  const std::string out = dir.path() + "/out.mllr";
+  const std::string out = dir.path() + "/out.enrolment";
   try {
     estimate_adaptation(utts, out);
     ADD_FAILURE() << "a failing bw went unnoticed";
@@ -302,7 +318,7 @@ TEST(VoiceAdaptation, AnEnrolmentFromARecordingIsWrittenAndLoaded) {
     EXPECT_GT(got_s, clip_s - 0.3) << prompts[k];
     EXPECT_LT(got_s, clip_s + 1.0) << prompts[k];
   }
-  const std::string out = dir.path() + "/me.mllr";
+  const std::string out = dir.path() + "/me.enrolment";
   const EnrolmentReport rep = estimate_adaptation(utts, out);
   EXPECT_EQ(rep.utterances, 30);
   EXPECT_TRUE(rep.skipped.empty());
@@ -317,7 +333,7 @@ TEST(VoiceAdaptation, AnEnrolmentFromARecordingIsWrittenAndLoaded) {
   }
 
   // Too few sentences: an error, and the file written before is as it was.
-  const std::string before = slurp(out);
+  const std::string before = slurp(out + "/means");
   std::vector<EnrolmentUtterance> few(utts.begin(), utts.begin() + 5);
   try {
     estimate_adaptation(few, out);
@@ -325,11 +341,11 @@ TEST(VoiceAdaptation, AnEnrolmentFromARecordingIsWrittenAndLoaded) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("at least 10 sentences"), std::string::npos) << e.what();
   }
-  EXPECT_EQ(slurp(out), before);
+  EXPECT_EQ(slurp(out + "/means"), before);
   // A word the dictionary lacks: that sentence is left out and named.
   std::vector<EnrolmentUtterance> odd = utts;
   odd[3].text = "the zzqxv sat on the mat";
-  const EnrolmentReport rep2 = estimate_adaptation(odd, dir.path() + "/odd.mllr");
+  const EnrolmentReport rep2 = estimate_adaptation(odd, dir.path() + "/odd.enrolment");
   EXPECT_EQ(rep2.utterances, 29);
   ASSERT_EQ(rep2.skipped.size(), 1u);
   EXPECT_NE(rep2.skipped[0].find("zzqxv"), std::string::npos) << rep2.skipped[0];
@@ -344,7 +360,7 @@ TEST(VoiceAdaptation, AnEnrolmentFromARecordingIsWrittenAndLoaded) {
   }
 
   // The command line: the recording in, the transform out; a bad recording leaves it alone.
-  const std::string wav = dir.path() + "/reading.wav", cli_out = dir.path() + "/cli.mllr";
+  const std::string wav = dir.path() + "/reading.wav", cli_out = dir.path() + "/cli.enrolment";
   write_wav(wav, stream.pcm);
   const std::string cli = std::string(SEMCAGE_VOICE_CLI) + " --enrol " + cli_out + " --wav " + wav;
   ASSERT_EQ(std::system((cli + " > " + dir.path() + "/cli.txt 2>&1").c_str()), 0) << slurp(dir.path() + "/cli.txt");
@@ -354,11 +370,11 @@ TEST(VoiceAdaptation, AnEnrolmentFromARecordingIsWrittenAndLoaded) {
   std::ofstream pf(prompts_file);
   for (const auto& p : more) pf << p << "\n";
   pf.close();
-  const std::string cli_before = slurp(cli_out);
+  const std::string cli_before = slurp(cli_out + "/means");
   EXPECT_NE(std::system((cli + " --prompts " + prompts_file + " > " + dir.path() + "/cli2.txt 2>&1").c_str()), 0);
   EXPECT_NE(slurp(dir.path() + "/cli2.txt").find("30 utterances for 31 sentences"), std::string::npos)
       << slurp(dir.path() + "/cli2.txt");
-  EXPECT_EQ(slurp(cli_out), cli_before);
+  EXPECT_EQ(slurp(cli_out + "/means"), cli_before);
 }
 
 }  // namespace

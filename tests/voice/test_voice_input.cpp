@@ -102,18 +102,19 @@ TEST(VoiceInput, NoModelDirectoryIsOneMessage) {
   EXPECT_NE(voice.error().find("/nonexistent/pocketsphinx"), std::string::npos) << voice.error();
 }
 
-// An enrolment that does not fit the model: one message naming the file and line, no voice (the
-// front end goes on without it).
-TEST(VoiceInput, ABadEnrolmentIsOneMessageNamingItsLine) {
+// An enrolment that is not one: one message naming it, no voice (the front end goes on without
+// it).
+TEST(VoiceInput, ABadEnrolmentIsOneMessageNamingIt) {
   SEMCAGE_REQUIRE_MODEL();
   VoiceInputOptions o;
   o.source = Source::WavFile;
   o.wav_path = test::silent_wav("voice_input_silence2.wav");
-  o.adaptation = testing::TempDir() + "/voice_input_bad.mllr";
-  std::ofstream(o.adaptation) << "1\n3\n13\n1 0 zero\n";
+  o.adaptation = testing::TempDir() + "/voice_input_not_an_enrolment";
+  std::ofstream(o.adaptation) << "1\n3\n13\n";
   VoiceInput voice(o);
   EXPECT_FALSE(voice.ok());
-  EXPECT_NE(voice.error().find("voice_input_bad.mllr:4: 'zero' is not a number"), std::string::npos) << voice.error();
+  EXPECT_NE(voice.error().find("voice_input_not_an_enrolment: not an enrolment directory"), std::string::npos)
+      << voice.error();
 }
 
 TEST(VoiceInput, PushToTalkHearsOnlyWhileTheKeyIsHeld) {
