@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <thread>
 
 #include "core/error.h"
@@ -233,6 +234,8 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i + 1 < decoder_args.size(); i += 2) ropt.decoder_args.emplace_back(decoder_args[i], decoder_args[i + 1]);
     if (!enrol_out.empty()) return enrol(enrol_out, wav, mic, device, read_prompts(prompts_file), ropt);
     ropt.adaptation = adaptation;
+    if (app.count("--garbage-penalty") || app.count("--quiet-garbage-penalty"))  // asked for: used as given
+      ropt.enrolled_garbage_phone_penalty = ropt.enrolled_quiet_garbage_phone_penalty = std::numeric_limits<double>::quiet_NaN();
 
     // The grammar only needs the dictionary; --list-grammar works without starting the decoder.
     std::shared_ptr<const PronouncingDictionary> dict;

@@ -226,6 +226,10 @@ Recognizer::Recognizer(RecognizerOptions options, std::shared_ptr<const Pronounc
       throw VoiceError(std::string("enrolment: ") + e.what());
     }
     pairs[0].second = options_.adaptation;
+    if (!std::isnan(options_.enrolled_garbage_phone_penalty))
+      options_.garbage_phone_penalty = options_.enrolled_garbage_phone_penalty;
+    if (!std::isnan(options_.enrolled_quiet_garbage_phone_penalty))
+      options_.quiet_garbage_phone_penalty = options_.enrolled_quiet_garbage_phone_penalty;
   }
   for (const auto& [k, v] : options_.decoder_args) {  // later ones replace earlier ones
     const auto& key = k;  // clang 14 cannot capture a structured binding

@@ -103,6 +103,13 @@ struct RecognizerOptions {
   /// (adaptation.h writes it), loaded instead of the stock one. Empty: the model as trained. One
   /// that does not fit the model is refused, naming the file (VoiceError).
   std::string adaptation;
+  /// The garbage penalties (in quiet and under noise) that replace the two above with an
+  /// enrolment: the adapted model fits commands so much better that a cheaper loop keeps them
+  /// and rejects more. Development set, enrolled: -0.5 recognised 93.9 % and rejected 75.0 %,
+  /// against 96.2 / 69.0 % with the stock penalties and 87.5 / 74.5 % not enrolled
+  /// (docs/voice.md). NaN: the stock penalties.
+  double enrolled_garbage_phone_penalty = -0.5;
+  double enrolled_quiet_garbage_phone_penalty = -0.5;
   /// Extra PocketSphinx arguments ("-beam", "1e-60"), applied last (for tuning).
   std::vector<std::pair<std::string, std::string>> decoder_args;
   /// Decode each utterance whole at its endpoint (batch cepstral mean normalisation) instead

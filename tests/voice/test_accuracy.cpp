@@ -660,11 +660,11 @@ TEST(VoiceAccuracy, EnrolmentAdaptsTheModelToTheVoiceAndTheRoom) {
   report_target("enrolled: in-grammar recognised (%)", 100 * adapted.rate(true, cond), 97);
   report_target("enrolled: out-of-grammar rejected (%)", 100 * adapted.rate(false, cond), 90);
   if (tuning() || which != "noisy") return;
-  // Floors under what this build measures on the test set (docs/voice.md: +6 dB, 90.2 % of the
-  // commands recognised enrolled, 74.2 % not; 64.8 and 69.5 % of the rest rejected).
-  EXPECT_GE(adapted.rate(true, 1), 0.85);
-  EXPECT_GE(adapted.rate(true, 1), plain.rate(true, 1) + 0.10) << "enrolment should recognise more noisy commands";
-  EXPECT_GE(adapted.rate(false, 1), plain.rate(false, 1) - 0.08) << "... without accepting much more else";
+  // Floors under what this build measures on the test set (docs/voice.md: +6 dB, 85.6 % of the
+  // commands recognised enrolled, 74.2 % not; 78.9 and 69.5 % of the rest rejected).
+  EXPECT_GE(adapted.rate(true, 1), 0.80);
+  EXPECT_GE(adapted.rate(true, 1), plain.rate(true, 1) + 0.07) << "enrolment should recognise more noisy commands";
+  EXPECT_GE(adapted.rate(false, 1), plain.rate(false, 1) + 0.03) << "... and reject more of the rest";
 }
 
 // The observation, measured: a plain grammar turns unrelated speech into commands. Two
