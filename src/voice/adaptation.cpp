@@ -1,4 +1,4 @@
-// Enrolment: MLLR adaptation of the en-us model with CMU's trainer (see adaptation.h).
+// Enrolment: MAP adaptation of the en-us model with CMU's trainer (see adaptation.h).
 
 #include "voice/adaptation.h"
 

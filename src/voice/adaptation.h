@@ -8,7 +8,7 @@
 // stays the speaker-independent one where it saw none. The result is a model directory of the
 // user's own, which the decoder loads instead of the stock one (RecognizerOptions::adaptation).
 // It fits this voice, this microphone and this room's noise at once; enrol again when one of
-// them changes. (A global MLLR transform of the means was measured first and gained about half
+// them changes. (A global MLLR transform of the means was measured first and gained two thirds
 // as much under noise; docs/voice.md.)
 //
 // The statistics are gathered and the parameters re-estimated by CMU's own trainer (Debian
@@ -57,7 +57,7 @@ struct EnrolmentReport {
 };
 
 /// Adapts the model to `utterances` and writes the adapted model to the directory `out_dir`
-/// (about 10 MB: the adapted means, variances and mixture weights, and copies of the stock
+/// (about 12 MB: the adapted means, variances and mixture weights, and copies of the stock
 /// model's other files). A directory there from an earlier enrolment is replaced only when the
 /// new one is complete. Throws VoiceError when a tool is missing (naming the Debian package) or
 /// fails (with its log, which is kept), and InputError when fewer than 10 utterances or 15 s of
