@@ -73,7 +73,7 @@ std::vector<std::string> read_prompts(const std::string& path) {
 }
 
 // Enrolment: the prompts read from a recording (--wav) or at the microphone, one at a time;
-// the transform is written to `out`.
+// the adapted model is written to the directory `out`.
 int enrol(const std::string& out, const std::string& wav, bool mic, int device, const std::vector<std::string>& prompts,
           RecognizerOptions ropt) {
   std::vector<EnrolmentUtterance> utts;
@@ -82,8 +82,7 @@ int enrol(const std::string& out, const std::string& wav, bool mic, int device, 
   } else if (mic) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    ropt.keep_audio = true;
-    Recognizer rec(ropt);
+    Recognizer rec(enrolment_options(ropt));
     rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
     std::vector<Recognition> heard;
     rec.on_result = [&](const Recognition& r) { heard.push_back(r); };

@@ -125,11 +125,15 @@ std::uint32_t read_u32(std::istream& in, bool swap) {
 
 const std::vector<std::string>& enrolment_prompts() { return kPrompts; }
 
+RecognizerOptions enrolment_options(RecognizerOptions options) {
+  options.keep_audio = true;
+  options.complete_hangover_frames = 0;
+  return options;
+}
+
 std::vector<EnrolmentUtterance> enrolment_utterances(const Pcm& recording, const std::vector<std::string>& prompts,
                                                      RecognizerOptions options, const std::string& source) {
-  options.keep_audio = true;
-  options.complete_hangover_frames = 0;  // a sentence may begin like a command ("stop the car")
-  Recognizer rec(options);
+  Recognizer rec(enrolment_options(std::move(options)));
   rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
   std::vector<Recognition> found;
   rec.on_result = [&](const Recognition& r) { found.push_back(r); };

@@ -41,6 +41,10 @@ struct EnrolmentUtterance {
   std::vector<std::int16_t> samples;  ///< 16 kHz mono, as the decoder hears it
 };
 
+/// `options` as they are for cutting enrolment sentences: each utterance's samples kept, and no
+/// early end after a pause that follows what sounds like a command ("stop the car").
+RecognizerOptions enrolment_options(RecognizerOptions options);
+
 /// The utterances of `recording` (the prompts read in order, with a pause between them), cut by
 /// the recogniser's VAD and taken as its decoder hears them (`options` as for recognition, so
 /// the denoiser and the noise floor match). Pieces less than 0.4 s apart are one sentence.
