@@ -235,8 +235,9 @@ void write_mixture_weights(const std::string& sendump_path, const std::string& o
 
 namespace {
 
-// The dimensions of a Sphinx-3 binary parameter file (after its "s3 ... endhdr" header and byte
-// order mark), checked against the file's size: 3 for a mixture weights file, 4 for Gaussians.
+// The first `count` numbers after a Sphinx-3 binary parameter file's "s3 ... endhdr" header and
+// byte order mark: its dimensions and count (4 for mixture weights; 7 for 3-stream Gaussians:
+// codebooks, streams, densities, the three stream lengths, the count).
 std::vector<std::uint32_t> s3_dimensions(const std::string& path, int count) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "missing");

@@ -296,8 +296,7 @@ Results measure(const Measure& m) {
     plain->set_grammar(grammar);
     for (std::size_t j = first; j < jobs.size(); j += two ? 2 : 1) {
       const Job job = jobs[j];
-      // A stream with an enrolment gets a recogniser loaded with it (the transform is applied
-      // to the model at load).
+      // A stream with an enrolment gets a recogniser that loads its adapted model.
       std::unique_ptr<Recognizer> adapted;
       if (const std::string a = m.adaptation ? m.adaptation(job.voice, job.snr < 10.0) : ""; !a.empty()) {
         RecognizerOptions o = ropt;
@@ -590,9 +589,9 @@ TEST(VoiceAccuracy, APauseBeforeAPartsNameDoesNotSplitTheCommand) {
 }
 
 // Enrolment (adaptation.h): each test voice reads the 30 enrolment sentences under the same
-// +6 dB white noise (its own noise, another seed), a transform is estimated from them, and the
+// +6 dB white noise (its own noise, another seed), the model is adapted to them, and the
 // voice's noisy stream of commands and out-of-grammar speech is decoded with it and without it.
-// The sentences share no command word; what the transform learns is the voice and the room.
+// The sentences share no command word; what the model learns is the voice and the room.
 // SEMCAGE_VOICE_ENROL=clean measures the clean streams instead (enrolled in quiet), =both both.
 TEST(VoiceAccuracy, EnrolmentAdaptsTheModelToTheVoiceAndTheRoom) {
   if (kSanitized) GTEST_SKIP() << "accuracy is not measured under the sanitizers";
@@ -639,7 +638,7 @@ TEST(VoiceAccuracy, EnrolmentAdaptsTheModelToTheVoiceAndTheRoom) {
   enrol(0);
   other.join();
   ASSERT_TRUE(failure.empty()) << failure;
-  std::printf("[ enrolment ] %zu transforms from %zu sentences each, %.1f s wall (synthesis included)\n", files.size(),
+  std::printf("[ enrolment ] %zu enrolments of %zu sentences each, %.1f s wall (synthesis included)\n", files.size(),
               prompts.size(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 
   Measure without;

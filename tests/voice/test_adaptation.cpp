@@ -294,8 +294,8 @@ TEST(VoiceAdaptation, AMissingOrFailingToolIsNamed) {
 }
 
 // The whole enrolment, once: en-us reads the 30 prompts (clean, 1.2 s apart); the utterances are
-// cut, the transform is estimated and written, and a recogniser loads it and recognises. Then the
-// ways it fails: too few sentences (the previous file stays), a word the dictionary lacks, a
+// cut, the adapted model is written, and a recogniser loads it and recognises. Then the ways it
+// fails: too few sentences (the previous enrolment stays), a word the dictionary lacks, a
 // recording with a sentence missing -- and the same through semcage-voice --enrol.
 TEST(VoiceAdaptation, AnEnrolmentFromARecordingIsWrittenAndLoaded) {
   SEMCAGE_REQUIRE_SPEECH_TOOLS();
@@ -359,7 +359,7 @@ TEST(VoiceAdaptation, AnEnrolmentFromARecordingIsWrittenAndLoaded) {
     EXPECT_NE(std::string(e.what()).find("reading.wav: 30 utterances for 31 sentences"), std::string::npos) << e.what();
   }
 
-  // The command line: the recording in, the transform out; a bad recording leaves it alone.
+  // The command line: the recording in, the enrolment out; a bad recording leaves it alone.
   const std::string wav = dir.path() + "/reading.wav", cli_out = dir.path() + "/cli.enrolment";
   write_wav(wav, stream.pcm);
   const std::string cli = std::string(SEMCAGE_VOICE_CLI) + " --enrol " + cli_out + " --wav " + wav;
