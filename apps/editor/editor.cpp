@@ -369,7 +369,7 @@ void Editor::end_drag() {
 bool Editor::save_session(const std::string& path) {
   if (!loaded()) return false;
   try {
-    io::write_session(path, io::capture_session(*session_, project_->paths));
+    io::write_session(path, io::capture_session(*session_, *project_));
     return true;
   } catch (const std::exception& e) {
     say(std::string("error: ") + e.what(), true);
@@ -388,10 +388,34 @@ bool Editor::save_output() {
   return save_session(options.output + ".semcage");
 }
 
+bool Editor::open_session(const std::string& path, const io::ProjectPaths& inputs) {
+  io::SessionFile file;
+  try {
+    file = io::read_session(path);
+  } catch (const std::exception& e) {
+    say(std::string("error: ") + e.what(), true);
+    return false;
+  }
+  Options adopted = options;
+  adopted.paths = inputs;
+  adopt_session(adopted, file);
+  options.coordinates = adopted.coordinates;
+  options.harmonic_resolution = adopted.harmonic_resolution;
+  if (!load(adopted.paths)) return false;
+  try {
+    io::restore_session(*session_, *project_, file, path);
+  } catch (const std::exception& e) {
+    say(std::string("error: ") + e.what(), true);  // the inputs stay loaded, at rest
+    return false;
+  }
+  say("reopened " + path);
+  return true;
+}
+
 bool Editor::recover() {
   recovery_available_ = false;
   try {
-    io::restore_session(*session_, io::read_session(autosave_path_), autosave_path_);
+    io::restore_session(*session_, *project_, io::read_session(autosave_path_), autosave_path_);
     say("restored " + autosave_path_);
     return true;
   } catch (const std::exception& e) {

@@ -30,6 +30,9 @@ public:
 
   /// Loads the inputs (or reports why not: the editor keeps running with no model).
   bool load(const io::ProjectPaths& paths);
+  /// Reopens a saved session: loads its inputs (or `inputs`, when they name a mesh) with the
+  /// coordinates it was edited with (unless --coordinates chose others), then its state.
+  bool open_session(const std::string& path, const io::ProjectPaths& inputs = {});
   /// Makes a cage of `vertices` vertices around the mesh (CGAL builds; written into the state
   /// directory's cages/) and reloads with it: the session starts afresh.
   bool make_new_cage(int vertices);

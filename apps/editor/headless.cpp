@@ -20,6 +20,11 @@ namespace semcage::editor {
 int run_headless(const Options& given) {
   Options o = given;
   try {
+    std::optional<io::SessionFile> reopened;
+    if (!o.session.empty()) {
+      reopened = io::read_session(o.session);
+      adopt_session(o, *reopened);
+    }
     if (o.paths.cage.empty() && o.auto_cage > 0) {
       std::vector<std::string> report;
       o.paths.cage = generate_cage(o.paths.mesh, o.auto_cage, state_dir(o) + "/cages", &report);
@@ -29,6 +34,7 @@ int run_headless(const Options& given) {
     for (const auto& n : project.notes) std::cerr << "note: " << n << "\n";
     const std::unique_ptr<EditSession> session_owner = io::make_session(project);
     EditSession& session = *session_owner;
+    if (reopened) io::restore_session(session, project, *reopened, o.session);
     if (o.level) session.apply(parse_command("level " + std::to_string(*o.level)));
     if (!o.script.empty()) io::run_script(session, project, o.script);
     if (!o.hover_part.empty()) session.set_hover({Hover::Kind::Part, session.resolve_part(o.hover_part, "--hover-part", 0)});

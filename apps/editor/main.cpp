@@ -27,13 +27,16 @@ int main(int argc, char** argv) {
   app.add_flag("--hide-control-points", o.hide_points, "do not draw the control points");
   app.add_option("--hover-part", o.hover_part, "headless: render as if the pointer were over this part");
   app.add_option("-o,--output", o.output, "where Ctrl+S saves the deformed mesh (a session is saved beside it)");
-  app.add_option("--session", o.session, "reopen a saved session (.semcage)")->check(CLI::ExistingFile);
+  app.add_option("--session", o.session, "reopen a saved session (.semcage): its inputs unless given, its coordinates")
+      ->check(CLI::ExistingFile);
   app.add_option("--autosave-dir", o.autosave_dir, "where autosaves go (default ~/.local/state/semcage)");
   app.add_option("--hands", o.hands, "replay a recorded hand stream: its gestures edit the model")->check(CLI::ExistingFile);
   app.add_option("--hands-time", o.hands_time, "headless: replay the hands up to this many seconds")->check(CLI::NonNegativeNumber);
   app.add_option("--hands-speed", o.hands_speed, "hand replay speed")->check(CLI::PositiveNumber);
   app.add_option("--coordinates", o.coordinates, "coordinates computed when no weights file is given: mvc, green or harmonic")
       ->check(CLI::IsMember({"mvc", "green", "harmonic"}));
+  app.add_option("--grid", o.harmonic_resolution, "harmonic coordinates: grid cells along the cage's longest side")
+      ->check(CLI::Range(4, 1024));
   app.add_option("--storage", o.storage, "how the weights are held: double, float (half the memory) or sparse")
       ->check(CLI::IsMember({"double", "float", "sparse"}));
   app.add_option("--epsilon", o.sparse_epsilon, "--storage sparse: the smallest |w| kept")->check(CLI::NonNegativeNumber);
@@ -49,8 +52,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 16));
   CLI11_PARSE(app, argc, argv);
   if (!o.screenshot.empty()) {
-    if (o.paths.mesh.empty() || (o.paths.cage.empty() && o.auto_cage == 0)) {
-      std::cerr << "error: --screenshot needs a mesh and a cage (or --auto-cage N)\n";
+    if (o.session.empty() && (o.paths.mesh.empty() || (o.paths.cage.empty() && o.auto_cage == 0))) {
+      std::cerr << "error: --screenshot needs a mesh and a cage (or --auto-cage N, or --session FILE)\n";
       return 2;
     }
     return run_headless(o);

@@ -6,13 +6,15 @@
 #include <vector>
 
 #include "io/project.h"
+#include "io/session_file.h"
 
 namespace semcage::editor {
 
 struct Options {
   io::ProjectPaths paths;
   std::string script;       ///< edit script to run after loading
-  std::string coordinates = "mvc";  ///< computed when no weights file is given: mvc, green or harmonic
+  std::string coordinates;  ///< computed when no weights file is given: mvc, green or harmonic; empty: a reopened session's, else mvc
+  int harmonic_resolution = 64;  ///< harmonic coordinates' grid
   std::string storage;      ///< how W is held: double, float or sparse; empty: the file's own, or double
   double sparse_epsilon = 1e-3;  ///< storage sparse: the smallest |w| kept
   std::string screenshot;   ///< headless: render to this PNG and exit
@@ -45,7 +47,18 @@ inline io::LoadOptions load_options(const Options& options) {
   o.coordinates = io::parse_coordinate_type(options.coordinates).value_or(io::CoordinateType::MeanValue);
   if (!options.storage.empty()) o.storage = parse_weight_storage(options.storage);
   o.sparse_epsilon = options.sparse_epsilon;
+  o.harmonic_resolution = options.harmonic_resolution;
   return o;
+}
+
+/// What a reopened session records and the command line left out: its inputs (when no mesh is
+/// given) and its coordinates (when --coordinates is not given).
+inline void adopt_session(Options& o, const io::SessionFile& f) {
+  if (o.paths.mesh.empty()) o.paths = f.paths;
+  if (o.coordinates.empty() && !f.coordinates.empty()) {
+    o.coordinates = f.coordinates;
+    if (f.coordinates == "harmonic") o.harmonic_resolution = f.harmonic_resolution;
+  }
 }
 
 /// Where the editor keeps what it makes (autosaves, generated cages).

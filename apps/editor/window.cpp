@@ -24,6 +24,7 @@ struct Ui {
   std::array<char, 512> command{};
   std::array<char, 512> save_path{};
   std::array<char, 512> open_paths[4]{};
+  std::array<char, 512> open_session{};
   bool focus_command = false;
   bool confirm_quit = false;
   bool heat_map = false;
@@ -71,6 +72,10 @@ void panels(Editor& ed, Ui& ui, render::SessionRenderer* renderer) {
     for (int k = 0; k < 4; ++k) ImGui::InputText(labels[k], ui.open_paths[k].data(), ui.open_paths[k].size());
     if (ImGui::Button("Load"))
       ed.load({ui.open_paths[0].data(), ui.open_paths[1].data(), ui.open_paths[2].data(), ui.open_paths[3].data()});
+    ImGui::Separator();
+    ImGui::InputText("session", ui.open_session.data(), ui.open_session.size());
+    if (ImGui::Button("Reopen session")) ed.open_session(ui.open_session.data());
+    ImGui::TextDisabled("a .semcage file: its inputs, coordinates and history");
     ImGui::End();
     return;
   }
@@ -396,20 +401,24 @@ int run_window(const Options& options) {
     Editor ed(options);
     Ui ui;
     copy(ui.save_path, options.output.empty() ? "edited.obj" : options.output);
-    copy(ui.open_paths[0], options.paths.mesh);
-    copy(ui.open_paths[1], options.paths.cage);
-    copy(ui.open_paths[2], options.paths.annotations);
-    copy(ui.open_paths[3], options.paths.weights);
     const bool generate = !options.paths.mesh.empty() && options.paths.cage.empty() && options.auto_cage > 0;
-    if (generate) ed.make_new_cage(options.auto_cage);
-    if (!options.paths.mesh.empty() && (generate ? ed.loaded() : ed.load(options.paths))) {
-      if (!options.session.empty()) {
-        try {
-          io::restore_session(*ed.session(), io::read_session(options.session), options.session);
-        } catch (const std::exception& e) {
-          ed.log.push_back({std::string("error: ") + e.what(), true});
-        }
-      }
+    bool opened = false;
+    if (!options.session.empty()) {
+      ed.open_session(options.session, options.paths);
+      opened = ed.loaded();  // a session that does not fit leaves its inputs loaded, at rest
+    } else if (generate) {
+      ed.make_new_cage(options.auto_cage);
+      opened = ed.loaded();
+    } else if (!options.paths.mesh.empty()) {
+      opened = ed.load(options.paths);
+    }
+    const io::ProjectPaths& shown = ed.project() ? ed.project()->paths : options.paths;
+    copy(ui.open_paths[0], shown.mesh);
+    copy(ui.open_paths[1], shown.cage);
+    copy(ui.open_paths[2], shown.annotations);
+    copy(ui.open_paths[3], shown.weights);
+    copy(ui.open_session, options.session);
+    if (opened) {
       if (options.level) ed.run("level " + std::to_string(*options.level));
       if (!options.script.empty()) ed.run_script(options.script);
     }

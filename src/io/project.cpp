@@ -102,6 +102,7 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
                       " x " + std::to_string(report.nz) + " grid: " + std::to_string(report.iterations) +
                       " solver iterations, " + std::to_string(report.solve_seconds) + " s");
     p.weights_computed = true;
+    p.harmonic_resolution = options.harmonic_resolution;
   } else if (options.coordinates == CoordinateType::Green) {
     const double transient = storage == WeightStorage::Double ? 0.0 : weight_bytes(WeightStorage::Double, nv, double(p.cage.num_vertices()));
     need(p.cage.num_vertices() + p.cage.num_faces(), "Green coordinates", "cage vertices and faces", transient);
@@ -143,7 +144,17 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
     }
     p.weights_computed = true;
   }
+  if (p.weights_computed) p.coordinates = options.coordinates;
   return p;
+}
+
+const char* coordinate_type_name(CoordinateType type) {
+  switch (type) {
+    case CoordinateType::Green: return "green";
+    case CoordinateType::Harmonic: return "harmonic";
+    case CoordinateType::MeanValue: break;
+  }
+  return "mvc";
 }
 
 std::optional<CoordinateType> parse_coordinate_type(const std::string& name) {

@@ -22,6 +22,13 @@ struct ProjectPaths {
   std::string weights;      ///< optional: empty to compute mean value coordinates
 };
 
+/// The generalized barycentric coordinates computed when no weights file is given.
+enum class CoordinateType { MeanValue, Green, Harmonic };
+/// "mvc" / "green" / "harmonic" (as the command line spells them); nullopt for anything else.
+std::optional<CoordinateType> parse_coordinate_type(const std::string& name);
+/// The command line's spelling: "mvc", "green", "harmonic".
+const char* coordinate_type_name(CoordinateType type);
+
 struct Project {
   ProjectPaths paths;
   Mesh mesh, cage;
@@ -30,15 +37,15 @@ struct Project {
   PartHierarchy parts;
   WeightsData weights;
   bool weights_computed = false;  ///< true when no weights file was given
+  /// What was computed when weights_computed (and the harmonic grid's resolution); a session
+  /// records it, since the same cage states give another mesh with other coordinates.
+  std::optional<CoordinateType> coordinates;
+  int harmonic_resolution = 0;
   CageReport cage_report;
   EnclosureReport enclosure;
   std::vector<std::string> notes;  ///< what the loader inferred or warns about
 };
 
-/// The generalized barycentric coordinates computed when no weights file is given.
-enum class CoordinateType { MeanValue, Green, Harmonic };
-/// "mvc" / "green" / "harmonic" (as the command line spells them); nullopt for anything else.
-std::optional<CoordinateType> parse_coordinate_type(const std::string& name);
 
 struct LoadOptions {
   unsigned threads = 0;

@@ -9,9 +9,28 @@
 
 namespace semcage::io {
 
-SessionFile capture_session(const EditSession& s, const ProjectPaths& paths) {
+namespace {
+
+std::string describe(const std::string& name, int resolution) {
+  const auto type = parse_coordinate_type(name);
+  if (!type) return "weights from a file";
+  switch (*type) {
+    case CoordinateType::Green: return "Green coordinates";
+    case CoordinateType::Harmonic: return "harmonic coordinates on a grid of " + std::to_string(resolution);
+    case CoordinateType::MeanValue: break;
+  }
+  return "mean value coordinates";
+}
+
+std::string recorded_coordinates(const Project& p) { return p.coordinates ? coordinate_type_name(*p.coordinates) : ""; }
+
+}  // namespace
+
+SessionFile capture_session(const EditSession& s, const Project& project) {
   SessionFile f;
-  f.paths = paths;
+  f.paths = project.paths;
+  f.coordinates = recorded_coordinates(project);
+  if (project.coordinates == CoordinateType::Harmonic) f.harmonic_resolution = project.harmonic_resolution;
   f.level = s.level();
   f.threshold = s.thresholds().global;
   for (std::size_t p = 0; p < s.thresholds().per_part.size(); ++p)
@@ -23,7 +42,19 @@ SessionFile capture_session(const EditSession& s, const ProjectPaths& paths) {
   return f;
 }
 
-void restore_session(EditSession& s, const SessionFile& f, const std::string& source) {
+void restore_session(EditSession& s, const Project& project, const SessionFile& f, const std::string& source) {
+  if (!f.coordinates.empty()) {
+    const std::string loaded = recorded_coordinates(project);
+    const int resolution = project.coordinates == CoordinateType::Harmonic ? project.harmonic_resolution : 0;
+    if (loaded != f.coordinates || (loaded == "harmonic" && resolution != f.harmonic_resolution)) {
+      std::string hint;
+      if (loaded.empty()) hint = "open it without the weights file";
+      else hint = "reopen with --coordinates " + f.coordinates;
+      if (f.coordinates == "harmonic") hint += " --grid " + std::to_string(f.harmonic_resolution);
+      throw InputError(source, "was edited with " + describe(f.coordinates, f.harmonic_resolution) +
+                                   ", but the model is loaded with " + describe(loaded, resolution) + ": " + hint);
+    }
+  }
   try {
     s.restore_history(f.history, f.position);
   } catch (const std::invalid_argument& e) {
@@ -45,6 +76,14 @@ void restore_session(EditSession& s, const SessionFile& f, const std::string& so
   run(f.view.control_points_visible ? "show control points" : "hide control points");
 }
 
+LoadOptions session_load_options(const SessionFile& f, LoadOptions options) {
+  if (const auto type = parse_coordinate_type(f.coordinates)) {
+    options.coordinates = *type;
+    if (*type == CoordinateType::Harmonic) options.harmonic_resolution = f.harmonic_resolution;
+  }
+  return options;
+}
+
 void write_session(const std::string& path, const SessionFile& f) {
   nlohmann::json j;
   j["semcage_session"] = 1;
@@ -58,6 +97,8 @@ void write_session(const std::string& path, const SessionFile& f) {
   j["selection"] = f.selection;
   j["position"] = f.position;
   j["view"] = {{"cage", f.view.cage_visible}, {"control_points", f.view.control_points_visible}};
+  if (!f.coordinates.empty()) j["coordinates"] = f.coordinates;
+  if (f.coordinates == "harmonic") j["harmonic_resolution"] = f.harmonic_resolution;
   nlohmann::json history = nlohmann::json::array();
   for (const auto& e : f.history) {
     std::vector<double> flat(static_cast<std::size_t>(e.cage.size()));
@@ -97,6 +138,14 @@ SessionFile read_session(const std::string& path) {
     f.position = j.at("position").get<std::size_t>();
     f.view.cage_visible = j.at("view").value("cage", true);
     f.view.control_points_visible = j.at("view").value("control_points", true);
+    f.coordinates = j.value("coordinates", std::string());
+    if (!f.coordinates.empty() && !parse_coordinate_type(f.coordinates))
+      throw InputError(path, "unknown coordinates \"" + f.coordinates + "\" (mvc, green or harmonic)");
+    if (f.coordinates == "harmonic") {
+      f.harmonic_resolution = j.at("harmonic_resolution").get<int>();
+      if (f.harmonic_resolution < 4 || f.harmonic_resolution > 1024)  // as the command line allows
+        throw InputError(path, "harmonic_resolution " + std::to_string(f.harmonic_resolution) + " out of range [4, 1024]");
+    }
     for (const auto& e : j.at("history")) {
       const auto flat = e.at("cage").get<std::vector<double>>();
       if (flat.size() % 3 != 0) throw InputError(path, "history entry with " + std::to_string(flat.size()) + " coordinates");

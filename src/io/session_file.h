@@ -6,9 +6,13 @@
 //   {"semcage_session": 1, "mesh": "...", "cage": "...", "annotations": "...", "weights": "...",
 //    "level": 1, "threshold": 0.57, "part_thresholds": [[3, 0.2]], "selection": [1, 5],
 //    "history": [{"label": "load", "cage": [x0, y0, z0, x1, ...]}, ...], "position": 2,
-//    "view": {"cage": true, "control_points": true}}
+//    "view": {"cage": true, "control_points": true}, "coordinates": "green"}
 //
-// Paths are stored as given (absolute when saved by the editor).
+// Paths are stored as given (absolute when saved by the editor). "coordinates" (with
+// "harmonic_resolution" for harmonic ones) names what was computed when no weights file was
+// given: the same cage states give another mesh with other coordinates, so a session is only
+// restored onto what it was edited with. Sessions written before it was recorded have none and
+// are not checked.
 
 #include <string>
 
@@ -26,13 +30,20 @@ struct SessionFile {
   std::vector<HistoryEntry> history;
   std::size_t position = 0;
   ViewState view;
+  std::string coordinates;      ///< "mvc", "green", "harmonic" when computed; empty: a weights file, or not recorded
+  int harmonic_resolution = 0;  ///< harmonic coordinates' grid (cells along the cage's longest side)
 };
 
-/// The state of `session` (loaded from `paths`).
-SessionFile capture_session(const EditSession& session, const ProjectPaths& paths);
-/// Applies a saved state to a session freshly created from the same inputs. Throws InputError
-/// (naming `source`) when it does not fit: other cage size, part or control point out of range.
-void restore_session(EditSession& session, const SessionFile& file, const std::string& source);
+/// The state of `session`, made from `project`.
+SessionFile capture_session(const EditSession& session, const Project& project);
+/// Applies a saved state to a session freshly made from `project`, loaded from the same inputs.
+/// Throws InputError (naming `source`) when it does not fit: other coordinates, other cage size,
+/// part or control point out of range; the session is left as it was.
+void restore_session(EditSession& session, const Project& project, const SessionFile& file, const std::string& source);
+
+/// The load options that give back what `file` was edited with: its coordinates (and harmonic
+/// grid) where it records them, `options` otherwise.
+LoadOptions session_load_options(const SessionFile& file, LoadOptions options);
 
 void write_session(const std::string& path, const SessionFile& file);  ///< atomically (temp + rename)
 SessionFile read_session(const std::string& path);  ///< throws InputError naming the path and what is wrong

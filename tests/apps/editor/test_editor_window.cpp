@@ -7,11 +7,13 @@
 #include <fstream>
 #include <functional>
 #include <sstream>
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include "core/cage_check.h"
 #include "io/mesh_io.h"
 #include "io/project.h"
+#include "io/session_file.h"
 #include "test_support.h"
 #include "view/camera.h"
 #if SEMCAGE_HAVE_VOICE
@@ -179,6 +181,51 @@ TEST(EditorWindow, ReplayedHandsEditTheModelUnderXvfb) {
 #if SEMCAGE_HAVE_VOICE
   expect_demo_chimes(dir + "/chimes.wav");  // the window acknowledged the three gestures too
 #endif
+  std::filesystem::remove_all(dir);
+}
+
+// A saved session alone reopens its model, with the coordinates it was edited with: the picture
+// is the one of its inputs loaded with those coordinates and edited the same way, and not the
+// one mean value coordinates give; asking for other coordinates is refused, saying which.
+TEST(EditorSession, ASessionAloneReopensWithItsInputsAndCoordinates) {
+  const std::string dir = (std::filesystem::temp_directory_path() / ("semcage-reopen-" + std::to_string(getpid()))).string();
+  std::filesystem::create_directories(dir);
+  const std::string sample = SEMCAGE_SAMPLE_DIR, session = dir + "/s.semcage", script = dir + "/edit.script";
+  const io::ProjectPaths paths{sample + "/critter.off", sample + "/critter_cage.off", sample + "/critter.triant", ""};
+  std::ofstream(script) << "level 2\nselect part Snout\nscale 1.4 selection\ntranslate 0 0.2 0.3\n";
+  {
+    io::LoadOptions green;
+    green.coordinates = io::CoordinateType::Green;
+    const io::Project p = io::load_project(paths, green);
+    const auto s = io::make_session(p);
+    io::run_script(*s, p, script);
+    io::write_session(session, io::capture_session(*s, p));
+  }
+  const std::string editor = std::string(SEMCAGE_EDITOR) + " ", inputs = "'" + paths.mesh + "' '" + paths.cage + "' -a '" +
+                                                                          paths.annotations + "' ";
+  const auto png = [&](const std::string& args, const std::string& name) {
+    const int rc = sh(editor + args + " --width 320 --height 240 --screenshot " + dir + "/" + name + ".png 2> " + dir + "/" +
+                      name + ".txt");
+    std::stringstream out;
+    out << std::ifstream(dir + "/" + name + ".txt").rdbuf();
+    std::stringstream image;
+    image << std::ifstream(dir + "/" + name + ".png", std::ios::binary).rdbuf();
+    return std::make_tuple(rc, out.str(), image.str());
+  };
+  const auto [rc, log, reopened] = png("--session " + session, "reopened");
+  ASSERT_EQ(rc, 0) << log;
+  const auto [rc_green, log_green, green] = png(inputs + "--coordinates green -s " + script, "green");
+  const auto [rc_mvc, log_mvc, mvc] = png(inputs + "-s " + script, "mvc");
+  ASSERT_EQ(rc_green, 0) << log_green;
+  ASSERT_EQ(rc_mvc, 0) << log_mvc;
+  ASSERT_FALSE(reopened.empty());
+  EXPECT_TRUE(reopened == green) << "the reopened session's picture differs from its edit with Green coordinates";
+  EXPECT_FALSE(reopened == mvc) << "Green and mean value coordinates gave the same picture: the test shows nothing";
+
+  const auto [rc_wrong, log_wrong, wrong] = png("--coordinates mvc --session " + session, "wrong");
+  EXPECT_NE(rc_wrong, 0);
+  EXPECT_NE(log_wrong.find(session + ": was edited with Green coordinates"), std::string::npos) << log_wrong;
+  EXPECT_NE(log_wrong.find("--coordinates green"), std::string::npos) << log_wrong;
   std::filesystem::remove_all(dir);
 }
 
