@@ -22,6 +22,7 @@
 #include "io/mesh_io.h"
 #include "io/project.h"
 #include "voice/adaptation.h"
+#include "voice/live_enrolment.h"
 #include "voice/audio_device.h"
 #include "voice/earcon.h"
 #include "voice/grammar.h"
@@ -82,37 +83,40 @@ int enrol(const std::string& out, const std::string& wav, bool mic, int device, 
   } else if (mic) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    Recognizer rec(enrolment_options(ropt));
-    rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
-    std::vector<Recognition> heard;
-    rec.on_result = [&](const Recognition& r) { heard.push_back(r); };
-    BlockingQueue<std::vector<std::int16_t>> audio(512);
-    Microphone m([&](const std::int16_t* s, std::size_t n) { audio.push(std::vector<std::int16_t>(s, s + n)); },
-                 MicrophoneOptions{device});
-    std::cerr << "semcage-voice: enrolling on " << m.device_name() << ": read each sentence aloud, where you will use "
-              << "semcage, then pause (Ctrl+C stops)\n";
-    while (utts.size() < prompts.size() && !g_stop && m.running()) {
-      const std::string& p = prompts[utts.size()];
-      std::cout << "[" << utts.size() + 1 << "/" << prompts.size() << "]  " << p << "\n" << std::flush;
-      heard.clear();
-      while (heard.empty() && !g_stop && m.running())
-        if (auto block = audio.pop_for(std::chrono::milliseconds(100))) rec.feed(block->data(), block->size());
-      if (heard.empty()) break;
-      // A sentence takes about a third of a second a word; much less is a cough or half of it.
-      const double seconds = heard.front().audio.size() / double(kSampleRate);
-      const auto words = static_cast<double>(std::count(p.begin(), p.end(), ' ') + 1);
-      if (seconds < 0.12 * words) {
-        std::cout << "    (that was " << std::fixed << std::setprecision(1) << seconds << " s; again, please)\n";
-        continue;
+    LiveEnrolmentOptions lo;
+    lo.device = device;
+    lo.model_dir = ropt.model_dir;
+    lo.out_dir = out;
+    lo.prompts = prompts;
+    LiveEnrolment enrolment(lo);
+    std::size_t shown = prompts.size() + 1;
+    std::string said;
+    for (;;) {
+      const LiveEnrolment::Status st = enrolment.status();
+      if (st.stage == LiveEnrolment::Stage::Reading && st.read != shown) {
+        if (shown > prompts.size())
+          std::cerr << "semcage-voice: enrolling on " << st.source << ": read each sentence aloud, where you will use "
+                    << "semcage, then pause (Ctrl+C stops)\n";
+        shown = st.read;
+        std::cout << "[" << st.read + 1 << "/" << st.total << "]  " << st.prompt << "\n" << std::flush;
+      } else if (st.stage == LiveEnrolment::Stage::Reading && st.message != said && st.message.rfind("that was", 0) == 0) {
+        std::cout << "    (" << st.message << ")\n" << std::flush;  // the same sentence again
       }
-      utts.push_back({p, std::move(heard.front().audio)});
-    }
-    if (!m.error().empty()) std::cerr << "semcage-voice: " << m.error() << "\n";
-    m.stop();
-    if (utts.size() < prompts.size()) {
-      std::cerr << "semcage-voice: enrolment stopped after " << utts.size() << " of " << prompts.size()
-                << " sentences; " << out << " is unchanged\n";
-      return 1;
+      said = st.message;
+      if (st.stage == LiveEnrolment::Stage::Failed) {
+        std::cerr << "semcage-voice: " << st.message << "\n";
+        return 1;
+      }
+      if (st.stage == LiveEnrolment::Stage::Done) {
+        std::cout << st.message << "\nwrote " << out << "; use it with --adaptation " << out << "\n";
+        return 0;
+      }
+      if (g_stop) {
+        std::cerr << "semcage-voice: enrolment stopped after " << st.read << " of " << st.total << " sentences; " << out
+                  << " is unchanged\n";
+        return 1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
   }
   const EnrolmentReport r = estimate_adaptation(utts, out, ropt.model_dir);

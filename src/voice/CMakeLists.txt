@@ -65,6 +65,8 @@ add_library(semcage_voice
   adaptation.cpp
   voice_input.cpp
   audio_device.cpp
+  audio_source.cpp
+  live_enrolment.cpp
 )
 target_include_directories(semcage_voice PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(semcage_voice PRIVATE ${SEMCAGE_PORTAUDIO_INCLUDE_DIR})

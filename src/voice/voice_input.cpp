@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "core/parts.h"
 #include "voice/audio_device.h"
+#include "voice/audio_source.h"
 #include "voice/command_queue.h"
 #include "voice/earcon.h"
 #include "voice/grammar.h"
@@ -22,8 +23,6 @@
 
 namespace semcage::voice {
 namespace {
-
-constexpr std::size_t kBlock = 320;  // 20 ms at 16 kHz, as the microphone delivers it
 
 struct AudioItem {
   enum Kind { Samples, EndOfUtterance, EndOfSource } kind = Samples;
@@ -51,10 +50,10 @@ struct VoiceInput::Impl {
   std::unique_ptr<Recognizer> recognizer;
   CommandQueue commands{64};
   BlockingQueue<AudioItem> audio{500};  // 10 s: a stalled recogniser drops the oldest audio
-  std::unique_ptr<Microphone> microphone;
+  std::unique_ptr<AudioSource> source;
   std::unique_ptr<SoundPlayer> player;
-  Pcm earcon, wav;
-  std::thread feeder, worker;
+  Pcm earcon;
+  std::thread worker;
 
   std::atomic<bool> stopping{false}, ptt_mode{false}, held{false}, finished{false}, speech{false}, failed{false};
   std::atomic<double> level{-200.0};
@@ -76,17 +75,6 @@ struct VoiceInput::Impl {
   void captured(const std::int16_t* s, std::size_t n) {
     level = level_db(s, n);
     if (listening()) audio.push({AudioItem::Samples, std::vector<std::int16_t>(s, s + n)});
-  }
-
-  void feed_wav() {
-    const auto start = std::chrono::steady_clock::now();
-    for (std::size_t i = 0; i < wav.samples.size() && !stopping; i += kBlock) {
-      if (options.realtime)  // block i is due when its first sample would have been spoken
-        std::this_thread::sleep_until(start +
-                                      std::chrono::microseconds(static_cast<long long>(i) * 1000000 / kSampleRate));
-      captured(wav.samples.data() + i, std::min(kBlock, wav.samples.size() - i));
-    }
-    audio.push({AudioItem::EndOfSource, {}});
   }
 
   void run() {
@@ -132,11 +120,10 @@ VoiceInput::VoiceInput(VoiceInputOptions options) : impl_(std::make_unique<Impl>
   m.ptt_mode = m.options.push_to_talk;
   try {
     // The cheap checks first, so that the message is about what the user gave.
-    if (m.options.source == VoiceInputOptions::Source::WavFile) {
-      if (m.options.wav_path.empty()) throw VoiceError("no WAV file given for voice input");
-      m.wav = read_wav_16k(m.options.wav_path);
-      m.source_name = m.options.wav_path;
-    }
+    const bool from_wav = m.options.source == VoiceInputOptions::Source::WavFile;
+    if (from_wav && m.options.wav_path.empty()) throw VoiceError("no WAV file given for voice input");
+    AudioSourceOptions so;
+    if (from_wav) so.wav = read_wav_16k(m.options.wav_path);  // before the model loads
     RecognizerOptions ropt;
     ropt.model_dir = m.options.model_dir;
     ropt.adaptation = m.options.adaptation;
@@ -158,41 +145,43 @@ VoiceInput::VoiceInput(VoiceInputOptions options) : impl_(std::make_unique<Impl>
       if (m.player->available()) m.earcon = make_earcon();
       else m.player.reset();  // no output device: the text alone says "heard you"
     }
-    if (m.options.source == VoiceInputOptions::Source::Microphone) {
-      MicrophoneOptions mo;
-      mo.device = m.options.device;
-      m.microphone = std::make_unique<Microphone>([&m](const std::int16_t* s, std::size_t n) { m.captured(s, n); }, mo);
-      m.source_name = m.microphone->device_name() + " at " + std::to_string(m.microphone->device_rate()) + " Hz";
-    }
+    m.worker = std::thread([&m] { m.run(); });
+    so.microphone = !from_wav;
+    so.wav_path = m.options.wav_path;
+    so.realtime = m.options.realtime;
+    so.device = m.options.device;
+    m.source = std::make_unique<AudioSource>(
+        std::move(so), [&m](const std::int16_t* s, std::size_t n) { m.captured(s, n); },
+        [&m] { m.audio.push({AudioItem::EndOfSource, {}}); });
+    std::lock_guard lock(m.mutex);
+    m.source_name = m.source->name();
   } catch (const std::exception& e) {  // VoiceError, InputError: one message, no voice
-    m.microphone.reset();
+    m.source.reset();
+    m.audio.close();
+    if (m.worker.joinable()) m.worker.join();
     m.recognizer.reset();
     m.fail(e.what());
-    return;
   }
-  m.worker = std::thread([&m] { m.run(); });
-  if (m.options.source == VoiceInputOptions::Source::WavFile) m.feeder = std::thread([&m] { m.feed_wav(); });
 }
 
 VoiceInput::~VoiceInput() {
   Impl& m = *impl_;
   m.stopping = true;
-  if (m.microphone) m.microphone->stop();  // no more captured() calls after this
-  if (m.feeder.joinable()) m.feeder.join();
+  if (m.source) m.source->stop();  // no more captured() calls after this
   m.audio.close();
   if (m.worker.joinable()) m.worker.join();
 }
 
 bool VoiceInput::ok() const {
   if (impl_->failed) return false;
-  if (impl_->microphone && !impl_->microphone->error().empty()) return false;
+  if (impl_->source && !impl_->source->error().empty()) return false;
   return true;
 }
 
 std::string VoiceInput::error() const {
   std::lock_guard lock(impl_->mutex);
   if (!impl_->error.empty()) return impl_->error;
-  if (impl_->microphone) return impl_->microphone->error();
+  if (impl_->source) return impl_->source->error();
   return {};
 }
 

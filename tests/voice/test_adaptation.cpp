@@ -16,11 +16,14 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <thread>
+#include <chrono>
 
 #include "core/error.h"
 #include "speech_corpus.h"
 #include "voice/adaptation.h"
 #include "voice/grammar.h"
+#include "voice/live_enrolment.h"
 #include "voice/recognizer.h"
 
 namespace semcage::voice {
@@ -293,6 +296,58 @@ TEST(VoiceAdaptation, AMissingOrFailingToolIsNamed) {
   else ::unsetenv("SEMCAGE_SPHINXTRAIN_DIR");
 }
 
+// Polls a live enrolment until it is done or failed (two minutes at most).
+LiveEnrolment::Status wait_for_enrolment(const LiveEnrolmentOptions& options) {
+  LiveEnrolment enrolment(options);
+  for (int i = 0; i < 1200; ++i) {
+    const auto st = enrolment.status();
+    if (st.stage == LiveEnrolment::Stage::Done || st.stage == LiveEnrolment::Stage::Failed) return st;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return enrolment.status();
+}
+
+// Live enrolment, what the reader is told: a sentence much shorter than its words is asked for
+// again, and a recording that ends before the last sentence leaves the enrolment unwritten.
+TEST(VoiceAdaptation, ALiveEnrolmentAsksAgainForAShortSentenceAndWritesNothingUnfinished) {
+  SEMCAGE_REQUIRE_SPEECH_TOOLS();
+  SEMCAGE_REQUIRE_MODEL();
+  test::TempDir dir;
+  const std::vector<std::string> prompts = {"the quick brown fox jumps over the lazy dog", "a second sentence to read"};
+  const auto clips = test::synthesize({{"en-us", 160}}, {"yes", prompts[0]}, dir.path());
+  const test::Stream stream = test::make_stream({&clips[0][0], &clips[0][1]}, 1.2, std::numeric_limits<double>::infinity(), 1u);
+  const std::string wav = dir.path() + "/short.wav";
+  write_wav(wav, stream.pcm);
+  LiveEnrolmentOptions lo;
+  lo.microphone = false;
+  lo.wav_path = wav;
+  lo.out_dir = dir.path() + "/me.enrolment";
+  lo.prompts = prompts;
+  LiveEnrolment enrolment(lo);
+  std::vector<LiveEnrolment::Status> seen;
+  for (int i = 0; i < 6000; ++i) {
+    seen.push_back(enrolment.status());
+    if (seen.back().stage != LiveEnrolment::Stage::Reading) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const LiveEnrolment::Status& last = seen.back();
+  ASSERT_EQ(last.stage, LiveEnrolment::Stage::Failed) << last.message;
+  EXPECT_EQ(last.read, 1u);  // "yes" was not taken for the fox; the fox was taken
+  EXPECT_EQ(last.total, 2u);
+  EXPECT_NE(last.message.find(wav + ": the recording ended after 1 of 2 sentences"), std::string::npos) << last.message;
+  EXPECT_FALSE(fs::exists(lo.out_dir));
+  EXPECT_EQ(seen.front().prompt, prompts[0]);
+  EXPECT_EQ(last.again, 1u);
+  bool told = false;
+  for (const auto& st : seen) told |= st.message.find("too short for the sentence: again, please") != std::string::npos;
+  if (!told) std::cout << "note: the 'again' message was replaced before a poll saw it\n";
+
+  lo.wav_path = dir.path() + "/absent.wav";
+  const LiveEnrolment::Status missing = LiveEnrolment(lo).status();
+  EXPECT_EQ(missing.stage, LiveEnrolment::Stage::Failed);
+  EXPECT_NE(missing.message.find("absent.wav"), std::string::npos) << missing.message;
+}
+
 // The whole enrolment, once: en-us reads the 30 prompts (clean, 1.2 s apart); the utterances are
 // cut, the adapted model is written, and a recogniser loads it and recognises. Then the ways it
 // fails: too few sentences (the previous enrolment stays), a word the dictionary lacks, a
@@ -357,6 +412,23 @@ TEST(VoiceAdaptation, AnEnrolmentFromARecordingIsWrittenAndLoaded) {
     ADD_FAILURE() << "30 utterances were taken for 31 sentences";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("reading.wav: 30 utterances for 31 sentences"), std::string::npos) << e.what();
+  }
+
+  // The same reading heard live (the editor's panel, semcage-voice --enrol --mic): each sentence
+  // cut as it comes, the same cut as the whole recording's, so the same adapted model.
+  {
+    const std::string live_wav = dir.path() + "/live.wav";
+    write_wav(live_wav, stream.pcm);
+    LiveEnrolmentOptions lo;
+    lo.microphone = false;
+    lo.wav_path = live_wav;
+    lo.out_dir = dir.path() + "/live.enrolment";
+    const LiveEnrolment::Status st = wait_for_enrolment(lo);
+    ASSERT_EQ(st.stage, LiveEnrolment::Stage::Done) << st.message;
+    EXPECT_EQ(st.read, 30u);
+    EXPECT_NE(st.message.find("adapted to 30 sentences"), std::string::npos) << st.message;
+    EXPECT_NO_THROW(check_adaptation(lo.out_dir));
+    EXPECT_TRUE(slurp(lo.out_dir + "/means") == slurp(out + "/means")) << "the live cut differs from the recording's";
   }
 
   // The command line: the recording in, the enrolment out; a bad recording leaves it alone.
