@@ -13,8 +13,10 @@ function(semcage_test_program name)
     SEMCAGE_CLI="$<TARGET_FILE:semcage>"
     SEMCAGE_WITH_XVFB="${PROJECT_SOURCE_DIR}/tests/with-xvfb")
   add_dependencies(${name} semcage)
-  # A skipped test is reported as skipped, never as passed.
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+  # A skipped test is reported as skipped, never as passed. XDG_STATE_HOME: the programs under
+  # test keep their state (autosaves, the voice enrolment) in the build tree, never the user's.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]"
+                       ENVIRONMENT "XDG_STATE_HOME=${PROJECT_BINARY_DIR}/test-state")
 endfunction()
 
 # Files mirror src/ (tests/core/test_x.cpp tests src/core/x.*). GL tests are a program of their

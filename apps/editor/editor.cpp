@@ -13,6 +13,8 @@
 #endif
 #if SEMCAGE_HAVE_VOICE
 #include "voice/acknowledgement.h"
+#include "voice/adaptation.h"
+#include "voice/live_enrolment.h"
 #include "voice/voice_input.h"
 #endif
 
@@ -23,16 +25,24 @@ std::string absolute(const std::string& p) {
   return p.empty() ? p : std::filesystem::absolute(p).lexically_normal().string();
 }
 
-std::string default_autosave_dir() {
-  if (const char* s = std::getenv("XDG_STATE_HOME"); s && *s) return std::string(s) + "/semcage";
-  if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.local/state/semcage";
-  return std::filesystem::temp_directory_path().string() + "/semcage";
-}
 
 }  // namespace
 
 std::string state_dir(const Options& options) {
-  return options.autosave_dir.empty() ? default_autosave_dir() : options.autosave_dir;
+  return options.autosave_dir.empty() ? io::default_state_dir() : options.autosave_dir;
+}
+
+std::string enrolment_dir(const Options& options) { return state_dir(options) + "/voice-enrolment"; }
+
+std::string voice_adaptation(const Options& options) {
+#if SEMCAGE_HAVE_VOICE
+  if (!options.voice_adaptation.empty()) return options.voice_adaptation;
+  const std::string own = enrolment_dir(options);
+  return voice::is_enrolment(own) ? own : "";  // one that does not fit: the next enrolment replaces it
+#else
+  (void)options;
+  return "";
+#endif
 }
 
 std::string generate_cage(const std::string& mesh_path, int vertices, const std::string& dir,
@@ -91,9 +101,14 @@ struct Editor::Sound {
   voice::GestureAcknowledgement gestures;
   explicit Sound(bool live) : gestures(live) {}
 };
+struct Editor::Enrolment {
+  voice::LiveEnrolment live;
+  explicit Enrolment(voice::LiveEnrolmentOptions o) : live(std::move(o)) {}
+};
 #else
 struct Editor::Voice {};
 struct Editor::Sound {};
+struct Editor::Enrolment {};
 #endif
 
 Editor::Editor(const Options& o) : options(o) { point_size = o.point_size; }
@@ -106,7 +121,7 @@ bool Editor::start_voice() {
     o.wav_path = options.voice_wav;
   }
   o.push_to_talk = options.push_to_talk;
-  o.adaptation = options.voice_adaptation;
+  o.adaptation = voice_adaptation();
   o.save_path = options.output.empty() ? "edited.obj" : options.output;
   if (session_) o.parts = &session_->parts();
   voice_ = std::make_shared<Voice>(o);
@@ -117,6 +132,7 @@ bool Editor::start_voice() {
     return false;
   }
   say("voice: listening to " + voice_->input.source_name() + (o.push_to_talk ? " (hold V to talk)" : ""));
+  if (!o.adaptation.empty()) say("voice: with the enrolment in " + o.adaptation);
   return true;
 #else
   voice_error_ = "this build has no voice (PocketSphinx and PortAudio were not found when it was configured)";
@@ -125,8 +141,82 @@ bool Editor::start_voice() {
 #endif
 }
 
+std::string Editor::voice_adaptation() const { return editor::voice_adaptation(options); }
+
+bool Editor::start_enrolment() {
+#if SEMCAGE_HAVE_VOICE
+  if (enrolment_) return true;
+  voice_wanted_ = voice_ != nullptr || voice_wanted_;
+  voice_.reset();  // one listener at a time: nothing said while reading is a command
+  voice::LiveEnrolmentOptions o;
+  o.microphone = options.voice_enrol_wav.empty();
+  o.wav_path = options.voice_enrol_wav;
+  o.out_dir = enrolment_dir(options);
+  std::error_code ec;
+  std::filesystem::create_directories(state_dir(options), ec);
+  enrolment_ = std::make_shared<Enrolment>(o);
+  const auto st = enrolment_->live.status();
+  if (st.stage == voice::LiveEnrolment::Stage::Failed) {
+    say("enrolment: " + st.message, true);
+    enrolment_.reset();
+    if (voice_wanted_) start_voice();
+    return false;
+  }
+  say("enrolment: reading from " + st.source + "; voice commands pause until it is done");
+  return true;
+#else
+  say("enrolment: this build has no voice (PocketSphinx and PortAudio were not found when it was configured)", true);
+  return false;
+#endif
+}
+
+void Editor::cancel_enrolment() {
+  if (!enrolment_) return;
+  enrolment_.reset();
+  say("enrolment cancelled; " + (voice_adaptation().empty() ? std::string("no enrolment in use")
+                                                            : "the enrolment in " + voice_adaptation() + " stays"));
+  if (voice_wanted_) start_voice();
+}
+
+void Editor::finish_enrolment() {
+#if SEMCAGE_HAVE_VOICE
+  if (!enrolment_) return;
+  const auto st = enrolment_->live.status();
+  if (st.stage == voice::LiveEnrolment::Stage::Reading || st.stage == voice::LiveEnrolment::Stage::Estimating) return;
+  enrolment_.reset();
+  if (st.stage == voice::LiveEnrolment::Stage::Failed) {
+    say("enrolment failed: " + st.message, true);
+  } else {
+    say("enrolment: " + st.message + "; written to " + st.out_dir);
+    if (!options.voice_adaptation.empty() && options.voice_adaptation != st.out_dir) {
+      say("enrolment: voice now uses it instead of --voice-adaptation " + options.voice_adaptation);
+      options.voice_adaptation = st.out_dir;
+    }
+  }
+  if (voice_wanted_) start_voice();
+#endif
+}
+
+Editor::EnrolmentStatus Editor::enrolment_status() const {
+  EnrolmentStatus e;
+#if SEMCAGE_HAVE_VOICE
+  if (!enrolment_) return e;
+  const auto st = enrolment_->live.status();
+  e.active = true;
+  e.estimating = st.stage == voice::LiveEnrolment::Stage::Estimating;
+  e.read = st.read;
+  e.total = st.total;
+  e.prompt = st.prompt;
+  e.message = st.message;
+  e.level_db = st.level_db;
+  e.hearing = st.hearing;
+#endif
+  return e;
+}
+
 bool Editor::poll_voice() {
 #if SEMCAGE_HAVE_VOICE
+  finish_enrolment();
   if (!voice_) return false;
   bool ran = false;
   while (auto text = voice_->input.poll()) {

@@ -93,6 +93,25 @@ public:
   VoiceStatus voice_status() const;
   void set_push_to_talk(bool held);       ///< the V key
   void set_push_to_talk_mode(bool on);
+  /// The enrolment the recogniser loads: --voice-adaptation, else the Voice panel's own
+  /// (enrolment_dir) when there is a valid one; empty for none.
+  std::string voice_adaptation() const;
+
+  /// Enrolment (the Voice panel): voice commands pause while the user reads the sentences (from
+  /// the microphone, or --voice-enrol-wav); when the model is adapted it is written to
+  /// enrolment_dir() and voice commands go on with it. False when it cannot start (the reason is
+  /// logged) or this build has no voice.
+  bool start_enrolment();
+  void cancel_enrolment();  ///< the enrolment written before stays
+  struct EnrolmentStatus {
+    bool active = false;
+    bool estimating = false;
+    std::size_t read = 0, total = 0;
+    std::string prompt, message;
+    double level_db = -200.0;
+    bool hearing = false;
+  };
+  EnrolmentStatus enrolment_status() const;
 
   view::OrbitCamera camera;
   double point_size = 0.02;  ///< fraction of the diagonal
@@ -112,6 +131,10 @@ private:
   std::size_t acknowledgements_ = 0;
   void acknowledge_gesture(double t);
   std::string voice_error_;
+  struct Enrolment;
+  std::shared_ptr<Enrolment> enrolment_;
+  bool voice_wanted_ = false;  // voice was on when the enrolment began
+  void finish_enrolment();
   void attach_hands();
   bool report(const gestures::HandDriver::Step& step);
   struct Drag {

@@ -20,6 +20,8 @@ namespace semcage::editor {
 int run_headless(const Options& given) {
   Options o = given;
   try {
+    if (o.voice_enrol)
+      throw InputError("--voice-enrol", "the enrolment is read in the window (or with semcage-voice --enrol DIR --wav FILE)");
     std::optional<io::SessionFile> reopened;
     if (!o.session.empty()) {
       reopened = io::read_session(o.session);
@@ -47,6 +49,8 @@ int run_headless(const Options& given) {
       vo.wav_path = o.voice_wav;
       vo.realtime = false;
       vo.earcon = false;
+      vo.adaptation = voice_adaptation(o);
+      if (!vo.adaptation.empty()) std::cerr << "voice: with the enrolment in " << vo.adaptation << "\n";
       vo.parts = &session.parts();
       vo.save_path = o.output.empty() ? "edited.obj" : o.output;
       voice::VoiceInput voice(vo);

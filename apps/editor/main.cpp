@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", o.output, "where Ctrl+S saves the deformed mesh (a session is saved beside it)");
   app.add_option("--session", o.session, "reopen a saved session (.semcage): its inputs unless given, its coordinates")
       ->check(CLI::ExistingFile);
-  app.add_option("--autosave-dir", o.autosave_dir, "where autosaves go (default ~/.local/state/semcage)");
+  app.add_option("--autosave-dir", o.autosave_dir, "where autosaves, made cages and the voice enrolment go (default ~/.local/state/semcage)");
   app.add_option("--hands", o.hands, "replay a recorded hand stream: its gestures edit the model")->check(CLI::ExistingFile);
   app.add_option("--hands-time", o.hands_time, "headless: replay the hands up to this many seconds")->check(CLI::NonNegativeNumber);
   app.add_option("--hands-speed", o.hands_speed, "hand replay speed")->check(CLI::PositiveNumber);
@@ -47,6 +47,9 @@ int main(int argc, char** argv) {
   app.add_option("--voice-wav", o.voice_wav, "voice commands from a WAV file, at its own pace")->check(CLI::ExistingFile);
   app.add_option("--voice-adaptation", o.voice_adaptation, "your voice's enrolment, written by semcage-voice --enrol")
       ->check(CLI::ExistingPath);
+  app.add_flag("--voice-enrol", o.voice_enrol, "open reading the enrolment sentences (the Voice panel's 'enrol my voice')");
+  app.add_option("--voice-enrol-wav", o.voice_enrol_wav, "the enrolment reads this recording of its sentences, not the microphone")
+      ->check(CLI::ExistingFile);
   app.add_option("--auto-cage", o.auto_cage, "without a cage: make one with this many vertices")->check(CLI::Range(4, 5000));
   app.add_option("--msaa", o.msaa, "window multisampling (samples; default 4 on a GPU, 0 with a software renderer)")
       ->check(CLI::Range(0, 16));

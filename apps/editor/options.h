@@ -36,7 +36,9 @@ struct Options {
   bool voice = false;        ///< listen to the microphone (always listening, or push-to-talk)
   bool push_to_talk = false; ///< voice: heard only while V is held
   std::string voice_wav;    ///< voice from this WAV file instead of the microphone
-  std::string voice_adaptation;  ///< the user's enrolment (semcage-voice --enrol)
+  std::string voice_adaptation;  ///< the user's enrolment (semcage-voice --enrol); empty: the state directory's, if any
+  bool voice_enrol = false;      ///< open the window reading the enrolment sentences
+  std::string voice_enrol_wav;   ///< the enrolment reads this recording of the sentences instead of the microphone
   int auto_cage = 0;        ///< no cage given: make one with this many vertices (CGAL builds)
   int msaa = -1;            ///< window multisampling: samples, or -1 for 4 on a GPU and 0 in software
 };
@@ -61,8 +63,13 @@ inline void adopt_session(Options& o, const io::SessionFile& f) {
   }
 }
 
-/// Where the editor keeps what it makes (autosaves, generated cages).
+/// Where the editor keeps what it makes (autosaves, generated cages, the voice enrolment).
 std::string state_dir(const Options& options);
+/// Where the Voice panel's enrolment is written, and found at start-up: state_dir/voice-enrolment.
+std::string enrolment_dir(const Options& options);
+/// The enrolment voice commands load: --voice-adaptation, else enrolment_dir when it holds one
+/// that fits the model; empty for none.
+std::string voice_adaptation(const Options& options);
 
 /// Makes a cage of `vertices` vertices for the mesh at `mesh_path` (semcage_cage), writes it as
 /// OFF into `dir` and returns its path; `report` gets one line per fact (enclosure, distance,

@@ -20,6 +20,14 @@
 namespace semcage::editor {
 namespace {
 
+// An input level meter: -60 dBFS (silence) to 0 dBFS.
+void level_meter(double level_db) {
+  const float level = std::clamp(static_cast<float>((level_db + 60.0) / 60.0), 0.f, 1.f);
+  char label[32];
+  std::snprintf(label, sizeof label, "%.0f dB", level_db);
+  ImGui::ProgressBar(level, ImVec2(-1, 0), label);
+}
+
 struct Ui {
   std::array<char, 512> command{};
   std::array<char, 512> save_path{};
@@ -162,21 +170,40 @@ void panels(Editor& ed, Ui& ui, render::SessionRenderer* renderer) {
       ImGui::TextDisabled("no gesture");
   }
   if (ImGui::CollapsingHeader("Voice", ImGuiTreeNodeFlags_DefaultOpen)) {
+    const Editor::EnrolmentStatus e = ed.enrolment_status();
     const Editor::VoiceStatus v = ed.voice_status();
-    if (!v.available) {
-      ImGui::TextWrapped("voice %s", v.message.c_str());
+    if (e.active) {
+      // Enrolment: the sentence to read, large enough to read from a step back.
+      if (e.estimating) {
+        ImGui::TextWrapped("%s", e.message.c_str());
+      } else {
+        ImGui::Text("enrolment: sentence %zu of %zu", e.read + 1, e.total);
+        ImGui::SetWindowFontScale(1.4f);
+        ImGui::TextWrapped("%s", e.prompt.c_str());
+        ImGui::SetWindowFontScale(1.f);
+        level_meter(e.level_db);
+        ImGui::TextColored(e.hearing ? ImVec4(0.35f, 0.9f, 0.47f, 1) : ImVec4(0.5f, 0.5f, 0.5f, 1), "%s",
+                           e.hearing ? "hearing you..." : "read the sentence aloud, then pause");
+        ImGui::TextWrapped("%s", e.message.c_str());
+      }
+      if (ImGui::Button("cancel enrolment")) ed.cancel_enrolment();
     } else {
-      ImGui::TextWrapped("%s", v.message.c_str());
-      bool ptt = v.push_to_talk;
-      if (ImGui::Checkbox("push-to-talk (hold V)", &ptt)) ed.set_push_to_talk_mode(ptt);
-      // The level meter: -60 dBFS (silence) to 0 dBFS.
-      const float level = std::clamp(static_cast<float>((v.level_db + 60.0) / 60.0), 0.f, 1.f);
-      char label[32];
-      std::snprintf(label, sizeof label, "%.0f dB", v.level_db);
-      ImGui::ProgressBar(level, ImVec2(-1, 0), label);
-      ImGui::TextColored(v.listening ? ImVec4(0.35f, 0.9f, 0.47f, 1) : ImVec4(0.5f, 0.5f, 0.5f, 1), "%s",
-                         v.listening ? "listening..." : "waiting for speech");
-      ImGui::TextWrapped("last heard: %s", v.last_phrase.empty() ? "-" : v.last_phrase.c_str());
+      if (!v.available) {
+        ImGui::TextWrapped("voice %s", v.message.c_str());
+      } else {
+        ImGui::TextWrapped("%s", v.message.c_str());
+        bool ptt = v.push_to_talk;
+        if (ImGui::Checkbox("push-to-talk (hold V)", &ptt)) ed.set_push_to_talk_mode(ptt);
+        level_meter(v.level_db);
+        ImGui::TextColored(v.listening ? ImVec4(0.35f, 0.9f, 0.47f, 1) : ImVec4(0.5f, 0.5f, 0.5f, 1), "%s",
+                           v.listening ? "listening..." : "waiting for speech");
+        ImGui::TextWrapped("last heard: %s", v.last_phrase.empty() ? "-" : v.last_phrase.c_str());
+      }
+      const std::string adaptation = ed.voice_adaptation();
+      ImGui::TextDisabled("%s", adaptation.empty() ? "not enrolled" : ("enrolled: " + adaptation).c_str());
+      if (ImGui::Button(adaptation.empty() ? "enrol my voice" : "enrol again")) ed.start_enrolment();
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("read 30 sentences (about two minutes) where you will work: the recogniser adapts to your voice and room");
     }
   }
   if (ImGui::CollapsingHeader("Cage")) {
@@ -440,6 +467,7 @@ int run_window(const Options& options) {
     std::unique_ptr<render::OffscreenTarget> msaa;
     if (!options.hands.empty() && ed.loaded()) ed.load_hands(options.hands);
     if (options.voice || options.push_to_talk || !options.voice_wav.empty()) ed.start_voice();
+    if (options.voice_enrol) ed.start_enrolment();
     double last_time = glfwGetTime();
     while (!glfwWindowShouldClose(window)) {
       glfwPollEvents();

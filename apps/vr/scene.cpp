@@ -7,11 +7,13 @@
 #include "core/error.h"
 #include "gestures/hand_stream.h"
 #include "io/mesh_io.h"
+#include "io/project.h"
 #include "render_gl/session_renderer.h"
 #include "xr_convert.h"
 
 #ifdef SEMCAGE_VR_VOICE
 #include "voice/acknowledgement.h"
+#include "voice/adaptation.h"
 #include "voice/voice_input.h"
 #else
 namespace semcage::voice {
@@ -74,6 +76,10 @@ bool Scene::start_voice() {
   vo.wav_path = options_.voice_wav;
   vo.realtime = options_.voice_realtime;
   vo.adaptation = options_.voice_adaptation;
+  // Without --voice-adaptation: the enrolment made in the editor's Voice panel, if there is one.
+  if (const std::string own = io::default_state_dir() + "/voice-enrolment"; vo.adaptation.empty() && voice::is_enrolment(own))
+    vo.adaptation = own;
+  if (!vo.adaptation.empty()) std::cerr << "voice: with the enrolment in " << vo.adaptation << "\n";
   vo.save_path = options_.output.empty() ? "edited.obj" : options_.output;
   vo.earcon = !wav;  // a recording being played has nobody to hear the chirp
   voice_ = std::make_unique<voice::VoiceInput>(vo);

@@ -1,5 +1,7 @@
 #include "io/project.h"
 
+#include <cstdlib>
+
 #include "core/green_coordinates.h"
 #include "core/harmonic_coordinates.h"
 
@@ -146,6 +148,12 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
   }
   if (p.weights_computed) p.coordinates = options.coordinates;
   return p;
+}
+
+std::string default_state_dir() {
+  if (const char* s = std::getenv("XDG_STATE_HOME"); s && *s) return std::string(s) + "/semcage";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.local/state/semcage";
+  return std::filesystem::temp_directory_path().string() + "/semcage";
 }
 
 const char* coordinate_type_name(CoordinateType type) {

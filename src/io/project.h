@@ -69,6 +69,10 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options = {})
 /// weights) and parts.
 std::unique_ptr<EditSession> make_session(const Project& project);
 
+/// Where front ends keep what they make between runs (the editor's autosaves and generated
+/// cages, the voice enrolment): $XDG_STATE_HOME/semcage, else ~/.local/state/semcage.
+std::string default_state_dir();
+
 /// The file stem of a path: "data/hand.obj" -> "hand".
 std::string file_stem(const std::string& path);
 

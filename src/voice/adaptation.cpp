@@ -166,6 +166,17 @@ std::vector<EnrolmentUtterance> enrolment_utterances(const Pcm& recording, const
   return out;
 }
 
+bool is_enrolment(const std::string& dir, const std::string& model_dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return false;
+  try {
+    check_adaptation(dir, model_dir);
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 void write_mixture_weights(const std::string& sendump_path, const std::string& out_path) {
   std::ifstream in(sendump_path, std::ios::binary);
   if (!in) throw InputError(sendump_path, "cannot open");

@@ -74,6 +74,10 @@ EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utter
 /// have the stock model's shape. Throws InputError naming the file and what is wrong.
 void check_adaptation(const std::string& dir, const std::string& model_dir = "");
 
+/// True when `dir` holds an enrolment that check_adaptation accepts (false when it does not
+/// exist). For front ends that look for the user's enrolment where it is usually kept.
+bool is_enrolment(const std::string& dir, const std::string& model_dir = "");
+
 /// Expands PocketSphinx's compressed mixture weights (`sendump`: 8-bit negative log weights,
 /// stream by codeword by senone) into a Sphinx-3 binary `mixture_weights` file (senone by stream
 /// by codeword, float32), the form the trainer reads. Throws InputError on a malformed file.

@@ -13,4 +13,5 @@ target_compile_definitions(semcage_voice_tests PRIVATE
   SEMCAGE_VOICE_CLI="$<TARGET_FILE:semcage-voice>")
 add_dependencies(semcage_voice_tests semcage-voice)
 gtest_discover_tests(semcage_voice_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS voice SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" TIMEOUT 600)
+  PROPERTIES LABELS voice SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" TIMEOUT 600
+             ENVIRONMENT "XDG_STATE_HOME=${PROJECT_BINARY_DIR}/test-state")

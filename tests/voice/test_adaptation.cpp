@@ -166,6 +166,8 @@ TEST(VoiceAdaptation, AnEnrolmentThatDoesNotFitTheModelIsRefused) {
   test::TempDir dir;
   const std::string e = stock_enrolment(dir.path() + "/me");
   EXPECT_NO_THROW(check_adaptation(e));
+  EXPECT_TRUE(is_enrolment(e));
+  EXPECT_FALSE(is_enrolment(dir.path() + "/nobody"));
   auto refused = [&](const std::string& path) -> std::string {
     try {
       check_adaptation(path);
@@ -180,6 +182,7 @@ TEST(VoiceAdaptation, AnEnrolmentThatDoesNotFitTheModelIsRefused) {
   const std::string vars = slurp(e + "/variances");
   fs::remove(e + "/variances");
   EXPECT_NE(refused(e).find("me/variances: missing from the enrolment"), std::string::npos) << refused(e);
+  EXPECT_FALSE(is_enrolment(e));
   std::string other = vars;  // 42 codebooks of 64 densities
   const std::uint32_t densities = 64;
   std::memcpy(other.data() + other.find("endhdr\n") + 7 + 4 + 8, &densities, 4);

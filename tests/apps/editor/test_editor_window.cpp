@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <sstream>
 #include <tuple>
 #include <nlohmann/json.hpp>
@@ -18,6 +19,8 @@
 #include "view/camera.h"
 #if SEMCAGE_HAVE_VOICE
 #include "../../chimes.h"
+#include "../../voice/speech_corpus.h"
+#include "voice/adaptation.h"
 #endif
 
 namespace semcage {
@@ -316,6 +319,61 @@ TEST(EditorVoice, ARecordingsCommandsRunHeadlessAndInTheWindow) {
   const auto session = nlohmann::json::parse(std::ifstream(out + ".semcage"));
   EXPECT_EQ(session["level"], 2) << session.dump();
   std::filesystem::remove_all(dir);
+}
+
+// The Voice panel's enrolment, in the window: the sentences are read (here from a recording of
+// espeak-ng reading them), the model is adapted into the state directory, and voice commands go
+// on with it; a later run finds it there and says so.
+TEST(EditorVoice, TheWindowsEnrolmentAdaptsTheCommandsThatFollow) {
+  ASSERT_TRUE(have("espeak-ng") && have("sox")) << "espeak-ng and sox are needed (scripts/setup.sh installs them)";
+  ASSERT_TRUE(have("Xvfb") && have("xdotool")) << "Xvfb and xdotool are needed";
+  if (!have("bw") && !std::filesystem::exists("/usr/lib/sphinxtrain/bw") && !std::getenv("SEMCAGE_SPHINXTRAIN_DIR"))
+    GTEST_SKIP() << "enrolment needs sphinxtrain (apt-get install sphinxtrain sphinxbase-utils pocketsphinx)";
+  voice::test::TempDir tmp;
+  const std::string dir = tmp.path(), state = dir + "/state";
+  const auto clips = voice::test::synthesize({{"en-us", 160}}, voice::enrolment_prompts(), dir);
+  std::vector<const voice::Pcm*> seq;
+  for (const auto& c : clips[0]) seq.push_back(&c);
+  const std::string reading = dir + "/reading.wav";
+  voice::write_wav(reading, voice::test::make_stream(seq, 1.2, std::numeric_limits<double>::infinity(), 1u).pcm);
+  const std::string wav = spoken(dir, "level two");
+  ASSERT_FALSE(wav.empty());
+  const std::string sample = SEMCAGE_SAMPLE_DIR, inputs = "'" + sample + "/critter.off' '" + sample +
+                                                          "/critter_cage.off' -a '" + sample + "/critter.triant'";
+  const std::string out = dir + "/out.obj", script = dir + "/drive.sh", enrolment = state + "/voice-enrolment";
+  std::ofstream(script) << "set -e\n"
+                        << SEMCAGE_EDITOR << " " << inputs << " -o '" << out << "' --autosave-dir '" << state
+                        << "' --voice-wav " << wav << " --voice-enrol --voice-enrol-wav " << reading << " &\n"
+                        << "pid=$!\n"
+                        << "for i in $(seq 100); do xdotool search --name '^semcage$' >/dev/null 2>&1 && break; sleep 0.2; done\n"
+                        << "for i in $(seq 240); do [ -f '" << enrolment << "/means' ] && break; sleep 0.5; done\n"
+                        << "sleep 6\n"  // the command's recording, in real time, with the enrolment
+                        << "xdotool key ctrl+s; sleep 1\n"
+                        << "xdotool key Escape\n"
+                        << "wait $pid\n";
+  ASSERT_EQ(sh("timeout 240 " + test::with_xvfb("1280x720x24") + "bash " + script + " > " + dir + "/log.txt 2>&1"), 0)
+      << std::ifstream(dir + "/log.txt").rdbuf();
+  ASSERT_TRUE(std::filesystem::exists(enrolment + "/means")) << std::ifstream(dir + "/log.txt").rdbuf();
+  EXPECT_NO_THROW(voice::check_adaptation(enrolment));
+  const auto session = nlohmann::json::parse(std::ifstream(out + ".semcage"));
+  EXPECT_EQ(session["level"], 2) << session.dump();
+
+  // The next run (headless) finds the enrolment in the state directory and decodes with it.
+  ASSERT_EQ(sh(std::string(SEMCAGE_EDITOR) + " " + inputs + " --autosave-dir '" + state + "' --voice-wav " + wav +
+               " --screenshot " + dir + "/v.png 2> " + dir + "/headless.txt"),
+            0)
+      << std::ifstream(dir + "/headless.txt").rdbuf();
+  std::stringstream log;
+  log << std::ifstream(dir + "/headless.txt").rdbuf();
+  EXPECT_NE(log.str().find("voice: with the enrolment in " + enrolment), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("voice: level 2"), std::string::npos) << log.str();
+  // Headless, there is no panel to read from: one message naming the way that works.
+  ASSERT_NE(sh(std::string(SEMCAGE_EDITOR) + " " + inputs + " --autosave-dir '" + state + "' --voice-enrol --screenshot " +
+               dir + "/e.png 2> " + dir + "/enrol.txt"),
+            0);
+  std::stringstream enrol_log;
+  enrol_log << std::ifstream(dir + "/enrol.txt").rdbuf();
+  EXPECT_NE(enrol_log.str().find("semcage-voice --enrol"), std::string::npos) << enrol_log.str();
 }
 #endif
 
