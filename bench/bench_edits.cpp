@@ -10,6 +10,13 @@
 //   ./build/bench/semcage_edit_bench --benchmark_filter='vertices:100000/'   # the small size only
 // Counters: ms_frame (the deformer), floor_ms, x_floor (ms_frame / floor_ms, target <= 1.5),
 // dense_ms, x_dense (dense_ms / ms_frame, target >= 50), GBps (the triad's bandwidth).
+//
+// BM_GreenPreview: one preview frame of a selection edited with Green coordinates (the session's
+// per-frame path: the selection's affine map for phi, the terms of the faces touching the
+// selection for psi) against the full product phi C' + psi (s N(C')) on the same cage, in the
+// same run: ms_frame, full_ms, x_full (full_ms / ms_frame). A bumpy torus of 10K vertices in a
+// torus cage of 200 vertices and 400 faces; `selected` consecutive cage vertices move.
+//   ./build/bench/semcage_edit_bench --benchmark_filter=BM_GreenPreview
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
@@ -18,6 +25,10 @@
 #include <random>
 #include <vector>
 
+#include "bench_support.h"
+#include "core/command.h"
+#include "core/edit_session.h"
+#include "core/green_coordinates.h"
 #include "core/parallel.h"
 #include "core/selection_deformer.h"
 
@@ -108,7 +119,52 @@ void BM_PerFrameEdit(benchmark::State& state) {
   state.counters["GBps"] = bandwidth / 1e9;
 }
 
+void BM_GreenPreview(benchmark::State& state) {
+  const int points = static_cast<int>(state.range(0)), cage_vertices = static_cast<int>(state.range(1));
+  const int selected = static_cast<int>(state.range(2));
+  const bench::GeneratedCase g = bench::generated_case(points, cage_vertices);
+  const GreenCoordinates gc = green_coordinates(g.mesh.V, g.cage);
+  EditSession s(g.mesh, g.cage, WeightMatrix(Weights(gc.phi)), PartHierarchy{});
+  s.set_face_weights(gc.psi);
+  for (int j = 0; j < selected; ++j) s.apply(parse_command("select point " + std::to_string(j)));
+  std::vector<Command> frames;
+  for (int f = 0; f < 16; ++f)
+    frames.push_back(parse_command("translate 0 0 " + std::to_string(0.01 * (f + 1))));
+  std::size_t f = 0;
+  for (auto _ : state) {
+    s.preview(frames[f++ % frames.size()]);
+    benchmark::DoNotOptimize(s.deformed_vertices().data());
+  }
+  const double fast = [&] {
+    const auto t0 = Clock::now();
+    for (const Command& c : frames) s.preview(c);
+    return seconds_since(t0) / static_cast<double>(frames.size());
+  }();
+  // Baseline, measured now: what every Green preview frame cost before, the full product.
+  const MatrixX3d C = s.cage_positions();
+  const auto t0 = Clock::now();
+  const int reps = 16;
+  for (int r = 0; r < reps; ++r) {
+    MatrixX3d V = green_deform(gc, g.cage, C);
+    benchmark::DoNotOptimize(V.data());
+  }
+  const double full = seconds_since(t0) / reps;
+  const MatrixX3d exact = green_deform(gc, g.cage, C);
+  state.counters["ms_frame"] = 1e3 * fast;
+  state.counters["full_ms"] = 1e3 * full;
+  state.counters["x_full"] = full / fast;
+  state.counters["max_err"] = (s.deformed_vertices() - exact).cwiseAbs().maxCoeff();
+}
+
 }  // namespace
+
+BENCHMARK(BM_GreenPreview)
+    ->ArgNames({"points", "cage", "selected"})
+    ->Args({10000, 200, 1})
+    ->Args({10000, 200, 20})
+    ->Args({10000, 200, 100})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(50);
 
 BENCHMARK(BM_PerFrameEdit)
     ->ArgNames({"vertices", "cage", "threads"})

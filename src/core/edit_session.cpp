@@ -316,7 +316,8 @@ CommandResult EditSession::preview(const Command& c, const std::string& source, 
     anchor_V_ = V_;
     previewing_ = true;
   }
-  if (psi_.size() > 0) {  // Green coordinates: not linear in C, so the full product every frame
+  const bool green = psi_.size() > 0;
+  if (green && e.all) {  // the whole cage: every face term changes, so the full product
     C_ = anchor_C_;
     move_points(C_, e);
     update_deformation();
@@ -324,16 +325,43 @@ CommandResult EditSession::preview(const Command& c, const std::string& source, 
     return {"", true};
   }
   if (!deformer_.prepared() || starting || e.all != deformer_all_ || (!e.all && e.points != deformer_points_)) {
+    // Green coordinates: anchor_V_ holds psi's terms too, so the deformer's fixed part R keeps
+    // those of the faces that do not move; the moving faces are added below.
     if (e.all) deformer_.prepare_all(anchor_V_);
     else deformer_.prepare(W_, anchor_C_, e.points, anchor_V_);
     deformer_all_ = e.all;
     deformer_points_ = e.points;
+    if (green) prepare_green_preview(e.points);
   }
   C_ = anchor_C_;
   move_points(C_, e);
   deformer_.deform(e.M, e.t, V_);
+  if (green && !green_faces_.empty()) {
+    const MatrixX3d terms = green_face_terms(rest_cage_, C_);
+    MatrixX3d change(static_cast<Eigen::Index>(green_faces_.size()), 3);
+    for (std::size_t k = 0; k < green_faces_.size(); ++k)
+      change.row(static_cast<Eigen::Index>(k)) = terms.row(green_faces_[k]) - green_anchor_terms_.row(static_cast<Eigen::Index>(k));
+    V_.noalias() += green_psi_ * change;
+  }
   preview_command_ = c;
   return {"", true};
+}
+
+void EditSession::prepare_green_preview(const std::vector<int>& points) {
+  std::vector<char> moving(static_cast<std::size_t>(rest_cage_.num_vertices()), 0);
+  for (const int j : points) moving[static_cast<std::size_t>(j)] = 1;
+  green_faces_.clear();
+  for (Eigen::Index f = 0; f < rest_cage_.num_faces(); ++f)
+    if (moving[rest_cage_.F(f, 0)] || moving[rest_cage_.F(f, 1)] || moving[rest_cage_.F(f, 2)])
+      green_faces_.push_back(static_cast<int>(f));
+  const MatrixX3d terms = green_face_terms(rest_cage_, anchor_C_);
+  const auto n = static_cast<Eigen::Index>(green_faces_.size());
+  green_psi_.resize(psi_.rows(), n);
+  green_anchor_terms_.resize(n, 3);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    green_psi_.col(k) = psi_.col(green_faces_[static_cast<std::size_t>(k)]);
+    green_anchor_terms_.row(k) = terms.row(green_faces_[static_cast<std::size_t>(k)]);
+  }
 }
 
 CommandResult EditSession::commit_preview() {

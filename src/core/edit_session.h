@@ -59,8 +59,9 @@ public:
 
   /// Green coordinates (core/green_coordinates.h): `weights` was their vertex part phi, and
   /// `psi` (#V by #F of the rest cage) is their face part; from now on the deformed mesh is
-  /// phi C + psi (s N(C)), every edit and preview included (a preview then costs the full
-  /// product, #V x (#C + #F), instead of O(#V)). Control points are still chosen by phi.
+  /// phi C + psi (s N(C)), every edit and preview included. A preview of the selection costs
+  /// O(#V) for phi and #V x (faces touching the selection) for psi -- only those faces' terms
+  /// change; of the whole model, the full product. Control points are still chosen by phi.
   /// Throws std::invalid_argument when the sizes do not fit. Meant to be called right after
   /// construction (a preview in progress is cancelled).
   void set_face_weights(Eigen::MatrixXd psi);
@@ -143,6 +144,7 @@ private:
   AffineEdit affine_edit(const Command& c, const MatrixX3d& C, const MatrixX3d& V, const std::string& source,
                          std::size_t line) const;
   static void move_points(MatrixX3d& C, const AffineEdit& e);
+  void prepare_green_preview(const std::vector<int>& points);
 
   Mesh rest_mesh_, rest_cage_;
   WeightMatrix W_;
@@ -165,6 +167,11 @@ private:
   SelectionDeformer deformer_;
   std::vector<int> deformer_points_;  ///< what deformer_ was prepared for
   bool deformer_all_ = false;
+  // Green previews: the cage faces touching the selection, their columns of psi and their face
+  // terms at the anchor; the other faces' terms do not change while the selection moves.
+  std::vector<int> green_faces_;
+  Eigen::MatrixXd green_psi_;
+  MatrixX3d green_anchor_terms_;
 };
 
 }  // namespace semcage

@@ -2,6 +2,7 @@
 // (commands, previews, undo), checked against green_deform of the same cage.
 #include <gtest/gtest.h>
 
+#include <random>
 #include <stdexcept>
 
 #include "core/edit_session.h"
@@ -53,11 +54,53 @@ TEST(GreenSession, EditsPreviewsAndUndoFollowTheGreenDeformation) {
   EXPECT_GT(max_distance(e.deformed_vertices(), s.g.phi * e.cage_positions()), 1e-6);
   const MatrixX3d after_translate = e.deformed_vertices();
   e.preview(parse_command("rotate 1 0 0 0 1 0"));
-  EXPECT_LT(max_distance(e.deformed_vertices(), s.expected()), 1e-12 * s.diagonal());
+  // The preview's per-frame path keeps its fixed parts as floats (core/selection_deformer.h).
+  EXPECT_LT(max_distance(e.deformed_vertices(), s.expected()), 1e-6 * s.diagonal());
   e.commit_preview();
   EXPECT_LT(max_distance(e.deformed_vertices(), s.expected()), 1e-12 * s.diagonal());
   e.apply(parse_command("undo"));
   EXPECT_LT(max_distance(e.deformed_vertices(), after_translate), 1e-12 * s.diagonal());
+}
+
+// The per-frame path (the selection's affine map for phi, the moving faces' terms for psi)
+// against the full Green deformation of the same cage, through selections that change, commits
+// and cancels.
+TEST(GreenSession, RandomPreviewsNeverDriftFromTheFullGreenDeformation) {
+  GreenSample s;
+  EditSession& e = *s.session;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int points = static_cast<int>(s.project.cage.num_vertices());
+  std::uniform_int_distribution<int> point(0, points - 1), op(0, 9);
+  e.apply(parse_command("select point 0"));
+  auto rnd = [&] { return std::to_string(0.1 * u(rng)); };
+  double worst = 0.0;
+  int previews = 0;
+  for (int step = 0; step < 400; ++step) {
+    const int o = op(rng);
+    if (o == 0) {
+      e.apply(parse_command((u(rng) > 0 ? "select point " : "discard point ") + std::to_string(point(rng))));
+      if (e.selection().empty()) e.apply(parse_command("select point " + std::to_string(point(rng))));
+    } else if (o == 1) {
+      e.commit_preview();
+    } else if (o == 2) {
+      e.cancel_preview();
+    } else if (o == 3) {
+      e.preview(parse_command("rotate 1 0 0  " + rnd() + " 1 " + rnd()));
+      ++previews;
+    } else if (o == 4) {
+      e.preview(parse_command("stretch " + std::to_string(1.0 + 0.2 * u(rng)) + " 1 0 0 selection"));
+      ++previews;
+    } else {
+      e.preview(parse_command("translate " + rnd() + " " + rnd() + " " + rnd()));
+      ++previews;
+    }
+    worst = std::max(worst, max_distance(e.deformed_vertices(), s.expected()));
+  }
+  EXPECT_GT(previews, 200);
+  EXPECT_LT(worst, 1e-5 * s.diagonal()) << "float rounding of the per-frame path";
+  // And the face terms are not left out: the same previews with phi alone would be far off.
+  EXPECT_GT(max_distance(e.deformed_vertices(), s.g.phi * e.cage_positions()), 1e-4 * s.diagonal());
 }
 
 TEST(GreenSession, MovingTheWholeCageRigidlyMovesTheMeshRigidly) {
