@@ -35,6 +35,7 @@ AudioSource::AudioSource(AudioSourceOptions options, Sink sink, std::function<vo
 AudioSource::~AudioSource() { stop(); }
 
 void AudioSource::stop() {
+  std::lock_guard lock(stop_mutex_);
   stopping_ = true;
   if (microphone_) microphone_->stop();
   if (feeder_.joinable() && feeder_.get_id() != std::this_thread::get_id()) feeder_.join();

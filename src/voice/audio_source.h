@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 
@@ -35,7 +36,8 @@ public:
   AudioSource(const AudioSource&) = delete;
   AudioSource& operator=(const AudioSource&) = delete;
 
-  /// No call of the sink begins after this returns.
+  /// No call of the sink begins after this returns. Callable from any thread but the sink's,
+  /// more than once, from several threads at once.
   void stop();
   /// "#3 USB mic (ALSA) at 48000 Hz", or the WAV's path.
   const std::string& name() const { return name_; }
@@ -47,6 +49,7 @@ private:
   Pcm wav_;
   std::string name_;
   std::atomic<bool> stopping_{false};
+  std::mutex stop_mutex_;  // one stop() at a time joins
   std::thread feeder_;
 };
 
