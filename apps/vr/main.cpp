@@ -31,15 +31,20 @@ int main(int argc, char** argv) {
   CLI::App app{"semcage-vr: reshape annotated 3D models through their cage in VR, with hand tracking (OpenXR)"};
   vr::SceneOptions so;
   vr::XrOptions xo;
-  app.add_option("mesh", so.paths.mesh, "triangle mesh (.obj, .off, .ply)")->required()->check(CLI::ExistingFile);
-  app.add_option("cage", so.paths.cage, "cage (closed triangle mesh)")->required()->check(CLI::ExistingFile);
+  app.add_option("mesh", so.paths.mesh, "triangle mesh (.obj, .off, .ply)")->check(CLI::ExistingFile);
+  app.add_option("cage", so.paths.cage, "cage (closed triangle mesh)")->check(CLI::ExistingFile);
+  std::string session;
+  app.add_option("--session", session, "reopen a saved session (.semcage, the editor's or -o's): its inputs unless given, its coordinates")
+      ->check(CLI::ExistingFile);
   app.add_option("-a,--annotations", so.paths.annotations, "part annotations (.triant)")->check(CLI::ExistingFile);
   app.add_option("-w,--weights", so.paths.weights, "weights (.scw or .coord); default: mean value coordinates")
       ->check(CLI::ExistingFile);
-  std::string coordinates = "mvc";
+  std::string coordinates;
   app.add_option("--coordinates", coordinates, "coordinates computed when no weights file is given: mvc, green or harmonic")
       ->check(CLI::IsMember({"mvc", "green", "harmonic"}))
       ->each([&](const std::string& c) { so.coordinates = *io::parse_coordinate_type(c); });
+  app.add_option("--grid", so.harmonic_resolution, "harmonic coordinates: grid cells along the cage's longest side")
+      ->check(CLI::Range(4, 1024));
   app.add_option_function<std::string>(
          "--storage", [&](const std::string& s) { so.storage = parse_weight_storage(s); },
          "how the weights are held: double, float (half the memory) or sparse")
@@ -72,6 +77,25 @@ int main(int argc, char** argv) {
   app.add_option("--max-frames", xo.max_frames, "ask the runtime to end the session after this many frames");
   app.add_flag("--stats", xo.stats, "print the per-frame CPU time at the end");
   CLI11_PARSE(app, argc, argv);
+  if (!session.empty()) {
+    try {
+      so.reopen = io::read_session(session);
+      so.session = session;
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 2;
+    }
+    if (so.paths.mesh.empty()) so.paths = so.reopen->paths;
+    if (coordinates.empty()) {
+      const io::LoadOptions adopted = io::session_load_options(*so.reopen, {});
+      so.coordinates = adopted.coordinates;
+      if (so.coordinates == io::CoordinateType::Harmonic) so.harmonic_resolution = adopted.harmonic_resolution;
+    }
+  }
+  if (so.paths.mesh.empty() || so.paths.cage.empty()) {
+    std::cerr << "error: semcage-vr needs a mesh and a cage (or --session FILE); see --help\n";
+    return 2;
+  }
   xo.binding = binding == "egl" ? vr::XrOptions::Binding::Egl
                : binding == "xlib" ? vr::XrOptions::Binding::Xlib
                                    : vr::XrOptions::Binding::Auto;

@@ -1,5 +1,6 @@
 #include "scene.h"
 
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <stdexcept>
@@ -35,12 +36,14 @@ bool voice_available() {
 Scene::Scene(const SceneOptions& options) : options_(options), project_(io::load_project(options.paths, [&] {
   io::LoadOptions o;
   o.coordinates = options.coordinates;
+  o.harmonic_resolution = options.harmonic_resolution;
   o.storage = options.storage;
   o.sparse_epsilon = options.sparse_epsilon;
   return o;
 }())) {
   for (const auto& n : project_.notes) std::cerr << "note: " << n << "\n";
   session_ = io::make_session(project_);
+  if (options_.reopen) io::restore_session(*session_, project_, *options_.reopen, options_.session);
   if (options_.level) session_->apply(parse_command("level " + std::to_string(*options_.level)), "--level");
   if (!options_.script.empty()) io::run_script(*session_, project_, options_.script);
   driver_.pick_radius = options_.point_size * bounding_box_diagonal(project_.mesh.V);
@@ -201,6 +204,14 @@ bool Scene::finish() {
     try {
       io::write_mesh(options_.output, session_->deformed_mesh());
       std::cerr << "wrote " << options_.output << " (" << session_->history_position() << " edit(s))\n";
+      // The working state beside it, for the editor or another run (--session) to go on from.
+      io::ProjectPaths absolute = project_.paths;
+      for (std::string* p : {&absolute.mesh, &absolute.cage, &absolute.annotations, &absolute.weights})
+        if (!p->empty()) *p = std::filesystem::absolute(*p).lexically_normal().string();
+      io::SessionFile f = io::capture_session(*session_, project_);
+      f.paths = absolute;
+      io::write_session(options_.output + ".semcage", f);
+      std::cerr << "wrote " << options_.output << ".semcage\n";
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
       ok = false;

@@ -13,6 +13,7 @@
 #include "core/edit_session.h"
 #include "gestures/hand_driver.h"
 #include "io/project.h"
+#include "io/session_file.h"
 #include "render_gl/renderer.h"
 
 namespace semcage::render {
@@ -31,11 +32,14 @@ namespace semcage::vr {
 struct SceneOptions {
   io::ProjectPaths paths;
   io::CoordinateType coordinates = io::CoordinateType::MeanValue;  ///< computed without a weights file
+  int harmonic_resolution = 64;          ///< harmonic coordinates' grid
+  std::optional<io::SessionFile> reopen; ///< --session: restored after loading (its inputs and coordinates taken)
+  std::string session;                   ///< where `reopen` was read from, for messages
   std::optional<WeightStorage> storage;  ///< how W is held; unset: the file's own, or double
   double sparse_epsilon = 1e-3;          ///< storage sparse: the smallest |w| kept
   std::optional<int> level;
   std::string script;          ///< an edit script run after loading
-  std::string output;          ///< -o: the deformed mesh, written at exit
+  std::string output;          ///< -o: the deformed mesh, written at exit, and the session beside it (.semcage)
   std::string script_out;      ///< the session's edits as an edit script, written at exit
   std::string record_hands;    ///< records the tracked frames as a hand stream (exact numbers)
   std::string voice_wav;       ///< voice commands from a WAV file (when built with voice)

@@ -24,6 +24,7 @@
 #include "gestures/hand_stream.h"
 #include "io/mesh_io.h"
 #include "io/project.h"
+#include "io/session_file.h"
 #include "view/camera.h"
 #if SEMCAGE_VR_VOICE
 #include "../chimes.h"
@@ -400,6 +401,38 @@ TEST(VrApp, EndsTheSessionWhenAskedAndWhenTheRuntimeLosesIt) {
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_NE(r.out.find("instance loss pending"), std::string::npos) << r.out;
   EXPECT_LT(r.status, 128) << r.out;
+}
+
+// -o writes the working state beside the mesh; --session reopens it (alone: its inputs and the
+// coordinates it was edited with) where it left off; other coordinates are refused, named.
+TEST(VrApp, TheSessionWrittenAtExitReopensWhereItLeftOff) {
+  TempDir dir;
+  const std::string xr = dir.file("s.xrscript", "semcage-xr-script 1\nframes 3\neye-size 32 24\n"), log_path = dir.file("log");
+  const std::string first = dir.file("a.obj"), second = dir.file("b.obj");
+  const std::string edits = dir.file("e.script", "level 2\nselect part Snout\ntranslate 0 0.1 0.2\n");
+  ProcessRun r = run_vr(critter_args() + " --coordinates green -s " + sh_quote(edits) + " -o " + sh_quote(first), xr, log_path);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const io::SessionFile saved = io::read_session(first + ".semcage");
+  EXPECT_EQ(saved.coordinates, "green");
+  EXPECT_EQ(saved.level, 2);
+  ASSERT_EQ(saved.history.size(), 2u);  // load, translate
+  EXPECT_EQ(saved.history[1].label, "translate 0 0.1 0.2");
+  EXPECT_TRUE(fs::path(saved.paths.mesh).is_absolute()) << saved.paths.mesh;
+
+  r = run_vr("--session " + sh_quote(first + ".semcage") + " -o " + sh_quote(second), xr, log_path);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_LT(max_difference(io::read_mesh(second), io::read_mesh(first)), 1e-9);
+  EXPECT_GT(max_difference(io::read_mesh(second), io::read_mesh(sample("critter.off"))), 1e-2) << "the edit is there";
+  const io::SessionFile again = io::read_session(second + ".semcage");
+  EXPECT_EQ(again.history.size(), 2u);
+  EXPECT_EQ(again.selection, saved.selection);
+
+  r = run_vr("--coordinates mvc --session " + sh_quote(first + ".semcage"), xr, log_path);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("was edited with Green coordinates"), std::string::npos) << r.out;
+  r = run_vr("", xr, log_path);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("needs a mesh and a cage (or --session FILE)"), std::string::npos) << r.out;
 }
 
 TEST(VrApp, MultisampledEyesAreResolvedIntoTheSwapchainImages) {
