@@ -27,6 +27,32 @@ shot $sample/critter.off $sample/critter_cage.off -a $sample/critter.triant --ha
   --yaw 0 --pitch 20 --screenshot $out/critter_hands_rotate.png
 rm -f "$hands"
 
+# The editor's window itself (panels included), under an Xvfb server of its own: the critter at
+# level 2 after the demo edit, and the enrolment window a few sentences in (espeak-ng reads them).
+if command -v Xvfb >/dev/null && command -v espeak-ng >/dev/null && command -v sox >/dev/null; then
+  state=$(mktemp -d)
+  window() { tests/with-xvfb 1280x720x24 "$editor" "$@" --autosave-dir "$state" --msaa 0; }
+  window $sample/critter.off $sample/critter_cage.off -a $sample/critter.triant --level 2 -s $sample/demo.script \
+    --capture $out/editor_window.png --capture-after 1
+  voice="$(dirname "$editor")/../voice/semcage-voice"
+  if [ -x "$voice" ]; then
+    reading=$(mktemp -d)
+    n=0
+    "$voice" --print-prompts | while IFS= read -r line; do
+      n=$((n + 1))
+      espeak-ng -v en-us -s 160 -w "$reading/raw.wav" "$line"
+      sox "$reading/raw.wav" -r 16000 -c 1 "$reading/$(printf %02d $n).wav" pad 0 1.2
+    done
+    sox "$reading"/[0-9]*.wav "$reading/reading.wav"
+    window $sample/critter.off $sample/critter_cage.off -a $sample/critter.triant --level 2 \
+      --voice-enrol --voice-enrol-wav "$reading/reading.wav" --capture $out/editor_enrolment.png --capture-after 1.5
+    rm -rf "$reading"
+  fi
+  rm -rf "$state"
+else
+  echo "Xvfb, espeak-ng or sox missing: window pictures not regenerated" >&2
+fi
+
 seed=../shared/data/seed
 if [ -f $seed/hand.obj ]; then
   hand=($seed/hand.obj $seed/hand_cage.obj -a $seed/hand.triant)

@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   app.add_option("-w,--weights", o.paths.weights, "weights (.scw, .coord); computed when absent")->check(CLI::ExistingFile);
   app.add_option("-s,--script", o.script, "edit script to run after loading")->check(CLI::ExistingFile);
   app.add_option("--screenshot", o.screenshot, "render headless (EGL, no window) to this PNG and exit");
+  app.add_option("--capture", o.capture, "window: write the window, panels included, to this PNG after --capture-after s, and close");
+  app.add_option("--capture-after", o.capture_after, "seconds after the window opened (default 2)")->check(CLI::NonNegativeNumber);
   app.add_option("--width", o.width, "image or window width")->check(CLI::Range(16, 8192));
   app.add_option("--height", o.height, "image or window height")->check(CLI::Range(16, 8192));
   app.add_option("--yaw", o.yaw_deg, "camera yaw in degrees");

@@ -18,6 +18,8 @@ struct Options {
   std::string storage;      ///< how W is held: double, float or sparse; empty: the file's own, or double
   double sparse_epsilon = 1e-3;  ///< storage sparse: the smallest |w| kept
   std::string screenshot;   ///< headless: render to this PNG and exit
+  std::string capture;      ///< window: write the window, panels included, to this PNG and close
+  double capture_after = 2.0;  ///< seconds after the window opened
   std::string session;      ///< a saved session to reopen
   int width = 1280, height = 720;
   double yaw_deg = 25.0, pitch_deg = 15.0, zoom = 1.0;

@@ -15,10 +15,28 @@
 
 #include "editor.h"
 #include "render_gl/headless.h"
+#include "image/image.h"
 #include "render_gl/session_renderer.h"
 
 namespace semcage::editor {
 namespace {
+
+// The window's back buffer as drawn (the model and the panels), rows top to bottom.
+Image read_window(int width, int height) {
+  Image image;
+  image.width = width;
+  image.height = height;
+  image.rgb.resize(static_cast<std::size_t>(width) * height * 3);
+  std::vector<std::uint8_t> rows(image.rgb.size());
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  glReadBuffer(GL_BACK);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, rows.data());
+  const std::size_t stride = static_cast<std::size_t>(width) * 3;
+  for (int y = 0; y < height; ++y)  // OpenGL's row 0 is the bottom
+    std::copy_n(rows.data() + static_cast<std::size_t>(height - 1 - y) * stride, stride, image.rgb.data() + y * stride);
+  return image;
+}
 
 // An input level meter: -60 dBFS (silence) to 0 dBFS.
 void level_meter(double level_db) {
@@ -67,6 +85,36 @@ void parts_tree(Editor& ed, Ui& ui, int p) {
     ImGui::TreePop();
   }
   ImGui::PopID();
+}
+
+// Enrolment: the sentence to read, centred at the top and large enough to read from a step back.
+void enrolment_window(Editor& ed) {
+  const Editor::EnrolmentStatus e = ed.enrolment_status();
+  if (!e.active) return;
+  const ImGuiViewport* vp = ImGui::GetMainViewport();
+  const float width = std::min(720.f, vp->Size.x - 32);
+  ImGui::SetNextWindowPos(ImVec2(vp->Pos.x + vp->Size.x * 0.5f, vp->Pos.y + 24), ImGuiCond_Always, ImVec2(0.5f, 0));
+  ImGui::SetNextWindowSize(ImVec2(width, 0), ImGuiCond_Always);
+  ImGui::Begin("Enrolment", nullptr, ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings);
+  if (e.estimating) {
+    ImGui::TextWrapped("%s", e.message.c_str());
+  } else {
+    ImGui::Text("Read aloud, where you will work, then pause -- sentence %zu of %zu", std::min(e.read + 1, e.total), e.total);
+    ImGui::ProgressBar(e.total ? static_cast<float>(e.read) / static_cast<float>(e.total) : 0.f, ImVec2(-1, 4), "");
+    ImGui::Spacing();
+    ImGui::SetWindowFontScale(1.6f);
+    ImGui::TextWrapped("%s", e.prompt.c_str());
+    ImGui::SetWindowFontScale(1.f);
+    ImGui::Spacing();
+    level_meter(e.level_db);
+    ImGui::TextColored(e.hearing ? ImVec4(0.35f, 0.9f, 0.47f, 1) : ImVec4(0.5f, 0.5f, 0.5f, 1), "%s",
+                       e.hearing ? "hearing you..." : "waiting for the sentence");
+    ImGui::TextWrapped("%s", e.message.c_str());
+  }
+  if (ImGui::Button("cancel")) ed.cancel_enrolment();
+  ImGui::SameLine();
+  ImGui::TextDisabled("the model adapts to your voice and room; commands follow with it");
+  ImGui::End();
 }
 
 void panels(Editor& ed, Ui& ui, render::SessionRenderer* renderer) {
@@ -173,19 +221,7 @@ void panels(Editor& ed, Ui& ui, render::SessionRenderer* renderer) {
     const Editor::EnrolmentStatus e = ed.enrolment_status();
     const Editor::VoiceStatus v = ed.voice_status();
     if (e.active) {
-      // Enrolment: the sentence to read, large enough to read from a step back.
-      if (e.estimating) {
-        ImGui::TextWrapped("%s", e.message.c_str());
-      } else {
-        ImGui::Text("enrolment: sentence %zu of %zu", e.read + 1, e.total);
-        ImGui::SetWindowFontScale(1.4f);
-        ImGui::TextWrapped("%s", e.prompt.c_str());
-        ImGui::SetWindowFontScale(1.f);
-        level_meter(e.level_db);
-        ImGui::TextColored(e.hearing ? ImVec4(0.35f, 0.9f, 0.47f, 1) : ImVec4(0.5f, 0.5f, 0.5f, 1), "%s",
-                           e.hearing ? "hearing you..." : "read the sentence aloud, then pause");
-        ImGui::TextWrapped("%s", e.message.c_str());
-      }
+      ImGui::TextWrapped("enrolling: sentence %zu of %zu (voice commands pause meanwhile)", std::min(e.read + 1, e.total), e.total);
       if (ImGui::Button("cancel enrolment")) ed.cancel_enrolment();
     } else {
       if (!v.available) {
@@ -262,6 +298,7 @@ void panels(Editor& ed, Ui& ui, render::SessionRenderer* renderer) {
     }
     ImGui::EndPopup();
   }
+  enrolment_window(ed);
   if (ui.confirm_quit) ImGui::OpenPopup("Quit");
   if (ImGui::BeginPopupModal("Quit", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::Text("There are unsaved edits.");
@@ -469,6 +506,7 @@ int run_window(const Options& options) {
     if (options.voice || options.push_to_talk || !options.voice_wav.empty()) ed.start_voice();
     if (options.voice_enrol) ed.start_enrolment();
     double last_time = glfwGetTime();
+    const double opened_at = last_time;
     while (!glfwWindowShouldClose(window)) {
       glfwPollEvents();
       const double now = glfwGetTime();
@@ -506,6 +544,16 @@ int run_window(const Options& options) {
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
       }
       ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+      if (!options.capture.empty() && now - opened_at >= options.capture_after && fw > 0 && fh > 0) {
+        try {
+          write_png(options.capture, read_window(fw, fh));
+          std::cerr << "wrote " << options.capture << " (" << fw << "x" << fh << ", the window)\n";
+        } catch (const std::exception& e) {
+          std::cerr << "error: " << e.what() << "\n";
+          rc = 1;
+        }
+        glfwSetWindowShouldClose(window, GLFW_TRUE);
+      }
       glfwSwapBuffers(window);
       ed.autosave_if_due();
     }

@@ -139,6 +139,32 @@ TEST(EditorWindow, HoverSelectDragSaveUnderXvfb) {
   std::filesystem::remove_all(dir);
 }
 
+// --capture writes the window as drawn, panels included, and closes it.
+TEST(EditorWindow, TheWindowIsCapturedWithItsPanels) {
+  ASSERT_TRUE(have("Xvfb")) << "Xvfb is needed (scripts/setup.sh installs it)";
+  const std::string dir = (std::filesystem::temp_directory_path() / ("semcage-capture-" + std::to_string(getpid()))).string();
+  std::filesystem::create_directories(dir);
+  const std::string sample = SEMCAGE_SAMPLE_DIR, png = dir + "/w.png";
+  ASSERT_EQ(sh("timeout 60 " + test::with_xvfb("1024x600x24") + std::string(SEMCAGE_EDITOR) + " '" + sample +
+               "/critter.off' '" + sample + "/critter_cage.off' -a '" + sample + "/critter.triant' --autosave-dir '" +
+               dir + "' --width 1024 --height 600 --capture " + png + " --capture-after 0.5 > " + dir + "/log.txt 2>&1"),
+            0)
+      << std::ifstream(dir + "/log.txt").rdbuf();
+  std::ifstream in(png, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 24u);
+  EXPECT_EQ(bytes.substr(1, 3), "PNG");
+  const auto be32 = [&](std::size_t at) {
+    return (std::uint32_t(std::uint8_t(bytes[at])) << 24) | (std::uint32_t(std::uint8_t(bytes[at + 1])) << 16) |
+           (std::uint32_t(std::uint8_t(bytes[at + 2])) << 8) | std::uint32_t(std::uint8_t(bytes[at + 3]));
+  };
+  EXPECT_EQ(be32(16), 1024u);  // IHDR: the window's framebuffer
+  EXPECT_EQ(be32(20), 600u);
+  // A cleared frame compresses to a few kilobytes; the model, the cage and the panels' text do not.
+  EXPECT_GT(bytes.size(), 30000u);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(EditorWindow, ReplayedHandsEditTheModelUnderXvfb) {
   ASSERT_TRUE(have("Xvfb") && have("xdotool")) << "Xvfb and xdotool are needed (scripts/setup.sh installs them)";
   const std::string dir = (std::filesystem::temp_directory_path() / ("semcage-hands-" + std::to_string(getpid()))).string();
