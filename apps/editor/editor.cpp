@@ -25,7 +25,6 @@ std::string absolute(const std::string& p) {
   return p.empty() ? p : std::filesystem::absolute(p).lexically_normal().string();
 }
 
-
 }  // namespace
 
 std::string state_dir(const Options& options) {
@@ -141,7 +140,10 @@ bool Editor::start_voice() {
 #endif
 }
 
-std::string Editor::voice_adaptation() const { return editor::voice_adaptation(options); }
+const std::string& Editor::voice_adaptation() const {
+  if (!adaptation_) adaptation_ = editor::voice_adaptation(options);
+  return *adaptation_;
+}
 
 bool Editor::start_enrolment() {
 #if SEMCAGE_HAVE_VOICE
@@ -184,6 +186,7 @@ void Editor::finish_enrolment() {
   const auto st = enrolment_->live.status();
   if (st.stage == voice::LiveEnrolment::Stage::Reading || st.stage == voice::LiveEnrolment::Stage::Estimating) return;
   enrolment_.reset();
+  adaptation_.reset();  // a new one, or a failed one that left the old in place: look again
   if (st.stage == voice::LiveEnrolment::Stage::Failed) {
     say("enrolment failed: " + st.message, true);
   } else {

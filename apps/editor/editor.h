@@ -94,8 +94,9 @@ public:
   void set_push_to_talk(bool held);       ///< the V key
   void set_push_to_talk_mode(bool on);
   /// The enrolment the recogniser loads: --voice-adaptation, else the Voice panel's own
-  /// (enrolment_dir) when there is a valid one; empty for none.
-  std::string voice_adaptation() const;
+  /// (enrolment_dir) when there is a valid one; empty for none. Checked once, and again after
+  /// an enrolment (the panel asks every frame).
+  const std::string& voice_adaptation() const;
 
   /// Enrolment (the Voice panel): voice commands pause while the user reads the sentences (from
   /// the microphone, or --voice-enrol-wav); when the model is adapted it is written to
@@ -134,6 +135,7 @@ private:
   struct Enrolment;
   std::shared_ptr<Enrolment> enrolment_;
   bool voice_wanted_ = false;  // voice was on when the enrolment began
+  mutable std::optional<std::string> adaptation_;  // voice_adaptation(), once checked
   void finish_enrolment();
   void attach_hands();
   bool report(const gestures::HandDriver::Step& step);

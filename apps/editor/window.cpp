@@ -111,8 +111,10 @@ void enrolment_window(Editor& ed) {
                        e.hearing ? "hearing you..." : "waiting for the sentence");
     ImGui::TextWrapped("%s", e.message.c_str());
   }
-  if (ImGui::Button("cancel")) ed.cancel_enrolment();
-  ImGui::SameLine();
+  if (!e.estimating) {  // the estimate takes seconds and cannot be interrupted
+    if (ImGui::Button("cancel")) ed.cancel_enrolment();
+    ImGui::SameLine();
+  }
   ImGui::TextDisabled("the model adapts to your voice and room; commands follow with it");
   ImGui::End();
 }
@@ -222,7 +224,7 @@ void panels(Editor& ed, Ui& ui, render::SessionRenderer* renderer) {
     const Editor::VoiceStatus v = ed.voice_status();
     if (e.active) {
       ImGui::TextWrapped("enrolling: sentence %zu of %zu (voice commands pause meanwhile)", std::min(e.read + 1, e.total), e.total);
-      if (ImGui::Button("cancel enrolment")) ed.cancel_enrolment();
+      if (!e.estimating && ImGui::Button("cancel enrolment")) ed.cancel_enrolment();
     } else {
       if (!v.available) {
         ImGui::TextWrapped("voice %s", v.message.c_str());
