@@ -61,10 +61,10 @@ EditSession::EditSession(Mesh rest_mesh, Mesh rest_cage, WeightMatrix weights, P
 
 void EditSession::update_deformation() {
   V_ = W_ * C_;
-  if (psi_.size() > 0) V_.noalias() += psi_ * green_face_terms(rest_cage_, C_);
+  if (!psi_.empty()) V_.noalias() += psi_.multiply(green_face_terms(rest_cage_, C_));
 }
 
-void EditSession::set_face_weights(Eigen::MatrixXd psi) {
+void EditSession::set_face_weights(WeightMatrix psi) {
   if (psi.rows() != rest_mesh_.num_vertices() || psi.cols() != rest_cage_.num_faces())
     throw std::invalid_argument("EditSession: face weights are " + std::to_string(psi.rows()) + " by " +
                                 std::to_string(psi.cols()) + ", mesh has " + std::to_string(rest_mesh_.num_vertices()) +
@@ -316,7 +316,7 @@ CommandResult EditSession::preview(const Command& c, const std::string& source, 
     anchor_V_ = V_;
     previewing_ = true;
   }
-  const bool green = psi_.size() > 0;
+  const bool green = !psi_.empty();
   if (green && e.all) {  // the whole cage: every face term changes, so the full product
     C_ = anchor_C_;
     move_points(C_, e);

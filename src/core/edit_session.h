@@ -64,8 +64,9 @@ public:
   /// change; of the whole model, the full product. Control points are still chosen by phi.
   /// Throws std::invalid_argument when the sizes do not fit. Meant to be called right after
   /// construction (a preview in progress is cancelled).
-  void set_face_weights(Eigen::MatrixXd psi);
-  bool has_face_weights() const { return psi_.size() > 0; }
+  void set_face_weights(WeightMatrix psi);
+  bool has_face_weights() const { return !psi_.empty(); }
+  const WeightMatrix& face_weights() const { return psi_; }  ///< empty without Green coordinates
 
   /// Applies one command. Save commands are not the core's business (it does no I/O): they
   /// throw std::logic_error here; front ends run them (see io/command_runner.h). Throws
@@ -148,7 +149,7 @@ private:
 
   Mesh rest_mesh_, rest_cage_;
   WeightMatrix W_;
-  Eigen::MatrixXd psi_;  ///< Green coordinates' face weights, or empty
+  WeightMatrix psi_;  ///< Green coordinates' face weights (shared with the caller's), or empty
   PartHierarchy parts_;
   Eigen::MatrixXd influence_;
   double auto_threshold_ = 0.0;

@@ -84,6 +84,9 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
   if (!paths.weights.empty()) {
     p.weights = load_weights(paths.weights, p.mesh, p.cage);
     if (options.storage) p.weights.W = store(std::move(p.weights.W));
+    if (storage == WeightStorage::Float && !p.weights.face_weights.empty() &&
+        p.weights.face_weights.storage() != WeightStorage::Float)
+      p.weights.face_weights = WeightMatrix(Eigen::MatrixXf(p.weights.face_weights.as_double().cast<float>()));
   } else if (options.coordinates != CoordinateType::MeanValue && !p.cage_report.ok()) {
     // Mean value coordinates tolerate a defective cage (badly, and the notes say so); Green and
     // harmonic coordinates are defined by the cage as a closed surface and mean nothing without one.
@@ -106,7 +109,12 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
     p.weights_computed = true;
     p.harmonic_resolution = options.harmonic_resolution;
   } else if (options.coordinates == CoordinateType::Green) {
-    const double transient = storage == WeightStorage::Double ? 0.0 : weight_bytes(WeightStorage::Double, nv, double(p.cage.num_vertices()));
+    // Computed whole in double, then stored: float converts both parts (the doubles of both are
+    // held meanwhile), sparse only the vertex part (the face part stays dense double).
+    const double vertex_part = double(p.cage.num_vertices()), face_part = double(p.cage.num_faces());
+    const double transient = storage == WeightStorage::Double  ? 0.0
+                             : storage == WeightStorage::Float ? weight_bytes(WeightStorage::Double, nv, vertex_part + face_part)
+                                                               : weight_bytes(WeightStorage::Double, nv, vertex_part);
     need(p.cage.num_vertices() + p.cage.num_faces(), "Green coordinates", "cage vertices and faces", transient);
     if (!p.enclosure.outside.empty())
       p.notes.push_back(paths.cage + ": " + std::to_string(p.enclosure.outside.size()) +
@@ -115,7 +123,8 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
     GreenCoordinates g = green_coordinates(p.mesh.V, p.cage, options.threads);
     p.weights.coordinate_name = "Green Coordinates";
     p.weights.W = store(std::move(g.phi));
-    p.weights.face_weights = std::move(g.psi);
+    if (storage == WeightStorage::Float) p.weights.face_weights = WeightMatrix(Eigen::MatrixXf(g.psi.cast<float>()));
+    else p.weights.face_weights = std::move(g.psi);  // sparse storage keeps them dense: psi is not local
     p.weights_computed = true;
   } else {
     MvcOptions mvc;
@@ -174,7 +183,7 @@ std::optional<CoordinateType> parse_coordinate_type(const std::string& name) {
 
 std::unique_ptr<EditSession> make_session(const Project& p) {
   auto s = std::make_unique<EditSession>(p.mesh, p.cage, p.weights.W, p.parts);
-  if (p.weights.face_weights.size() > 0) s->set_face_weights(p.weights.face_weights);
+  if (!p.weights.face_weights.empty()) s->set_face_weights(p.weights.face_weights);  // shared, not copied
   return s;
 }
 

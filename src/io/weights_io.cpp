@@ -251,9 +251,10 @@ WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, c
       throw InputError(name, "stale: face weights for " + std::to_string(file_nf) + " cage faces, but the cage has " +
                                  std::to_string(nf) + "; recompute with `semcage weights`");
     require_memory(static_cast<double>(nv * nf * sizeof(double)), std::to_string(nv) + " x " + std::to_string(nf) + " face weights", name);
-    out.face_weights.resize(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nf));
-    std::memcpy(out.face_weights.data(), r.take(nv * nf * sizeof(double), "the face weights"), nv * nf * sizeof(double));
-    if (!out.face_weights.allFinite()) throw InputError(name, "face weights contain NaN or Inf");
+    Eigen::MatrixXd psi(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nf));
+    std::memcpy(psi.data(), r.take(nv * nf * sizeof(double), "the face weights"), nv * nf * sizeof(double));
+    if (!psi.allFinite()) throw InputError(name, "face weights contain NaN or Inf");
+    out.face_weights = std::move(psi);
   }
   return out;
 }
@@ -313,7 +314,7 @@ void write_weights_binary(std::ostream& out, const WeightsData& weights, const M
   put(mesh_hash(rest_mesh));
   put(mesh_hash(rest_cage));
   const WeightMatrix& W = weights.W;
-  const bool faces = weights.face_weights.size() > 0;
+  const bool faces = !weights.face_weights.empty();
   if (W.storage() == WeightStorage::Sparse && faces)
     throw std::invalid_argument("write_weights_binary: sparse weights with face weights are not supported");
   switch (W.storage()) {
@@ -337,10 +338,18 @@ void write_weights_binary(std::ostream& out, const WeightsData& weights, const M
                 static_cast<std::streamsize>(W.as_double().size() * sizeof(double)));
       break;
   }
-  if (weights.face_weights.size() > 0) {
-    put(static_cast<std::uint64_t>(weights.face_weights.cols()));
-    out.write(reinterpret_cast<const char*>(weights.face_weights.data()),
-              static_cast<std::streamsize>(weights.face_weights.size() * sizeof(double)));
+  if (faces) {  // always float64 in the file; float ones are widened a column at a time
+    const WeightMatrix& psi = weights.face_weights;
+    put(static_cast<std::uint64_t>(psi.cols()));
+    if (psi.storage() == WeightStorage::Double) {
+      out.write(reinterpret_cast<const char*>(psi.as_double().data()),
+                static_cast<std::streamsize>(psi.as_double().size() * sizeof(double)));
+    } else {
+      for (Eigen::Index f = 0; f < psi.cols(); ++f) {
+        const Eigen::VectorXd column = psi.col(f);
+        out.write(reinterpret_cast<const char*>(column.data()), static_cast<std::streamsize>(column.size() * sizeof(double)));
+      }
+    }
   }
 }
 
@@ -363,7 +372,7 @@ void save_weights(const std::string& path, const WeightsData& weights, const Mes
   const std::string ext = lower_extension(path);
   if (ext != ".scw" && ext != ".coord")
     throw std::runtime_error(path + ": unknown weights format '" + ext + "' (expected .coord or .scw)");
-  if (ext == ".coord" && weights.face_weights.size() > 0)
+  if (ext == ".coord" && !weights.face_weights.empty())
     throw std::runtime_error(path + ": " + weights.coordinate_name + " have face weights, which .coord cannot hold; use .scw");
   std::ofstream out(path, std::ios::binary);
   if (!out) throw std::runtime_error(path + ": cannot open for writing");

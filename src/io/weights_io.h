@@ -41,8 +41,9 @@ struct WeightsData {
   std::string coordinate_name;  ///< e.g. "Mean Value Coordinates"
   WeightMatrix W;               ///< #V by #C, stored as double, float or sparse rows
   /// Green coordinates' face weights psi (#V by #F of the cage), or empty: then V = W C' + psi
-  /// (s N(C')) (EditSession::set_face_weights).
-  Eigen::MatrixXd face_weights;
+  /// (s N(C')) (EditSession::set_face_weights, which shares it). Double, or float with
+  /// --storage float.
+  WeightMatrix face_weights;
 };
 
 /// Reads a .coord file. Errors name the line and value: bad numbers, wrong row lengths, missing

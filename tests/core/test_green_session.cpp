@@ -41,6 +41,29 @@ TEST(GreenSession, TheLoaderComputesGreenCoordinatesAndTheRestMeshIsReproduced) 
   EXPECT_LT(max_distance(s.session->deformed_vertices(), s.project.mesh.V), 1e-9 * s.diagonal());
 }
 
+// The session edits with its project's face weights themselves (Green coordinates' biggest
+// matrix: #V x #F), and --storage float holds them as floats too.
+TEST(GreenSession, TheFaceWeightsAreSharedAndFloatStorageHalvesThem) {
+  GreenSample s;
+  ASSERT_EQ(s.project.weights.face_weights.storage(), WeightStorage::Double);
+  EXPECT_EQ(&s.session->face_weights().as_double(), &s.project.weights.face_weights.as_double()) << "copied";
+  const std::string d = SEMCAGE_SAMPLE_DIR;
+  io::LoadOptions o;
+  o.coordinates = io::CoordinateType::Green;
+  o.storage = WeightStorage::Float;
+  const io::Project f = io::load_project({d + "/critter.off", d + "/critter_cage.off", d + "/critter.triant", ""}, o);
+  ASSERT_EQ(f.weights.face_weights.storage(), WeightStorage::Float);
+  EXPECT_EQ(f.weights.face_weights.bytes() * 2, s.project.weights.face_weights.bytes());
+  const auto fs = io::make_session(f);
+  for (EditSession* e : {s.session.get(), fs.get()}) {
+    e->apply(parse_command("level 1"));
+    e->apply(parse_command("select part Head"));
+    e->apply(parse_command("translate 0.3 0.1 0"));
+  }
+  EXPECT_LT(max_distance(fs->deformed_vertices(), s.expected()), 1e-6 * s.diagonal()) << "float rounding only";
+  EXPECT_GT(max_distance(fs->deformed_vertices(), s.project.mesh.V), 0.1);
+}
+
 TEST(GreenSession, EditsPreviewsAndUndoFollowTheGreenDeformation) {
   GreenSample s;
   EditSession& e = *s.session;
@@ -114,7 +137,7 @@ TEST(GreenSession, MovingTheWholeCageRigidlyMovesTheMeshRigidly) {
 
 TEST(GreenSession, FaceWeightsOfTheWrongSizeAreRefused) {
   GreenSample s;
-  EXPECT_THROW(s.session->set_face_weights(Eigen::MatrixXd::Zero(3, 3)), std::invalid_argument);
+  EXPECT_THROW(s.session->set_face_weights(Eigen::MatrixXd(Eigen::MatrixXd::Zero(3, 3))), std::invalid_argument);
 }
 
 }  // namespace semcage

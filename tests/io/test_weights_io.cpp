@@ -195,12 +195,19 @@ TEST(WeightsIo, FloatBinaryRoundTripIsExactAndHalfTheSize) {
   // Float rounding of each weight, no more.
   EXPECT_LT((r.W.to_dense() - dense).cwiseAbs().maxCoeff(), 0x1p-24 * dense.cwiseAbs().maxCoeff());
   // With face weights (storage 4).
-  w.face_weights = Eigen::MatrixXd::Random(mesh.num_vertices(), cage.num_faces());
+  const Eigen::MatrixXd psi = Eigen::MatrixXd::Random(mesh.num_vertices(), cage.num_faces());
+  w.face_weights = psi;
   std::stringstream f;
   write_weights_binary(f, w, mesh, cage);
   const WeightsData rf = read_weights_binary(f, mesh, cage, "w.scw");
   EXPECT_EQ(rf.W.as_float(), w.W.as_float());
-  EXPECT_EQ(rf.face_weights, w.face_weights);
+  EXPECT_EQ(rf.face_weights.as_double(), psi);
+  // Float face weights (--storage float) are written as float64, widened exactly.
+  w.face_weights = WeightMatrix(Eigen::MatrixXf(psi.cast<float>()));
+  std::stringstream ff;
+  write_weights_binary(ff, w, mesh, cage);
+  EXPECT_EQ(ff.str().size(), f.str().size());
+  EXPECT_EQ(read_weights_binary(ff, mesh, cage, "w.scw").face_weights.as_double(), psi.cast<float>().cast<double>().eval());
 }
 
 TEST(WeightsIo, CorruptSparseBinaryIsRefused) {
@@ -266,7 +273,7 @@ TEST(WeightsIo, GreenCoordinatesKeepTheirFaceWeights) {
   std::istringstream in(bytes);
   const WeightsData r = read_weights_binary(in, mesh, cage, "g.scw");
   EXPECT_EQ(r.W.as_double(), g.phi);
-  EXPECT_EQ(r.face_weights, g.psi);
+  EXPECT_EQ(r.face_weights.as_double(), g.psi);
   // A cage with other faces (the same vertices, one face fewer) is refused.
   Mesh fewer = cage;
   fewer.F.conservativeResize(cage.num_faces() - 1, 3);
