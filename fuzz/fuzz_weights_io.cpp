@@ -75,7 +75,8 @@ bool same(const semcage::io::WeightsData& a, const semcage::io::WeightsData& b) 
       if (x.data()[k] != y.data()[k] || std::signbit(x.data()[k]) != std::signbit(y.data()[k])) return false;
     return true;
   };
-  if (a.W.storage() != b.W.storage() || a.W.stored() != b.W.stored() || !same_values(a.face_weights, b.face_weights))
+  if (a.W.storage() != b.W.storage() || a.W.stored() != b.W.stored() ||
+      !same_values(a.face_weights.to_dense(), b.face_weights.to_dense()))  // read back as double, always
     return false;
   switch (a.W.storage()) {  // float to double is exact, sign included
     case semcage::WeightStorage::Float:
