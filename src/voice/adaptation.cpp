@@ -144,7 +144,7 @@ std::vector<EnrolmentUtterance> enrolment_utterances(const Pcm& recording, const
   // Pieces of one sentence (a stop closure or a breath under the VAD's threshold) are joined:
   // the reader was asked to pause for a second between sentences.
   for (std::size_t k = 1; k < found.size();) {
-    if (found[k].start_sample - found[k - 1].end_sample < kSampleRate * 4 / 10) {
+    if (double(found[k].start_sample - found[k - 1].end_sample) < kEnrolmentJoinSeconds * kSampleRate) {
       found[k - 1].audio.insert(found[k - 1].audio.end(), found[k].audio.begin(), found[k].audio.end());
       found[k - 1].end_sample = found[k].end_sample;
       found.erase(found.begin() + static_cast<std::ptrdiff_t>(k));

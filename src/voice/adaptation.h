@@ -41,6 +41,10 @@ struct EnrolmentUtterance {
   std::vector<std::int16_t> samples;  ///< 16 kHz mono, as the decoder hears it
 };
 
+/// Pieces of one read sentence less than this apart (a stop closure or a breath under the VAD's
+/// threshold) are one sentence: the reader is asked to pause for a second between sentences.
+inline constexpr double kEnrolmentJoinSeconds = 0.4;
+
 /// `options` as they are for cutting enrolment sentences: each utterance's samples kept, and no
 /// early end after a pause that follows what sounds like a command ("stop the car").
 RecognizerOptions enrolment_options(RecognizerOptions options);

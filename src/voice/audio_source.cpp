@@ -1,6 +1,7 @@
 #include "voice/audio_source.h"
 
 #include <chrono>
+#include <cmath>
 
 #include "voice/audio_device.h"
 
@@ -10,7 +11,13 @@ namespace {
 constexpr std::size_t kBlock = 320;  // 20 ms at 16 kHz, as the microphone delivers it
 }
 
-AudioSource::AudioSource(AudioSourceOptions options, Sink sink, std::function<void()> on_end) {
+AudioSource::AudioSource(AudioSourceOptions options, Sink deliver, std::function<void()> on_end) {
+  Sink sink = [this, deliver = std::move(deliver)](const std::int16_t* s, std::size_t n) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < n; ++i) sum += double(s[i]) * s[i];
+    level_ = n ? 10.0 * std::log10(sum / double(n) / (32768.0 * 32768.0) + 1e-20) : -200.0;
+    deliver(s, n);
+  };
   if (options.microphone) {
     MicrophoneOptions mo;
     mo.device = options.device;

@@ -43,12 +43,15 @@ public:
   const std::string& name() const { return name_; }
   /// Why the microphone stopped (unplugged); empty while it runs, and for a WAV.
   std::string error() const;
+  /// dBFS RMS of the latest block delivered: the level meter.
+  double level_db() const { return level_; }
 
 private:
   std::unique_ptr<Microphone> microphone_;
   Pcm wav_;
   std::string name_;
   std::atomic<bool> stopping_{false};
+  std::atomic<double> level_{-200.0};
   std::mutex stop_mutex_;  // one stop() at a time joins
   std::thread feeder_;
 };

@@ -19,14 +19,7 @@ namespace {
 
 // A sentence takes about a third of a second a word; much less is a cough or half of it.
 constexpr double kMinSecondsPerWord = 0.12;
-// Pieces of one sentence closer than this are joined (as enrolment_utterances does).
-constexpr std::int64_t kJoinSamples = kSampleRate * 4 / 10;
-
-double level_db(const std::int16_t* s, std::size_t n) {
-  double sum = 0.0;
-  for (std::size_t i = 0; i < n; ++i) sum += double(s[i]) * s[i];
-  return n ? 10.0 * std::log10(sum / double(n) / (32768.0 * 32768.0) + 1e-20) : -200.0;
-}
+constexpr auto kJoinSamples = static_cast<std::int64_t>(kEnrolmentJoinSeconds * kSampleRate);
 
 std::size_t words(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), ' ')) + 1; }
 
@@ -38,7 +31,6 @@ struct LiveEnrolment::Impl {
   std::unique_ptr<AudioSource> source;
   std::thread estimator;
   std::int64_t fed = 0;                    // samples fed to the recogniser (source thread)
-  std::atomic<double> level{-200.0};
   std::atomic<bool> hearing{false};
 
   mutable std::mutex mutex;  // guards the members below
@@ -99,7 +91,6 @@ struct LiveEnrolment::Impl {
   }
 
   void block(const std::int16_t* s, std::size_t n) {
-    level = level_db(s, n);
     {
       std::lock_guard lock(mutex);
       if (stage != Stage::Reading) return;
@@ -179,7 +170,7 @@ LiveEnrolment::~LiveEnrolment() {
 LiveEnrolment::Status LiveEnrolment::status() const {
   const Impl& m = *impl_;
   Status s;
-  s.level_db = m.level;
+  s.level_db = m.source ? m.source->level_db() : -200.0;
   s.hearing = m.hearing;
   s.out_dir = m.options.out_dir;
   s.total = m.options.prompts.size();

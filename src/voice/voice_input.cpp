@@ -29,13 +29,6 @@ struct AudioItem {
   std::vector<std::int16_t> samples;
 };
 
-double level_db(const std::int16_t* s, std::size_t n) {
-  if (n == 0) return -200.0;
-  double sum = 0.0;
-  for (std::size_t i = 0; i < n; ++i) sum += double(s[i]) * s[i];
-  return 10.0 * std::log10(sum / double(n) / (32768.0 * 32768.0) + 1e-20);
-}
-
 std::string describe(const Recognition& r) {
   if (r.accepted) return r.phrase;
   if (r.phrase.empty()) return "(nothing recognised)";
@@ -56,7 +49,6 @@ struct VoiceInput::Impl {
   std::thread worker;
 
   std::atomic<bool> stopping{false}, ptt_mode{false}, held{false}, finished{false}, speech{false}, failed{false};
-  std::atomic<double> level{-200.0};
 
   mutable std::mutex mutex;  // guards the members below
   std::string error, last_phrase, source_name;
@@ -73,7 +65,6 @@ struct VoiceInput::Impl {
   // The source side of push-to-talk: blocks are queued only while heard, so a block captured
   // before the key came up is still decoded, and none captured after it.
   void captured(const std::int16_t* s, std::size_t n) {
-    level = level_db(s, n);
     if (listening()) audio.push({AudioItem::Samples, std::vector<std::int16_t>(s, s + n)});
   }
 
@@ -232,7 +223,7 @@ void VoiceInput::set_push_to_talk_mode(bool push_to_talk) {
 }
 
 bool VoiceInput::push_to_talk_mode() const { return impl_->ptt_mode; }
-double VoiceInput::input_level_db() const { return impl_->level; }
+double VoiceInput::input_level_db() const { return impl_->source ? impl_->source->level_db() : -200.0; }
 bool VoiceInput::in_speech() const { return impl_->speech; }
 bool VoiceInput::finished() const { return impl_->finished; }
 
