@@ -12,7 +12,7 @@ packages=(cmake g++ make pkg-config python3 ccache
           libglfw3-dev libimgui-dev python3-glad libegl-dev libegl1-mesa-dev libgl1-mesa-dri
           libgtest-dev libgmock-dev libbenchmark-dev
           clang-14 libclang-rt-14-dev
-          libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us portaudio19-dev espeak-ng sox
+          libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us portaudio19-dev espeak-ng sox pocketsphinx-testdata
           sphinxtrain sphinxbase-utils pocketsphinx
           libopenxr-dev libopenxr-loader1
           libcgal-dev libcgal-demo

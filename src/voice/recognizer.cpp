@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <iomanip>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -496,7 +497,8 @@ int Recognizer::handle(std::vector<VadEvent>& events, double call_start_ms) {
       case VadEvent::End: {
         if (!in_utterance_) break;
         decode_heard();
-        Recognition r = finish(e.start_sample, e.end_sample);
+        // The VAD's speech: from its onset to the end of its last loud frame, in 10 ms frames.
+        Recognition r = finish(e.start_sample, e.end_sample, double(e.end_sample - e.start_sample) / 160.0);
         r.snr_db = snr_db_;
         r.garbage_phone_penalty = penalty_;
         // The speech level the next utterance is judged by: half this one's, half the ones
@@ -515,7 +517,7 @@ int Recognizer::handle(std::vector<VadEvent>& events, double call_start_ms) {
   return completed;
 }
 
-Recognition Recognizer::finish(std::int64_t start, std::int64_t end) {
+Recognition Recognizer::finish(std::int64_t start, std::int64_t end, double speech_frames) {
   ps_decoder_t* ps = impl_->ps;
   if (options_.whole_utterance && !kept_.empty())
     SEMCAGE_PS_CHECK(ps_process_raw(ps, kept_.data(), kept_.size(), FALSE, TRUE));
@@ -524,7 +526,7 @@ Recognition Recognizer::finish(std::int64_t start, std::int64_t end) {
   Recognition r;
   r.start_sample = start;
   r.end_sample = end;
-  read_hypothesis(r);
+  read_hypothesis(r, speech_frames);
   if (impl_->cmn_cold && options_.first_utterance_second_pass && !options_.whole_utterance && !kept_.empty()) {
     // Heard against the model's initial mean: again, against this utterance's own. The
     // second ps_end_utt adds the same frames to the mean once more, which leaves it as it is.
@@ -534,7 +536,7 @@ Recognition Recognizer::finish(std::int64_t start, std::int64_t end) {
     r = Recognition{};
     r.start_sample = start;
     r.end_sample = end;
-    read_hypothesis(r);
+    read_hypothesis(r, speech_frames);
     r.second_pass = true;
   }
   impl_->cmn_cold = false;
@@ -543,7 +545,7 @@ Recognition Recognizer::finish(std::int64_t start, std::int64_t end) {
   return r;
 }
 
-void Recognizer::read_hypothesis(Recognition& r) {
+void Recognizer::read_hypothesis(Recognition& r, double speech_frames) {
   ps_decoder_t* ps = impl_->ps;
   int32 score = 0;
   const char* hyp = ps_get_hyp(ps, &score);
@@ -567,6 +569,25 @@ void Recognizer::read_hypothesis(Recognition& r) {
   } else if (auto text = command_text(grammar_, phrase)) {
     r.accepted = true;
     r.command_text = *text;
+    const double limit = options_.max_speech_outside_command_s;
+    if (!std::isnan(limit) && !std::isnan(speech_frames)) {
+      int word_frames = 0;  // the command's words; fillers and null transitions are not
+      for (ps_seg_t* seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
+        const char* w = ps_seg_word(seg);
+        int sf = 0, ef = 0;
+        ps_seg_frames(seg, &sf, &ef);
+        if (w && *w != '<' && *w != '[' && *w != '(') word_frames += ef - sf + 1;
+      }
+      const double outside = (speech_frames - word_frames) / 100.0;
+      if (outside > limit) {
+        r.accepted = false;
+        r.command_text.clear();
+        std::ostringstream why;
+        why << std::fixed << std::setprecision(1) << "not a command: " << outside << " s of the speech around '"
+            << phrase << "' is no command word";
+        r.reason = why.str();
+      }
+    }
   } else {
     r.reason = "not a complete command: '" + phrase + "'";
   }
@@ -593,7 +614,7 @@ Recognition Recognizer::recognize_utterance(const std::int16_t* samples, std::si
   for (; i + kBlock < n; i += kBlock) decode(clip.data() + i, kBlock);
   const double t0 = now_ms();
   if (i < n) decode(clip.data() + i, n - i);
-  Recognition r = finish(0, static_cast<std::int64_t>(n));
+  Recognition r = finish(0, static_cast<std::int64_t>(n), std::numeric_limits<double>::quiet_NaN());  // a clip: no VAD
   r.decode_ms = now_ms() - t0;
   return r;
 }

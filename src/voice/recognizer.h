@@ -88,6 +88,13 @@ struct RecognizerOptions {
   int prefix_hangover_frames = 60;
   /// A breath/noise filler may come before and after a command (never inside the garbage loop).
   bool edge_noise_filler = true;
+  /// An accepted command is rejected when more of the VAD's speech than this (seconds) lies
+  /// outside its words. The silence and noise fillers around a command have no length limit of
+  /// their own, and on long human sentences (pocketsphinx-testdata's LibriVox readings) one of
+  /// them absorbed seconds of speech around a short command that fitted one word: "... to do for
+  /// them" was "undo". Pauses between a command's words and a breath before or after it stay
+  /// well under this. NaN: no limit.
+  double max_speech_outside_command_s = 1.2;
   VadOptions vad;
   /// White noise at this RMS level (dBFS) is added to what the decoder hears (not to what
   /// the VAD measures). The acoustic model was trained on recordings with a noise floor;
@@ -195,8 +202,9 @@ public:
 private:
   struct Impl;
   int handle(std::vector<VadEvent>& events, double call_start_ms);
-  Recognition finish(std::int64_t start, std::int64_t end);
-  void read_hypothesis(Recognition& r);
+  /// `speech_frames`: the VAD's speech (10 ms frames) in the utterance, NaN for a clip.
+  Recognition finish(std::int64_t start, std::int64_t end, double speech_frames);
+  void read_hypothesis(Recognition& r, double speech_frames);
   void steer_endpoint();
 
   RecognizerOptions options_;

@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -664,6 +665,77 @@ TEST(VoiceAccuracy, EnrolmentAdaptsTheModelToTheVoiceAndTheRoom) {
   EXPECT_GE(adapted.rate(true, 1), 0.80);
   EXPECT_GE(adapted.rate(true, 1), plain.rate(true, 1) + 0.07) << "enrolment should recognise more noisy commands";
   EXPECT_GE(adapted.rate(false, 1), plain.rate(false, 1) + 0.03) << "... and reject more of the rest";
+}
+
+// People, not espeak-ng: the recordings Debian ships in pocketsphinx-testdata (five LibriVox
+// sentences read from "Sense and Sensibility", five card names, two digit strings, "go forward
+// ten meters" and one more), none of them a command, in one stream with 1.2 s pauses, clean and
+// under +6 dB white noise. Each must be rejected. Without the limit on speech outside a
+// command's words, two of the long sentences were commands ("... how much there might be
+// prudently in his power to do for them" was "undo"): the fillers around a short command had
+// absorbed seconds of speech.
+TEST(VoiceAccuracy, RecordedHumanSpeechThatIsNoCommandIsRejected) {
+  const char* env_dir = env("SEMCAGE_POCKETSPHINX_TESTDATA");
+  const std::filesystem::path data =
+      env_dir ? std::filesystem::path(env_dir) : std::filesystem::path(default_model_dir()).parent_path() / "test" / "data";
+  const std::vector<std::string> files = {
+      "goforward.raw", "numbers.raw", "something.raw", "tidigits/dhd.2934z.raw", "cards/001.wav", "cards/002.wav",
+      "cards/003.wav", "cards/004.wav", "cards/005.wav",
+      "librivox/sense_and_sensibility_01_austen_64kb-0870.wav", "librivox/sense_and_sensibility_01_austen_64kb-0880.wav",
+      "librivox/sense_and_sensibility_01_austen_64kb-0890.wav", "librivox/sense_and_sensibility_01_austen_64kb-0920.wav",
+      "librivox/sense_and_sensibility_01_austen_64kb-0930.wav"};
+  std::vector<Pcm> clips;
+  for (const auto& f : files) {
+    const auto path = data / f;
+    if (!std::filesystem::exists(path))
+      GTEST_SKIP() << "no recording " << path << " (apt-get install pocketsphinx-testdata, or set SEMCAGE_POCKETSPHINX_TESTDATA)";
+    if (path.extension() == ".raw") {
+      std::ifstream in(path, std::ios::binary);
+      clips.push_back(read_raw_s16le(in));
+    } else {
+      clips.push_back(read_wav_16k(path.string()));
+    }
+  }
+  RecognizerOptions without;
+  without.max_speech_outside_command_s = std::numeric_limits<double>::quiet_NaN();
+  std::unique_ptr<Recognizer> with_limit, no_limit;
+  try {
+    with_limit = std::make_unique<Recognizer>(RecognizerOptions{});
+    no_limit = std::make_unique<Recognizer>(without, with_limit->shared_dictionary());
+  } catch (const VoiceError& e) {
+    GTEST_SKIP() << e.what();
+  }
+  const PartHierarchy parts = hand_parts();
+  const Grammar grammar = build_grammar(with_limit->dictionary(), &parts);
+  std::vector<const Pcm*> seq;
+  for (const auto& c : clips) seq.push_back(&c);
+  auto accepted = [&](Recognizer& rec, double snr) {
+    const auto stream = test::make_stream(seq, 1.2, snr, 11);
+    rec.set_grammar(grammar);
+    rec.reset_stream();
+    std::vector<std::string> got;
+    rec.on_result = [&](const Recognition& r) {
+      if (r.accepted) got.push_back(r.command_text);
+    };
+    feed_all(rec, stream.pcm);
+    return got;
+  };
+  const double clean = std::numeric_limits<double>::infinity();
+  const auto clean_with = accepted(*with_limit, clean), noisy_with = accepted(*with_limit, 6.0);
+  const auto clean_without = accepted(*no_limit, clean), noisy_without = accepted(*no_limit, 6.0);
+  auto list = [](const std::vector<std::string>& v) {
+    std::string s;
+    for (const auto& t : v) s += " [" + t + "]";
+    return s;
+  };
+  std::printf("[ recorded human speech ] %zu recordings that are no command: accepted clean %zu%s, +6 dB %zu%s; "
+              "without the limit on speech outside the words: clean %zu%s, +6 dB %zu%s\n",
+              clips.size(), clean_with.size(), list(clean_with).c_str(), noisy_with.size(), list(noisy_with).c_str(),
+              clean_without.size(), list(clean_without).c_str(), noisy_without.size(), list(noisy_without).c_str());
+  EXPECT_TRUE(clean_with.empty()) << list(clean_with);
+  EXPECT_TRUE(noisy_with.empty()) << list(noisy_with);
+  // The limit is what rejects them: without it the same clean stream gives commands.
+  EXPECT_GE(clean_without.size(), 1u);
 }
 
 // The issue's observation, measured: a plain grammar turns unrelated speech into commands. Two
