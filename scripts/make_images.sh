@@ -41,9 +41,9 @@ if command -v Xvfb >/dev/null && command -v espeak-ng >/dev/null && command -v s
     "$voice" --print-prompts | while IFS= read -r line; do
       n=$((n + 1))
       espeak-ng -v en-us -s 160 -w "$reading/raw.wav" "$line"
-      sox "$reading/raw.wav" -r 16000 -c 1 "$reading/$(printf %02d $n).wav" pad 0 1.2
+      sox -R "$reading/raw.wav" -r 16000 -c 1 "$reading/$(printf %02d $n).wav" pad 0 1.2
     done
-    sox "$reading"/[0-9]*.wav "$reading/reading.wav"
+    sox -R "$reading"/[0-9]*.wav "$reading/reading.wav"
     window $sample/critter.off $sample/critter_cage.off -a $sample/critter.triant --level 2 \
       --voice-enrol --voice-enrol-wav "$reading/reading.wav" --capture $out/editor_enrolment.png --capture-after 1.5
     rm -rf "$reading"

@@ -497,8 +497,7 @@ int Recognizer::handle(std::vector<VadEvent>& events, double call_start_ms) {
       case VadEvent::End: {
         if (!in_utterance_) break;
         decode_heard();
-        // The VAD's speech: from its onset to the end of its last loud frame, in 10 ms frames.
-        Recognition r = finish(e.start_sample, e.end_sample, double(e.end_sample - e.start_sample) / 160.0);
+        Recognition r = finish(e.start_sample, e.end_sample, true);
         r.snr_db = snr_db_;
         r.garbage_phone_penalty = penalty_;
         // The speech level the next utterance is judged by: half this one's, half the ones
@@ -517,7 +516,7 @@ int Recognizer::handle(std::vector<VadEvent>& events, double call_start_ms) {
   return completed;
 }
 
-Recognition Recognizer::finish(std::int64_t start, std::int64_t end, double speech_frames) {
+Recognition Recognizer::finish(std::int64_t start, std::int64_t end, bool measured) {
   ps_decoder_t* ps = impl_->ps;
   if (options_.whole_utterance && !kept_.empty())
     SEMCAGE_PS_CHECK(ps_process_raw(ps, kept_.data(), kept_.size(), FALSE, TRUE));
@@ -526,7 +525,11 @@ Recognition Recognizer::finish(std::int64_t start, std::int64_t end, double spee
   Recognition r;
   r.start_sample = start;
   r.end_sample = end;
-  read_hypothesis(r, speech_frames);
+  // The VAD's speech, from its onset to the end of its last loud frame, and the quiet decoded
+  // after it (the hangover), in 10 ms frames; a clip given whole has neither.
+  SpeechSpan speech;
+  if (measured) speech = {double(end - start) / 160.0, double(decoded_to_ - end) / 160.0};
+  read_hypothesis(r, speech);
   if (impl_->cmn_cold && options_.first_utterance_second_pass && !options_.whole_utterance && !kept_.empty()) {
     // Heard against the model's initial mean: again, against this utterance's own. The
     // second ps_end_utt adds the same frames to the mean once more, which leaves it as it is.
@@ -536,7 +539,11 @@ Recognition Recognizer::finish(std::int64_t start, std::int64_t end, double spee
     r = Recognition{};
     r.start_sample = start;
     r.end_sample = end;
-    read_hypothesis(r, speech_frames);
+    // The VAD's speech, from its onset to the end of its last loud frame, and the quiet decoded
+  // after it (the hangover), in 10 ms frames; a clip given whole has neither.
+  SpeechSpan speech;
+  if (measured) speech = {double(end - start) / 160.0, double(decoded_to_ - end) / 160.0};
+  read_hypothesis(r, speech);
     r.second_pass = true;
   }
   impl_->cmn_cold = false;
@@ -545,7 +552,7 @@ Recognition Recognizer::finish(std::int64_t start, std::int64_t end, double spee
   return r;
 }
 
-void Recognizer::read_hypothesis(Recognition& r, double speech_frames) {
+void Recognizer::read_hypothesis(Recognition& r, SpeechSpan speech) {
   ps_decoder_t* ps = impl_->ps;
   int32 score = 0;
   const char* hyp = ps_get_hyp(ps, &score);
@@ -569,24 +576,35 @@ void Recognizer::read_hypothesis(Recognition& r, double speech_frames) {
   } else if (auto text = command_text(grammar_, phrase)) {
     r.accepted = true;
     r.command_text = *text;
-    const double limit = options_.max_speech_outside_command_s;
-    if (!std::isnan(limit) && !std::isnan(speech_frames)) {
-      int word_frames = 0;  // the command's words; fillers and null transitions are not
+    // How much of the utterance's speech its words leave to the fillers around them (the
+    // segments of the best path against the VAD's speech).
+    if (!std::isnan(speech.frames)) {
+      int word_frames = 0, last_word_end = -1, path_end = -1;
       for (ps_seg_t* seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
         const char* w = ps_seg_word(seg);
         int sf = 0, ef = 0;
         ps_seg_frames(seg, &sf, &ef);
-        if (w && *w != '<' && *w != '[' && *w != '(') word_frames += ef - sf + 1;
+        path_end = std::max(path_end, ef);
+        if (w && *w != '<' && *w != '[' && *w != '(') {  // fillers and null transitions are not words
+          word_frames += ef - sf + 1;
+          last_word_end = ef;
+        }
       }
-      const double outside = (speech_frames - word_frames) / 100.0;
-      if (outside > limit) {
-        r.accepted = false;
-        r.command_text.clear();
-        std::ostringstream why;
-        why << std::fixed << std::setprecision(1) << "not a command: " << outside << " s of the speech around '"
-            << phrase << "' is no command word";
-        r.reason = why.str();
-      }
+      r.speech_outside_words_s = (speech.frames - word_frames) / 100.0;
+      r.speech_after_words_s = std::max(0.0, double(path_end - last_word_end) - speech.hangover_frames) / 100.0;
+    }
+    const double outside = options_.max_speech_outside_command_s, after = options_.max_speech_after_command_s;
+    std::ostringstream why;
+    why << std::fixed << std::setprecision(2);
+    if (!std::isnan(outside) && r.speech_outside_words_s > outside)
+      why << "not a command: " << r.speech_outside_words_s << " s of the speech around '" << phrase
+          << "' is no command word";
+    else if (!std::isnan(after) && r.speech_after_words_s > after)
+      why << "not a command: " << r.speech_after_words_s << " s of speech after '" << phrase << "'";
+    if (!why.str().empty()) {
+      r.accepted = false;
+      r.command_text.clear();
+      r.reason = why.str();
     }
   } else {
     r.reason = "not a complete command: '" + phrase + "'";
@@ -614,7 +632,7 @@ Recognition Recognizer::recognize_utterance(const std::int16_t* samples, std::si
   for (; i + kBlock < n; i += kBlock) decode(clip.data() + i, kBlock);
   const double t0 = now_ms();
   if (i < n) decode(clip.data() + i, n - i);
-  Recognition r = finish(0, static_cast<std::int64_t>(n), std::numeric_limits<double>::quiet_NaN());  // a clip: no VAD
+  Recognition r = finish(0, static_cast<std::int64_t>(n), false);  // a clip: no VAD
   r.decode_ms = now_ms() - t0;
   return r;
 }

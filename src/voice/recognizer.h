@@ -95,6 +95,8 @@ struct RecognizerOptions {
   /// them" was "undo". Pauses between a command's words and a breath before or after it stay
   /// well under this. NaN: no limit.
   double max_speech_outside_command_s = 1.2;
+  /// ... and when more than this (seconds) of it follows the command's last word. NaN: no limit.
+  double max_speech_after_command_s = 0.3;
   VadOptions vad;
   /// White noise at this RMS level (dBFS) is added to what the decoder hears (not to what
   /// the VAD measures). The acoustic model was trained on recordings with a noise floor;
@@ -146,6 +148,10 @@ struct Recognition {
   /// The stream's first utterance: heard while it was spoken against the acoustic model's
   /// initial cepstral mean, then decoded again against its own (see Recognizer::feed).
   bool second_pass = false;
+  /// A command's words against the VAD's speech (seconds; NaN for a clip, or when no command
+  /// was heard): the speech they leave to the fillers around and between them, and after them.
+  double speech_outside_words_s = std::numeric_limits<double>::quiet_NaN();
+  double speech_after_words_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The default model directory: $SEMCAGE_POCKETSPHINX_MODELDIR, else the one found at build time.
@@ -202,9 +208,13 @@ public:
 private:
   struct Impl;
   int handle(std::vector<VadEvent>& events, double call_start_ms);
-  /// `speech_frames`: the VAD's speech (10 ms frames) in the utterance, NaN for a clip.
-  Recognition finish(std::int64_t start, std::int64_t end, double speech_frames);
-  void read_hypothesis(Recognition& r, double speech_frames);
+  /// `measured`: [start, end) is the VAD's speech (not a clip given whole).
+  Recognition finish(std::int64_t start, std::int64_t end, bool measured);
+  struct SpeechSpan {
+    double frames = std::numeric_limits<double>::quiet_NaN();  ///< the VAD's speech, 10 ms frames
+    double hangover_frames = 0.0;                               ///< quiet decoded after it
+  };
+  void read_hypothesis(Recognition& r, SpeechSpan speech);
   void steer_endpoint();
 
   RecognizerOptions options_;

@@ -83,7 +83,7 @@ inline std::vector<std::vector<Pcm>> synthesize(const std::vector<Voice>& voices
       // Spoken to a temporary name and renamed, so an interrupted run leaves no half clip.
       scripts[k++ % 2] += "espeak-ng -v " + shell_quote(voices[v].name) + " -s " + std::to_string(voices[v].speed) +
                           " --stdout " + shell_quote(texts[t]) +
-                          " | sox -q -t wav - -r 16000 -c 1 -b 16 -e signed-integer " + shell_quote(out + ".part.wav") +
+                          " | sox -q -R -t wav - -r 16000 -c 1 -b 16 -e signed-integer " + shell_quote(out + ".part.wav") +
                           " && mv " + shell_quote(out + ".part.wav") + " " + shell_quote(out) + " || echo FAILED " +
                           shell_quote(out) + "\n";
     }
@@ -160,7 +160,7 @@ inline Stream make_stream(const std::vector<const Pcm*>& clips, double gap_s, do
 inline std::string spoken_wav(const TempDir& dir, const std::string& text) {
   const std::string path = dir.path() + "/" + clip_name({"en-us", 160}, text);
   const std::string cmd = "espeak-ng -v en-us -s 160 --stdout " + shell_quote(text) +
-                          " | sox -q -t wav - -r 16000 -c 1 -b 16 -e signed-integer " + shell_quote(path) +
+                          " | sox -q -R -t wav - -r 16000 -c 1 -b 16 -e signed-integer " + shell_quote(path) +
                           " pad 0.5 0.5";
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   return path;

@@ -40,6 +40,8 @@ namespace {
 
 using test::Voice;
 
+constexpr double kNoLimit = std::numeric_limits<double>::quiet_NaN();
+
 // The hand of the paper (the authors' hand.triant): the most part names, several that share
 // words ("... finger"), and five "Nail"s.
 PartHierarchy hand_parts() {
@@ -111,6 +113,7 @@ struct Outcome {
   double decode_ms = -1.0;
   double snr_db = 0.0, penalty = 0.0;  ///< of the (first) utterance found in the clip
   double speech_end_ms = -1.0;         ///< end of the clip's speech to its command
+  double outside_s = -1.0, after_s = -1.0;  ///< speech outside / after the words of its command
 };
 
 struct Results {
@@ -245,6 +248,16 @@ Results measure(const Measure& m) {
   if (const char* e = env("SEMCAGE_VOICE_ENDPOINT"))  // "complete_frames prefix_frames"; "0 0": the VAD alone
     std::istringstream(e) >> ropt.complete_hangover_frames >> ropt.prefix_hangover_frames;
   if (const char* f = env("SEMCAGE_VOICE_FLOOR")) ropt.noise_floor_dbfs = std::stod(f);
+  if (const char* w = env("SEMCAGE_VOICE_AROUND")) {  // "outside_s after_s"; "off": no limits
+    if (std::string(w) == "off") ropt.max_speech_outside_command_s = ropt.max_speech_after_command_s = kNoLimit;
+    else {
+      std::istringstream in(w);
+      std::string outside, after;  // "nan" for no limit: std::stod reads it, operator>> does not
+      in >> outside >> after;
+      ropt.max_speech_outside_command_s = std::stod(outside);
+      ropt.max_speech_after_command_s = std::stod(after);
+    }
+  }
   if (env("SEMCAGE_VOICE_NO_FILLER")) ropt.edge_noise_filler = false;
   if (const char* v = env("SEMCAGE_VOICE_VAD"))  // "onset_db offset_db hangover_frames noisy_hangover_frames"
     std::istringstream(v) >> ropt.vad.onset_db >> ropt.vad.offset_db >> ropt.vad.hangover_frames >>
@@ -343,6 +356,10 @@ Results measure(const Measure& m) {
             o.penalty = r.garbage_phone_penalty;
           }
           used[k] = true;
+          if (!std::isnan(r.speech_outside_words_s) && o.outside_s < 0) {
+            o.outside_s = r.speech_outside_words_s;
+            o.after_s = r.speech_after_words_s;
+          }
           if (r.accepted) {
             accepted.push_back(r.command_text);
             o.decode_ms = std::max(o.decode_ms, r.decode_ms);
@@ -377,10 +394,11 @@ Results measure(const Measure& m) {
   });
   if (const char* path = env("SEMCAGE_VOICE_REPORT")) {
     std::ofstream f(path);
-    f << "condition\tin_grammar\ttext\texpected\tgot\tok\treason\tdecode_ms\tsnr_db\tpenalty\n";
+    f << "condition\tin_grammar\ttext\texpected\tgot\tok\treason\tdecode_ms\tsnr_db\tpenalty\toutside_s\tafter_s\n";
     for (const auto& o : res.outcomes)
       f << o.condition << "\t" << o.in_grammar << "\t" << o.text << "\t" << o.expected << "\t" << o.got << "\t" << o.ok
-        << "\t" << o.reason << "\t" << o.decode_ms << "\t" << o.snr_db << "\t" << o.penalty << "\n";
+        << "\t" << o.reason << "\t" << o.decode_ms << "\t" << o.snr_db << "\t" << o.penalty << "\t" << o.outside_s
+        << "\t" << o.after_s << "\n";
   }
   return res;
 }
@@ -408,7 +426,7 @@ void report_target(const char* what, double value, double target, bool higher_is
 }
 
 bool tuning() {
-  for (const char* v : {"SEMCAGE_VOICE_SET", "SEMCAGE_VOICE_PENALTY", "SEMCAGE_VOICE_ESCAPE", "SEMCAGE_VOICE_ENDPOINT",
+  for (const char* v : {"SEMCAGE_VOICE_SET", "SEMCAGE_VOICE_AROUND", "SEMCAGE_VOICE_PENALTY", "SEMCAGE_VOICE_ESCAPE", "SEMCAGE_VOICE_ENDPOINT",
                         "SEMCAGE_VOICE_CLEAN_SNR", "SEMCAGE_VOICE_QUIET", "SEMCAGE_VOICE_ARGS", "SEMCAGE_VOICE_FLOOR",
                         "SEMCAGE_VOICE_DENOISE", "SEMCAGE_VOICE_VAD", "SEMCAGE_VOICE_NO_FILLER", "SEMCAGE_VOICE_WHOLE"})
     if (env(v)) return true;
@@ -670,8 +688,8 @@ TEST(VoiceAccuracy, EnrolmentAdaptsTheModelToTheVoiceAndTheRoom) {
 // People, not espeak-ng: the recordings Debian ships in pocketsphinx-testdata (five LibriVox
 // sentences read from "Sense and Sensibility", five card names, two digit strings, "go forward
 // ten meters" and one more), none of them a command, in one stream with 1.2 s pauses, clean and
-// under +6 dB white noise. Each must be rejected. Without the limit on speech outside a
-// command's words, two of the long sentences were commands ("... how much there might be
+// under +6 dB white noise. Each must be rejected. Without the limits on speech outside and after
+// a command's words, two of the long sentences were commands ("... how much there might be
 // prudently in his power to do for them" was "undo"): the fillers around a short command had
 // absorbed seconds of speech.
 TEST(VoiceAccuracy, RecordedHumanSpeechThatIsNoCommandIsRejected) {
@@ -697,7 +715,7 @@ TEST(VoiceAccuracy, RecordedHumanSpeechThatIsNoCommandIsRejected) {
     }
   }
   RecognizerOptions without;
-  without.max_speech_outside_command_s = std::numeric_limits<double>::quiet_NaN();
+  without.max_speech_outside_command_s = without.max_speech_after_command_s = kNoLimit;
   std::unique_ptr<Recognizer> with_limit, no_limit;
   try {
     with_limit = std::make_unique<Recognizer>(RecognizerOptions{});
@@ -729,12 +747,12 @@ TEST(VoiceAccuracy, RecordedHumanSpeechThatIsNoCommandIsRejected) {
     return s;
   };
   std::printf("[ recorded human speech ] %zu recordings that are no command: accepted clean %zu%s, +6 dB %zu%s; "
-              "without the limit on speech outside the words: clean %zu%s, +6 dB %zu%s\n",
+              "without the limits on speech around the words: clean %zu%s, +6 dB %zu%s\n",
               clips.size(), clean_with.size(), list(clean_with).c_str(), noisy_with.size(), list(noisy_with).c_str(),
               clean_without.size(), list(clean_without).c_str(), noisy_without.size(), list(noisy_without).c_str());
   EXPECT_TRUE(clean_with.empty()) << list(clean_with);
   EXPECT_TRUE(noisy_with.empty()) << list(noisy_with);
-  // The limit is what rejects them: without it the same clean stream gives commands.
+  // The limits are what reject them: without them the same clean stream gives commands.
   EXPECT_GE(clean_without.size(), 1u);
 }
 

@@ -193,6 +193,37 @@ TEST(VoiceRecognizer, ACommandsFirstWordFollowedByOtherSpeechIsRejected) {
   EXPECT_EQ(without[0].command_text, "level 1");
 }
 
+// A command followed by more speech is not that command: "stop it now" is no "stop". The
+// silence filler after a command's last word can stretch over any length of speech, so the
+// recogniser measures the speech the VAD heard after the words and rejects more than 0.3 s of it.
+TEST(VoiceRecognizer, ACommandFollowedByMoreSpeechIsRejected) {
+  SEMCAGE_REQUIRE_SPEECH_TOOLS();
+  SEMCAGE_REQUIRE_MODEL();
+  test::TempDir dir;
+  for (const auto& [text, command] : {std::pair{"stop it now", "stop"}, {"select that one", "select"}}) {
+    const Pcm pcm = read_wav_16k(spoken_wav(dir, text));
+    auto decode = [&](double limit) {
+      RecognizerOptions o;
+      o.max_speech_after_command_s = limit;
+      return test::recognise(o, pcm);
+    };
+    const auto with = decode(RecognizerOptions{}.max_speech_after_command_s);
+    ASSERT_EQ(with.size(), 1u) << text;
+    EXPECT_FALSE(with[0].accepted) << text << ": " << with[0].command_text;
+    EXPECT_NE(with[0].reason.find("of speech after"), std::string::npos) << text << ": " << with[0].reason;
+    EXPECT_GT(with[0].speech_after_words_s, 0.3) << text;
+    const auto without = decode(std::numeric_limits<double>::quiet_NaN());
+    ASSERT_EQ(without.size(), 1u) << text;
+    EXPECT_TRUE(without[0].accepted) << text << ": " << without[0].reason;
+    EXPECT_EQ(without[0].command_text, command) << text;
+  }
+  // The command alone, from the same voice, has (nearly) no speech after its words.
+  const auto alone = test::recognise({}, read_wav_16k(spoken_wav(dir, "stop")));
+  ASSERT_EQ(alone.size(), 1u);
+  EXPECT_TRUE(alone[0].accepted) << alone[0].reason;
+  EXPECT_LT(alone[0].speech_after_words_s, 0.15);
+}
+
 // The grammar-aware endpoint: in quiet, once the best path is a command nothing extends, a short
 // pause ends the utterance. "hide cage" twice in one clean stream (the first tells the
 // recogniser the stream is quiet); the second is timed from its last sound to its result.

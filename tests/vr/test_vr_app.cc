@@ -568,7 +568,7 @@ std::string spoken_wav(const TempDir& dir, const std::string& text) {
   if (shell("command -v espeak-ng && command -v sox").status != 0) return "";
   const std::string path = dir.file("spoken.wav");
   const ProcessRun r = shell("espeak-ng -v en-us -s 160 --stdout " + sh_quote(text) +
-                             " | sox -q -t wav - -r 16000 -c 1 -b 16 -e signed-integer " + sh_quote(path) + " pad 0.5 0.5");
+                             " | sox -q -R -t wav - -r 16000 -c 1 -b 16 -e signed-integer " + sh_quote(path) + " pad 0.5 0.5");
   return r.status == 0 ? path : "";
 }
 

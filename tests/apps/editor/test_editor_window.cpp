@@ -306,7 +306,7 @@ TEST(EditorHands, EveryGestureIsAcknowledgedByTheChime) {
 // repository. "level two" has no sibilant, which espeak renders too faintly (docs/voice.md).
 std::string spoken(const std::string& dir, const std::string& text) {
   const std::string raw = dir + "/raw.wav", wav = dir + "/" + std::to_string(std::hash<std::string>{}(text)) + ".wav";
-  if (sh("espeak-ng -w " + raw + " '" + text + "' && sox " + raw + " -r 16000 -c 1 " + wav + " pad 0.5 1.5") != 0) return "";
+  if (sh("espeak-ng -w " + raw + " '" + text + "' && sox -R " + raw + " -r 16000 -c 1 " + wav + " pad 0.5 1.5") != 0) return "";
   return wav;
 }
 
