@@ -525,8 +525,9 @@ Recognition Recognizer::finish(std::int64_t start, std::int64_t end, bool measur
   Recognition r;
   r.start_sample = start;
   r.end_sample = end;
-  // The VAD's speech, from its onset to the end of its last loud frame, and the quiet decoded
-  // after it (the hangover), in 10 ms frames; a clip given whole has neither.
+  // The VAD's utterance, from its preroll (a quarter second before the onset) to the end of its
+  // last loud frame, and the quiet decoded after it (the hangover), in 10 ms frames; a clip
+  // given whole has neither.
   SpeechSpan speech;
   if (measured) speech = {double(end - start) / 160.0, double(decoded_to_ - end) / 160.0};
   read_hypothesis(r, speech);
@@ -539,11 +540,7 @@ Recognition Recognizer::finish(std::int64_t start, std::int64_t end, bool measur
     r = Recognition{};
     r.start_sample = start;
     r.end_sample = end;
-    // The VAD's speech, from its onset to the end of its last loud frame, and the quiet decoded
-  // after it (the hangover), in 10 ms frames; a clip given whole has neither.
-  SpeechSpan speech;
-  if (measured) speech = {double(end - start) / 160.0, double(decoded_to_ - end) / 160.0};
-  read_hypothesis(r, speech);
+    read_hypothesis(r, speech);
     r.second_pass = true;
   }
   impl_->cmn_cold = false;
