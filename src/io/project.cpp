@@ -81,12 +81,16 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
     if (storage == WeightStorage::Sparse) note_sparse(r, r.diagonal);
     return out;
   };
+  // Green's face weights: floats when floats are asked for; sparse storage keeps them dense (psi
+  // is not local).
+  const auto store_faces = [&](WeightMatrix psi) {
+    const bool to_float = storage == WeightStorage::Float && !psi.empty() && psi.storage() != WeightStorage::Float;
+    return to_float ? convert_weights(psi, WeightStorage::Float) : psi;
+  };
   if (!paths.weights.empty()) {
     p.weights = load_weights(paths.weights, p.mesh, p.cage);
     if (options.storage) p.weights.W = store(std::move(p.weights.W));
-    if (storage == WeightStorage::Float && !p.weights.face_weights.empty() &&
-        p.weights.face_weights.storage() != WeightStorage::Float)
-      p.weights.face_weights = WeightMatrix(Eigen::MatrixXf(p.weights.face_weights.as_double().cast<float>()));
+    p.weights.face_weights = store_faces(std::move(p.weights.face_weights));
   } else if (options.coordinates != CoordinateType::MeanValue && !p.cage_report.ok()) {
     // Mean value coordinates tolerate a defective cage (badly, and the notes say so); Green and
     // harmonic coordinates are defined by the cage as a closed surface and mean nothing without one.
@@ -123,8 +127,7 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
     GreenCoordinates g = green_coordinates(p.mesh.V, p.cage, options.threads);
     p.weights.coordinate_name = "Green Coordinates";
     p.weights.W = store(std::move(g.phi));
-    if (storage == WeightStorage::Float) p.weights.face_weights = WeightMatrix(Eigen::MatrixXf(g.psi.cast<float>()));
-    else p.weights.face_weights = std::move(g.psi);  // sparse storage keeps them dense: psi is not local
+    p.weights.face_weights = store_faces(std::move(g.psi));
     p.weights_computed = true;
   } else {
     MvcOptions mvc;
