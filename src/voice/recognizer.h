@@ -89,11 +89,12 @@ struct RecognizerOptions {
   /// A breath/noise filler may come before and after a command (never inside the garbage loop).
   bool edge_noise_filler = true;
   /// An accepted command is rejected when more of the VAD's utterance than this (seconds, its
-  /// preroll included) lies outside its words. The silence and noise fillers around a command have no length limit of
-  /// their own, and on long human sentences (pocketsphinx-testdata's LibriVox readings) one of
-  /// them absorbed seconds of speech around a short command that fitted one word: "... to do for
-  /// them" was "undo". Pauses between a command's words and a breath before or after it stay
-  /// well under this. NaN: no limit.
+  /// preroll included) lies outside its words. The silence and noise fillers around a command
+  /// have no length limit of their own, and on long human sentences (pocketsphinx-testdata's
+  /// LibriVox readings) one of them absorbed seconds of speech around a short command that
+  /// fitted the last words: "... to do for them" was "undo". Pauses between a command's words
+  /// and a breath before or after it stay well under this (development set: at most 0.34 s).
+  /// NaN: no limit.
   double max_speech_outside_command_s = 1.2;
   /// ... and when more than this (seconds) of the VAD's speech follows its last word: "stop it
   /// now" is no "stop". The development set's commands had at most 0.13 s after their words.
