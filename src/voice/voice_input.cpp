@@ -33,6 +33,8 @@ std::string describe(const Recognition& r) {
   if (r.accepted) return r.phrase;
   if (r.phrase.empty()) return "(nothing recognised)";
   if (r.phrase.rfind("ph_", 0) == 0 || r.phrase.find(" ph_") != std::string::npos) return "(not a command)";
+  // A whole command, rejected for the speech around its words ("stop it now").
+  if (!std::isnan(r.speech_outside_words_s)) return "(not a command: '" + r.phrase + "' with more speech around it)";
   return "(incomplete: " + r.phrase + ")";
 }
 

@@ -65,6 +65,30 @@ TEST(VoiceInput, AWavOfHideCageYieldsTheCommandAtRealTimePace) {
   EXPECT_TRUE(voice.ok());
 }
 
+// What the editor's panel and semcage-vr show for a command said with more after it: not the
+// command, and not "incomplete" either.
+TEST(VoiceInput, ACommandWithMoreSpeechAfterItIsShownAsNotACommand) {
+  SEMCAGE_REQUIRE_SPEECH_TOOLS();
+  SEMCAGE_REQUIRE_MODEL();
+  test::TempDir dir;
+  VoiceInputOptions o;
+  o.source = Source::WavFile;
+  o.wav_path = spoken_wav(dir, "stop it now");
+  o.earcon = false;
+  o.realtime = false;
+  VoiceInput voice(o);
+  ASSERT_TRUE(voice.ok()) << voice.error();
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::string> got;
+  while (!voice.finished() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
+    while (auto c = voice.poll()) got.push_back(*c);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  while (auto c = voice.poll()) got.push_back(*c);
+  EXPECT_TRUE(got.empty()) << got.front();
+  EXPECT_EQ(voice.last_phrase(), "(not a command: 'stop' with more speech around it)");
+}
+
 TEST(VoiceInput, AMissingWavIsOneMessageNamingTheFile) {
   VoiceInputOptions o;
   o.source = Source::WavFile;
