@@ -130,10 +130,15 @@ struct Stream {
   std::vector<std::pair<std::int64_t, std::int64_t>> spans;  ///< [start, end) of clip k
 };
 
+enum class NoiseColour { White, Pink };
+
 /// Lays clips end to end with `gap_s` of silence between them (and before the first), then,
-/// when snr_db is finite, adds Gaussian white noise at that SNR relative to the clips' mean
-/// active power, over the whole stream (a constant background, as a fan or a room would be).
-inline Stream make_stream(const std::vector<const Pcm*>& clips, double gap_s, double snr_db, unsigned seed) {
+/// when snr_db is finite, adds Gaussian noise at that SNR relative to the clips' mean active
+/// power, over the whole stream (a constant background, as a fan or a room would be): white, or
+/// pink (power falling 3 dB an octave, most of it under 1 kHz, as a room's rumble and a fan's
+/// hum are; white noise through Paul Kellet's economy filter, rescaled to the same power).
+inline Stream make_stream(const std::vector<const Pcm*>& clips, double gap_s, double snr_db, unsigned seed,
+                          NoiseColour colour = NoiseColour::White) {
   Stream s;
   const auto gap = static_cast<std::size_t>(gap_s * kSampleRate);
   double power = 0.0;
@@ -149,9 +154,23 @@ inline Stream make_stream(const std::vector<const Pcm*>& clips, double gap_s, do
     power /= double(clips.size());
     const double sigma = std::sqrt(power / std::pow(10.0, snr_db / 10.0));
     std::mt19937 rng(seed);
-    std::normal_distribution<double> noise(0.0, sigma);
-    for (auto& x : s.pcm.samples)
-      x = static_cast<std::int16_t>(std::clamp(std::lround(x + noise(rng)), -32768L, 32767L));
+    std::normal_distribution<double> unit(0.0, 1.0);
+    std::vector<double> n(s.pcm.samples.size());
+    for (auto& v : n) v = unit(rng);
+    if (colour == NoiseColour::Pink) {
+      double b0 = 0, b1 = 0, b2 = 0, power = 0;
+      for (auto& v : n) {
+        b0 = 0.99765 * b0 + v * 0.0990460;
+        b1 = 0.96300 * b1 + v * 0.2965164;
+        b2 = 0.57000 * b2 + v * 1.0526913;
+        v = b0 + b1 + b2 + v * 0.1848;
+        power += v * v;
+      }
+      const double scale = n.empty() ? 1.0 : 1.0 / std::sqrt(power / double(n.size()));
+      for (auto& v : n) v *= scale;
+    }
+    for (std::size_t i = 0; i < n.size(); ++i)
+      s.pcm.samples[i] = static_cast<std::int16_t>(std::clamp(std::lround(s.pcm.samples[i] + sigma * n[i]), -32768L, 32767L));
   }
   return s;
 }

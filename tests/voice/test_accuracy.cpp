@@ -157,6 +157,13 @@ const char* env(const char* name) {
   return v && *v ? v : nullptr;
 }
 
+/// The noise of the noisy streams: white, or SEMCAGE_VOICE_NOISE=pink (a measurement for the
+/// docs; the targets are for white noise).
+test::NoiseColour noise_colour() {
+  return env("SEMCAGE_VOICE_NOISE") && std::string(env("SEMCAGE_VOICE_NOISE")) == "pink" ? test::NoiseColour::Pink
+                                                                                          : test::NoiseColour::White;
+}
+
 /// The set the run measures: SEMCAGE_VOICE_SET=dev chooses the development set.
 Set chosen_set() { return env("SEMCAGE_VOICE_SET") && std::string(env("SEMCAGE_VOICE_SET")) == "dev" ? dev_set() : test_set(); }
 
@@ -321,7 +328,7 @@ Results measure(const Measure& m) {
       Recognizer* rec = adapted ? adapted.get() : plain.get();
       std::vector<const Pcm*> seq;
       for (const auto& c : clips[job.voice]) seq.push_back(&c);
-      const auto stream = test::make_stream(seq, 1.2, job.snr, 1234u + static_cast<unsigned>(job.voice));
+      const auto stream = test::make_stream(seq, 1.2, job.snr, 1234u + static_cast<unsigned>(job.voice), noise_colour());
       const std::string cond = set.voices[job.voice].label() + (job.snr < 10.0 ? " noise+6dB" : " clean");
       if (const char* d = env("SEMCAGE_VOICE_DUMP")) {  // the streams, for replay with semcage-voice --wav
         std::string f = cond;
@@ -426,7 +433,7 @@ void report_target(const char* what, double value, double target, bool higher_is
 }
 
 bool tuning() {
-  for (const char* v : {"SEMCAGE_VOICE_SET", "SEMCAGE_VOICE_AROUND", "SEMCAGE_VOICE_PENALTY", "SEMCAGE_VOICE_ESCAPE", "SEMCAGE_VOICE_ENDPOINT",
+  for (const char* v : {"SEMCAGE_VOICE_SET", "SEMCAGE_VOICE_NOISE", "SEMCAGE_VOICE_AROUND", "SEMCAGE_VOICE_PENALTY", "SEMCAGE_VOICE_ESCAPE", "SEMCAGE_VOICE_ENDPOINT",
                         "SEMCAGE_VOICE_CLEAN_SNR", "SEMCAGE_VOICE_QUIET", "SEMCAGE_VOICE_ARGS", "SEMCAGE_VOICE_FLOOR",
                         "SEMCAGE_VOICE_DENOISE", "SEMCAGE_VOICE_VAD", "SEMCAGE_VOICE_NO_FILLER", "SEMCAGE_VOICE_WHOLE"})
     if (env(v)) return true;
