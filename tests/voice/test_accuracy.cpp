@@ -698,7 +698,8 @@ TEST(VoiceAccuracy, EnrolmentAdaptsTheModelToTheVoiceAndTheRoom) {
 // under +6 dB white noise. Each must be rejected. Without the limits on speech outside and after
 // a command's words, two of the long sentences were commands ("... how much there might be
 // prudently in his power to do for them" was "undo"): the fillers around a short command had
-// absorbed seconds of speech.
+// absorbed seconds of speech. The VAD finds each recording, and no utterance runs from one into
+// the next.
 TEST(VoiceAccuracy, RecordedHumanSpeechThatIsNoCommandIsRejected) {
   const char* env_dir = env("SEMCAGE_POCKETSPHINX_TESTDATA");
   const std::filesystem::path data =
@@ -739,10 +740,20 @@ TEST(VoiceAccuracy, RecordedHumanSpeechThatIsNoCommandIsRejected) {
     rec.set_grammar(grammar);
     rec.reset_stream();
     std::vector<std::string> got;
+    std::vector<int> heard(stream.spans.size(), 0);  // utterances overlapping each recording
     rec.on_result = [&](const Recognition& r) {
       if (r.accepted) got.push_back(r.command_text);
+      int overlapped = 0;
+      for (std::size_t k = 0; k < stream.spans.size(); ++k)
+        if (r.end_sample > stream.spans[k].first && r.start_sample < stream.spans[k].second) {
+          ++heard[k];
+          ++overlapped;
+        }
+      // The VAD ends an utterance within the 1.2 s between two recordings.
+      EXPECT_LE(overlapped, 1) << "an utterance at " << r.start_sample / 16000.0 << " s spans two recordings";
     };
     feed_all(rec, stream.pcm);
+    for (std::size_t k = 0; k < heard.size(); ++k) EXPECT_GE(heard[k], 1) << files[k] << ": no utterance found";
     return got;
   };
   const double clean = std::numeric_limits<double>::infinity();
