@@ -78,13 +78,7 @@ TEST(VoiceInput, ACommandWithMoreSpeechAfterItIsShownAsNotACommand) {
   o.realtime = false;
   VoiceInput voice(o);
   ASSERT_TRUE(voice.ok()) << voice.error();
-  const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::string> got;
-  while (!voice.finished() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
-    while (auto c = voice.poll()) got.push_back(*c);
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  while (auto c = voice.poll()) got.push_back(*c);
+  const std::vector<std::string> got = drain(voice);
   EXPECT_TRUE(got.empty()) << got.front();
   EXPECT_EQ(voice.last_phrase(), "(not a command: 'stop' with more speech around it)");
 }
