@@ -23,6 +23,15 @@ namespace {
 using Source = VoiceInputOptions::Source;
 using test::spoken_wav;
 
+/// A VoiceInput that reads `path` without sounding the earcon.
+VoiceInputOptions wav_options(const std::string& path) {
+  VoiceInputOptions o;
+  o.source = Source::WavFile;
+  o.wav_path = path;
+  o.earcon = false;
+  return o;
+}
+
 /// Polls until the source is used up (and a little after), collecting commands.
 std::vector<std::string> drain(VoiceInput& voice, double timeout_s = 20.0) {
   std::vector<std::string> got;
@@ -40,10 +49,7 @@ TEST(VoiceInput, AWavOfHideCageYieldsTheCommandAtRealTimePace) {
   SEMCAGE_REQUIRE_SPEECH_TOOLS();
   SEMCAGE_REQUIRE_MODEL();
   test::TempDir dir;
-  VoiceInputOptions o;
-  o.source = Source::WavFile;
-  o.wav_path = spoken_wav(dir, "hide cage");
-  o.earcon = false;
+  VoiceInputOptions o = wav_options(spoken_wav(dir, "hide cage"));
   const auto t0 = std::chrono::steady_clock::now();
   VoiceInput voice(o);
   ASSERT_TRUE(voice.ok()) << voice.error();
@@ -71,10 +77,7 @@ TEST(VoiceInput, ACommandWithMoreSpeechAfterItIsShownAsNotACommand) {
   SEMCAGE_REQUIRE_SPEECH_TOOLS();
   SEMCAGE_REQUIRE_MODEL();
   test::TempDir dir;
-  VoiceInputOptions o;
-  o.source = Source::WavFile;
-  o.wav_path = spoken_wav(dir, "stop it now");
-  o.earcon = false;
+  VoiceInputOptions o = wav_options(spoken_wav(dir, "stop it now"));
   o.realtime = false;
   VoiceInput voice(o);
   ASSERT_TRUE(voice.ok()) << voice.error();
@@ -139,12 +142,9 @@ TEST(VoiceInput, PushToTalkHearsOnlyWhileTheKeyIsHeld) {
   SEMCAGE_REQUIRE_SPEECH_TOOLS();
   SEMCAGE_REQUIRE_MODEL();
   test::TempDir dir;
-  VoiceInputOptions o;
-  o.source = Source::WavFile;
-  o.wav_path = spoken_wav(dir, "show cage");
+  VoiceInputOptions o = wav_options(spoken_wav(dir, "show cage"));
   o.realtime = false;
   o.push_to_talk = true;
-  o.earcon = false;
   {
     VoiceInput idle(o);  // the key is never pressed: nothing is heard
     ASSERT_TRUE(idle.ok()) << idle.error();
@@ -163,10 +163,8 @@ TEST(VoiceInput, TheModelsPartNamesBecomeCommands) {
   SEMCAGE_REQUIRE_SPEECH_TOOLS();
   SEMCAGE_REQUIRE_MODEL();
   test::TempDir dir;
-  VoiceInputOptions o;
-  o.source = Source::WavFile;
-  o.wav_path = spoken_wav(dir, "select part wrist");
-  o.earcon = false;  // real-time pace: the grammar is in place within the leading silence
+  // Real-time pace: the grammar is in place within the leading silence.
+  VoiceInputOptions o = wav_options(spoken_wav(dir, "select part wrist"));
   VoiceInput voice(o);
   ASSERT_TRUE(voice.ok()) << voice.error();
   PartHierarchy parts;
