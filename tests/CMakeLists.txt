@@ -34,7 +34,7 @@ if(SEMCAGE_BUILD_GL)
   file(GLOB SEMCAGE_GL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render_gl/*.cpp
        ${CMAKE_CURRENT_SOURCE_DIR}/apps/editor/*.cpp)
   add_executable(semcage_gl_tests ${SEMCAGE_GL_TEST_SOURCES})
-  target_link_libraries(semcage_gl_tests PRIVATE semcage_render_gl semcage_io semcage_view semcage_core)
+  target_link_libraries(semcage_gl_tests PRIVATE semcage_editor_state semcage_render_gl semcage_io semcage_view semcage_core)
   target_compile_definitions(semcage_gl_tests PRIVATE SEMCAGE_EDITOR="$<TARGET_FILE:semcage-editor>")
   if(TARGET semcage_voice)
     target_compile_definitions(semcage_gl_tests PRIVATE SEMCAGE_HAVE_VOICE=1)

@@ -84,7 +84,7 @@ bool Editor::make_new_cage(int vertices) {
     io::ProjectPaths p = loaded() ? project_->paths : options.paths;
     p.cage = cage;
     p.weights.clear();  // weights belong to the old cage
-    return load(p);
+    return load(p, loaded() ? loaded_with_ : options.load);
   } catch (const std::exception& e) {
     say(std::string("error: ") + e.what(), true);
     return false;
@@ -276,14 +276,17 @@ void Editor::say(const std::string& text, bool error) {
   while (log.size() > 200) log.pop_front();
 }
 
-bool Editor::load(const io::ProjectPaths& given) {
+bool Editor::load(const io::ProjectPaths& given) { return load(given, options.load); }
+
+bool Editor::load(const io::ProjectPaths& given, const io::LoadOptions& with) {
   io::ProjectPaths paths{absolute(given.mesh), absolute(given.cage), absolute(given.annotations),
                          absolute(given.weights)};
   try {
-    auto project = std::make_unique<io::Project>(io::load_project(paths, load_options(options)));
+    auto project = std::make_unique<io::Project>(io::load_project(paths, with));
     auto session = io::make_session(*project);
     project_ = std::move(project);
     session_ = std::move(session);
+    loaded_with_ = with;
     load_errors.clear();
     for (const auto& n : project_->notes) say("note: " + n);
     say("loaded " + paths.mesh + " (" + std::to_string(project_->mesh.num_vertices()) + " vertices, " +
@@ -489,12 +492,10 @@ bool Editor::open_session(const std::string& path, const io::ProjectPaths& input
     say(std::string("error: ") + e.what(), true);
     return false;
   }
-  Options adopted = options;
-  adopted.paths = inputs;
-  adopt_session(adopted, file);
-  options.coordinates = adopted.coordinates;
-  options.harmonic_resolution = adopted.harmonic_resolution;
-  if (!load(adopted.paths)) return false;
+  io::ProjectPaths paths = inputs;
+  io::LoadOptions with = options.load;  // the command line's, never a session opened before
+  io::adopt_session(file, paths, with, options.coordinates_given);
+  if (!load(paths, with)) return false;
   try {
     io::restore_session(*session_, *project_, file, path);
   } catch (const std::exception& e) {

@@ -28,13 +28,15 @@ class Editor {
 public:
   explicit Editor(const Options& options);
 
-  /// Loads the inputs (or reports why not: the editor keeps running with no model).
+  /// Loads the inputs with the command line's coordinates and storage (or reports why not: the
+  /// editor keeps running with no model).
   bool load(const io::ProjectPaths& paths);
   /// Reopens a saved session: loads its inputs (or `inputs`, when they name a mesh) with the
   /// coordinates it was edited with (unless --coordinates chose others), then its state.
   bool open_session(const std::string& path, const io::ProjectPaths& inputs = {});
   /// Makes a cage of `vertices` vertices around the mesh (CGAL builds; written into the state
-  /// directory's cages/) and reloads with it: the session starts afresh.
+  /// directory's cages/) and reloads with it, with the coordinates the model has now: the session
+  /// starts afresh.
   bool make_new_cage(int vertices);
   bool loaded() const { return session_ != nullptr; }
   EditSession* session() { return session_.get(); }
@@ -122,6 +124,8 @@ public:
 
 private:
   void say(const std::string& text, bool error = false);
+  bool load(const io::ProjectPaths& paths, const io::LoadOptions& with);
+  io::LoadOptions loaded_with_;  // what the model was loaded with (a reopened session's coordinates)
   std::unique_ptr<io::Project> project_;
   std::unique_ptr<EditSession> session_;
   std::unique_ptr<gestures::HandReplay> hands_;

@@ -25,14 +25,14 @@ int run_headless(const Options& given) {
     std::optional<io::SessionFile> reopened;
     if (!o.session.empty()) {
       reopened = io::read_session(o.session);
-      adopt_session(o, *reopened);
+      io::adopt_session(*reopened, o.paths, o.load, o.coordinates_given);
     }
     if (o.paths.cage.empty() && o.auto_cage > 0) {
       std::vector<std::string> report;
       o.paths.cage = generate_cage(o.paths.mesh, o.auto_cage, state_dir(o) + "/cages", &report);
       for (const auto& line : report) std::cerr << line << "\n";
     }
-    const io::Project project = io::load_project(o.paths, load_options(o));
+    const io::Project project = io::load_project(o.paths, o.load);
     for (const auto& n : project.notes) std::cerr << "note: " << n << "\n";
     const std::unique_ptr<EditSession> session_owner = io::make_session(project);
     EditSession& session = *session_owner;

@@ -6,6 +6,7 @@
 #include "options.h"
 
 int main(int argc, char** argv) {
+  using namespace semcage;
   using namespace semcage::editor;
   Options o;
   CLI::App app{"semcage-editor: see and edit annotated shapes through their cage"};
@@ -35,13 +36,21 @@ int main(int argc, char** argv) {
   app.add_option("--hands", o.hands, "replay a recorded hand stream: its gestures edit the model")->check(CLI::ExistingFile);
   app.add_option("--hands-time", o.hands_time, "headless: replay the hands up to this many seconds")->check(CLI::NonNegativeNumber);
   app.add_option("--hands-speed", o.hands_speed, "hand replay speed")->check(CLI::PositiveNumber);
-  app.add_option("--coordinates", o.coordinates, "coordinates computed when no weights file is given: mvc, green or harmonic")
+  app.add_option_function<std::string>(
+         "--coordinates",
+         [&](const std::string& c) {
+           o.load.coordinates = *io::parse_coordinate_type(c);
+           o.coordinates_given = true;
+         },
+         "coordinates computed when no weights file is given: mvc, green or harmonic")
       ->check(CLI::IsMember({"mvc", "green", "harmonic"}));
-  app.add_option("--grid", o.harmonic_resolution, "harmonic coordinates: grid cells along the cage's longest side")
+  app.add_option("--grid", o.load.harmonic_resolution, "harmonic coordinates: grid cells along the cage's longest side")
       ->check(CLI::Range(4, 1024));
-  app.add_option("--storage", o.storage, "how the weights are held: double, float (half the memory) or sparse")
+  app.add_option_function<std::string>(
+         "--storage", [&](const std::string& s) { o.load.storage = parse_weight_storage(s); },
+         "how the weights are held: double, float (half the memory) or sparse")
       ->check(CLI::IsMember({"double", "float", "sparse"}));
-  app.add_option("--epsilon", o.sparse_epsilon, "--storage sparse: the smallest |w| kept")->check(CLI::NonNegativeNumber);
+  app.add_option("--epsilon", o.load.sparse_epsilon, "--storage sparse: the smallest |w| kept")->check(CLI::NonNegativeNumber);
   app.add_flag("--no-sound", o.no_sound, "no acknowledgement sound when a gesture engages");
   app.add_option("--sound-out", o.sound_out, "write the gestures' acknowledgement sounds to this WAV (at exit; headless: after --hands-time)");
   app.add_flag("--voice", o.voice, "voice commands from the microphone (always listening)");

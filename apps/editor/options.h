@@ -13,10 +13,11 @@ namespace semcage::editor {
 struct Options {
   io::ProjectPaths paths;
   std::string script;       ///< edit script to run after loading
-  std::string coordinates;  ///< computed when no weights file is given: mvc, green or harmonic; empty: a reopened session's, else mvc
-  int harmonic_resolution = 64;  ///< harmonic coordinates' grid
-  std::string storage;      ///< how W is held: double, float or sparse; empty: the file's own, or double
-  double sparse_epsilon = 1e-3;  ///< storage sparse: the smallest |w| kept
+  /// How the command line loads models: coordinates computed when no weights file is given (mvc
+  /// unless --coordinates), the harmonic grid, the storage of W. A reopened session's own
+  /// coordinates replace them for that session unless `coordinates_given`.
+  io::LoadOptions load;
+  bool coordinates_given = false;  ///< --coordinates was given
   std::string screenshot;   ///< headless: render to this PNG and exit
   std::string capture;      ///< window: write the window, panels included, to this PNG and close
   double capture_after = 2.0;  ///< seconds after the window opened
@@ -44,26 +45,6 @@ struct Options {
   int auto_cage = 0;        ///< no cage given: make one with this many vertices (CGAL builds)
   int msaa = -1;            ///< window multisampling: samples, or -1 for 4 on a GPU and 0 in software
 };
-
-/// Loading options: the coordinates ("mvc", "green" or "harmonic") and the storage of W.
-inline io::LoadOptions load_options(const Options& options) {
-  io::LoadOptions o;
-  o.coordinates = io::parse_coordinate_type(options.coordinates).value_or(io::CoordinateType::MeanValue);
-  if (!options.storage.empty()) o.storage = parse_weight_storage(options.storage);
-  o.sparse_epsilon = options.sparse_epsilon;
-  o.harmonic_resolution = options.harmonic_resolution;
-  return o;
-}
-
-/// What a reopened session records and the command line left out: its inputs (when no mesh is
-/// given) and its coordinates (when --coordinates is not given).
-inline void adopt_session(Options& o, const io::SessionFile& f) {
-  if (o.paths.mesh.empty()) o.paths = f.paths;
-  if (o.coordinates.empty() && !f.coordinates.empty()) {
-    o.coordinates = f.coordinates;
-    if (f.coordinates == "harmonic") o.harmonic_resolution = f.harmonic_resolution;
-  }
-}
 
 /// Where the editor keeps what it makes (autosaves, generated cages, the voice enrolment).
 std::string state_dir(const Options& options);

@@ -39,17 +39,22 @@ int main(int argc, char** argv) {
   app.add_option("-a,--annotations", so.paths.annotations, "part annotations (.triant)")->check(CLI::ExistingFile);
   app.add_option("-w,--weights", so.paths.weights, "weights (.scw or .coord); default: mean value coordinates")
       ->check(CLI::ExistingFile);
-  std::string coordinates;
-  app.add_option("--coordinates", coordinates, "coordinates computed when no weights file is given: mvc, green or harmonic")
-      ->check(CLI::IsMember({"mvc", "green", "harmonic"}))
-      ->each([&](const std::string& c) { so.coordinates = *io::parse_coordinate_type(c); });
-  app.add_option("--grid", so.harmonic_resolution, "harmonic coordinates: grid cells along the cage's longest side")
+  bool coordinates_given = false;
+  app.add_option_function<std::string>(
+         "--coordinates",
+         [&](const std::string& c) {
+           so.load.coordinates = *io::parse_coordinate_type(c);
+           coordinates_given = true;
+         },
+         "coordinates computed when no weights file is given: mvc, green or harmonic")
+      ->check(CLI::IsMember({"mvc", "green", "harmonic"}));
+  app.add_option("--grid", so.load.harmonic_resolution, "harmonic coordinates: grid cells along the cage's longest side")
       ->check(CLI::Range(4, 1024));
   app.add_option_function<std::string>(
-         "--storage", [&](const std::string& s) { so.storage = parse_weight_storage(s); },
+         "--storage", [&](const std::string& s) { so.load.storage = parse_weight_storage(s); },
          "how the weights are held: double, float (half the memory) or sparse")
       ->check(CLI::IsMember({"double", "float", "sparse"}));
-  app.add_option("--epsilon", so.sparse_epsilon, "--storage sparse: the smallest |w| kept")->check(CLI::NonNegativeNumber);
+  app.add_option("--epsilon", so.load.sparse_epsilon, "--storage sparse: the smallest |w| kept")->check(CLI::NonNegativeNumber);
   app.add_option("-o,--output", so.output, "write the deformed mesh here at exit (and on a spoken `save`)");
   app.add_option("-s,--script", so.script, "an edit script to run after loading")->check(CLI::ExistingFile);
   app.add_option("--script-out", so.script_out, "write the session's edits as an edit script at exit");
@@ -85,12 +90,7 @@ int main(int argc, char** argv) {
       std::cerr << "error: " << e.what() << "\n";
       return 2;
     }
-    if (so.paths.mesh.empty()) so.paths = so.reopen->paths;
-    if (coordinates.empty()) {
-      const io::LoadOptions adopted = io::session_load_options(*so.reopen, {});
-      so.coordinates = adopted.coordinates;
-      if (so.coordinates == io::CoordinateType::Harmonic) so.harmonic_resolution = adopted.harmonic_resolution;
-    }
+    io::adopt_session(*so.reopen, so.paths, so.load, coordinates_given);
   }
   if (so.paths.mesh.empty() || so.paths.cage.empty()) {
     std::cerr << "error: semcage-vr needs a mesh and a cage (or --session FILE); see --help\n";

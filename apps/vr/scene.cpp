@@ -33,14 +33,7 @@ bool voice_available() {
 #endif
 }
 
-Scene::Scene(const SceneOptions& options) : options_(options), project_(io::load_project(options.paths, [&] {
-  io::LoadOptions o;
-  o.coordinates = options.coordinates;
-  o.harmonic_resolution = options.harmonic_resolution;
-  o.storage = options.storage;
-  o.sparse_epsilon = options.sparse_epsilon;
-  return o;
-}())) {
+Scene::Scene(const SceneOptions& options) : options_(options), project_(io::load_project(options.paths, options.load)) {
   for (const auto& n : project_.notes) std::cerr << "note: " << n << "\n";
   session_ = io::make_session(project_);
   if (options_.reopen) io::restore_session(*session_, project_, *options_.reopen, options_.session);

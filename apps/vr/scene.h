@@ -31,12 +31,9 @@ namespace semcage::vr {
 
 struct SceneOptions {
   io::ProjectPaths paths;
-  io::CoordinateType coordinates = io::CoordinateType::MeanValue;  ///< computed without a weights file
-  int harmonic_resolution = 64;          ///< harmonic coordinates' grid
+  io::LoadOptions load;                  ///< coordinates computed without a weights file, their grid, the storage of W
   std::optional<io::SessionFile> reopen; ///< --session: restored after loading (its inputs and coordinates taken)
   std::string session;                   ///< where `reopen` was read from, for messages
-  std::optional<WeightStorage> storage;  ///< how W is held; unset: the file's own, or double
-  double sparse_epsilon = 1e-3;          ///< storage sparse: the smallest |w| kept
   std::optional<int> level;
   std::string script;          ///< an edit script run after loading
   std::string output;          ///< -o: the deformed mesh, written at exit, and the session beside it (.semcage)

@@ -84,6 +84,11 @@ LoadOptions session_load_options(const SessionFile& f, LoadOptions options) {
   return options;
 }
 
+void adopt_session(const SessionFile& f, ProjectPaths& paths, LoadOptions& options, bool coordinates_given) {
+  if (paths.mesh.empty()) paths = f.paths;
+  if (!coordinates_given) options = session_load_options(f, options);
+}
+
 void write_session(const std::string& path, const SessionFile& f) {
   nlohmann::json j;
   j["semcage_session"] = 1;

@@ -44,6 +44,10 @@ void restore_session(EditSession& session, const Project& project, const Session
 /// The load options that give back what `file` was edited with: its coordinates (and harmonic
 /// grid) where it records them, `options` otherwise.
 LoadOptions session_load_options(const SessionFile& file, LoadOptions options);
+/// What reopening `file` loads, filled in where a front end's command line left it out: the
+/// session's inputs when `paths` names no mesh, its coordinates unless `coordinates_given`.
+/// The one rule the editor and semcage-vr share.
+void adopt_session(const SessionFile& file, ProjectPaths& paths, LoadOptions& options, bool coordinates_given);
 
 void write_session(const std::string& path, const SessionFile& file);  ///< atomically (temp + rename)
 SessionFile read_session(const std::string& path);  ///< throws InputError naming the path and what is wrong

@@ -104,6 +104,43 @@ TEST(SessionFile, HarmonicSessionsRecordTheirGrid) {
   std::filesystem::remove(path);
 }
 
+// What a command line gives wins; what it leaves out comes from the session: the inputs as a
+// whole (not a mix of the two), the coordinates with their grid, and the storage stays the
+// command line's either way.
+TEST(SessionFile, AReopenedSessionFillsInWhatTheCommandLineLeftOut) {
+  SessionFile f;
+  f.paths = {"s.off", "s_cage.off", "s.triant", ""};
+  f.coordinates = "harmonic";
+  f.harmonic_resolution = 40;
+  LoadOptions given;
+  given.storage = WeightStorage::Float;
+
+  ProjectPaths paths;
+  LoadOptions options = given;
+  adopt_session(f, paths, options, false);
+  EXPECT_EQ(paths.mesh, "s.off");
+  EXPECT_EQ(paths.annotations, "s.triant");
+  EXPECT_EQ(options.coordinates, CoordinateType::Harmonic);
+  EXPECT_EQ(options.harmonic_resolution, 40);
+  EXPECT_EQ(options.storage, WeightStorage::Float);
+
+  paths = {"m.obj", "c.obj", "", ""};
+  options = given;
+  options.coordinates = CoordinateType::Green;
+  adopt_session(f, paths, options, true);
+  EXPECT_EQ(paths.mesh, "m.obj");
+  EXPECT_EQ(paths.annotations, "");  // the given inputs are not mixed with the session's
+  EXPECT_EQ(options.coordinates, CoordinateType::Green);
+  EXPECT_EQ(options.harmonic_resolution, given.harmonic_resolution);
+
+  // A session that records no coordinates (a weights file, or an old session) leaves them.
+  SessionFile unrecorded = f;
+  unrecorded.coordinates.clear();
+  options = given;
+  adopt_session(unrecorded, paths, options, false);
+  EXPECT_EQ(options.coordinates, given.coordinates);
+}
+
 TEST(SessionFile, BadFilesAreNamed) {
   const std::string path = (std::filesystem::temp_directory_path() / "semcage-bad.semcage").string();
   std::ofstream(path) << "{\"semcage_session\": 1, \"mesh\": 3}";
