@@ -1,5 +1,6 @@
 #include "scene.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -10,6 +11,7 @@
 #include "io/mesh_io.h"
 #include "io/project.h"
 #include "render_gl/session_renderer.h"
+#include "render_gl/text_panel.h"
 #include "xr_convert.h"
 
 #ifdef SEMCAGE_VR_VOICE
@@ -35,6 +37,9 @@ bool voice_available() {
 
 Scene::Scene(const SceneOptions& options) : options_(options), project_(io::load_project(options.paths, options.load)) {
   for (const auto& n : project_.notes) std::cerr << "note: " << n << "\n";
+  const Eigen::Vector3d lo = project_.mesh.V.colwise().minCoeff(), hi = project_.mesh.V.colwise().maxCoeff();
+  model_centre_ = 0.5 * (lo + hi);
+  model_top_ = project_.cage.V.col(1).maxCoeff() - model_centre_.y();
   session_ = io::make_session(project_);
   if (options_.reopen) io::restore_session(*session_, project_, *options_.reopen, options_.session);
   if (options_.level) session_->apply(parse_command("level " + std::to_string(*options_.level)), "--level");
@@ -97,12 +102,25 @@ bool Scene::start_voice() {
 
 void Scene::start_rendering() {
   renderer_ = std::make_unique<render::SessionRenderer>(*session_);
+  panel_ = std::make_unique<render::TextPanel>(48, 2);
+  panel_changed_ = true;
 }
 
-void Scene::stop_rendering() { renderer_.reset(); }
+void Scene::stop_rendering() {
+  renderer_.reset();
+  panel_.reset();
+}
+
+void Scene::show_answer(const std::string& text, bool error) {
+  answer_ = {text, error ? Rgb{255, 90, 80} : Rgb{235, 235, 235}};
+  panel_changed_ = true;
+}
 
 void Scene::report(double t, const gestures::HandDriver::Step& step) {
-  for (const auto& r : step.results) std::cerr << t << " s  " << (r.error ? "error: " : "gesture: ") << r.message << "\n";
+  for (const auto& r : step.results) {
+    std::cerr << t << " s  " << (r.error ? "error: " : "gesture: ") << r.message << "\n";
+    if (r.error) show_answer(r.message, true);  // the rest the chime and the hands' flash say
+  }
 }
 
 void Scene::track(const gestures::TrackingFrame& frame) {
@@ -150,8 +168,10 @@ void Scene::run_command(const std::string& text, const std::string& source) {
     }
     const CommandResult r = io::run_command(*session_, project_, c, source);
     std::cerr << source << ": " << text << (r.message.empty() ? "" : ": " + r.message) << "\n";
+    show_answer(r.message.empty() ? text + ": done" : r.message, false);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
+    show_answer(e.what(), true);
   }
 }
 
@@ -162,7 +182,10 @@ void Scene::poll_voice() {
   // What was heard but not taken ("(not a command)"), so the user knows the voice is listening.
   std::string phrase = voice_->last_phrase();
   if (phrase != last_phrase_) {
-    if (!phrase.empty() && phrase.front() == '(') std::cerr << "voice: heard " << phrase << "\n";
+    const bool taken = phrase.empty() || phrase.front() != '(';
+    if (!taken) std::cerr << "voice: heard " << phrase << "\n";
+    heard_ = {phrase.empty() ? "" : "heard: " + phrase, taken ? Rgb{120, 220, 255} : Rgb{160, 160, 160}};
+    panel_changed_ = true;
     last_phrase_ = std::move(phrase);
   }
 #endif
@@ -171,6 +194,8 @@ void Scene::poll_voice() {
 void Scene::prepare_draw() {
   if (!renderer_) return;
   renderer_->sync(*session_);
+  renderer_->options.show_cage = session_->view().cage_visible;  // "hide cage", "show control points"
+  renderer_->options.show_control_points = session_->view().control_points_visible;
   // The renderer draws control points and capsules as ray-cast impostors in view space, so
   // their radii are in view-space units: here metres, since the view is the eye's (rigid) times
   // the model's placement (which scales model units to metres).
@@ -182,13 +207,34 @@ void Scene::prepare_draw() {
     capsules = capsule_hands(*last_frame_, driver_.recognizer(), driver_.placement(), last_frame_->t < flash_until_);
   for (view::Capsule& c : capsules) c.radius = static_cast<float>(c.radius * s);
   renderer_->set_capsules(capsules);
+  if (panel_ && panel_changed_) {
+    std::vector<render::TextLine> lines;
+    for (const render::TextLine* l : {&heard_, &answer_})
+      if (!l->text.empty()) lines.push_back(*l);
+    panel_->set_lines(lines);
+    panel_changed_ = false;
+  }
 }
 
 void Scene::draw(const render::FrameTarget& target, const Eigen::Matrix4d& eye_view,
                  const Eigen::Matrix4d& projection) const {
   if (!renderer_) return;
-  const Eigen::Matrix4d view = eye_view * placement_matrix(driver_.placement());
+  const gestures::ModelPlacement& p = driver_.placement();
+  const Eigen::Matrix4d view = eye_view * placement_matrix(p);
   renderer_->draw(target, render::to_float(view), render::to_float(projection));
+  if (panel_ && !panel_->empty()) {
+    // Over the cage at rest, facing the user as the model's front does, its top tipped back 20
+    // degrees towards eyes that look down at it; 0.32 m across, about 1.5 degrees a line.
+    const Eigen::Vector3d y = Eigen::Vector3d::UnitY(), right = p.rotation * Eigen::Vector3d::UnitX(),
+                          front = p.rotation * Eigen::Vector3d::UnitZ();
+    const double tilt = 20.0 * M_PI / 180.0;
+    const double width = 0.32, height = width * panel_->pixel_height() / panel_->pixel_width();
+    const Eigen::Vector3d centre = p.to_world(model_centre_) + (p.scale * model_top_ + 0.03 + 0.5 * height) * y;
+    const Eigen::Vector3d up = std::cos(tilt) * y - std::sin(tilt) * front;
+    const Eigen::Matrix4f model =
+        panel_->placement(centre.cast<float>(), right.cast<float>(), up.normalized().cast<float>(), static_cast<float>(width));
+    panel_->draw(target, model, render::to_float(eye_view), render::to_float(projection));
+  }
 }
 
 bool Scene::finish() {

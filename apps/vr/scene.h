@@ -15,6 +15,7 @@
 #include "io/project.h"
 #include "io/session_file.h"
 #include "render_gl/renderer.h"
+#include "render_gl/text_panel.h"
 
 namespace semcage::render {
 class SessionRenderer;
@@ -105,6 +106,14 @@ private:
   std::unique_ptr<voice::GestureAcknowledgement> chime_;
   std::optional<double> first_time_;  ///< the first tracked frame's time: the chime track's 0
   std::string last_phrase_;
+  // The panel above the model: what the voice heard last, and the last command's or gesture's
+  // answer (red for an error), so that the user sees them in the headset.
+  std::unique_ptr<render::TextPanel> panel_;
+  render::TextLine heard_, answer_;
+  bool panel_changed_ = true;
+  void show_answer(const std::string& text, bool error);
+  Eigen::Vector3d model_centre_ = Eigen::Vector3d::Zero();  ///< the mesh's bounding box's centre
+  double model_top_ = 0.0;  ///< how far the rest cage reaches above it (model units)
   std::unique_ptr<std::ofstream> record_file_;
   std::unique_ptr<gestures::HandStreamWriter> recorder_;
 };

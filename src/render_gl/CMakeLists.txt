@@ -13,10 +13,14 @@ target_include_directories(semcage_glad SYSTEM PUBLIC ${GLAD_OUT}/include)
 target_link_libraries(semcage_glad PUBLIC ${CMAKE_DL_LIBS})
 set_target_properties(semcage_glad PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# Dear ImGui for the text panel's glyphs (its font atlas only: the VR front end's in-scene text).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 add_library(semcage_render_gl
   renderer.cpp
   headless.cpp
   session_renderer.cpp
+  text_panel.cpp
 )
 target_include_directories(semcage_render_gl PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(semcage_render_gl PUBLIC semcage_image semcage_view semcage_core semcage_glad)
+target_link_libraries(semcage_render_gl PUBLIC semcage_image semcage_view semcage_core semcage_glad PRIVATE PkgConfig::IMGUI)

@@ -674,6 +674,104 @@ TEST(VrApp, LookingAtAPartAndSayingSelectSelectsIt) {
   gaze_select_drag(sample("critter.off"), sample("critter_cage.off"), sample("critter.triant"), "Snout", "select");
 }
 
+/// A binary PPM (P6, 8 bits) as the runtime's snapshots write them; empty on failure.
+struct Rgb8Image {
+  int width = 0, height = 0;
+  std::vector<unsigned char> rgb;
+  const unsigned char* at(int x, int y) const { return rgb.data() + 3 * (static_cast<std::size_t>(y) * width + x); }
+};
+Rgb8Image read_ppm(const std::string& path) {
+  Rgb8Image img;
+  std::ifstream in(path, std::ios::binary);
+  std::string magic;
+  int max = 0;
+  in >> magic >> img.width >> img.height >> max;
+  in.get();
+  if (magic != "P6" || max != 255 || img.width <= 0 || img.height <= 0) return {};
+  img.rgb.resize(static_cast<std::size_t>(img.width) * img.height * 3);
+  in.read(reinterpret_cast<char*>(img.rgb.data()), static_cast<std::streamsize>(img.rgb.size()));
+  return in ? img : Rgb8Image{};
+}
+
+/// Where two images of one size differ: the bounding box and the count of differing pixels.
+struct Difference {
+  int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+  long count = 0;
+};
+Difference difference(const Rgb8Image& a, const Rgb8Image& b) {
+  Difference d;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x)
+      if (!std::equal(a.at(x, y), a.at(x, y) + 3, b.at(x, y))) {
+        d.x0 = std::min(d.x0, x), d.y0 = std::min(d.y0, y), d.x1 = std::max(d.x1, x), d.y1 = std::max(d.y1, y);
+        ++d.count;
+      }
+  return d;
+}
+
+// The "shown as text", in the headset: what the voice heard and what the command did
+// appear on a panel over the model, and nothing else in the picture changes. Three runs of one
+// still head: "hide cage" from an edit script (no panel: the script is not heard), the same
+// spoken after a sentence that is no command, and nothing at all; they differ exactly where they
+// should.
+TEST(VrApp, WhatTheVoiceHeardIsShownOverTheModelAndHideCageHidesIt) {
+  SEMCAGE_REQUIRE_VOICE();
+  TempDir dir;
+  if (shell("command -v espeak-ng && command -v sox").status != 0) GTEST_SKIP() << "espeak-ng and sox are needed";
+  const std::string speak = " | sox -q -R -t wav - -r 16000 -c 1 -b 16 -e signed-integer ";
+  ASSERT_EQ(shell("espeak-ng -v en-us -s 160 --stdout 'where did i put my glasses'" + speak + sh_quote(dir.file("a.wav")) +
+                  " pad 0.5 0.5 && espeak-ng -v en-us -s 160 --stdout 'hide cage'" + speak + sh_quote(dir.file("b.wav")) +
+                  " pad 0.5 1.2 && sox " + sh_quote(dir.file("a.wav")) + " " + sh_quote(dir.file("b.wav")) + " " +
+                  sh_quote(dir.file("talk.wav")))
+                .status,
+            0);
+  const long last = 90 * 6;  // 6 s at the runtime's 90 Hz: the speech is 4-5 s long
+  const auto script = [&](const std::string& name, bool realtime) {
+    return dir.file(name + ".xrscript", "semcage-xr-script 1\nframes " + std::to_string(last + 1) + "\n" +
+                                            (realtime ? "realtime\n" : "") + "eye-size 320 240\nsnapshot 10 " +
+                                            dir.file(name + "-first") + "\nsnapshot " + std::to_string(last) + " " +
+                                            dir.file(name + "-last") + "\n");
+  };
+  const ProcessRun spoken = run_vr(critter_args() + " --voice-wav " + sh_quote(dir.file("talk.wav")),
+                                   script("spoken", true), dir.file("spoken.log"));
+  if (spoken.out.find("error: voice:") != std::string::npos) GTEST_SKIP() << "voice cannot start here: " << spoken.out;
+  ASSERT_EQ(spoken.status, 0) << spoken.out;
+  ASSERT_NE(spoken.out.find("voice: hide cage"), std::string::npos) << spoken.out;
+  ASSERT_NE(spoken.out.find("voice: heard (not a command"), std::string::npos) << spoken.out;
+  const ProcessRun typed = run_vr(critter_args() + " -s " + sh_quote(dir.file("hide.script", "hide cage\n")),
+                                  script("typed", false), dir.file("typed.log"));
+  ASSERT_EQ(typed.status, 0) << typed.out;
+  const ProcessRun still = run_vr(critter_args(), script("still", false), dir.file("still.log"));
+  ASSERT_EQ(still.status, 0) << still.out;
+
+  const Rgb8Image spoken_first = read_ppm(dir.file("spoken-first-0.ppm")), spoken_last = read_ppm(dir.file("spoken-last-0.ppm")),
+                  typed_last = read_ppm(dir.file("typed-last-0.ppm")), still_first = read_ppm(dir.file("still-first-0.ppm")),
+                  still_last = read_ppm(dir.file("still-last-0.ppm"));
+  for (const Rgb8Image* img : {&spoken_first, &spoken_last, &typed_last, &still_first, &still_last})
+    ASSERT_EQ(img->width, 320) << "a snapshot is missing or unreadable in " << dir.file("");
+  // Before anything was heard there is no panel.
+  EXPECT_EQ(difference(spoken_first, still_first).count, 0);
+  // Hiding the cage changes the picture (the test would show nothing otherwise) ...
+  const Difference cage = difference(still_last, typed_last);
+  ASSERT_GT(cage.count, 200);
+  // ... and the spoken command hid it too: the spoken run differs from the typed one only in a
+  // flat, wide box above the model -- the panel.
+  const Difference panel = difference(spoken_last, typed_last);
+  ASSERT_GT(panel.count, 500) << "no panel in the headset";
+  const int w = panel.x1 - panel.x0 + 1, h = panel.y1 - panel.y0 + 1;
+  EXPECT_GT(w, 4 * h) << "not a panel's shape: " << w << " x " << h;
+  EXPECT_GT(panel.count, w * h / 2) << "the differing pixels fill their box: a panel, not scattered edits";
+  EXPECT_LT(panel.y1, cage.y0 + (cage.y1 - cage.y0) / 3) << "the panel sits at the cage's top, not over the model";
+  // Its text: bright pixels on the panel's dark ground.
+  long bright = 0;
+  for (int y = panel.y0; y <= panel.y1; ++y)
+    for (int x = panel.x0; x <= panel.x1; ++x) {
+      const unsigned char* c = spoken_last.at(x, y);
+      bright += std::max({c[0], c[1], c[2]}) > 110;
+    }
+  EXPECT_GT(bright, 20) << "no text on the panel";
+}
+
 // -------------------------------------------------------------------------------------------
 // The other OpenGL binding, and the mirror window (under Xvfb)
 
