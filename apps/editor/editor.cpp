@@ -292,15 +292,19 @@ bool Editor::load(const io::ProjectPaths& given, const io::LoadOptions& with) {
     say("loaded " + paths.mesh + " (" + std::to_string(project_->mesh.num_vertices()) + " vertices, " +
         std::to_string(project_->parts.parts.size()) + " parts)");
     camera.frame(session_->deformed_vertices());
-    saved_position_ = autosaved_position_ = 0;
+    saved_state_ = autosaved_state_ = session_->state_id();
     // One autosave file per set of inputs, so reopening the same model after a crash finds it.
+    // The weights are part of them: a history restored onto other weights is another shape.
     const std::string dir = state_dir(options);
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
-    const std::size_t key = std::hash<std::string>{}(paths.mesh + "|" + paths.cage + "|" + paths.annotations);
+    const std::size_t key =
+        std::hash<std::string>{}(paths.mesh + "|" + paths.cage + "|" + paths.annotations +
+                                 (paths.weights.empty() ? std::string() : "|" + paths.weights));
     autosave_path_ = dir + "/" + std::filesystem::path(paths.mesh).stem().string() + "-" + std::to_string(key) +
                      ".semcage";
     recovery_available_ = std::filesystem::exists(autosave_path_);
+    autosave_is_ours_ = false;
     if (recovery_available_) say("an autosave of these inputs exists: " + autosave_path_);
     attach_hands();
 #if SEMCAGE_HAVE_VOICE
@@ -384,13 +388,17 @@ bool Editor::run(const std::string& text) {
   }
   try {
     const Command c = parse_command(text, "command");
+    // A command while the mouse drags (a key, a voice command) ends the drag first, keeping its
+    // edit: the session would commit the preview itself, and the drag's next move would start
+    // again from the moved cage with the whole offset, counting the first part twice.
+    if (dragging()) end_drag();
     if (c.kind == CommandKind::Stop && hands_) {  // ends the hands' gesture in progress, keeping it
       report(hands_->driver().stop(*session_));
       return true;
     }
     const CommandResult r = io::run_command(*session_, *project_, c, "command");
     say(r.message);
-    if (c.kind == CommandKind::Save && c.save == SaveWhat::Mesh) saved_position_ = session_->history_position();
+    if (c.kind == CommandKind::Save && c.save == SaveWhat::Mesh) saved_state_ = session_->state_id();
     return true;
   } catch (const std::exception& e) {
     say(std::string("error: ") + e.what(), true);
@@ -479,9 +487,12 @@ bool Editor::save_output() {
     say("error: no output file: start with -o FILE, or type 'save FILE'", true);
     return false;
   }
+  const std::uint64_t before = saved_state_;
   if (!run("save \"" + options.output + "\"")) return false;
-  saved_position_ = session_->history_position();
-  return save_session(options.output + ".semcage");
+  // Saved only when the session beside the mesh is written too: it holds the history.
+  if (save_session(options.output + ".semcage")) return true;
+  saved_state_ = before;
+  return false;
 }
 
 bool Editor::open_session(const std::string& path, const io::ProjectPaths& inputs) {
@@ -502,39 +513,56 @@ bool Editor::open_session(const std::string& path, const io::ProjectPaths& input
     say(std::string("error: ") + e.what(), true);  // the inputs stay loaded, at rest
     return false;
   }
+  saved_state_ = autosaved_state_ = session_->state_id();  // the session file holds this state
   say("reopened " + path);
   return true;
 }
 
 bool Editor::recover() {
-  recovery_available_ = false;
-  try {
-    io::restore_session(*session_, *project_, io::read_session(autosave_path_), autosave_path_);
-    say("restored " + autosave_path_);
+  if (!loaded() || !recovery_available_) return false;
+  const std::string path = autosave_path_;
+  const io::ProjectPaths inputs = project_->paths;
+  if (open_session(path, inputs)) {  // reloads with the autosave's coordinates
+    recovery_available_ = false;
+    autosave_is_ours_ = true;
+    saved_state_ = 0;  // restored, not saved: the mesh on disk is an older one
+    say("restored " + path);
     return true;
-  } catch (const std::exception& e) {
-    say(std::string("error: ") + e.what(), true);
-    return false;
   }
+  // Kept for the user to reopen by hand (--session, with what the error asks for).
+  const std::string aside = path.substr(0, path.size() - std::string(".semcage").size()) + "-unrestored.semcage";
+  std::error_code ec;
+  std::filesystem::rename(path, aside, ec);
+  recovery_available_ = false;
+  autosave_path_ = path;
+  if (ec) {
+    say("error: the autosave " + path + " could not be restored and stays where it is; this run does not autosave", true);
+    autosave_path_.clear();
+  } else {
+    say("error: the autosave could not be restored; it is kept as " + aside + " (reopen it with --session)", true);
+  }
+  return false;
 }
 
 void Editor::discard_recovery() {
   recovery_available_ = false;
+  autosave_is_ours_ = true;
   std::error_code ec;
   std::filesystem::remove(autosave_path_, ec);
 }
 
 void Editor::close_cleanly() {
   std::error_code ec;
-  if (!autosave_path_.empty()) std::filesystem::remove(autosave_path_, ec);
+  if (!autosave_path_.empty() && autosave_is_ours_) std::filesystem::remove(autosave_path_, ec);
 }
 
 void Editor::autosave_if_due() {
-  if (!loaded() || recovery_available_ || session_->history_position() == autosaved_position_) return;
+  if (!loaded() || recovery_available_ || autosave_path_.empty() || session_->state_id() == autosaved_state_) return;
   const auto now = std::chrono::steady_clock::now();
   if (now - last_autosave_ < std::chrono::seconds(2)) return;
   if (save_session(autosave_path_)) {
-    autosaved_position_ = session_->history_position();
+    autosaved_state_ = session_->state_id();
+    autosave_is_ours_ = true;
     last_autosave_ = now;
   }
 }

@@ -56,16 +56,21 @@ public:
   void end_drag();
   bool dragging() const { return drag_.has_value(); }
 
-  bool unsaved() const { return loaded() && session_->history_position() != saved_position_; }
+  /// Edits since the mesh was last saved (or the session reopened): by the state's id, so an
+  /// edit made after an undo counts though it lands at the saved history position.
+  bool unsaved() const { return loaded() && session_->state_id() != saved_state_; }
   bool save_session(const std::string& path);
   bool save_output();  ///< the deformed mesh to --output, and the session beside it
   void autosave_if_due();
   std::string autosave_path() const { return autosave_path_; }
   /// An autosave of the same inputs from an earlier run that did not close cleanly.
   bool recovery_available() const { return recovery_available_; }
-  bool recover();          ///< reopens the autosave
+  /// Reopens the autosave, with the coordinates it records (as open_session). When it cannot
+  /// be, it is moved aside (named in the log) so this run's autosaves do not overwrite it.
+  bool recover();
   void discard_recovery();
-  void close_cleanly();    ///< removes this run's autosave
+  /// Removes this run's autosave; an earlier run's that was neither restored nor discarded stays.
+  void close_cleanly();
 
   /// Replays a recorded hand stream into the session (the model must be loaded; it is bound
   /// again on every load). Its gestures edit the model as in VR, the gaze hovering.
@@ -152,8 +157,9 @@ private:
     Eigen::Vector3d a_s;
   };
   std::optional<Drag> drag_;
-  std::size_t saved_position_ = 0;
-  std::size_t autosaved_position_ = 0;
+  std::uint64_t saved_state_ = 0;      // session_->state_id() when the mesh was saved
+  std::uint64_t autosaved_state_ = 0;  // ... when the autosave was written
+  bool autosave_is_ours_ = false;      // written (or restored, or discarded) by this run
   std::string autosave_path_;
   bool recovery_available_ = false;
   std::chrono::steady_clock::time_point last_autosave_ = std::chrono::steady_clock::now();

@@ -504,7 +504,7 @@ int run_window(const Options& options) {
     // Multisampling costs llvmpipe more than the rest of the frame (docs/performance.md).
     const int samples = options.msaa >= 0 ? options.msaa : (render::software_renderer() ? 0 : 4);
     std::unique_ptr<render::OffscreenTarget> msaa;
-    if (!options.hands.empty() && ed.loaded()) ed.load_hands(options.hands);
+    if (!options.hands.empty()) ed.load_hands(options.hands);  // bound to each model loaded
     if (options.voice || options.push_to_talk || !options.voice_wav.empty()) ed.start_voice();
     if (options.voice_enrol) ed.start_enrolment();
     double last_time = glfwGetTime();
@@ -518,6 +518,9 @@ int run_window(const Options& options) {
       if (ed.loaded() && ed.session() != rendered) {
         renderer = std::make_unique<render::SessionRenderer>(*ed.session());
         rendered = ed.session();
+        // Another model (or cage): the heat map's point must be one of its control points.
+        ui.heat_point = std::clamp(ui.heat_point, 0, static_cast<int>(ed.session()->rest_cage().num_vertices()) - 1);
+        if (ui.heat_map) renderer->set_heat_map(*ed.session(), ui.heat_point);
       }
       ImGui_ImplOpenGL3_NewFrame();
       ImGui_ImplGlfw_NewFrame();

@@ -56,7 +56,7 @@ EditSession::EditSession(Mesh rest_mesh, Mesh rest_cage, WeightMatrix weights, P
   level_ = std::min(1, parts_.max_level());
   C_ = rest_cage_.V;
   update_deformation();
-  history_.push_back({"load", C_});
+  history_.push_back({"load", C_, next_id_++});
 }
 
 void EditSession::update_deformation() {
@@ -77,7 +77,7 @@ void EditSession::set_face_weights(WeightMatrix psi) {
 
 void EditSession::commit(const std::string& label) {
   history_.resize(position_ + 1);  // a new edit drops the redo branch
-  history_.push_back({label, C_});
+  history_.push_back({label, C_, next_id_++});
   position_ = history_.size() - 1;
   update_deformation();
 }
@@ -92,6 +92,7 @@ void EditSession::restore_history(std::vector<HistoryEntry> entries, std::size_t
                                   " control points, the cage " + std::to_string(rest_cage_.num_vertices()));
   if (previewing_) cancel_preview();
   history_ = std::move(entries);
+  for (HistoryEntry& e : history_) e.id = next_id_++;  // states of this session from now on
   go_to(position);
 }
 

@@ -3,6 +3,7 @@
 // points, the edits and their history (Scalas et al. 2020, §4.2.3 and §4.4). Every front end
 // drives one of these with Commands; the deformed mesh is W * C after every edit.
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,6 +44,7 @@ struct Hover {
 struct HistoryEntry {
   std::string label;  ///< the command's text
   MatrixX3d cage;     ///< cage positions after it
+  std::uint64_t id = 0;  ///< unique within its session (set by the session; not saved): which state this is
 };
 
 /// The outcome of one command, for display ("selected 9 control points of Index finger").
@@ -112,6 +114,9 @@ public:
   // History: entries_[0] is the rest state; position() the current one.
   const std::vector<HistoryEntry>& history() const { return history_; }
   std::size_t history_position() const { return position_; }
+  /// The current history entry's id: unchanged by undo then redo, new for every edit (also one
+  /// made after an undo, at the same position), so "saved" and "autosaved" can be kept by it.
+  std::uint64_t state_id() const { return history_[position_].id; }
   bool can_undo() const { return position_ > 0; }
   bool can_redo() const { return position_ + 1 < history_.size(); }
 
@@ -161,6 +166,7 @@ private:
   Hover hover_;
   std::vector<HistoryEntry> history_;
   std::size_t position_ = 0;
+  std::uint64_t next_id_ = 1;
 
   bool previewing_ = false;
   Command preview_command_;

@@ -97,6 +97,32 @@ TEST(EditSession, TranslateMovesTheMeshAsWTimesC) {
   EXPECT_LT((s.cage_positions() - C).cwiseAbs().maxCoeff(), 1e-15);
 }
 
+// The state's id names a history entry: undo and redo come back to the same ids, an edit made
+// after an undo (the same position) gets a new one, and a restored history is all new states.
+TEST(EditSession, EachStateHasItsOwnIdThroughUndoAndRedo) {
+  const Fixture f;
+  EditSession s = f.session();
+  const std::uint64_t rest = s.state_id();
+  s.apply(parse_command("select point 7"));
+  EXPECT_EQ(s.state_id(), rest) << "a selection is no edit";
+  s.apply(parse_command("translate 0.1 0 0"));
+  const std::uint64_t a = s.state_id();
+  EXPECT_NE(a, rest);
+  s.apply(parse_command("undo"));
+  EXPECT_EQ(s.state_id(), rest);
+  s.apply(parse_command("redo"));
+  EXPECT_EQ(s.state_id(), a);
+  s.apply(parse_command("undo"));
+  s.apply(parse_command("translate 0.1 0 0"));  // the same edit again, at the same position
+  EXPECT_EQ(s.history_position(), 1u);
+  EXPECT_NE(s.state_id(), a);
+  EXPECT_NE(s.state_id(), rest);
+  const std::uint64_t b = s.state_id();
+  s.restore_history(s.history(), 1);
+  EXPECT_NE(s.state_id(), b);
+  EXPECT_NE(s.history()[0].id, rest);
+}
+
 TEST(EditSession, RotatingEverythingRotatesTheMeshAboutTheCageCentroid) {
   const Fixture f;
   EditSession s = f.session();
