@@ -70,6 +70,10 @@ int main(int argc, char** argv) {
   app.add_flag("--voice", so.voice_microphone, "voice commands from the default microphone");
   app.add_option("--voice-adaptation", so.voice_adaptation, "your voice's enrolment, written by semcage-voice --enrol")
       ->check(CLI::ExistingPath);
+  app.add_flag("--voice-enrol", so.voice_enrol,
+               "read the enrolment sentences shown over the model first (about two minutes); voice commands then use it");
+  app.add_option("--voice-enrol-wav", so.voice_enrol_wav, "--voice-enrol from a recording of the sentences")
+      ->check(CLI::ExistingFile);
   app.add_flag("--voice-fast", [&](std::int64_t) { so.voice_realtime = false; },
                "feed --voice-wav as fast as it is recognised, not at real-time pace");
   std::string binding = "auto";

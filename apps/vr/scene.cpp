@@ -17,15 +17,20 @@
 #ifdef SEMCAGE_VR_VOICE
 #include "voice/acknowledgement.h"
 #include "voice/adaptation.h"
+#include "voice/live_enrolment.h"
 #include "voice/voice_input.h"
 #else
 namespace semcage::voice {
 class VoiceInput {};  // this build has no voice: never made
 class GestureAcknowledgement {};
+class LiveEnrolment {};
 }  // namespace semcage::voice
 #endif
 
 namespace semcage::vr {
+namespace {
+constexpr int kPanelColumns = 48;
+}  // namespace
 
 bool voice_available() {
 #ifdef SEMCAGE_VR_VOICE
@@ -68,7 +73,70 @@ Scene::Scene(const SceneOptions& options) : options_(options), project_(io::load
 
 Scene::~Scene() = default;
 
+static std::string enrolment_dir() { return io::default_state_dir() + "/voice-enrolment"; }  // the editor's too
+
 bool Scene::start_voice() {
+  if (!options_.voice_enrol && options_.voice_enrol_wav.empty()) return start_listening();
+#ifdef SEMCAGE_VR_VOICE
+  voice::LiveEnrolmentOptions eo;
+  eo.microphone = options_.voice_enrol_wav.empty();
+  eo.wav_path = options_.voice_enrol_wav;
+  eo.out_dir = enrolment_dir();
+  std::error_code ec;
+  std::filesystem::create_directories(io::default_state_dir(), ec);
+  enrolment_ = std::make_unique<voice::LiveEnrolment>(eo);
+  const auto st = enrolment_->status();
+  if (st.stage == voice::LiveEnrolment::Stage::Failed) {
+    std::cerr << "error: enrolment: " << st.message << "\n";
+    enrolment_.reset();
+    if (!eo.microphone) return false;  // a recording that cannot be read: bad input
+    return start_listening();
+  }
+  std::cerr << "enrolment: reading from " << st.source << " into " << eo.out_dir
+            << "; voice commands wait until it is written\n";
+  return true;
+#else
+  std::cerr << "error: --voice-enrol: this semcage-vr was built without voice (semcage_voice: PocketSphinx and PortAudio)\n";
+  return options_.voice_enrol_wav.empty();
+#endif
+}
+
+void Scene::poll_enrolment() {
+#ifdef SEMCAGE_VR_VOICE
+  const auto st = enrolment_->status();
+  std::vector<render::TextLine> lines;
+  const Rgb prompt{255, 255, 255}, note{160, 160, 160};
+  if (st.stage == voice::LiveEnrolment::Stage::Reading) {
+    lines.push_back({"read aloud, sentence " + std::to_string(st.read + 1) + " of " + std::to_string(st.total) +
+                         (st.hearing ? "  (hearing you)" : ""),
+                     Rgb{120, 220, 255}});
+    for (const std::string& l : render::wrap_text(st.prompt, kPanelColumns)) lines.push_back({l, prompt});
+    if (!st.message.empty()) lines.push_back({st.message, note});
+  } else if (st.stage == voice::LiveEnrolment::Stage::Estimating) {
+    lines.push_back({"adapting the model to your voice ...", Rgb{120, 220, 255}});
+  }
+  if (st.stage == voice::LiveEnrolment::Stage::Done || st.stage == voice::LiveEnrolment::Stage::Failed) {
+    const bool done = st.stage == voice::LiveEnrolment::Stage::Done;
+    std::cerr << (done ? "enrolment: " + st.message + "; written to " + st.out_dir : "error: enrolment failed: " + st.message)
+              << "\n";
+    enrolment_.reset();
+    show_answer(done ? "enrolled: voice commands now use it" : "enrolment failed: " + st.message, !done);
+    heard_ = {};
+    if (done && !options_.voice_adaptation.empty() && options_.voice_adaptation != st.out_dir) {
+      std::cerr << "enrolment: voice now uses it instead of --voice-adaptation " << options_.voice_adaptation << "\n";
+      options_.voice_adaptation = st.out_dir;
+    }
+    start_listening();
+    return;
+  }
+  if (panel_) {
+    panel_->set_lines(lines);
+    panel_changed_ = false;
+  }
+#endif
+}
+
+bool Scene::start_listening() {
   const bool wav = !options_.voice_wav.empty();
   if (!wav && !options_.voice_microphone) return true;
 #ifdef SEMCAGE_VR_VOICE
@@ -102,7 +170,7 @@ bool Scene::start_voice() {
 
 void Scene::start_rendering() {
   renderer_ = std::make_unique<render::SessionRenderer>(*session_);
-  panel_ = std::make_unique<render::TextPanel>(48, 2);
+  panel_ = std::make_unique<render::TextPanel>(kPanelColumns, 6);
   panel_changed_ = true;
 }
 
@@ -177,6 +245,10 @@ void Scene::run_command(const std::string& text, const std::string& source) {
 
 void Scene::poll_voice() {
 #ifdef SEMCAGE_VR_VOICE
+  if (enrolment_) {
+    poll_enrolment();
+    return;
+  }
   if (!voice_) return;
   while (auto text = voice_->poll()) run_command(*text, "voice");
   // What was heard but not taken ("(not a command)"), so the user knows the voice is listening.
@@ -228,11 +300,12 @@ void Scene::draw(const render::FrameTarget& target, const Eigen::Matrix4d& eye_v
     const Eigen::Vector3d y = Eigen::Vector3d::UnitY(), right = p.rotation * Eigen::Vector3d::UnitX(),
                           front = p.rotation * Eigen::Vector3d::UnitZ();
     const double tilt = 20.0 * M_PI / 180.0;
-    const double width = 0.32, height = width * panel_->pixel_height() / panel_->pixel_width();
-    const Eigen::Vector3d centre = p.to_world(model_centre_) + (p.scale * model_top_ + 0.03 + 0.5 * height) * y;
+    const double width = 0.32, height = width * panel_->used_pixel_height() / panel_->pixel_width();
     const Eigen::Vector3d up = std::cos(tilt) * y - std::sin(tilt) * front;
+    // Its bottom edge 3 cm over the cage's top: the more lines, the higher it reaches.
+    const Eigen::Vector3d top = p.to_world(model_centre_) + (p.scale * model_top_ + 0.03) * y + height * up;
     const Eigen::Matrix4f model =
-        panel_->placement(centre.cast<float>(), right.cast<float>(), up.normalized().cast<float>(), static_cast<float>(width));
+        panel_->placement(top.cast<float>(), right.cast<float>(), up.normalized().cast<float>(), static_cast<float>(width));
     panel_->draw(target, model, render::to_float(eye_view), render::to_float(projection));
   }
 }

@@ -26,6 +26,7 @@ class HandStreamWriter;
 namespace semcage::voice {
 class VoiceInput;
 class GestureAcknowledgement;
+class LiveEnrolment;
 }
 
 namespace semcage::vr {
@@ -44,6 +45,8 @@ struct SceneOptions {
   bool voice_microphone = false;  ///< voice commands from the default microphone
   bool voice_realtime = true;  ///< feed the WAV at real-time pace
   std::string voice_adaptation;  ///< the user's enrolment (semcage-voice --enrol)
+  bool voice_enrol = false;      ///< read the enrolment sentences in the headset first (voice waits)
+  std::string voice_enrol_wav;   ///< ... from this recording instead of the microphone
   bool sound = true;           ///< the gesture chime on the sound output (when built with voice)
   std::string sound_out;       ///< the gesture chimes as a WAV on the session's clock, written at exit
   double point_size = 0.02;    ///< control point radius and gaze pick radius, fraction of the diagonal
@@ -60,9 +63,13 @@ public:
   Scene(const Scene&) = delete;
   Scene& operator=(const Scene&) = delete;
 
-  /// Starts voice, when asked for. Returns false (with the reason printed) when a WAV cannot be
-  /// heard; a missing microphone is reported and the app goes on without voice.
+  /// Starts voice, when asked for: the enrolment first when asked for (the sentences on the
+  /// panel; voice commands follow with it once it is written). Returns false (with the reason
+  /// printed) when a WAV cannot be heard; a missing microphone is reported and the app goes on
+  /// without voice.
   bool start_voice();
+  /// Whether the enrolment is being read or estimated.
+  bool enrolling() const { return enrolment_ != nullptr; }
   /// Creates the renderer; a GL 3.3 context must be current.
   void start_rendering();
   /// Deletes the renderer's GL objects; the context must still be current.
@@ -103,6 +110,9 @@ private:
   double flash_until_ = -1.0;
   std::unique_ptr<render::SessionRenderer> renderer_;
   std::unique_ptr<voice::VoiceInput> voice_;
+  std::unique_ptr<voice::LiveEnrolment> enrolment_;
+  bool start_listening();
+  void poll_enrolment();
   std::unique_ptr<voice::GestureAcknowledgement> chime_;
   std::optional<double> first_time_;  ///< the first tracked frame's time: the chime track's 0
   std::string last_phrase_;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <utility>
 
 #include <Eigen/Geometry>
 #include <imgui.h>
@@ -144,7 +145,7 @@ void TextPanel::set_lines(const std::vector<TextLine>& lines) {
   };
   if (!lines_.empty()) {
     const ImVec2 white = gl_->atlas.TexUvWhitePixel;
-    quad(0, 0, pixel_width_, pixel_height_, white.x, white.y, white.x, white.y, kBackground);
+    quad(0, 0, pixel_width_, used_pixel_height(), white.x, white.y, white.x, white.y, kBackground);
   }
   const ImFont& font = *gl_->font;
   for (std::size_t row = 0; row < lines_.size(); ++row) {
@@ -167,7 +168,11 @@ void TextPanel::set_lines(const std::vector<TextLine>& lines) {
   glBindBuffer(GL_ARRAY_BUFFER, 0);
 }
 
-Eigen::Matrix4f TextPanel::placement(const Eigen::Vector3f& centre, const Eigen::Vector3f& right,
+float TextPanel::used_pixel_height() const {
+  return lines_.empty() ? 0.0f : 2.0f * kMargin + static_cast<float>(lines_.size()) * gl_->font->FontSize;
+}
+
+Eigen::Matrix4f TextPanel::placement(const Eigen::Vector3f& top, const Eigen::Vector3f& right,
                                      const Eigen::Vector3f& up, float width) const {
   // Panel pixels (x right, y down, origin at the top left) to world units.
   const float s = width / pixel_width_;
@@ -175,8 +180,35 @@ Eigen::Matrix4f TextPanel::placement(const Eigen::Vector3f& centre, const Eigen:
   m.block<3, 1>(0, 0) = s * right;
   m.block<3, 1>(0, 1) = -s * up;
   m.block<3, 1>(0, 2) = right.cross(up);
-  m.block<3, 1>(0, 3) = centre - 0.5f * s * pixel_width_ * right + 0.5f * s * pixel_height_ * up;
+  m.block<3, 1>(0, 3) = top - 0.5f * s * pixel_width_ * right;
   return m;
+}
+
+std::vector<std::string> wrap_text(const std::string& text, int columns) {
+  const std::size_t n = static_cast<std::size_t>(std::max(columns, 1));
+  std::vector<std::string> lines;
+  std::string line;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    if (text[i] == ' ') {
+      ++i;
+      continue;
+    }
+    std::size_t j = text.find(' ', i);
+    if (j == std::string::npos) j = text.size();
+    std::string word = text.substr(i, j - i);
+    i = j;
+    while (word.size() > n) {  // a word longer than a line: cut it
+      if (!line.empty()) lines.push_back(std::move(line)), line.clear();
+      lines.push_back(word.substr(0, n));
+      word.erase(0, n);
+    }
+    if (line.empty()) line = std::move(word);
+    else if (line.size() + 1 + word.size() <= n) line += " " + word;
+    else lines.push_back(std::exchange(line, std::move(word)));
+  }
+  if (!line.empty()) lines.push_back(std::move(line));
+  return lines;
 }
 
 void TextPanel::draw(const FrameTarget& target, const Eigen::Matrix4f& model, const Eigen::Matrix4f& view,

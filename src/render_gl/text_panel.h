@@ -22,6 +22,9 @@ struct TextLine {
   Rgb color{235, 235, 235};
 };
 
+/// `text` broken at spaces into lines of at most `columns` characters (a longer word is cut).
+std::vector<std::string> wrap_text(const std::string& text, int columns);
+
 class TextPanel {
 public:
   /// `columns` characters across (longer lines end in "..."), `rows` lines.
@@ -35,14 +38,16 @@ public:
   const std::vector<TextLine>& lines() const { return lines_; }
   bool empty() const { return lines_.empty(); }
 
-  /// The panel's size in its own pixel units (x right, y down, the origin at the top left).
+  /// The panel's size in its own pixel units (x right, y down, the origin at the top left):
+  /// with all its rows, and with the lines it shows now (the background covers only those).
   float pixel_width() const { return pixel_width_; }
   float pixel_height() const { return pixel_height_; }
+  float used_pixel_height() const;
 
-  /// The panel's transform for `draw`: centred at `centre`, `width` world units across, its text
+  /// The panel's transform for `draw`: its top edge's middle at `top`, `width` world units across, its text
   /// running along `right` with `up` (unit, at right angles) up; it reads correctly seen from the
   /// side `right x up` points to.
-  Eigen::Matrix4f placement(const Eigen::Vector3f& centre, const Eigen::Vector3f& right, const Eigen::Vector3f& up,
+  Eigen::Matrix4f placement(const Eigen::Vector3f& top, const Eigen::Vector3f& right, const Eigen::Vector3f& up,
                             float width) const;
   /// Draws the panel with `model` (from `placement`), `view` and `projection` into `target`.
   void draw(const FrameTarget& target, const Eigen::Matrix4f& model, const Eigen::Matrix4f& view,

@@ -31,7 +31,7 @@ Image draw(const TextPanel& panel) {
   glClearColor(0.0f, 1.0f, 0.0f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   // x in [-1, 1] across the panel (width 2), y scaled so its height fills the image too.
-  const Eigen::Matrix4f model = panel.placement({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 2.0f);
+  const Eigen::Matrix4f model = panel.placement({0, panel.pixel_height() / panel.pixel_width(), 0}, {1, 0, 0}, {0, 1, 0}, 2.0f);
   Eigen::Matrix4f projection = Eigen::Matrix4f::Identity();
   projection(1, 1) = panel.pixel_width() / panel.pixel_height();
   projection(2, 2) = -1.0f;  // the panel faces +z, towards an eye looking down -z
@@ -72,7 +72,11 @@ TEST(TextPanel, EachLinesGlyphsFallInItsBandAndCells) {
 
   panel.set_lines({{"select"}});
   const Image one = draw(panel);
-  EXPECT_EQ(glyphs(one, green).count, 0) << "the panel's background covers it all";
+  // The background covers the lines shown, no more: one line of two.
+  const Extent ground = glyphs(one, green);
+  EXPECT_NEAR(panel.used_pixel_height(), 2 * margin + line, 0.01);
+  EXPECT_EQ(ground.count, static_cast<long>(one.width) * (one.height - static_cast<int>(std::lround(panel.used_pixel_height()))));
+  EXPECT_NEAR(ground.y0, panel.used_pixel_height(), 1.0);
   const Extent a = glyphs(one, white);
   ASSERT_GT(a.count, 50);
   EXPECT_GE(a.x0, margin - 1);
@@ -91,6 +95,15 @@ TEST(TextPanel, EachLinesGlyphsFallInItsBandAndCells) {
   EXPECT_GE(r.y0, margin + line - 1);
   EXPECT_LE(r.y1, margin + 2 * line + 1);
   EXPECT_LE(r.x1, margin + 27 * cell + 1);
+}
+
+TEST(TextPanel, TextIsWrappedAtSpaces) {
+  using V = std::vector<std::string>;
+  EXPECT_EQ(wrap_text("the ship sailed at dawn", 10), (V{"the ship", "sailed at", "dawn"}));
+  EXPECT_EQ(wrap_text("  two   spaces ", 40), (V{"two spaces"}));
+  EXPECT_EQ(wrap_text("abcdefghijkl mn", 5), (V{"abcde", "fghij", "kl mn"}));
+  EXPECT_EQ(wrap_text("exactly ten", 11), (V{"exactly ten"}));
+  EXPECT_TRUE(wrap_text("", 8).empty());
 }
 
 TEST(TextPanel, LongLinesEndInAnEllipsisAndExtraLinesAreDropped) {

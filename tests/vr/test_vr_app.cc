@@ -28,6 +28,8 @@
 #include "view/camera.h"
 #if SEMCAGE_VR_VOICE
 #include "../chimes.h"
+#include "../voice/speech_corpus.h"
+#include "voice/adaptation.h"
 #endif
 
 namespace semcage {
@@ -771,6 +773,58 @@ TEST(VrApp, WhatTheVoiceHeardIsShownOverTheModelAndHideCageHidesIt) {
     }
   EXPECT_GT(bright, 20) << "no text on the panel";
 }
+
+#if SEMCAGE_VR_VOICE
+// The enrolment without leaving the headset: the sentences appear on the panel one at a time,
+// are read (here from a recording of espeak-ng reading them), the model is adapted into the
+// state directory, and the voice commands that follow are decoded with it.
+TEST(VrApp, TheEnrolmentIsReadInTheHeadsetAndTheCommandsThatFollowUseIt) {
+  if (kAddressSanitizer) GTEST_SKIP() << "the enrolment's decoding and estimation take minutes under AddressSanitizer";
+  SEMCAGE_REQUIRE_SPEECH_TOOLS();
+  if (shell("command -v bw || test -x /usr/lib/sphinxtrain/bw").status != 0 && !std::getenv("SEMCAGE_SPHINXTRAIN_DIR"))
+    GTEST_SKIP() << "enrolment needs sphinxtrain (apt-get install sphinxtrain sphinxbase-utils pocketsphinx)";
+  TempDir dir;
+  const auto clips = voice::test::synthesize({{"en-us", 160}}, voice::enrolment_prompts(), dir.file(""));
+  std::vector<const voice::Pcm*> seq;
+  for (const auto& c : clips[0]) seq.push_back(&c);
+  const std::string reading = dir.file("reading.wav");
+  voice::write_wav(reading, voice::test::make_stream(seq, 1.2, std::numeric_limits<double>::infinity(), 1u).pcm);
+  const std::string command = spoken_wav(dir, "hide cage");
+  ASSERT_FALSE(command.empty());
+
+  // Real time, 50 s: reading the 124 s recording (decoded as fast as it goes) and estimating the
+  // model took 18 s on this 2-core machine alone.
+  const std::string state = dir.file("state"), enrolment = state + "/semcage/voice-enrolment";
+  const std::string script = dir.file("e.xrscript", "semcage-xr-script 1\nframes 4500\nrealtime\neye-size 320 240\nsnapshot 30 " +
+                                                        dir.file("reading") + "\n");
+  const ProcessRun vr = run_vr(critter_args() + " --voice-enrol-wav " + sh_quote(reading) + " --voice-wav " + sh_quote(command),
+                               script, dir.file("log"), SEMCAGE_XR_TEST_RUNTIME_JSON, "XDG_STATE_HOME=" + sh_quote(state) + " ");
+  ASSERT_EQ(vr.status, 0) << vr.out;
+  const std::size_t enrolled = vr.out.find("enrolment: enrolled"), uses = vr.out.find("voice: with the enrolment in " + enrolment),
+                    heard = vr.out.find("voice: hide cage");
+  ASSERT_NE(enrolled, std::string::npos) << vr.out;
+  EXPECT_NO_THROW(voice::check_adaptation(enrolment));
+  ASSERT_NE(uses, std::string::npos) << vr.out;
+  ASSERT_NE(heard, std::string::npos) << vr.out;
+  EXPECT_LT(enrolled, uses);
+  EXPECT_LT(uses, heard) << "the command was decoded before the enrolment was in";
+
+  // While reading, the panel over the model holds the sentence: against a run with nothing to
+  // show, the first frames differ in a wide box at the cage's top, several lines high.
+  const ProcessRun still = run_vr(critter_args(), dir.file("s.xrscript", "semcage-xr-script 1\nframes 31\neye-size 320 240\nsnapshot 30 " +
+                                                                            dir.file("still") + "\n"),
+                                  dir.file("still.log"));
+  ASSERT_EQ(still.status, 0) << still.out;
+  const Rgb8Image a = read_ppm(dir.file("reading-0.ppm")), b = read_ppm(dir.file("still-0.ppm"));
+  ASSERT_EQ(a.width, 320);
+  ASSERT_EQ(b.width, 320);
+  const Difference panel = difference(a, b);
+  ASSERT_GT(panel.count, 500) << "no panel while reading";
+  const int w = panel.x1 - panel.x0 + 1, h = panel.y1 - panel.y0 + 1;
+  EXPECT_GT(w, 2 * h);
+  EXPECT_GT(panel.count, w * h / 2);
+}
+#endif
 
 // -------------------------------------------------------------------------------------------
 // The other OpenGL binding, and the mirror window (under Xvfb)
