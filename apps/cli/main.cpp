@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -60,6 +61,12 @@ struct Inputs {
   int harmonic_resolution = 64;
   std::string storage;  ///< empty: the weights file's own, or double
   double sparse_epsilon = 1e-3;
+  /// --coordinates and --grid of every subcommand these inputs belong to (one was given when
+  /// any has a result).
+  std::vector<const CLI::Option*> coordinate_options;
+  bool coordinates_given() const {
+    return std::any_of(coordinate_options.begin(), coordinate_options.end(), [](const CLI::Option* o) { return o->count() > 0; });
+  }
 };
 
 void add_inputs(CLI::App* cmd, Inputs& in, bool annotations_required) {
@@ -70,12 +77,13 @@ void add_inputs(CLI::App* cmd, Inputs& in, bool annotations_required) {
   cmd->add_option("-w,--weights", in.paths.weights, "weights (.scw or .coord); computed (MVC) when absent")
       ->check(CLI::ExistingFile);
   cmd->add_option("-j,--threads", in.threads, "worker threads (0: all cores)");
-  cmd->add_option("--coordinates", in.coordinates,
+  const CLI::Option* coordinates = cmd->add_option("--coordinates", in.coordinates,
                   "coordinates computed when no weights file is given: mvc (mean value), green (Green, "
                   "shape-preserving) or harmonic (non-negative, local)")
       ->check(CLI::IsMember({"mvc", "green", "harmonic"}));
-  cmd->add_option("--grid", in.harmonic_resolution, "harmonic coordinates: grid cells along the cage's longest side")
+  const CLI::Option* grid = cmd->add_option("--grid", in.harmonic_resolution, "harmonic coordinates: grid cells along the cage's longest side")
       ->check(CLI::Range(4, 1024));
+  in.coordinate_options.insert(in.coordinate_options.end(), {coordinates, grid});
   cmd->add_option("--storage", in.storage,
                   "how the weights are held: double (exact), float (half the memory) or sparse (|w| >= --epsilon "
                   "kept, rows renormalised); default: the weights file's own, else double")
@@ -84,6 +92,10 @@ void add_inputs(CLI::App* cmd, Inputs& in, bool annotations_required) {
 }
 
 io::Project load(const Inputs& in) {
+  // A weights file gives the coordinates; asking for others would be silently ignored.
+  if (!in.paths.weights.empty() && in.coordinates_given())
+    throw InputError(in.paths.weights, "gives the weights (-w): --coordinates and --grid compute them instead; "
+                                       "give one or the other");
   ProgressBar bar("mean value coordinates");
   io::LoadOptions opt;
   opt.threads = in.threads;
@@ -227,6 +239,8 @@ std::size_t run_script(EditSession& s, const io::Project& p, const std::string& 
 
 int cmd_edit(const io::Project& p, const std::string& script, const std::string& out_mesh,
              const std::string& out_annotations, const std::string& out_cage, bool verbose) {
+  for (const std::string* out : {&out_mesh, &out_annotations, &out_cage})
+    if (!out->empty()) io::check_not_an_input(*out, p.paths);
   const std::unique_ptr<EditSession> session = io::make_session(p);
   EditSession& s = *session;
   const std::size_t failed = run_script(s, p, script, verbose);
@@ -282,6 +296,8 @@ int cmd_gestures_replay(const std::string& stream, const std::optional<io::Proje
     for (const auto& e : r.stop()) std::cout << gestures::describe(e) << "\n";
     return 0;
   }
+  for (const std::string* out : {&script_out, &out_mesh})
+    if (!out->empty()) io::check_not_an_input(*out, p->paths);
   const std::unique_ptr<EditSession> session = io::make_session(*p);
   EditSession& s = *session;
   gestures::HandDriver driver;
@@ -423,6 +439,9 @@ int main(int argc, char** argv) {
     if (*replay) {
       if (hand_in.paths.mesh.empty() != hand_in.paths.cage.empty())
         throw InputError(stream, "replay takes a mesh and a cage, or neither");
+      if (hand_in.paths.mesh.empty() && !(hands_script.empty() && hands_mesh.empty() && hand_in.paths.annotations.empty() &&
+                                          hand_in.paths.weights.empty()))
+        throw InputError(stream, "-o, -s, -a and -w need a mesh and a cage to edit (replay STREAM MESH CAGE ...)");
       std::optional<io::Project> project;
       if (!hand_in.paths.mesh.empty()) project.emplace(load(hand_in));
       return cmd_gestures_replay(stream, project, hands_script, hands_mesh);
@@ -447,6 +466,7 @@ int main(int argc, char** argv) {
           std::cerr << "note      keeping more than 2/3 of the weights, sparse storage (12 bytes a weight) is larger "
                        "than dense (8); a larger --sparse helps\n";
       }
+      io::check_not_an_input(weights_out, p.paths);
       io::save_weights(weights_out, w, p.mesh, p.cage);
       std::cerr << "wrote " << weights_out << " (" << w.W.rows() << " x " << w.W.cols() << ", " << to_string(w.W.storage())
                 << ")\n";

@@ -100,6 +100,13 @@ int main(int argc, char** argv) {
     std::cerr << "error: semcage-vr needs a mesh and a cage (or --session FILE); see --help\n";
     return 2;
   }
+  try {
+    if (!so.output.empty()) io::check_not_an_input(so.output, so.paths);  // -o over the mesh: the rest shape lost
+    if (!so.script_out.empty()) io::check_not_an_input(so.script_out, so.paths);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
   xo.binding = binding == "egl" ? vr::XrOptions::Binding::Egl
                : binding == "xlib" ? vr::XrOptions::Binding::Xlib
                                    : vr::XrOptions::Binding::Auto;

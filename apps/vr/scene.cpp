@@ -150,6 +150,7 @@ bool Scene::start_listening() {
     vo.adaptation = own;
   if (!vo.adaptation.empty()) std::cerr << "voice: with the enrolment in " << vo.adaptation << "\n";
   vo.save_path = options_.output.empty() ? "edited.obj" : options_.output;
+  vo.parts = &project_.parts;  // the first grammar has the part names: no rebuild while a command is heard
   vo.earcon = !wav;  // a recording being played has nobody to hear the chirp
   voice_ = std::make_unique<voice::VoiceInput>(vo);
   if (!voice_->ok()) {

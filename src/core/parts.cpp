@@ -138,7 +138,9 @@ std::vector<int> match_tag_or_path(const PartHierarchy& h, std::string_view refe
   if (key.empty()) return out;
   for (std::size_t p = 0; p < h.parts.size(); ++p) {
     const Part& part = h.parts[p];
-    if (lower(trim_spaces(part.tag)) == key || normalize_reference(part.path) == key)
+    // The tag as a reference too: one with a slash in it ("Left / foot") reads as the path it
+    // looks like, and must match itself as typed or spoken.
+    if (normalize_reference(part.tag) == key || normalize_reference(part.path) == key)
       out.push_back(static_cast<int>(p));
   }
   return out;

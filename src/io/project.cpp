@@ -190,9 +190,47 @@ std::unique_ptr<EditSession> make_session(const Project& p) {
   return s;
 }
 
+void check_not_an_input(const std::string& path, const ProjectPaths& inputs, const std::string& source,
+                        std::size_t line) {
+  namespace fs = std::filesystem;
+  const auto same = [&](const std::string& input) {
+    if (input.empty()) return false;
+    std::error_code ec;
+    if (fs::exists(path, ec) && fs::exists(input, ec)) return fs::equivalent(path, input, ec);
+    return fs::absolute(path, ec).lexically_normal() == fs::absolute(input, ec).lexically_normal();
+  };
+  const std::pair<const std::string*, const char*> named[] = {
+      {&inputs.mesh, "mesh"}, {&inputs.cage, "cage"}, {&inputs.annotations, "annotations"}, {&inputs.weights, "weights"}};
+  for (const auto& [input, what] : named)
+    if (same(*input)) {
+      const std::string detail =
+          "is the project's " + std::string(what) + " (an input): writing there would replace it; choose another file";
+      if (source.empty()) throw InputError(path, detail);
+      throw InputError(source, line, path + " " + detail);
+    }
+}
+
+namespace {
+CommandResult save(EditSession& session, const Project& project, const Command& c, const std::string& source,
+                   std::size_t line);
+}  // namespace
+
 CommandResult run_command(EditSession& session, const Project& project, const Command& c,
                           const std::string& source, std::size_t line) {
   if (c.kind != CommandKind::Save) return session.apply(c, source, line);
+  check_not_an_input(c.path, project.paths, source, line);
+  try {
+    return save(session, project, c, source, line);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {  // a write that failed: named with the command's line
+    throw InputError(source, line, e.what());
+  }
+}
+
+namespace {
+CommandResult save(EditSession& session, const Project& project, const Command& c, const std::string& source,
+                   std::size_t line) {
   switch (c.save) {
     case SaveWhat::Mesh:
       write_mesh(c.path, session.deformed_mesh());
@@ -211,6 +249,7 @@ CommandResult run_command(EditSession& session, const Project& project, const Co
   }
   return {};
 }
+}  // namespace
 
 std::size_t run_script(EditSession& session, const Project& project, const std::string& path,
                        const std::function<void(std::size_t, const CommandResult&)>& on_result) {

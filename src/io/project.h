@@ -76,9 +76,16 @@ std::string default_state_dir();
 /// The file stem of a path: "data/hand.obj" -> "hand".
 std::string file_stem(const std::string& path);
 
+/// Throws InputError (naming `source`:`line` when given, else `path`) when `path` is one of the
+/// project's inputs, under any name (a link, another spelling): an output written there would
+/// replace what the project -- and every session saved of it -- is loaded from.
+void check_not_an_input(const std::string& path, const ProjectPaths& inputs, const std::string& source = "",
+                        std::size_t line = 0);
+
 /// Runs one command on the session; save commands write files from the session's state (mesh
-/// and cage by extension, annotations with their triangle ids unchanged, weights). Throws
-/// InputError for commands that cannot apply and std::runtime_error for write failures.
+/// and cage by extension, annotations with their triangle ids unchanged, weights), never over
+/// an input. Throws InputError for commands that cannot apply, and for write failures (naming
+/// `source` and `line`).
 CommandResult run_command(EditSession& session, const Project& project, const Command& command,
                           const std::string& source = "<command>", std::size_t line = 0);
 

@@ -35,13 +35,24 @@ public:
     return true;
   }
 
+  /// Adds an item, waiting while the queue is full: for a producer that must lose nothing and
+  /// may wait (a file read faster than it is decoded). False (nothing added) once closed.
+  bool push_waiting(T item) {
+    {
+      std::unique_lock lock(mutex_);
+      space_.wait(lock, [&] { return closed_ || items_.size() < capacity_; });
+      if (closed_) return false;
+      items_.push_back(std::move(item));
+    }
+    ready_.notify_one();
+    return true;
+  }
+
   /// The next item if there is one now (a render loop polls this once per frame).
   std::optional<T> try_pop() {
     std::lock_guard lock(mutex_);
     if (items_.empty()) return std::nullopt;
-    T item = std::move(items_.front());
-    items_.pop_front();
-    return item;
+    return take();
   }
 
   /// Waits up to `timeout` for an item; nullopt on timeout or when closed and drained.
@@ -50,9 +61,7 @@ public:
     std::unique_lock lock(mutex_);
     if (!ready_.wait_for(lock, timeout, [&] { return !items_.empty() || closed_; })) return std::nullopt;
     if (items_.empty()) return std::nullopt;
-    T item = std::move(items_.front());
-    items_.pop_front();
-    return item;
+    return take();
   }
 
   /// Waits for an item; nullopt only when closed and drained.
@@ -60,9 +69,7 @@ public:
     std::unique_lock lock(mutex_);
     ready_.wait(lock, [&] { return !items_.empty() || closed_; });
     if (items_.empty()) return std::nullopt;
-    T item = std::move(items_.front());
-    items_.pop_front();
-    return item;
+    return take();
   }
 
   /// Wakes every waiter; later pushes fail, what is queued can still be popped.
@@ -72,6 +79,7 @@ public:
       closed_ = true;
     }
     ready_.notify_all();
+    space_.notify_all();
   }
 
   bool closed() const {
@@ -88,8 +96,15 @@ public:
   }
 
 private:
+  T take() {  // the mutex held, not empty
+    T item = std::move(items_.front());
+    items_.pop_front();
+    space_.notify_one();
+    return item;
+  }
+
   mutable std::mutex mutex_;
-  std::condition_variable ready_;
+  std::condition_variable ready_, space_;
   std::deque<T> items_;
   std::size_t capacity_;
   std::size_t dropped_ = 0;

@@ -116,7 +116,9 @@ std::vector<std::string> speakable_words(const std::string& name) {
       if (kind != Digit) flush();
       kind = Digit;
       cur += static_cast<char>(c);
-    } else if (std::isalpha(c) || (c == '\'' && kind == Letter)) {
+    } else if (std::isalpha(c) || c >= 0x80 || (c == '\'' && kind == Letter)) {
+      // Bytes of UTF-8 letters ("Épaule") stay in their word: the dictionary does not have it and
+      // the name is reported as unspeakable, rather than said as its ASCII rest ("paule").
       if (kind == Digit) flush();
       // CamelCase: a capital after a lower-case letter starts a word ("LeftFoot"); so does the
       // last capital of a run followed by lower case ("HTMLParser" -> "html parser").
@@ -352,7 +354,11 @@ Grammar build_grammar(const PronouncingDictionary& dictionary, const PartHierarc
     for (std::size_t k = 0; k < members.size(); ++k) {
       auto w = spoken[static_cast<std::size_t>(members[k])];
       for (const auto& n : number_words(std::to_string(k + 1))) w.push_back(n);
-      add_part(w, first.tag + "[" + std::to_string(k + 1) + "]");
+      // "Ear[2]" names the second Ear unless a part is tagged "Ear[2]" itself (the literal tag
+      // wins in find_parts): then the index does.
+      const std::string numbered = first.tag + "[" + std::to_string(k + 1) + "]";
+      add_part(w, find_parts(*parts, numbered) == std::vector<int>{members[k]} ? numbered
+                                                                                : "#" + std::to_string(members[k]));
     }
     std::map<std::string, std::vector<int>> by_parent;
     for (const int m : members) {

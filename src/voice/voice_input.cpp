@@ -44,7 +44,8 @@ struct VoiceInput::Impl {
   VoiceInputOptions options;
   std::unique_ptr<Recognizer> recognizer;
   CommandQueue commands{64};
-  BlockingQueue<AudioItem> audio{500};  // 10 s: a stalled recogniser drops the oldest audio
+  BlockingQueue<AudioItem> audio{500};  // 10 s: a stalled recogniser drops the oldest live audio
+  bool fast_file = false;               // a WAV read as fast as it is decoded: nothing dropped
   std::unique_ptr<AudioSource> source;
   std::unique_ptr<SoundPlayer> player;
   Pcm earcon;
@@ -67,7 +68,13 @@ struct VoiceInput::Impl {
   // The source side of push-to-talk: blocks are queued only while heard, so a block captured
   // before the key came up is still decoded, and none captured after it.
   void captured(const std::int16_t* s, std::size_t n) {
-    if (listening()) audio.push({AudioItem::Samples, std::vector<std::int16_t>(s, s + n)});
+    if (!listening()) return;
+    AudioItem block{AudioItem::Samples, std::vector<std::int16_t>(s, s + n)};
+    // A WAV fed as fast as it is decoded waits for the recogniser: dropping the oldest audio
+    // lost every command but the last 10 s of a longer file. Live audio (the microphone, a WAV
+    // at real-time pace) must not block its thread: a stalled recogniser loses the oldest.
+    if (fast_file) audio.push_waiting(std::move(block));
+    else audio.push(std::move(block));
   }
 
   void run() {
@@ -142,10 +149,14 @@ VoiceInput::VoiceInput(VoiceInputOptions options) : impl_(std::make_unique<Impl>
     so.microphone = !from_wav;
     so.wav_path = m.options.wav_path;
     so.realtime = m.options.realtime;
+    m.fast_file = from_wav && !m.options.realtime;
     so.device = m.options.device;
     m.source = std::make_unique<AudioSource>(
         std::move(so), [&m](const std::int16_t* s, std::size_t n) { m.captured(s, n); },
-        [&m] { m.audio.push({AudioItem::EndOfSource, {}}); });
+        [&m] {
+          if (m.fast_file) m.audio.push_waiting({AudioItem::EndOfSource, {}});
+          else m.audio.push({AudioItem::EndOfSource, {}});
+        });
     std::lock_guard lock(m.mutex);
     m.source_name = m.source->name();
   } catch (const std::exception& e) {  // VoiceError, InputError: one message, no voice
@@ -160,8 +171,8 @@ VoiceInput::VoiceInput(VoiceInputOptions options) : impl_(std::make_unique<Impl>
 VoiceInput::~VoiceInput() {
   Impl& m = *impl_;
   m.stopping = true;
+  m.audio.close();                 // first: a feeder waiting for room in it returns
   if (m.source) m.source->stop();  // no more captured() calls after this
-  m.audio.close();
   if (m.worker.joinable()) m.worker.join();
 }
 

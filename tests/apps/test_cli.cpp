@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <fstream>
 #include <limits>
 #include <numbers>
@@ -339,6 +340,77 @@ TEST(Cli, BadScriptLineKeepsTheEditsBeforeIt) {
   const std::string ambiguous = dir.file("a.script", "select part Ear\n");
   const CliRun amb = run("edit " + m + " " + c + " -a " + a + " -s " + ambiguous + " -o " + out);
   EXPECT_NE(amb.out.find("a.script:1: part 'Ear' is ambiguous: 2 parts match"), std::string::npos) << amb.out;
+}
+
+// A save that cannot be written is a bad line like any other: named, the edits before it kept
+// and written to -o (before, the write's error escaped the script, lost them and exited 3).
+TEST(Cli, AFailingSaveLineKeepsTheEditsBeforeIt) {
+  TempDir dir;
+  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off", c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off",
+                    a = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.triant";
+  const std::string script =
+      dir.file("s.script", "select part Snout\ntranslate 0 0 0.2\nsave " + dir.file("no/such/dir/x.obj") + "\n");
+  const std::string out = dir.file("out.obj");
+  const CliRun r = run("edit " + m + " " + c + " -a " + a + " -s " + script + " -o " + out);
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("s.script:3: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("no/such/dir/x.obj"), std::string::npos) << r.out;
+  ASSERT_TRUE(std::filesystem::exists(out)) << r.out;
+  EXPECT_GT((io::read_mesh(out).V - io::read_mesh(m).V).cwiseAbs().maxCoeff(), 0.01);
+}
+
+// No output replaces an input (under another name too): the rest shape, the binding and every
+// session saved of them would be gone.
+TEST(Cli, NoOutputReplacesAnInput) {
+  TempDir dir;
+  const std::string sample = SEMCAGE_SAMPLE_DIR;
+  const std::string m = dir.file("m.off"), c = dir.file("c.off"), a = dir.file("a.triant");
+  std::filesystem::copy_file(sample + "/critter.off", m);
+  std::filesystem::copy_file(sample + "/critter_cage.off", c);
+  std::filesystem::copy_file(sample + "/critter.triant", a);
+  std::filesystem::create_symlink(m, dir.file("link.off"));
+  const std::string script = dir.file("s.script", "select part Snout\ntranslate 0 0 0.2\n");
+  const auto bytes = [](const std::string& path) {
+    std::stringstream b;
+    b << std::ifstream(path, std::ios::binary).rdbuf();
+    return b.str();
+  };
+  const std::string mesh_before = bytes(m), cage_before = bytes(c);
+  for (const std::string& args : {"-o " + m, "-o " + dir.file("link.off"), "-o " + dir.file("out.obj") + " --cage-out " + c, "-o " + dir.file(".") + "/m.off"}) {
+    const CliRun r = run("edit " + m + " " + c + " -a " + a + " -s " + script + " " + args);
+    EXPECT_EQ(r.status, 2) << args << ": " << r.out;
+    EXPECT_NE(r.out.find("(an input): writing there would replace it"), std::string::npos) << args << ": " << r.out;
+  }
+  // A script's own save line is refused the same way, with its line.
+  const std::string saving = dir.file("save.script", "select part Snout\ntranslate 0 0 0.2\nsave " + m + "\n");
+  const CliRun r = run("edit " + m + " " + c + " -a " + a + " -s " + saving + " -o " + dir.file("out.obj"));
+  EXPECT_NE(r.out.find("save.script:3: " + m + " is the project's mesh (an input)"), std::string::npos) << r.out;
+  const CliRun w = run("weights " + m + " " + c + " -w " + dir.file("w.scw") + " -o " + dir.file("w.scw"));
+  EXPECT_NE(w.status, 0);  // (no such weights file yet: refused by the option check)
+  ASSERT_EQ(run("weights " + m + " " + c + " -o " + dir.file("w.scw")).status, 0);
+  const std::string weights_before = bytes(dir.file("w.scw"));
+  const CliRun same = run("weights " + m + " " + c + " -w " + dir.file("w.scw") + " -o " + dir.file("w.scw"));
+  EXPECT_EQ(same.status, 2) << same.out;
+  EXPECT_EQ(bytes(dir.file("w.scw")), weights_before);
+  EXPECT_EQ(bytes(m), mesh_before);
+  EXPECT_EQ(bytes(c), cage_before);
+}
+
+// Options that cannot act are refused rather than silently ignored.
+TEST(Cli, OptionsThatWouldBeIgnoredAreRefused) {
+  TempDir dir;
+  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off", c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off";
+  ASSERT_EQ(run("weights " + m + " " + c + " -o " + dir.file("mvc.scw")).status, 0);
+  // Weights from a file with --coordinates asked for: before, a byte-for-byte copy of the file.
+  const CliRun green = run("weights " + m + " " + c + " -w " + dir.file("mvc.scw") + " --coordinates green -o " + dir.file("g.scw"));
+  EXPECT_EQ(green.status, 2) << green.out;
+  EXPECT_NE(green.out.find("--coordinates and --grid compute them instead"), std::string::npos) << green.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("g.scw")));
+  // A replay without a model, asked for a mesh and a script: before, nothing written and 0.
+  ASSERT_EQ(run("gestures demo -o " + dir.file("demo.hands")).status, 0);
+  const CliRun replay = run("gestures replay " + dir.file("demo.hands") + " -o " + dir.file("r.obj") + " -s " + dir.file("r.script"));
+  EXPECT_EQ(replay.status, 2) << replay.out;
+  EXPECT_NE(replay.out.find("need a mesh and a cage"), std::string::npos) << replay.out;
 }
 
 TEST(Cli, BadInputFilesAreNamed) {

@@ -391,6 +391,12 @@ TEST(Parts, FindParts) {
   EXPECT_TRUE(find_parts(h, "Pinky").empty());
   EXPECT_TRUE(find_parts(h, "").empty());
   EXPECT_TRUE(find_parts(h, "   ").empty());
+
+  // A tag with a slash in it is found as written, and as the voice grammar refers to it.
+  const PartHierarchy slash = build_part_hierarchy({ann("Body", range(0, 12)), ann("Left / foot", {0, 1})}, m, "box", "box.triant");
+  EXPECT_EQ(find_parts(slash, "Left / foot"), (std::vector<int>{1}));
+  EXPECT_EQ(find_parts(slash, "left/foot"), (std::vector<int>{1}));
+  EXPECT_EQ(find_parts(slash, slash.parts[1].tag), (std::vector<int>{1}));
 }
 
 // --- The authors' models ---------------------------------------------------------------------

@@ -126,6 +126,8 @@ TEST(VoiceGrammar, SpeakableWordsSplitCaseDigitsAndBrackets) {
   EXPECT_EQ(speakable_words("Hand/Index finger/Nail"), (V{"hand", "index", "finger", "nail"}));
   EXPECT_EQ(speakable_words("Part 007"), (V{"part", "seven"}));
   EXPECT_TRUE(speakable_words("--- ()").empty());
+  // A UTF-8 letter stays in its word (which the dictionary will not have), not dropped.
+  EXPECT_EQ(speakable_words("\xC3\x89paule gauche"), (V{"\xC3\x89paule", "gauche"}));
 }
 
 TEST(VoiceGrammar, NumberWords) {
@@ -228,6 +230,28 @@ TEST(VoiceGrammar, TagsThatSoundTheSameAreNoted) {
   EXPECT_EQ(command_for(g, "select part left foot"), "select part \"Left foot\"");
   ASSERT_FALSE(g.notes.empty());
   EXPECT_NE(g.notes[0].find("sound the same"), std::string::npos);
+}
+
+// A part whose name has a letter outside ASCII is reported as unspeakable, naming the word, not
+// said as what is left of it.
+TEST(VoiceGrammar, ANameWithANonAsciiLetterIsReportedWhole) {
+  PartHierarchy h;
+  h.parts = {part("Hand", -1, 0, "Hand"), part("\xC3\x89nail", 0, 1, "Hand/\xC3\x89nail")};
+  const Grammar g = build_grammar(dict(), &h);
+  ASSERT_EQ(g.unspeakable.size(), 1u);
+  EXPECT_EQ(g.unspeakable[0].missing_words, (std::vector<std::string>{"\xC3\x89nail"}));
+  EXPECT_EQ(command_for(g, "select part nail"), "<none>");
+}
+
+// Duplicates are numbered "Nail[k]" -- unless a part is tagged so itself: then the numbered
+// phrase reaches the duplicate by its index, not the literal part.
+TEST(VoiceGrammar, ANumberedDuplicateIsNotTakenByALiteralTag) {
+  PartHierarchy h;
+  h.parts = {part("Hand", -1, 0, "Hand"), part("Nail", 0, 1, "Hand/Nail"), part("Nail", 0, 1, "Hand/Nail"),
+             part("Nail[2]", 0, 1, "Hand/Nail[2]")};
+  const Grammar g = build_grammar(dict(), &h);
+  EXPECT_EQ(find_parts(h, parse_command(command_for(g, "select part nail one")).part), std::vector<int>{1});
+  EXPECT_EQ(find_parts(h, parse_command(command_for(g, "select part nail two")).part), std::vector<int>{2});
 }
 
 TEST(VoiceGrammar, AHashTagIsReachedByIndex) {

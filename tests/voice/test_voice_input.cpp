@@ -86,6 +86,26 @@ TEST(VoiceInput, ACommandWithMoreSpeechAfterItIsShownAsNotACommand) {
   EXPECT_EQ(voice.last_phrase(), "(not a command: 'stop' with more speech around it)");
 }
 
+// A WAV fed as fast as it is decoded (the editor's headless --voice-wav, semcage-vr's
+// --voice-fast) loses nothing: before, the audio queue's 10 s dropped every command but those
+// in the file's last seconds.
+TEST(VoiceInput, AWavFedFasterThanRealTimeLosesNoCommand) {
+  SEMCAGE_REQUIRE_SPEECH_TOOLS();
+  SEMCAGE_REQUIRE_MODEL();
+  test::TempDir dir;
+  const std::string first = spoken_wav(dir, "hide cage"), last = spoken_wav(dir, "level one"),
+                    joined = dir.path() + "/long.wav";
+  const std::string cmd = "sox -q -R " + test::shell_quote(first) + " -p pad 0 20 | sox -q -R - " + test::shell_quote(last) +
+                          " " + test::shell_quote(joined);
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  VoiceInputOptions o = wav_options(joined);
+  o.realtime = false;
+  VoiceInput voice(o);
+  ASSERT_TRUE(voice.ok()) << voice.error();
+  const std::vector<std::string> got = drain(voice, 60.0);
+  EXPECT_EQ(got, (std::vector<std::string>{"hide cage", "level 1"}));
+}
+
 TEST(VoiceInput, AMissingWavIsOneMessageNamingTheFile) {
   VoiceInputOptions o;
   o.source = Source::WavFile;

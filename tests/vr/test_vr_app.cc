@@ -294,6 +294,23 @@ TEST(VrApp, WithoutARuntimeItSaysSoAndExitsNonZero) {
   EXPECT_FALSE(fs::exists(out)) << "nothing ran, nothing to save";
 }
 
+// -o over the mesh would replace the rest shape: a session reopened from it would then apply its
+// edits a second time. Refused before anything starts; the mesh is unchanged.
+TEST(VrApp, AnOutputOverTheMeshIsRefused) {
+  TempDir dir;
+  const std::string mesh = dir.file("m.off");
+  fs::copy_file(sample("critter.off"), mesh);
+  std::stringstream before;
+  before << std::ifstream(mesh).rdbuf();
+  const ProcessRun r = run_vr(sh_quote(mesh) + " " + sh_quote(sample("critter_cage.off")) + " -o " + sh_quote(mesh),
+                              dir.file("s.xrscript", "semcage-xr-script 1\nframes 5\n"), dir.file("log"));
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find(mesh + ": is the project's mesh (an input)"), std::string::npos) << r.out;
+  std::stringstream after;
+  after << std::ifstream(mesh).rdbuf();
+  EXPECT_EQ(after.str(), before.str());
+}
+
 TEST(VrApp, WithoutAHeadsetItSaysSo) {
   TempDir dir;
   const ProcessRun r = run_vr(critter_args(), dir.file("s.xrscript", "semcage-xr-script 1\nno-hmd\n"), dir.file("log"));
