@@ -192,6 +192,13 @@ public:
   /// Ends the utterance now (the end of a file, a push-to-talk key released): one still open is
   /// decoded at once. More audio may follow.
   int flush();
+  /// Not listening (push-to-talk with the key up), the recogniser is still fed: the VAD's noise
+  /// floor and the denoiser's noise estimate follow the room, but no utterance starts, so
+  /// speech that begins the moment the key goes down is heard against the room (a stream that
+  /// starts with speech has nothing to learn it from: "hide cage" from the first sample is
+  /// rejected). Call between utterances (after flush()).
+  void set_listening(bool listening) { vad_.set_muted(!listening); }
+  bool listening() const { return !vad_.muted(); }
   /// Starts a new stream: sample positions count from 0 again, the noise floor and the
   /// cepstral mean are relearnt, an utterance in progress is abandoned.
   void reset_stream();

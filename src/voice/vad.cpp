@@ -62,6 +62,14 @@ void VoiceActivityDetector::reset() {
   std::fill(std::begin(lp_), std::end(lp_), 0.0);
 }
 
+void VoiceActivityDetector::set_muted(bool muted) {
+  if (muted_ && !muted) {
+    preroll_.clear();
+    recent_loud_.clear();
+  }
+  muted_ = muted;
+}
+
 double VoiceActivityDetector::frame_energy_db(const std::int16_t* f) {
   double sum = 0.0;
   for (int i = 0; i < options_.frame_samples; ++i) {
@@ -107,7 +115,7 @@ void VoiceActivityDetector::frame(const std::int16_t* f, std::vector<VadEvent>& 
   if (state_ == State::Silence) {
     preroll_.emplace_back(f, f + fs);
     if (preroll_.size() > static_cast<std::size_t>(options_.preroll_frames)) preroll_.pop_front();
-    const bool loud = e > floor_db_ + options_.onset_db && history_db_.size() >= 10;
+    const bool loud = !muted_ && e > floor_db_ + options_.onset_db && history_db_.size() >= 10;
     recent_loud_.push_back(loud);
     if (recent_loud_.size() > static_cast<std::size_t>(options_.onset_window)) recent_loud_.pop_front();
     const auto n_loud = std::count(recent_loud_.begin(), recent_loud_.end(), true);

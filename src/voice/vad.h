@@ -66,6 +66,11 @@ public:
   /// gives (the recogniser's grammar-aware endpoint); 0 gives the default back. Each utterance
   /// starts with the default.
   void set_hangover(int frames) { hangover_override_ = frames; }
+  /// Muted, the detector goes on learning the noise floor but starts no utterance (push-to-talk
+  /// with the key up: the room is heard, nothing said is taken). Unmuting forgets the frames
+  /// heard muted, so an utterance starts only from what follows. Call outside speech.
+  void set_muted(bool muted);
+  bool muted() const { return muted_; }
   const VadOptions& options() const { return options_; }
 
 private:
@@ -88,6 +93,7 @@ private:
   std::int64_t speech_start_ = 0, last_loud_end_ = 0;
   int quiet_run_ = 0, speech_frames_ = 0, loud_frames_ = 0;
   int hangover_override_ = 0;
+  bool muted_ = false;
   // Band-pass state: a 2nd-order high-pass at 200 Hz and low-pass at 3500 Hz (RBJ biquads).
   double hp_[4] = {0, 0, 0, 0}, lp_[4] = {0, 0, 0, 0};
   double hb_[5], lb_[5];

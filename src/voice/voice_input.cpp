@@ -25,7 +25,7 @@ namespace semcage::voice {
 namespace {
 
 struct AudioItem {
-  enum Kind { Samples, EndOfUtterance, EndOfSource } kind = Samples;
+  enum Kind { Samples, Unheard, EndOfUtterance, EndOfSource } kind = Samples;  // Unheard: the key is up
   std::vector<std::int16_t> samples;
 };
 
@@ -65,11 +65,10 @@ struct VoiceInput::Impl {
     failed = true;
   }
 
-  // The source side of push-to-talk: blocks are queued only while heard, so a block captured
-  // before the key came up is still decoded, and none captured after it.
+  // The source side of push-to-talk: a block captured before the key came up is still decoded,
+  // and none captured after it; those go to the recogniser as unheard, for its noise floor.
   void captured(const std::int16_t* s, std::size_t n) {
-    if (!listening()) return;
-    AudioItem block{AudioItem::Samples, std::vector<std::int16_t>(s, s + n)};
+    AudioItem block{listening() ? AudioItem::Samples : AudioItem::Unheard, std::vector<std::int16_t>(s, s + n)};
     // A WAV fed as fast as it is decoded waits for the recogniser: dropping the oldest audio
     // lost every command but the last 10 s of a longer file. Live audio (the microphone, a WAV
     // at real-time pace) must not block its thread: a stalled recogniser loses the oldest.
@@ -95,6 +94,9 @@ struct VoiceInput::Impl {
         }
         switch (item->kind) {
           case AudioItem::Samples:
+          case AudioItem::Unheard:
+            if (recognizer->listening() != (item->kind == AudioItem::Samples))
+              recognizer->set_listening(item->kind == AudioItem::Samples);
             recognizer->feed(item->samples.data(), item->samples.size());
             break;
           case AudioItem::EndOfUtterance:

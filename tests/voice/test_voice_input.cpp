@@ -206,6 +206,57 @@ TEST(VoiceInput, TheModelsPartNamesBecomeCommands) {
   EXPECT_EQ(drain(voice), std::vector<std::string>{"select part \"Wrist\""});
 }
 
+// Speech at the very start of a stream has nothing before it to learn the room from (the VAD's
+// floor, the denoiser's noise estimate): "hide cage" from its first sample is rejected -- which
+// is what pressing the push-to-talk key and speaking at once gave, when only audio heard while
+// the key was down reached the recogniser. Fed while not listening, the recogniser learns the
+// room and takes the same speech the moment it listens.
+TEST(VoiceRecognizer, SpeechTheMomentListeningStartsIsHeardAgainstTheRoomsFloor) {
+  SEMCAGE_REQUIRE_SPEECH_TOOLS();
+  SEMCAGE_REQUIRE_MODEL();
+  test::TempDir dir;
+  const std::string padded = spoken_wav(dir, "hide cage"), trimmed = dir.path() + "/trimmed.wav";
+  const std::string cmd = "sox -q -R " + test::shell_quote(padded) + " " + test::shell_quote(trimmed) + " silence 1 0.005 1%";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const Pcm speech = read_wav_16k(trimmed), room = read_wav_16k(padded);
+  ASSERT_LT(speech.samples.size() + 4000, room.samples.size()) << "the leading half second was trimmed";
+
+  const auto alone = test::recognise(RecognizerOptions{}, speech);
+  ASSERT_TRUE(alone.empty() || !alone[0].accepted) << "speech at a stream's first sample was taken: the test shows nothing";
+
+  Recognizer rec{RecognizerOptions{}};
+  rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
+  std::vector<Recognition> got;
+  rec.on_result = [&](const Recognition& r) { got.push_back(r); };
+  rec.set_listening(false);  // the key is up: the room (here the recording's first 0.4 s) is heard
+  rec.feed(room.samples.data(), 6400);
+  rec.feed(room.samples.data() + 6400, 6400);
+  EXPECT_TRUE(got.empty());
+  rec.set_listening(true);
+  rec.feed(speech.samples.data(), speech.samples.size());
+  rec.flush();
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_TRUE(got[0].accepted) << got[0].reason;
+  EXPECT_EQ(got[0].command_text, "hide cage");
+}
+
+// Not listening, nothing is taken however loud: push-to-talk with the key up.
+TEST(VoiceRecognizer, NothingStartsWhileNotListening) {
+  SEMCAGE_REQUIRE_SPEECH_TOOLS();
+  SEMCAGE_REQUIRE_MODEL();
+  test::TempDir dir;
+  const Pcm pcm = read_wav_16k(spoken_wav(dir, "show cage"));
+  Recognizer rec{RecognizerOptions{}};
+  rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
+  int results = 0;
+  rec.on_result = [&](const Recognition&) { ++results; };
+  rec.set_listening(false);
+  for (int k = 0; k < 3; ++k) rec.feed(pcm.samples.data(), pcm.samples.size());
+  rec.flush();
+  EXPECT_EQ(results, 0);
+  EXPECT_FALSE(rec.in_speech());
+}
+
 // The phone loop may take over after the first words of an unfinished command: "level eleven"
 // is "level" + a free phone string, not "level one" with a poor last word. With the escape off
 // the same recording passes as a command, which is what shows the escape is doing the work.
