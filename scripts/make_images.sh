@@ -53,6 +53,30 @@ else
   echo "Xvfb, espeak-ng or sox missing: window pictures not regenerated" >&2
 fi
 
+# semcage-vr's left eye, through the project's scripted OpenXR runtime: a still head looking down
+# at the critter, a recording says "level two" and "select part snout", and the panel over the
+# model shows what was heard and what it did.
+vr="$(dirname "$editor")/../vr/semcage-vr"
+runtime="$(dirname "$editor")/../../tools/xr_test_runtime/semcage_xr_test_runtime.json"
+if [ -x "$vr" ] && [ -f "$runtime" ] && command -v espeak-ng >/dev/null && command -v sox >/dev/null; then
+  xr=$(mktemp -d)
+  for phrase in "level two" "select part snout"; do
+    espeak-ng -v en-us -s 150 -w "$xr/raw.wav" "$phrase"
+    sox -R "$xr/raw.wav" -r 16000 -c 1 "$xr/${phrase// /_}.wav" pad 0.5 0.8
+  done
+  sox -R "$xr/level_two.wav" "$xr/select_part_snout.wav" "$xr/talk.wav"
+  # 6 s at 90 Hz: the head 1.6 m up, 27 degrees down, a narrow field of view, no hands.
+  awk 'BEGIN { print "semcage-hands 1"; for (k = 0; k < 540; k++)
+    printf "t %.6f head 0 1.6 0 -0.233445 0 0 0.972370 fov -0.52 0.52 0.4 -0.4 left - right -\n", k / 90 }' > "$xr/head.hands"
+  printf 'semcage-xr-script 1\nhands head.hands\nrealtime\neye-size 800 600\nsnapshot 530 %s\n' "$xr/eye" > "$xr/s.xrscript"
+  XR_RUNTIME_JSON="$runtime" SEMCAGE_XR_SCRIPT="$xr/s.xrscript" SEMCAGE_XR_LOG="$xr/log" \
+    "$vr" $sample/critter.off $sample/critter_cage.off -a $sample/critter.triant --voice-wav "$xr/talk.wav" --no-sound
+  scripts/ppm_to_png.py "$xr/eye-0.ppm" $out/vr_voice_panel.png
+  rm -rf "$xr"
+else
+  echo "semcage-vr, its test runtime, espeak-ng or sox missing: the VR picture not regenerated" >&2
+fi
+
 seed=../shared/data/seed
 if [ -f $seed/hand.obj ]; then
   hand=($seed/hand.obj $seed/hand_cage.obj -a $seed/hand.triant)

@@ -282,8 +282,11 @@ void Scene::prepare_draw() {
   renderer_->set_capsules(capsules);
   if (panel_ && panel_changed_) {
     std::vector<render::TextLine> lines;
-    for (const render::TextLine* l : {&heard_, &answer_})
-      if (!l->text.empty()) lines.push_back(*l);
+    if (!heard_.text.empty()) lines.push_back(heard_);
+    for (const std::string& l : render::wrap_text(answer_.text, kPanelColumns)) {
+      if (lines.size() == 4) break;  // a long error: its first lines (all of it is printed)
+      lines.push_back({l, answer_.color});
+    }
     panel_->set_lines(lines);
     panel_changed_ = false;
   }
