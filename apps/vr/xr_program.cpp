@@ -117,6 +117,8 @@ void XrProgram::destroy() {
       destroy_hand_tracker_(h);
       h = XR_NULL_HANDLE;
     }
+  // xrDestroySwapchain: every submitted GL command that uses its images must have completed.
+  if (!swapchains_.empty() && graphics_) glFinish();
   swapchains_.clear();  // GL names deleted while the context is current
   if (view_space_ != XR_NULL_HANDLE) xrDestroySpace(view_space_);
   if (app_space_ != XR_NULL_HANDLE) xrDestroySpace(app_space_);
@@ -366,7 +368,8 @@ void XrProgram::create_swapchains() {
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     if (samples > 0) sc->msaa = std::make_unique<render::OffscreenTarget>(sc->width, sc->height, samples);
     std::cerr << "swapchain: " << sc->width << " x " << sc->height << ", " << images << " images, "
-              << (format == GL_SRGB8_ALPHA8 ? "GL_SRGB8_ALPHA8" : "GL_RGBA8")
+              << (format == GL_SRGB8_ALPHA8 ? "GL_SRGB8_ALPHA8" : "GL_RGBA8 (no sRGB swapchain offered: the compositor takes "
+                                                                  "the display-ready colours as linear, so they look pale)")
               << (samples > 0 ? ", " + std::to_string(samples) + "x multisampled" : "") << "\n";
     swapchains_.push_back(std::move(sc));
   }
@@ -478,6 +481,7 @@ void XrProgram::frame() {
   XrCompositionLayerProjection layer{XR_TYPE_COMPOSITION_LAYER_PROJECTION};
   const XrCompositionLayerBaseHeader* layers[] = {reinterpret_cast<const XrCompositionLayerBaseHeader*>(&layer)};
   std::uint32_t layer_count = 0;
+  bool mirror_open = true;
   if (state.shouldRender == XR_TRUE && (view_state.viewStateFlags & kViewsValid) == kViewsValid &&
       count == swapchains_.size()) {
     scene_.prepare_draw();
@@ -497,6 +501,9 @@ void XrProgram::frame() {
       } else {
         scene_.draw({fbo, 0, 0, sc.width, sc.height}, view, projection);
       }
+      // The mirror reads the left eye while its image is still acquired: once released, the
+      // compositor may be reading or reusing it (Swapchain Image Management).
+      if (i == 0 && graphics_->has_mirror()) mirror_open = graphics_->present_mirror(fbo, sc.width, sc.height);
       XrSwapchainImageReleaseInfo release{XR_TYPE_SWAPCHAIN_IMAGE_RELEASE_INFO};
       SEMCAGE_XR(xrReleaseSwapchainImage(sc.handle, &release));
 
@@ -529,13 +536,10 @@ void XrProgram::frame() {
   SEMCAGE_XR(xrEndFrame(session_, &end));
   ++frames_;
 
-  if (graphics_->has_mirror() && layer_count == 1) {
-    const Swapchain& left = *swapchains_.front();
-    if (!graphics_->present_mirror(left.framebuffers[left.last_image], left.width, left.height) && !exit_requested_) {
-      std::cerr << "the mirror window was closed: ending the session\n";
-      exit_requested_ = true;
-      SEMCAGE_XR(xrRequestExitSession(session_));
-    }
+  if (!mirror_open && !exit_requested_) {
+    std::cerr << "the mirror window was closed: ending the session\n";
+    exit_requested_ = true;
+    SEMCAGE_XR(xrRequestExitSession(session_));
   }
   if (options_.max_frames >= 0 && frames_ >= options_.max_frames && !exit_requested_) {
     exit_requested_ = true;

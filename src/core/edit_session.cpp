@@ -18,7 +18,7 @@ void translate_points(MatrixX3d& C, const std::vector<int>& selected, const Eige
 }
 
 Eigen::Matrix3d rotation_between(const Eigen::Vector3d& a_s, const Eigen::Vector3d& a_e) {
-  const Eigen::Vector3d s = a_s.normalized(), e = a_e.normalized();
+  const Eigen::Vector3d s = a_s.stableNormalized(), e = a_e.stableNormalized();  // |a|^2 may overflow
   const Eigen::Vector3d axis = s.cross(e);
   const double sin_angle = axis.norm(), cos_angle = s.dot(e);
   if (sin_angle > 1e-12) return Eigen::AngleAxisd(std::atan2(sin_angle, cos_angle), axis / sin_angle).toRotationMatrix();
@@ -37,7 +37,7 @@ void transform_points(MatrixX3d& C, const std::vector<int>& selected, const Eige
 }
 
 Eigen::Matrix3d stretch_matrix(double s, const Eigen::Vector3d& axis) {
-  const Eigen::Vector3d a = axis.normalized();
+  const Eigen::Vector3d a = axis.stableNormalized();
   return Eigen::Matrix3d::Identity() + (s - 1.0) * a * a.transpose();
 }
 
@@ -302,6 +302,13 @@ EditSession::AffineEdit EditSession::affine_edit(const Command& c, const MatrixX
     default:
       throw InputError(source, line, "'" + to_string(c) + "' is not an edit of the shape");
   }
+  // Values at the edge of double's range (scale 1e300, twice) would put inf or NaN into the
+  // cage and from there into every vertex: refused, the session unchanged.
+  bool finite = e.M.allFinite() && e.t.allFinite();
+  for (std::size_t k = 0; finite && k < e.points.size(); ++k)
+    finite = (e.M * C.row(e.points[k]).transpose() + e.t).allFinite();
+  if (!finite)
+    throw InputError(source, line, "'" + to_string(c) + "' would move control points beyond the range of numbers (a value too large)");
   return e;
 }
 

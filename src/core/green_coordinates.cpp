@@ -39,7 +39,9 @@
 // GreenKernel::reference) and the blocked kernels (green_coordinates_kernel.inc, compiled once
 // per instruction set and chosen at run time), which take a SIMD register of points through the
 // cage's vertices, edges and triangles with the same formulas in branch-free form, and hand the
-// rare points near the cage (see kNearVertex) to the scalar path.
+// rare points near the cage (see kNearVertex) to the scalar path. A point on a cage edge or
+// vertex, where two face planes meet and the form has no limit of its own, is evaluated a hair
+// inside the cage (repair_boundary_points).
 #include "core/green_coordinates.h"
 
 #include <Eigen/Geometry>
@@ -51,6 +53,7 @@
 #include <memory>
 #include <new>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -113,6 +116,8 @@ struct Setup {
   std::vector<EdgeRecord> edges;
   std::vector<FaceRecord> faces;
   double on_face = 0.0;
+  double on_surface = 0.0;  ///< a point this close to a triangle's plane may lie on it (edges, corners)
+  double diagonal = 0.0;
   // For the blocked kernels.
   const Mesh* cage = nullptr;
   std::vector<double> vx, vy, vz;  ///< the cage's vertices, structure of arrays
@@ -124,6 +129,8 @@ Setup make_setup(const Mesh& cage) {
   Setup s;
   const double diag = bounding_box_diagonal(cage.V);
   s.on_face = kOnFace * diag;
+  s.on_surface = 1e-9 * diag;
+  s.diagonal = diag;
   s.cage = &cage;
   s.near_vertex = kNearVertex * diag;
   s.inv_diag3 = diag > 0.0 ? 1.0 / (diag * diag * diag) : 1.0;
@@ -203,8 +210,14 @@ struct Scratch {
       : a(static_cast<std::size_t>(cage.num_vertices())), r(a.size()), L(s.edges.size()), phi(a.size()) {}
 };
 
-// 4π φ (into scratch.phi) and 4π ψ (into psi, #F) of one point.
-void point_coordinates(const Eigen::Vector3d& x, const Mesh& cage, const Setup& s, Scratch& scratch, double* psi) {
+// 4π φ (into scratch.phi) and 4π ψ (into psi, #F) of one point, by the closed form. `inward`
+// gets minus the sum of the normals of the `on_triangles` triangles x lies on (within 1e-9 of
+// the diagonal), `solid_angle` the sum of all solid angles (4π inside).
+void closed_form(const Eigen::Vector3d& x, const Mesh& cage, const Setup& s, Scratch& scratch, double* psi,
+                 Eigen::Vector3d& inward, int& on_triangles, double& solid_angle) {
+  inward.setZero();
+  on_triangles = 0;
+  solid_angle = 0.0;
   const std::size_t nc = scratch.a.size();
   for (std::size_t j = 0; j < nc; ++j) {
     scratch.a[j] = cage.V.row(static_cast<Eigen::Index>(j)).transpose() - x;
@@ -229,10 +242,19 @@ void point_coordinates(const Eigen::Vector3d& x, const Mesh& cage, const Setup& 
     const double r1 = scratch.r[static_cast<std::size_t>(t.v[1])];
     const double r2 = scratch.r[static_cast<std::size_t>(t.v[2])];
     double h = t.normal.dot(a0);
+    if (std::abs(h) <= s.on_surface) {  // on the triangle itself (its closure, with a little slack)?
+      const double slack = -1e-9 * t.twice_area;
+      if (t.normal.dot(a0.cross(a1)) >= slack && t.normal.dot(a1.cross(a2)) >= slack &&
+          t.normal.dot(a2.cross(a0)) >= slack) {
+        inward -= t.normal;
+        ++on_triangles;
+      }
+    }
     if (std::abs(h) <= s.on_face) h = 0.0;  // +0: the inner side
     // det[a0 a1 a2] = 2A h exactly; from h it keeps its relative accuracy as h -> 0.
     const double den = r0 * r1 * r2 + a0.dot(a1) * r2 + a0.dot(a2) * r1 + a1.dot(a2) * r0;
     const double omega = 2.0 * std::atan2(t.twice_area * h, den);
+    solid_angle += omega;
     const Eigen::Vector3d* corner[3] = {&a0, &a1, &a2};
     double d[3], L[3];
     for (int k = 0; k < 3; ++k) {
@@ -246,6 +268,27 @@ void point_coordinates(const Eigen::Vector3d& x, const Mesh& cage, const Setup& 
       scratch.phi[static_cast<std::size_t>(t.v[k])] += gamma * omega - h * tangential;
     }
   }
+}
+
+// A point on a cage edge or vertex, where two face planes meet, is where the closed form has no
+// limit of its own: h and the solid angle's denominator vanish together and atan2(0, +-0) gives
+// 0 or 2π by rounding. Measured on a cube cage: a mesh vertex at a corner came back at 1/8 of its
+// place, one on an edge at 1/4 or 1/2, one 1e-12 inside an edge 4e-5 off. It shows in the solid
+// angles, which no longer add up to 4π; such a point is evaluated instead a hair inside the cage
+// (kBoundaryNudge of the diagonal, along the inward normals of the triangles it lies on): the
+// coordinates of a point that close, which reproduce it to that distance and deform continuously.
+// Every path comes here for such points (the kernels hand points near the cage to this one).
+constexpr double kBoundaryNudge = 1e-7;
+void point_coordinates(const Eigen::Vector3d& x, const Mesh& cage, const Setup& s, Scratch& scratch, double* psi) {
+  Eigen::Vector3d inward;
+  int on_triangles = 0;
+  double solid_angle = 0.0;
+  closed_form(x, cage, s, scratch, psi, inward, on_triangles, solid_angle);
+  // On one triangle only (its inside, or just outside it) the form is right as it is.
+  if (on_triangles < 2 || !(inward.norm() > 0.0) || std::abs(solid_angle - kFourPi) <= 1e-9 * kFourPi) return;
+  Eigen::Vector3d ignored;
+  closed_form(x + kBoundaryNudge * s.diagonal * inward.normalized(), cage, s, scratch, psi, ignored, on_triangles,
+              solid_angle);
 }
 
 // ------------------------------------------------------------------------------------------------

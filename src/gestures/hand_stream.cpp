@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "core/error.h"
+#include "core/memory.h"
 
 namespace semcage::gestures {
 namespace {
@@ -251,6 +252,9 @@ std::vector<TrackingFrame> read_hand_stream(std::istream& in, const std::string&
       throw InputError(source, reader.line(),
                        "more than " + std::to_string(limits.max_frames) +
                            " frames; read longer streams frame by frame (HandStreamReader)");
+    if (frames.size() == frames.capacity())  // each growth asks first: a few MB of text is GBs of frames
+      require_memory(2.0 * static_cast<double>(frames.size() + 1) * sizeof(TrackingFrame), "the hand stream's frames",
+                     source);
     frames.push_back(f);
   }
   return frames;

@@ -32,7 +32,10 @@ inline constexpr int kHandStreamVersion = 1;
 
 struct HandStreamLimits {
   std::size_t max_line_bytes = std::size_t{1} << 16;  ///< a full frame written exactly is ~7 KB
-  std::size_t max_frames = std::size_t{1} << 20;      ///< read_hand_stream only (3.2 h at 90 Hz)
+  /// read_hand_stream only: 37 min at 90 Hz, at most 0.9 GB of frames (a frame is 4.3 KB in
+  /// memory whatever its size in the file: "left - right -" is a dozen bytes; longer streams:
+  /// HandStreamReader, frame by frame).
+  std::size_t max_frames = 200000;
   double max_abs_coordinate = 1e4;                    ///< m, for valid positions and the head
   double max_radius = 1.0;                            ///< m, for the radii of valid joints
 };

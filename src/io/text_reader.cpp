@@ -13,16 +13,21 @@ std::string read_all(std::istream& in, const std::string& name) {
   if (!in) throw InputError(name, "cannot read");
   std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) throw InputError(name, "read error");
+  // A UTF-8 byte order mark (some Windows editors write one) is no part of the first keyword:
+  // "\xEF\xBB\xBFv" was an unknown OBJ keyword and the first vertex silently went.
+  if (s.size() >= 3 && s.compare(0, 3, "\xEF\xBB\xBF") == 0) s.erase(0, 3);
   return s;
 }
 
 bool LineCursor::next(std::string_view& line) {
   if (pos_ >= text_.size()) return false;
-  std::size_t end = text_.find('\n', pos_);
+  // Lines end in LF, CRLF or a lone CR (classic Mac OS: read as one line before).
+  std::size_t end = text_.find_first_of("\r\n", pos_);
   if (end == std::string_view::npos) end = text_.size();
   line = text_.substr(pos_, end - pos_);
-  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  pos_ = end + 1 > text_.size() ? text_.size() : end + 1;
+  std::size_t next = end;
+  if (next < text_.size()) next += text_[next] == '\r' && next + 1 < text_.size() && text_[next + 1] == '\n' ? 2 : 1;
+  pos_ = next;
   ++line_;
   return true;
 }

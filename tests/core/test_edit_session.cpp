@@ -123,6 +123,31 @@ TEST(EditSession, EachStateHasItsOwnIdThroughUndoAndRedo) {
   EXPECT_NE(s.history()[0].id, rest);
 }
 
+// Values at the edge of double's range: axes are directions whatever their length, and an edit
+// that would leave the range of numbers is refused, leaving the session as it was (before, NaN
+// reached every vertex and the command reported success).
+TEST(EditSession, HugeValuesGiveDirectionsOrAreRefusedNeverNaN) {
+  const Fixture f;
+  EditSession a = f.session(), b = f.session();
+  for (EditSession* s : {&a, &b}) s->apply(parse_command("select all"));
+  a.apply(parse_command("rotate 1e200 0 0  0 1e200 0"));
+  b.apply(parse_command("rotate 1 0 0  0 1 0"));
+  EXPECT_TRUE(a.deformed_vertices().allFinite());
+  EXPECT_LT((a.deformed_vertices() - b.deformed_vertices()).cwiseAbs().maxCoeff(), 1e-12);
+  a.apply(parse_command("stretch 3 1e200 0 0 selection"));
+  b.apply(parse_command("stretch 3 1 0 0 selection"));
+  EXPECT_LT((a.deformed_vertices() - b.deformed_vertices()).cwiseAbs().maxCoeff(), 1e-12);
+
+  EditSession c = f.session();
+  c.apply(parse_command("scale 1e300"));
+  const MatrixX3d before = c.deformed_vertices();
+  const std::size_t position = c.history_position();
+  EXPECT_THROW(c.apply(parse_command("scale 1e300")), InputError);
+  EXPECT_EQ(c.history_position(), position);
+  EXPECT_EQ(c.deformed_vertices(), before);
+  EXPECT_TRUE(c.cage_positions().allFinite());
+}
+
 TEST(EditSession, RotatingEverythingRotatesTheMeshAboutTheCageCentroid) {
   const Fixture f;
   EditSession s = f.session();

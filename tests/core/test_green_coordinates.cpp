@@ -225,15 +225,32 @@ TEST(GreenCoordinates, StayAccurateNearFacePlanes) {
   EXPECT_GT(row_sum_error(green_coordinates_reference(P, cage)), 0.1);
 }
 
-TEST(GreenCoordinates, FiniteOnCageEdgesAndVertices) {
-  // Documented: finite there, but not reproduced (the limit depends on the direction of approach).
+// On a cage edge or vertex the closed form breaks down (atan2(0, +-0)); such points are
+// evaluated a hair inside (1e-7 of the diagonal) and so reproduced to that distance, by every
+// kernel. Before, a mesh vertex at a cube's corner came back at 1/8 of its place, one on an edge
+// at 1/4 or 1/2; at rest the mesh was not the mesh.
+TEST(GreenCoordinates, ReproducePointsOnCageEdgesAndVertices) {
   for (const auto& [name, cage] : cages()) {
-    MatrixX3d P(cage.num_vertices() + cage.num_faces(), 3);
+    MatrixX3d P(cage.num_vertices() + 2 * cage.num_faces(), 3);
     P.topRows(cage.num_vertices()) = cage.V;
-    for (Eigen::Index f = 0; f < cage.num_faces(); ++f)
-      P.row(cage.num_vertices() + f) = 0.3 * cage.V.row(cage.F(f, 0)) + 0.7 * cage.V.row(cage.F(f, 1));
-    const GreenCoordinates g = green_coordinates(P, cage);
-    EXPECT_TRUE(g.phi.allFinite() && g.psi.allFinite()) << name;
+    for (Eigen::Index f = 0; f < cage.num_faces(); ++f) {
+      P.row(cage.num_vertices() + 2 * f) = 0.3 * cage.V.row(cage.F(f, 0)) + 0.7 * cage.V.row(cage.F(f, 1));
+      P.row(cage.num_vertices() + 2 * f + 1) = 0.5 * cage.V.row(cage.F(f, 1)) + 0.5 * cage.V.row(cage.F(f, 2));
+    }
+    const double diag = bounding_box_diagonal(cage.V);
+    for (const GreenKernel kernel : {GreenKernel::reference, GreenKernel::automatic}) {
+      GreenOptions o;
+      o.kernel = kernel;
+      const GreenCoordinates g = green_coordinates(P, cage, o);
+      ASSERT_TRUE(g.phi.allFinite() && g.psi.allFinite()) << name;
+      const MatrixX3d R = g.phi * cage.V + g.psi * outward_normals(cage) - P;
+      EXPECT_LT(R.rowwise().norm().maxCoeff(), 3e-7 * diag) << name;
+      EXPECT_LT((g.phi.rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-5) << name;
+      // ... and they follow the cage: a translation of it moves them by as much.
+      const Eigen::RowVector3d t(0.3, -0.2, 0.1);
+      const MatrixX3d moved = g.phi * (cage.V.rowwise() + t) + g.psi * outward_normals(cage);
+      EXPECT_LT(((moved - P).rowwise() - t).rowwise().norm().maxCoeff(), 3e-7 * diag) << name;
+    }
   }
 }
 

@@ -235,3 +235,13 @@ TEST(HandStreamErrors, HostileSizesAreBounded) {
 
 }  // namespace
 }  // namespace semcage::gestures
+
+namespace semcage::gestures {
+// A stream read whole is bounded in memory, not only in frames: a frame takes kilobytes whatever
+// its size in the file (both hands "-" is a dozen bytes of text), so the frame limit is what keeps
+// a few MB of hostile text from becoming gigabytes.
+TEST(HandStream, TheWholeStreamLimitBoundsItsMemory) {
+  EXPECT_LE(static_cast<double>(HandStreamLimits{}.max_frames) * sizeof(TrackingFrame), 1e9);
+  EXPECT_GE(HandStreamLimits{}.max_frames, 90u * 60u * 30u) << "half an hour at 90 Hz still reads whole";
+}
+}  // namespace semcage::gestures

@@ -205,6 +205,28 @@ TEST(MeshIoObj, FaceNeedsThreeCornersAndSaneCorners) {
 // ------------------------------------------------------------------------------------------------
 // OFF
 
+// A UTF-8 byte order mark and lone-CR line ends read as the same mesh as plain LF text (before,
+// the BOM hid the first vertex, shifting every face, and CR-only text was one line).
+TEST(MeshIoText, ByteOrderMarkAndEveryLineEndReadTheSame) {
+  const std::string lf = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\n";
+  const Mesh want = obj(lf);
+  ASSERT_EQ(want.V.rows(), 4);
+  std::string crlf, cr;
+  for (const char c : lf) {
+    crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+    cr += c == '\n' ? '\r' : c;
+  }
+  for (const std::string& text : {"\xEF\xBB\xBF" + lf, crlf, cr, "\xEF\xBB\xBF" + cr}) {
+    const Mesh m = obj(text);
+    EXPECT_EQ(m.V, want.V);
+    EXPECT_EQ(m.F, want.F);
+  }
+  const std::string off_text = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  EXPECT_EQ(off("\xEF\xBB\xBF" + off_text).V, off(off_text).V);
+  // A lone CR counts lines too: errors name the right one.
+  expect_input_error([] { obj("v 0 0 0\rv 1 0 0\rv 0 x 0\r"); }, {"x.obj:3:"});
+}
+
 TEST(MeshIoOff, HeaderCommentsColoursAndPolygons) {
   MeshReadInfo info;
   const Mesh m =
