@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "core/error.h"
 #include "core/memory.h"
@@ -89,6 +90,19 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
   };
   if (!paths.weights.empty()) {
     p.weights = load_weights(paths.weights, p.mesh, p.cage);
+    {
+      // Generalized barycentric coordinates sum to 1 in every row (inside the cage): a file whose
+      // rows do not is for another mesh or cage, or no coordinates at all, and would deform
+      // nothing as it should. Said, not refused: the user decides.
+      const MatrixX3d sums = p.weights.W.multiply(MatrixX3d::Ones(p.cage.num_vertices(), 3));
+      Eigen::Index worst = 0;
+      const double off = sums.col(0).array().isNaN().any() ? std::numeric_limits<double>::infinity()
+                                                             : (sums.col(0).array() - 1.0).abs().maxCoeff(&worst);
+      if (off > 1e-4)
+        p.notes.push_back(paths.weights + ": rows do not sum to 1 (vertex " + std::to_string(worst) + ": " +
+                          std::to_string(sums(worst, 0)) + "): not coordinates of this mesh in this cage (or the "
+                          "vertex lies outside it); the mesh at rest is not reproduced there");
+    }
     if (options.storage) p.weights.W = store(std::move(p.weights.W));
     p.weights.face_weights = store_faces(std::move(p.weights.face_weights));
   } else if (options.coordinates != CoordinateType::MeanValue && !p.cage_report.ok()) {

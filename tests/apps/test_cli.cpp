@@ -413,6 +413,29 @@ TEST(Cli, OptionsThatWouldBeIgnoredAreRefused) {
   EXPECT_NE(replay.out.find("need a mesh and a cage"), std::string::npos) << replay.out;
 }
 
+// Weights whose rows do not sum to 1 are no coordinates of this mesh in this cage: loaded (the
+// user decides) but said, naming the vertex; the computed ones say nothing.
+TEST(Cli, WeightsWhoseRowsDoNotSumToOneAreNoted) {
+  TempDir dir;
+  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off", c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off";
+  const std::string good = dir.file("good.coord");
+  ASSERT_EQ(run("weights " + m + " " + c + " -o " + good).status, 0);
+  const CliRun fine = run("info " + m + " " + c + " -w " + good);
+  EXPECT_EQ(fine.out.find("rows do not sum to 1"), std::string::npos) << fine.out;
+  std::ifstream in(good);
+  std::string name, line;
+  std::getline(in, name);
+  int rows = 0, cols = 0;
+  in >> rows >> cols;
+  std::string zeros = name + "\n" + std::to_string(rows) + " " + std::to_string(cols) + "\n";
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols; ++j) zeros += j ? " 0" : "0";
+    zeros += "\n";
+  }
+  const CliRun bad = run("info " + m + " " + c + " -w " + dir.file("zeros.coord", zeros));
+  EXPECT_NE(bad.out.find("zeros.coord: rows do not sum to 1 (vertex 0: 0.000000)"), std::string::npos) << bad.out;
+}
+
 TEST(Cli, BadInputFilesAreNamed) {
   TempDir dir;
   const std::string c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off";
