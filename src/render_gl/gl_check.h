@@ -4,8 +4,10 @@
 
 #include <glad/gl.h>
 
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace semcage::render {
 
@@ -14,6 +16,10 @@ struct GlError : std::runtime_error {
 };
 
 const char* gl_error_name(GLenum e);
+
+/// A program linked from its stages ({GL_VERTEX_SHADER, source}, ...); throws GlError with the
+/// compiler's or linker's log.
+GLuint link_program(std::initializer_list<std::pair<GLenum, const char*>> stages);
 
 inline void check_gl(const char* call, const char* file, int line) {
   const GLenum e = glGetError();

@@ -273,7 +273,18 @@ GLuint compile(GLenum type, const char* source) {
   return s;
 }
 
-GLuint link(std::initializer_list<std::pair<GLenum, const char*>> stages) {
+void set_matrices(GLuint program, const Eigen::Matrix4f& view, const Eigen::Matrix4f& projection) {
+  glUniformMatrix4fv(glGetUniformLocation(program, "view"), 1, GL_FALSE, view.data());
+  glUniformMatrix4fv(glGetUniformLocation(program, "projection"), 1, GL_FALSE, projection.data());
+}
+
+void set_color(GLuint program, const char* name, const Rgb& c, float alpha) {
+  glUniform4f(glGetUniformLocation(program, name), c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f, alpha);
+}
+
+}  // namespace
+
+GLuint link_program(std::initializer_list<std::pair<GLenum, const char*>> stages) {
   const GLuint p = glCreateProgram();
   std::vector<GLuint> shaders;
   for (const auto& [type, src] : stages) {
@@ -292,25 +303,14 @@ GLuint link(std::initializer_list<std::pair<GLenum, const char*>> stages) {
   return p;
 }
 
-void set_matrices(GLuint program, const Eigen::Matrix4f& view, const Eigen::Matrix4f& projection) {
-  glUniformMatrix4fv(glGetUniformLocation(program, "view"), 1, GL_FALSE, view.data());
-  glUniformMatrix4fv(glGetUniformLocation(program, "projection"), 1, GL_FALSE, projection.data());
-}
-
-void set_color(GLuint program, const char* name, const Rgb& c, float alpha) {
-  glUniform4f(glGetUniformLocation(program, name), c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f, alpha);
-}
-
-}  // namespace
-
 Eigen::Matrix4f to_float(const Eigen::Matrix4d& m) { return m.cast<float>(); }
 
 Renderer::Renderer() {
-  mesh_program_ = link({{GL_VERTEX_SHADER, kMeshVs}, {GL_FRAGMENT_SHADER, kMeshFs}});
-  line_program_ = link({{GL_VERTEX_SHADER, kLineVs}, {GL_GEOMETRY_SHADER, kLineGs}, {GL_FRAGMENT_SHADER, kFlatFs}});
-  point_program_ = link({{GL_VERTEX_SHADER, kPointVs}, {GL_GEOMETRY_SHADER, kPointGs}, {GL_FRAGMENT_SHADER, kPointFs}});
+  mesh_program_ = link_program({{GL_VERTEX_SHADER, kMeshVs}, {GL_FRAGMENT_SHADER, kMeshFs}});
+  line_program_ = link_program({{GL_VERTEX_SHADER, kLineVs}, {GL_GEOMETRY_SHADER, kLineGs}, {GL_FRAGMENT_SHADER, kFlatFs}});
+  point_program_ = link_program({{GL_VERTEX_SHADER, kPointVs}, {GL_GEOMETRY_SHADER, kPointGs}, {GL_FRAGMENT_SHADER, kPointFs}});
   capsule_program_ =
-      link({{GL_VERTEX_SHADER, kCapsuleVs}, {GL_GEOMETRY_SHADER, kCapsuleGs}, {GL_FRAGMENT_SHADER, kCapsuleFs}});
+      link_program({{GL_VERTEX_SHADER, kCapsuleVs}, {GL_GEOMETRY_SHADER, kCapsuleGs}, {GL_FRAGMENT_SHADER, kCapsuleFs}});
 
   SEMCAGE_GL(glGenVertexArrays(1, &mesh_vao_));
   glGenBuffers(1, &mesh_positions_);

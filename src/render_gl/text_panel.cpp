@@ -46,21 +46,6 @@ void main() {
   frag = vec4(f_color.rgb, f_color.a * coverage);
 })";
 
-GLuint compile_stage(GLenum type, const char* source) {
-  const GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &source, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[1024];
-    glGetShaderInfoLog(s, sizeof log, nullptr, log);
-    glDeleteShader(s);
-    throw GlError(std::string("text panel shader compilation failed: ") + log);
-  }
-  return s;
-}
-
 }  // namespace
 
 struct TextPanel::Gl {
@@ -77,16 +62,7 @@ struct TextPanel::Gl {
     int w = 0, h = 0;
     atlas.GetTexDataAsAlpha8(&pixels, &w, &h);
 
-    const GLuint vs = compile_stage(GL_VERTEX_SHADER, kVertexShader), fs = compile_stage(GL_FRAGMENT_SHADER, kFragmentShader);
-    program = glCreateProgram();
-    glAttachShader(program, vs);
-    glAttachShader(program, fs);
-    glLinkProgram(program);
-    glDeleteShader(vs);
-    glDeleteShader(fs);
-    GLint ok = 0;
-    glGetProgramiv(program, GL_LINK_STATUS, &ok);
-    if (!ok) throw GlError("text panel shader link failed");
+    program = link_program({{GL_VERTEX_SHADER, kVertexShader}, {GL_FRAGMENT_SHADER, kFragmentShader}});
     mvp = glGetUniformLocation(program, "mvp");
 
     glGenTextures(1, &texture);
