@@ -112,7 +112,9 @@ TextPanel::TextPanel(int columns, int rows)
 TextPanel::~TextPanel() = default;
 
 void TextPanel::set_lines(const std::vector<TextLine>& lines) {
-  lines_.assign(lines.begin(), lines.begin() + std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(lines.size()), rows_));
+  const std::vector<TextLine> shown(lines.begin(), lines.begin() + std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(lines.size()), rows_));
+  if (shown == lines_ && (vertex_count_ > 0 || lines_.empty())) return;  // unchanged: no upload
+  lines_ = shown;
   std::vector<Vertex> v;
   const auto quad = [&](float x0, float y0, float x1, float y1, float u0, float v0, float u1, float v1,
                         std::array<std::uint8_t, 4> c) {

@@ -20,6 +20,7 @@ namespace semcage::render {
 struct TextLine {
   std::string text;
   Rgb color{235, 235, 235};
+  bool operator==(const TextLine&) const = default;
 };
 
 /// `text` broken at spaces into lines of at most `columns` characters (a longer word is cut).
@@ -33,7 +34,8 @@ public:
   TextPanel(const TextPanel&) = delete;
   TextPanel& operator=(const TextPanel&) = delete;
 
-  /// The lines shown (at most `rows`; more are dropped); none: nothing is drawn.
+  /// The lines shown (at most `rows`; more are dropped); none: nothing is drawn. The same lines
+  /// again cost nothing (callable every frame).
   void set_lines(const std::vector<TextLine>& lines);
   const std::vector<TextLine>& lines() const { return lines_; }
   bool empty() const { return lines_.empty(); }
