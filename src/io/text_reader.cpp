@@ -13,9 +13,6 @@ std::string read_all(std::istream& in, const std::string& name) {
   if (!in) throw InputError(name, "cannot read");
   std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) throw InputError(name, "read error");
-  // A UTF-8 byte order mark (some Windows editors write one) is no part of the first keyword:
-  // "\xEF\xBB\xBFv" was an unknown OBJ keyword and the first vertex silently went.
-  if (s.size() >= 3 && s.compare(0, 3, "\xEF\xBB\xBF") == 0) s.erase(0, 3);
   return s;
 }
 

@@ -21,7 +21,10 @@ std::string read_all(std::istream& in, const std::string& name);
 /// refers to the line last returned by next().
 class LineCursor {
 public:
-  explicit LineCursor(std::string_view text) : text_(text) {}
+  /// A UTF-8 byte order mark (some Windows editors write one) is skipped: it is no part of the
+  /// first keyword ("\xEF\xBB\xBFv" was an unknown OBJ keyword, and the first vertex went).
+  /// Only text is read by lines; binary data (.scw) keeps every byte.
+  explicit LineCursor(std::string_view text) : text_(text), pos_(text.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0) {}
   bool next(std::string_view& line);
   std::size_t line_number() const { return line_; }
   std::size_t offset() const { return pos_; }  ///< byte offset just past the last line returned

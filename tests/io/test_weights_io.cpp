@@ -87,6 +87,17 @@ TEST(WeightsIo, BinaryRoundTripIsExact) {
   EXPECT_EQ(r.W.as_double(), w.W.as_double());
 }
 
+// Binary files keep every byte: the text readers skip a UTF-8 byte order mark, the .scw reader
+// does not (a BOM before a valid file is no .scw; the fuzzer found it accepted when the text
+// readers' skipping was done for every file read).
+TEST(WeightsIo, ABinaryFileAfterAByteOrderMarkIsRefused) {
+  const Mesh mesh = mesh_inside(), cage = test::box();
+  std::stringstream s;
+  write_weights_binary(s, some_weights(), mesh, cage);
+  std::stringstream bom("\xEF\xBB\xBF" + s.str());
+  EXPECT_THROW(read_weights_binary(bom, mesh, cage, "w.scw"), InputError);
+}
+
 TEST(WeightsIo, BinaryFilesLoadThroughAMemoryMap) {
   const Mesh mesh = mesh_inside(), cage = test::box();
   const WeightsData w = some_weights();
