@@ -81,7 +81,11 @@ WeightsData read_coord(std::istream& in, const std::string& name) {
   std::string_view line;
   WeightsData out;
   if (!lines.next(line)) throw InputError(name, 1, "empty file: expected the coordinate name");
-  out.coordinate_name = std::string(trim(line));
+  // A byte order mark after leading blanks is no part of the name either (written first in a
+  // file, it would be skipped when read back: the name must not depend on it).
+  std::string_view coordinate_name = trim(line);
+  while (coordinate_name.substr(0, 3) == "\xEF\xBB\xBF") coordinate_name = trim(coordinate_name.substr(3));
+  out.coordinate_name = std::string(coordinate_name);
   if (!lines.next(line)) throw InputError(name, 2, "missing 'nModelVerts nCageVerts'");
   const auto sizes = split_whitespace(line);
   const auto nv = sizes.size() == 2 ? parse_int(sizes[0]) : std::nullopt;

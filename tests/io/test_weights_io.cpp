@@ -87,6 +87,19 @@ TEST(WeightsIo, BinaryRoundTripIsExact) {
   EXPECT_EQ(r.W.as_double(), w.W.as_double());
 }
 
+// A byte order mark before the coordinate name is skipped, after blanks too: the name read is
+// the name written back, so the file reads the same again (the fuzzer found one that did not).
+TEST(WeightsIo, CoordNameAfterAByteOrderMarkReadsTheSameAgain) {
+  for (const std::string& head : {std::string("\xEF\xBB\xBF"), std::string(" \xEF\xBB\xBF")}) {
+    std::istringstream in(head + "Mean Value Coordinates\n1 2\n0.25 0.75\n");
+    const WeightsData w = read_coord(in, "w.coord");
+    EXPECT_EQ(w.coordinate_name, "Mean Value Coordinates");
+    std::stringstream out;
+    write_coord(out, w);
+    EXPECT_EQ(read_coord(out, "again.coord").coordinate_name, w.coordinate_name);
+  }
+}
+
 // Binary files keep every byte: the text readers skip a UTF-8 byte order mark, the .scw reader
 // does not (a BOM before a valid file is no .scw; the fuzzer found it accepted when the text
 // readers' skipping was done for every file read).
