@@ -48,7 +48,7 @@ add_library(semcage_core
   src/core/memory.cpp
   src/core/command.cpp
 )
-target_include_directories(semcage_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(semcage_core PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(semcage_core PUBLIC Eigen3::Eigen Threads::Threads)
 
 # Readers and writers: meshes (OBJ, OFF, PLY), weights (.coord, .scw), annotations (.triant).
@@ -62,6 +62,7 @@ add_library(semcage_io
   src/io/session_file.cpp
 )
 target_link_libraries(semcage_io PUBLIC semcage_core PRIVATE nlohmann_json::nlohmann_json)
+target_include_directories(semcage_io PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 # What the front ends show and how pointers pick, without GL: colours, camera, trackball, picking.
 add_library(semcage_view
@@ -69,6 +70,7 @@ add_library(semcage_view
   src/view/camera.cpp
 )
 target_link_libraries(semcage_view PUBLIC semcage_core)
+target_include_directories(semcage_view PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 add_subdirectory(src/image)
 add_subdirectory(src/voice)  # optional: skipped with a message without PocketSphinx/PortAudio; adds apps/voice and tests/voice

@@ -1,4 +1,5 @@
 find_package(benchmark REQUIRED)
+include_directories(${PROJECT_SOURCE_DIR}/src)  # benchmarks may time internals too
 
 # semcage_bench: mean value coordinates (a plain single-threaded transcription of Ju et al. 2005
 # and semcage::mean_value_coordinates side by side, reported as their ratio, for each kernel on 1

@@ -26,11 +26,11 @@
 #include <vector>
 
 #include "bench_support.h"
-#include "core/command.h"
-#include "core/edit_session.h"
-#include "core/green_coordinates.h"
+#include "semcage/core/command.h"
+#include "semcage/core/edit_session.h"
+#include "semcage/core/green_coordinates.h"
 #include "core/parallel.h"
-#include "core/selection_deformer.h"
+#include "semcage/core/selection_deformer.h"
 
 namespace {
 

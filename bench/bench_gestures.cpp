@@ -28,9 +28,9 @@
 #include <string>
 #include <vector>
 
-#include "gestures/gesture_recognizer.h"
-#include "gestures/one_euro_filter.h"
-#include "gestures/synthetic_hand.h"
+#include "semcage/gestures/gesture_recognizer.h"
+#include "semcage/gestures/one_euro_filter.h"
+#include "semcage/gestures/synthetic_hand.h"
 
 // ---- Counting allocations ---------------------------------------------------------------------
 

@@ -58,10 +58,10 @@
 #include <system_error>
 #include <vector>
 
-#include "core/cage_check.h"
-#include "core/green_coordinates.h"
-#include "core/mesh.h"
-#include "io/mesh_io.h"
+#include "semcage/core/cage_check.h"
+#include "semcage/core/green_coordinates.h"
+#include "semcage/core/mesh.h"
+#include "semcage/io/mesh_io.h"
 #include "bench_support.h"
 
 namespace {

@@ -56,10 +56,10 @@
 #include <unistd.h>
 #include <vector>
 
-#include "core/mean_value_coordinates.h"
-#include "core/mesh.h"
-#include "io/mesh_io.h"
-#include "io/weights_io.h"
+#include "semcage/core/mean_value_coordinates.h"
+#include "semcage/core/mesh.h"
+#include "semcage/io/mesh_io.h"
+#include "semcage/io/weights_io.h"
 #include "bench_support.h"
 
 namespace {

@@ -12,10 +12,10 @@
 #include <filesystem>
 #include <memory>
 
-#include "io/project.h"
-#include "render_gl/headless.h"
-#include "render_gl/session_renderer.h"
-#include "view/camera.h"
+#include "semcage/io/project.h"
+#include "semcage/render_gl/headless.h"
+#include "semcage/render_gl/session_renderer.h"
+#include "semcage/view/camera.h"
 
 namespace {
 

@@ -16,7 +16,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/mesh.h"
+#include "semcage/core/mesh.h"
 
 namespace semcage::bench {
 

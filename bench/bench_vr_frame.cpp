@@ -15,8 +15,8 @@
 #include <filesystem>
 #include <memory>
 
-#include "gestures/demo_sequences.h"
-#include "render_gl/headless.h"
+#include "semcage/gestures/demo_sequences.h"
+#include "semcage/render_gl/headless.h"
 #include "scene.h"
 #include "xr_convert.h"
 

@@ -8,9 +8,9 @@
 #include <sstream>
 #include <string>
 
-#include "core/error.h"
-#include "core/parts.h"
-#include "io/annotations_io.h"
+#include "semcage/core/error.h"
+#include "semcage/core/parts.h"
+#include "semcage/io/annotations_io.h"
 
 namespace {
 

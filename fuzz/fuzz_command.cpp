@@ -14,8 +14,8 @@
 #include <string_view>
 #include <vector>
 
-#include "core/command.h"
-#include "core/error.h"
+#include "semcage/core/command.h"
+#include "semcage/core/error.h"
 
 namespace {
 

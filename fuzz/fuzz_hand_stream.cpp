@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
-#include "core/command.h"
-#include "core/error.h"
-#include "gestures/gesture_recognizer.h"
-#include "gestures/hand_stream.h"
+#include "semcage/core/command.h"
+#include "semcage/core/error.h"
+#include "semcage/gestures/gesture_recognizer.h"
+#include "semcage/gestures/hand_stream.h"
 
 namespace {
 

@@ -6,8 +6,8 @@
 #include <sstream>
 #include <string>
 
-#include "core/error.h"
-#include "io/mesh_io.h"
+#include "semcage/core/error.h"
+#include "semcage/io/mesh_io.h"
 
 namespace {
 

@@ -13,8 +13,8 @@
 #include <sstream>
 #include <string>
 
-#include "core/error.h"
-#include "io/weights_io.h"
+#include "semcage/core/error.h"
+#include "semcage/io/weights_io.h"
 
 namespace {
 

@@ -1,4 +1,6 @@
 find_package(GTest REQUIRED)
+# Tests may reach the internals (src/) as well as the public headers (include/).
+include_directories(${PROJECT_SOURCE_DIR}/src)
 include(GoogleTest)
 
 # The authors' seed models live outside the repository; tests that need them skip, loudly.

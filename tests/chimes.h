@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "voice/wav.h"
+#include "semcage/voice/wav.h"
 
 namespace semcage {
 

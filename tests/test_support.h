@@ -10,8 +10,8 @@
 #include <vector>
 #include <unistd.h>
 
-#include "core/cage_check.h"
-#include "core/mesh.h"
+#include "semcage/core/cage_check.h"
+#include "semcage/core/mesh.h"
 
 namespace semcage::test {
 

@@ -12,16 +12,16 @@
 #include <iostream>
 #include <unistd.h>
 
-#include "core/error.h"
-#include "core/memory.h"
-#include "gestures/demo_sequences.h"
-#include "gestures/hand_driver.h"
-#include "gestures/hand_stream.h"
-#include "io/annotations_io.h"
-#include "io/project.h"
+#include "semcage/core/error.h"
+#include "semcage/core/memory.h"
+#include "semcage/gestures/demo_sequences.h"
+#include "semcage/gestures/hand_driver.h"
+#include "semcage/gestures/hand_stream.h"
+#include "semcage/io/annotations_io.h"
+#include "semcage/io/project.h"
 #if SEMCAGE_HAVE_CAGE
-#include "cage/auto_cage.h"
-#include "io/mesh_io.h"
+#include "semcage/cage/auto_cage.h"
+#include "semcage/io/mesh_io.h"
 #endif
 
 namespace {

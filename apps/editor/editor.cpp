@@ -6,16 +6,16 @@
 #include <fstream>
 #include <unistd.h>
 
-#include "core/error.h"
-#include "io/mesh_io.h"
+#include "semcage/core/error.h"
+#include "semcage/io/mesh_io.h"
 #if SEMCAGE_HAVE_CAGE
-#include "cage/auto_cage.h"
+#include "semcage/cage/auto_cage.h"
 #endif
 #if SEMCAGE_HAVE_VOICE
-#include "voice/acknowledgement.h"
-#include "voice/adaptation.h"
-#include "voice/live_enrolment.h"
-#include "voice/voice_input.h"
+#include "semcage/voice/acknowledgement.h"
+#include "semcage/voice/adaptation.h"
+#include "semcage/voice/live_enrolment.h"
+#include "semcage/voice/voice_input.h"
 #endif
 
 namespace semcage::editor {

@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "core/edit_session.h"
-#include "gestures/hand_replay.h"
-#include "io/project.h"
-#include "io/session_file.h"
+#include "semcage/core/edit_session.h"
+#include "semcage/gestures/hand_replay.h"
+#include "semcage/io/project.h"
+#include "semcage/io/session_file.h"
 #include "options.h"
-#include "view/camera.h"
+#include "semcage/view/camera.h"
 
 namespace semcage::editor {
 

@@ -1,19 +1,19 @@
 #include <iostream>
 #include <optional>
 
-#include "core/error.h"
-#include "gestures/hand_replay.h"
+#include "semcage/core/error.h"
+#include "semcage/gestures/hand_replay.h"
 #if SEMCAGE_HAVE_VOICE
 #include <chrono>
 #include <thread>
 
-#include "voice/acknowledgement.h"
-#include "voice/voice_input.h"
+#include "semcage/voice/acknowledgement.h"
+#include "semcage/voice/voice_input.h"
 #endif
 #include "options.h"
-#include "render_gl/headless.h"
-#include "render_gl/session_renderer.h"
-#include "view/camera.h"
+#include "semcage/render_gl/headless.h"
+#include "semcage/render_gl/session_renderer.h"
+#include "semcage/view/camera.h"
 
 namespace semcage::editor {
 

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "io/project.h"
-#include "io/session_file.h"
+#include "semcage/io/project.h"
+#include "semcage/io/session_file.h"
 
 namespace semcage::editor {
 

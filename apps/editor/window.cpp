@@ -14,9 +14,9 @@
 #include <iostream>
 
 #include "editor.h"
-#include "render_gl/headless.h"
-#include "image/image.h"
-#include "render_gl/session_renderer.h"
+#include "semcage/render_gl/headless.h"
+#include "semcage/image/image.h"
+#include "semcage/render_gl/session_renderer.h"
 
 namespace semcage::editor {
 namespace {

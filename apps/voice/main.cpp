@@ -16,18 +16,18 @@
 #include <limits>
 #include <thread>
 
-#include "core/error.h"
-#include "core/parts.h"
-#include "io/annotations_io.h"
-#include "io/mesh_io.h"
-#include "io/project.h"
-#include "voice/adaptation.h"
-#include "voice/live_enrolment.h"
-#include "voice/audio_device.h"
-#include "voice/earcon.h"
-#include "voice/grammar.h"
-#include "voice/recognizer.h"
-#include "voice/wav.h"
+#include "semcage/core/error.h"
+#include "semcage/core/parts.h"
+#include "semcage/io/annotations_io.h"
+#include "semcage/io/mesh_io.h"
+#include "semcage/io/project.h"
+#include "semcage/voice/adaptation.h"
+#include "semcage/voice/live_enrolment.h"
+#include "semcage/voice/audio_device.h"
+#include "semcage/voice/earcon.h"
+#include "semcage/voice/grammar.h"
+#include "semcage/voice/recognizer.h"
+#include "semcage/voice/wav.h"
 
 namespace {
 

@@ -28,7 +28,7 @@ set(SEMCAGE_XR_COMPILE_OPTIONS $<$<COMPILE_LANGUAGE:CXX>:-Wno-missing-field-init
 target_compile_options(semcage_vr PRIVATE ${SEMCAGE_XR_COMPILE_OPTIONS})
 target_link_libraries(semcage_vr PUBLIC OpenXR::openxr_loader semcage_render_gl semcage_gestures semcage_io
   semcage_view semcage_core PRIVATE PkgConfig::GLFW3 X11::X11 OpenGL::GLX)
-if(TARGET semcage_voice AND EXISTS ${PROJECT_SOURCE_DIR}/src/voice/voice_input.h)
+if(TARGET semcage_voice AND EXISTS ${PROJECT_SOURCE_DIR}/include/semcage/voice/voice_input.h)
   target_link_libraries(semcage_vr PRIVATE semcage_voice)
   target_compile_definitions(semcage_vr PRIVATE SEMCAGE_VR_VOICE=1)
   message(STATUS "semcage-vr: with voice commands (semcage_voice)")

@@ -16,8 +16,8 @@
 #include <string>
 
 #include "graphics.h"
-#include "render_gl/gl_check.h"
-#include "render_gl/headless.h"
+#include "semcage/render_gl/gl_check.h"
+#include "semcage/render_gl/headless.h"
 
 namespace semcage::vr {
 

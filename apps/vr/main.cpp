@@ -12,8 +12,8 @@
 #include <iostream>
 #include <memory>
 
-#include "core/error.h"
-#include "render_gl/gl_check.h"
+#include "semcage/core/error.h"
+#include "semcage/render_gl/gl_check.h"
 #include "scene.h"
 #include "xr_check.h"
 #include "xr_program.h"

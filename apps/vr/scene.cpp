@@ -6,19 +6,19 @@
 #include <iostream>
 #include <stdexcept>
 
-#include "core/error.h"
-#include "gestures/hand_stream.h"
-#include "io/mesh_io.h"
-#include "io/project.h"
-#include "render_gl/session_renderer.h"
-#include "render_gl/text_panel.h"
+#include "semcage/core/error.h"
+#include "semcage/gestures/hand_stream.h"
+#include "semcage/io/mesh_io.h"
+#include "semcage/io/project.h"
+#include "semcage/render_gl/session_renderer.h"
+#include "semcage/render_gl/text_panel.h"
 #include "xr_convert.h"
 
 #ifdef SEMCAGE_VR_VOICE
-#include "voice/acknowledgement.h"
-#include "voice/adaptation.h"
-#include "voice/live_enrolment.h"
-#include "voice/voice_input.h"
+#include "semcage/voice/acknowledgement.h"
+#include "semcage/voice/adaptation.h"
+#include "semcage/voice/live_enrolment.h"
+#include "semcage/voice/voice_input.h"
 #else
 namespace semcage::voice {
 class VoiceInput {};  // this build has no voice: never made

@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "core/edit_session.h"
-#include "gestures/hand_driver.h"
-#include "io/project.h"
-#include "io/session_file.h"
-#include "render_gl/renderer.h"
-#include "render_gl/text_panel.h"
+#include "semcage/core/edit_session.h"
+#include "semcage/gestures/hand_driver.h"
+#include "semcage/io/project.h"
+#include "semcage/io/session_file.h"
+#include "semcage/render_gl/renderer.h"
+#include "semcage/render_gl/text_panel.h"
 
 namespace semcage::render {
 class SessionRenderer;

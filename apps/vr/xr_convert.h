@@ -13,10 +13,10 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "gestures/gesture_edits.h"
-#include "gestures/gesture_recognizer.h"
-#include "gestures/hand.h"
-#include "view/appearance.h"
+#include "semcage/gestures/gesture_edits.h"
+#include "semcage/gestures/gesture_recognizer.h"
+#include "semcage/gestures/hand.h"
+#include "semcage/view/appearance.h"
 
 namespace semcage::vr {
 

@@ -16,8 +16,8 @@
 #include <numeric>
 #include <thread>
 
-#include "render_gl/gl_check.h"
-#include "render_gl/headless.h"
+#include "semcage/render_gl/gl_check.h"
+#include "semcage/render_gl/headless.h"
 #include "xr_check.h"
 #include "xr_convert.h"
 

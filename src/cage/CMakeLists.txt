@@ -15,5 +15,5 @@ endif()
 message(STATUS "semcage_cage: CGAL ${CGAL_VERSION}")
 
 add_library(semcage_cage auto_cage.cpp)
-target_include_directories(semcage_cage PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(semcage_cage PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(semcage_cage PUBLIC semcage_core PRIVATE CGAL::CGAL CGAL::Eigen3_support)

@@ -21,7 +21,7 @@
 // visitor's OnSelected arms it right before CGAL asks for the placement of the popped edge (see
 // CGAL/Surface_mesh_simplification/internal/Edge_collapse.h, loop()).
 
-#include "cage/auto_cage.h"
+#include "semcage/cage/auto_cage.h"
 
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
@@ -44,8 +44,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "core/cage_check.h"
-#include "core/error.h"
+#include "semcage/core/cage_check.h"
+#include "semcage/core/error.h"
 #include "core/parallel.h"
 
 namespace semcage {

@@ -1,4 +1,4 @@
-#include "core/cage_check.h"
+#include "semcage/core/cage_check.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>

@@ -1,4 +1,4 @@
-#include "core/command.h"
+#include "semcage/core/command.h"
 
 #include <algorithm>
 #include <charconv>
@@ -6,7 +6,7 @@
 #include <iterator>
 #include <sstream>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 
 namespace semcage {
 namespace {

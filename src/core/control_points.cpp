@@ -1,4 +1,4 @@
-#include "core/control_points.h"
+#include "semcage/core/control_points.h"
 
 #include <algorithm>
 #include <cmath>

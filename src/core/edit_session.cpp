@@ -1,6 +1,6 @@
-#include "core/edit_session.h"
+#include "semcage/core/edit_session.h"
 
-#include "core/green_coordinates.h"
+#include "semcage/core/green_coordinates.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -9,7 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 
 namespace semcage {
 

@@ -42,7 +42,7 @@
 // rare points near the cage (see kNearVertex) to the scalar path. A point on a cage edge or
 // vertex, where two face planes meet and the form has no limit of its own, is evaluated a hair
 // inside the cage (repair_boundary_points).
-#include "core/green_coordinates.h"
+#include "semcage/core/green_coordinates.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -58,8 +58,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "core/error.h"
-#include "core/memory.h"
+#include "semcage/core/error.h"
+#include "semcage/core/memory.h"
 #include "core/parallel.h"
 #include "core/simd_lanes.h"
 

@@ -39,7 +39,7 @@
 // distance from a valued node to its closest point on the cage: <= r_in for band nodes, hence
 // (maximum principle) for inside nodes, and <= r_out for the outside shell. So the error is at
 // most sqrt(3) h, O(1 / resolution).
-#include "core/harmonic_coordinates.h"
+#include "semcage/core/harmonic_coordinates.h"
 
 #include <Eigen/Geometry>
 #include <Eigen/SparseCore>
@@ -52,9 +52,9 @@
 #include <string>
 #include <vector>
 
-#include "core/cage_check.h"
-#include "core/error.h"
-#include "core/memory.h"
+#include "semcage/core/cage_check.h"
+#include "semcage/core/error.h"
+#include "semcage/core/memory.h"
 #include "core/parallel.h"
 
 namespace semcage {

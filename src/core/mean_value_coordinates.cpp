@@ -29,7 +29,7 @@
 // scalar path would or finds the point on the cage and recomputes the whole point there (the
 // thresholds: kSliver below). For large W it also asks for transparent huge pages (see
 // advise_huge_pages).
-#include "core/mean_value_coordinates.h"
+#include "semcage/core/mean_value_coordinates.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -44,7 +44,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "core/memory.h"
+#include "semcage/core/memory.h"
 #include "core/parallel.h"
 #include "core/simd_lanes.h"
 

@@ -1,4 +1,4 @@
-#include "core/memory.h"
+#include "semcage/core/memory.h"
 
 #include <sys/mman.h>
 
@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 
 namespace semcage {
 

@@ -1,4 +1,4 @@
-#include "core/parts.h"
+#include "semcage/core/parts.h"
 
 #include <algorithm>
 #include <cctype>
@@ -9,7 +9,7 @@
 #include <unordered_map>
 #include <utility>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 
 namespace semcage {
 namespace {

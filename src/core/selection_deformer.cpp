@@ -1,4 +1,4 @@
-#include "core/selection_deformer.h"
+#include "semcage/core/selection_deformer.h"
 
 #include <cstdint>
 

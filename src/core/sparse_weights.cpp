@@ -1,4 +1,4 @@
-#include "core/sparse_weights.h"
+#include "semcage/core/sparse_weights.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,11 +1,11 @@
-#include "core/weight_matrix.h"
+#include "semcage/core/weight_matrix.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
-#include "core/memory.h"
+#include "semcage/core/memory.h"
 #include "core/parallel.h"
 
 namespace semcage {

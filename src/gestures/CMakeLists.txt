@@ -14,5 +14,5 @@ add_library(semcage_gestures
   hand_driver.cpp
   hand_replay.cpp
 )
-target_include_directories(semcage_gestures PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(semcage_gestures PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(semcage_gestures PUBLIC semcage_view semcage_core)

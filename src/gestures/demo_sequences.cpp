@@ -1,8 +1,8 @@
-#include "gestures/demo_sequences.h"
+#include "semcage/gestures/demo_sequences.h"
 
 #include <cmath>
 
-#include "gestures/synthetic_hand.h"
+#include "semcage/gestures/synthetic_hand.h"
 
 namespace semcage::gestures {
 

@@ -1,8 +1,8 @@
-#include "gestures/gesture_edits.h"
+#include "semcage/gestures/gesture_edits.h"
 
 #include <cmath>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 
 namespace semcage::gestures {
 

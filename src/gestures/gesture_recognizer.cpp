@@ -5,7 +5,7 @@
 // after a dwell, only once its pose has been seen absent since it last engaged (a pose held
 // through a gesture's end, or a hand that arrives already in the pose, starts nothing).
 
-#include "gestures/gesture_recognizer.h"
+#include "semcage/gestures/gesture_recognizer.h"
 
 #include <algorithm>
 #include <cassert>

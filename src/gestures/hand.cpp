@@ -1,4 +1,4 @@
-#include "gestures/hand.h"
+#include "semcage/gestures/hand.h"
 
 #include <cmath>
 #include <numbers>

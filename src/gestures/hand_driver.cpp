@@ -1,6 +1,6 @@
-#include "gestures/hand_driver.h"
+#include "semcage/gestures/hand_driver.h"
 
-#include "view/camera.h"
+#include "semcage/view/camera.h"
 
 namespace semcage::gestures {
 

@@ -1,7 +1,7 @@
 // Hand shape features with hysteresis, on joints filtered by the 1€ filter (G. Casiez,
 // N. Roussel, D. Vogel, CHI 2012). See hand_features.h for the definitions.
 
-#include "gestures/hand_features.h"
+#include "semcage/gestures/hand_features.h"
 
 #include <algorithm>
 #include <cmath>

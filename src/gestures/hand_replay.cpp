@@ -1,10 +1,10 @@
-#include "gestures/hand_replay.h"
+#include "semcage/gestures/hand_replay.h"
 
 #include <algorithm>
 #include <utility>
 
-#include "core/error.h"
-#include "gestures/hand_stream.h"
+#include "semcage/core/error.h"
+#include "semcage/gestures/hand_stream.h"
 
 namespace semcage::gestures {
 

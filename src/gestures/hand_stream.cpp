@@ -1,4 +1,4 @@
-#include "gestures/hand_stream.h"
+#include "semcage/gestures/hand_stream.h"
 
 #include <charconv>
 #include <cmath>
@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <system_error>
 
-#include "core/error.h"
-#include "core/memory.h"
+#include "semcage/core/error.h"
+#include "semcage/core/memory.h"
 
 namespace semcage::gestures {
 namespace {

@@ -1,6 +1,6 @@
 // The 1€ filter (Casiez, Roussel, Vogel, CHI 2012); see one_euro_filter.h.
 
-#include "gestures/one_euro_filter.h"
+#include "semcage/gestures/one_euro_filter.h"
 
 #include <cmath>
 #include <numbers>

@@ -2,7 +2,7 @@
 // minimum-jerk motion between key poses (T. Flash, N. Hogan, "The coordination of arm
 // movements", J. Neuroscience 5(7), 1985), and tracker noise. See synthetic_hand.h.
 
-#include "gestures/synthetic_hand.h"
+#include "semcage/gestures/synthetic_hand.h"
 
 #include <algorithm>
 #include <cmath>

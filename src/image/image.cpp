@@ -1,4 +1,4 @@
-#include "image/image.h"
+#include "semcage/image/image.h"
 
 #include <png.h>
 

@@ -1,4 +1,4 @@
-#include "io/annotations_io.h"
+#include "semcage/io/annotations_io.h"
 
 #include <algorithm>
 #include <climits>
@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 #include "io/text_reader.h"
 
 namespace semcage::io {

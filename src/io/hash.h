@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "core/mesh.h"
+#include "semcage/core/mesh.h"
 
 namespace semcage::io {
 

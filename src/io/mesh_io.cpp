@@ -1,4 +1,4 @@
-#include "io/mesh_io.h"
+#include "semcage/io/mesh_io.h"
 
 #include <algorithm>
 #include <bit>
@@ -16,7 +16,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 #include "io/text_reader.h"
 
 namespace semcage::io {

@@ -1,17 +1,17 @@
-#include "io/project.h"
+#include "semcage/io/project.h"
 
 #include <cstdlib>
 
-#include "core/green_coordinates.h"
-#include "core/harmonic_coordinates.h"
+#include "semcage/core/green_coordinates.h"
+#include "semcage/core/harmonic_coordinates.h"
 
 #include <filesystem>
 #include <fstream>
 #include <limits>
 
-#include "core/error.h"
-#include "core/memory.h"
-#include "io/annotations_io.h"
+#include "semcage/core/error.h"
+#include "semcage/core/memory.h"
+#include "semcage/io/annotations_io.h"
 
 namespace semcage::io {
 

@@ -1,11 +1,11 @@
-#include "io/session_file.h"
+#include "semcage/io/session_file.h"
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 
 namespace semcage::io {
 

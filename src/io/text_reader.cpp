@@ -5,7 +5,7 @@
 #include <iterator>
 #include <sstream>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 
 namespace semcage::io {
 

@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 
 namespace semcage::io {
 

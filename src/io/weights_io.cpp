@@ -1,4 +1,4 @@
-#include "io/weights_io.h"
+#include "semcage/io/weights_io.h"
 
 #include <algorithm>
 #include <array>
@@ -15,8 +15,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "core/error.h"
-#include "core/memory.h"
+#include "semcage/core/error.h"
+#include "semcage/core/memory.h"
 #include "io/hash.h"
 #include "io/text_reader.h"
 

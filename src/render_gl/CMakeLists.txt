@@ -22,5 +22,5 @@ add_library(semcage_render_gl
   session_renderer.cpp
   text_panel.cpp
 )
-target_include_directories(semcage_render_gl PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(semcage_render_gl PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(semcage_render_gl PUBLIC semcage_image semcage_view semcage_core semcage_glad PRIVATE PkgConfig::IMGUI)

@@ -1,10 +1,10 @@
-#include "render_gl/headless.h"
+#include "semcage/render_gl/headless.h"
 
 #include <glad/egl.h>
 
 #include <algorithm>
 
-#include "render_gl/gl_check.h"
+#include "semcage/render_gl/gl_check.h"
 
 namespace semcage::render {
 namespace {

@@ -1,11 +1,11 @@
-#include "render_gl/renderer.h"
+#include "semcage/render_gl/renderer.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <numeric>
 #include <string>
 
-#include "render_gl/gl_check.h"
+#include "semcage/render_gl/gl_check.h"
 
 namespace semcage::render {
 

@@ -1,4 +1,4 @@
-#include "render_gl/session_renderer.h"
+#include "semcage/render_gl/session_renderer.h"
 
 namespace semcage::render {
 namespace {

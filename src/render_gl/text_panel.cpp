@@ -1,4 +1,4 @@
-#include "render_gl/text_panel.h"
+#include "semcage/render_gl/text_panel.h"
 
 #include <algorithm>
 #include <array>
@@ -8,7 +8,7 @@
 #include <Eigen/Geometry>
 #include <imgui.h>
 
-#include "render_gl/gl_check.h"
+#include "semcage/render_gl/gl_check.h"
 
 namespace semcage::render {
 namespace {

@@ -1,4 +1,4 @@
-#include "view/appearance.h"
+#include "semcage/view/appearance.h"
 
 #include <algorithm>
 #include <cmath>

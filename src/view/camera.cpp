@@ -1,4 +1,4 @@
-#include "view/camera.h"
+#include "semcage/view/camera.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>

@@ -68,7 +68,7 @@ add_library(semcage_voice
   audio_source.cpp
   live_enrolment.cpp
 )
-target_include_directories(semcage_voice PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(semcage_voice PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(semcage_voice PRIVATE ${SEMCAGE_PORTAUDIO_INCLUDE_DIR})
 target_link_libraries(semcage_voice PUBLIC semcage_core Threads::Threads
                       PRIVATE semcage::pocketsphinx ${SEMCAGE_PORTAUDIO_LIBRARY})

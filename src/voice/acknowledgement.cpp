@@ -1,9 +1,9 @@
-#include "voice/acknowledgement.h"
+#include "semcage/voice/acknowledgement.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "voice/audio_device.h"
+#include "semcage/voice/audio_device.h"
 
 namespace semcage::voice {
 

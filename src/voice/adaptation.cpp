@@ -1,6 +1,6 @@
 // Enrolment: MAP adaptation of the en-us model with CMU's trainer (see adaptation.h).
 
-#include "voice/adaptation.h"
+#include "semcage/voice/adaptation.h"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -17,7 +17,7 @@
 #include <iomanip>
 #include <sstream>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 
 extern char** environ;
 

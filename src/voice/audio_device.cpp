@@ -1,14 +1,14 @@
 // PortAudio (R. Bencina and P. Burk, "PortAudio -- an open source cross platform audio API",
 // ICMC 2001) for the microphone and the earcon.
 
-#include "voice/audio_device.h"
+#include "semcage/voice/audio_device.h"
 
 #include <portaudio.h>
 
 #include <mutex>
 
-#include "voice/command_queue.h"
-#include "voice/recognizer.h"
+#include "semcage/voice/command_queue.h"
+#include "semcage/voice/recognizer.h"
 
 #if __has_include(<alsa/asoundlib.h>)
 #include <alsa/asoundlib.h>

@@ -1,9 +1,9 @@
-#include "voice/audio_source.h"
+#include "semcage/voice/audio_source.h"
 
 #include <chrono>
 #include <cmath>
 
-#include "voice/audio_device.h"
+#include "semcage/voice/audio_device.h"
 
 namespace semcage::voice {
 

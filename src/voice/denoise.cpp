@@ -3,7 +3,7 @@
 // sqrt-Hann windows at 50 % overlap, so analysis times synthesis sums to one and a gain of 1
 // everywhere gives back the input exactly (delayed).
 
-#include "voice/denoise.h"
+#include "semcage/voice/denoise.h"
 
 #include <algorithm>
 #include <cassert>

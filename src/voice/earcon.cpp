@@ -2,7 +2,7 @@
 // common design principles", Human-Computer Interaction 4(1), 1989 -- short, abstract, pitched
 // motifs; a rising one for confirmation.
 
-#include "voice/earcon.h"
+#include "semcage/voice/earcon.h"
 
 #include <algorithm>
 #include <cmath>

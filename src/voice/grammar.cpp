@@ -3,7 +3,7 @@
 // discard, level n, hide cage, hide control points). JSGF: Sun Microsystems, "JSpeech Grammar
 // Format", W3C Note, 5 June 2000.
 
-#include "voice/grammar.h"
+#include "semcage/voice/grammar.h"
 
 #include <algorithm>
 #include <cctype>
@@ -11,7 +11,7 @@
 #include <set>
 #include <sstream>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 
 namespace semcage::voice {
 namespace {

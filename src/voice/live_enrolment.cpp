@@ -1,4 +1,4 @@
-#include "voice/live_enrolment.h"
+#include "semcage/voice/live_enrolment.h"
 
 #include <algorithm>
 #include <atomic>
@@ -7,11 +7,11 @@
 #include <mutex>
 #include <thread>
 
-#include "core/error.h"
-#include "voice/adaptation.h"
-#include "voice/audio_source.h"
-#include "voice/grammar.h"
-#include "voice/recognizer.h"
+#include "semcage/core/error.h"
+#include "semcage/voice/adaptation.h"
+#include "semcage/voice/audio_source.h"
+#include "semcage/voice/grammar.h"
+#include "semcage/voice/recognizer.h"
 
 namespace semcage::voice {
 

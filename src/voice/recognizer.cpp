@@ -3,7 +3,7 @@
 // built here: the command phrases as a prefix tree, in parallel with a phone-loop garbage model
 // (Rose & Paul, ICASSP 1990; Wilpon et al., IEEE TASSP 38(11), 1990) -- see recognizer.h.
 
-#include "voice/recognizer.h"
+#include "semcage/voice/recognizer.h"
 
 #include <pocketsphinx.h>
 #include <sphinxbase/cmn.h>
@@ -23,8 +23,8 @@
 #include <sstream>
 #include <unordered_set>
 
-#include "core/error.h"
-#include "voice/adaptation.h"
+#include "semcage/core/error.h"
+#include "semcage/voice/adaptation.h"
 
 #ifndef SEMCAGE_POCKETSPHINX_MODELDIR
 #define SEMCAGE_POCKETSPHINX_MODELDIR "/usr/share/pocketsphinx/model"

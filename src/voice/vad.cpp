@@ -2,7 +2,7 @@
 // floor (Martin 2001, one band). Band-pass biquads from R. Bristow-Johnson, "Cookbook formulae
 // for audio EQ biquad filter coefficients" (1994).
 
-#include "voice/vad.h"
+#include "semcage/voice/vad.h"
 
 #include <algorithm>
 #include <cmath>

@@ -3,7 +3,7 @@
 // (house style); the few values the UI reads (level, speech light, last phrase, error) are
 // atomics or behind one mutex.
 
-#include "voice/voice_input.h"
+#include "semcage/voice/voice_input.h"
 
 #include <atomic>
 #include <chrono>
@@ -11,15 +11,15 @@
 #include <mutex>
 #include <thread>
 
-#include "core/error.h"
-#include "core/parts.h"
-#include "voice/audio_device.h"
-#include "voice/audio_source.h"
-#include "voice/command_queue.h"
-#include "voice/earcon.h"
-#include "voice/grammar.h"
-#include "voice/recognizer.h"
-#include "voice/wav.h"
+#include "semcage/core/error.h"
+#include "semcage/core/parts.h"
+#include "semcage/voice/audio_device.h"
+#include "semcage/voice/audio_source.h"
+#include "semcage/voice/command_queue.h"
+#include "semcage/voice/earcon.h"
+#include "semcage/voice/grammar.h"
+#include "semcage/voice/recognizer.h"
+#include "semcage/voice/wav.h"
 
 namespace semcage::voice {
 namespace {

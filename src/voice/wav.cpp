@@ -1,7 +1,7 @@
 // WAV reading and writing; windowed-sinc resampling after J. O. Smith, "Digital Audio
 // Resampling Home Page" (CCRMA, Stanford, 2002), with a Kaiser window (Kaiser & Schafer 1980).
 
-#include "voice/wav.h"
+#include "semcage/voice/wav.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,7 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 
 namespace semcage::voice {
 namespace {

@@ -9,10 +9,10 @@
 #include <numbers>
 #include <nlohmann/json.hpp>
 
-#include "core/mean_value_coordinates.h"
-#include "io/annotations_io.h"
-#include "core/green_coordinates.h"
-#include "io/mesh_io.h"
+#include "semcage/core/mean_value_coordinates.h"
+#include "semcage/io/annotations_io.h"
+#include "semcage/core/green_coordinates.h"
+#include "semcage/io/mesh_io.h"
 #include "test_support.h"
 
 namespace semcage {

@@ -12,10 +12,10 @@
 #include <string>
 #include <unistd.h>
 
-#include "cage/auto_cage.h"
-#include "core/cage_check.h"
-#include "core/error.h"
-#include "io/mesh_io.h"
+#include "semcage/cage/auto_cage.h"
+#include "semcage/core/cage_check.h"
+#include "semcage/core/error.h"
+#include "semcage/io/mesh_io.h"
 #include "test_support.h"
 
 namespace semcage {

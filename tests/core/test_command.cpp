@@ -1,8 +1,8 @@
-#include "core/command.h"
+#include "semcage/core/command.h"
 
 #include <sstream>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 #include "test_support.h"
 
 namespace semcage {

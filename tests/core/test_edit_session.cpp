@@ -1,8 +1,8 @@
-#include "core/edit_session.h"
+#include "semcage/core/edit_session.h"
 
 #include <Eigen/Geometry>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 #include "test_support.h"
 
 namespace semcage {

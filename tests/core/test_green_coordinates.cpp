@@ -1,4 +1,4 @@
-#include "core/green_coordinates.h"
+#include "semcage/core/green_coordinates.h"
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
@@ -8,10 +8,10 @@
 #include <random>
 #include <string>
 
-#include "core/cage_check.h"
-#include "core/error.h"
-#include "core/mean_value_coordinates.h"
-#include "io/mesh_io.h"
+#include "semcage/core/cage_check.h"
+#include "semcage/core/error.h"
+#include "semcage/core/mean_value_coordinates.h"
+#include "semcage/io/mesh_io.h"
 #include "test_support.h"
 
 namespace semcage {

@@ -5,9 +5,9 @@
 #include <random>
 #include <stdexcept>
 
-#include "core/edit_session.h"
-#include "core/green_coordinates.h"
-#include "io/project.h"
+#include "semcage/core/edit_session.h"
+#include "semcage/core/green_coordinates.h"
+#include "semcage/io/project.h"
 #include "test_support.h"
 
 namespace semcage {

@@ -1,4 +1,4 @@
-#include "core/harmonic_coordinates.h"
+#include "semcage/core/harmonic_coordinates.h"
 
 #include <cmath>
 #include <iostream>
@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "core/cage_check.h"
-#include "core/error.h"
-#include "core/mean_value_coordinates.h"
-#include "io/mesh_io.h"
+#include "semcage/core/cage_check.h"
+#include "semcage/core/error.h"
+#include "semcage/core/mean_value_coordinates.h"
+#include "semcage/io/mesh_io.h"
 #include "test_support.h"
 
 namespace semcage {

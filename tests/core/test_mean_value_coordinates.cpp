@@ -1,4 +1,4 @@
-#include "core/mean_value_coordinates.h"
+#include "semcage/core/mean_value_coordinates.h"
 
 #include <Eigen/Geometry>
 #include <atomic>
@@ -486,7 +486,7 @@ TEST(MeanValueCoordinates, KernelNamesAndAvailability) {
 
 }  // namespace semcage
 
-#include "io/mesh_io.h"
+#include "semcage/io/mesh_io.h"
 
 namespace semcage {
 

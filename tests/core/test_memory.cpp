@@ -1,8 +1,8 @@
-#include "core/memory.h"
+#include "semcage/core/memory.h"
 
 #include <gtest/gtest.h>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 
 namespace semcage {
 

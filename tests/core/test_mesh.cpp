@@ -1,4 +1,4 @@
-#include "core/mesh.h"
+#include "semcage/core/mesh.h"
 
 #include "test_support.h"
 

@@ -1,4 +1,4 @@
-#include "core/parts.h"
+#include "semcage/core/parts.h"
 
 #include <algorithm>
 #include <fstream>
@@ -9,8 +9,8 @@
 #include <sstream>
 #include <string>
 
-#include "core/error.h"
-#include "io/annotations_io.h"
+#include "semcage/core/error.h"
+#include "semcage/io/annotations_io.h"
 #include "test_support.h"
 
 namespace semcage {

@@ -1,13 +1,13 @@
 // The O(#V) per-frame path of interactive edits against the full product W C', and the session's
 // preview protocol built on it.
-#include "core/selection_deformer.h"
+#include "semcage/core/selection_deformer.h"
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 
-#include "core/edit_session.h"
-#include "core/error.h"
+#include "semcage/core/edit_session.h"
+#include "semcage/core/error.h"
 #include "test_support.h"
 
 namespace semcage {

@@ -1,12 +1,12 @@
-#include "core/sparse_weights.h"
+#include "semcage/core/sparse_weights.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
 
-#include "core/mean_value_coordinates.h"
-#include "io/mesh_io.h"
+#include "semcage/core/mean_value_coordinates.h"
+#include "semcage/io/mesh_io.h"
 #include "test_support.h"
 
 namespace semcage {

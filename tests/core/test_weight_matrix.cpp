@@ -1,17 +1,17 @@
 // The three ways a session can hold W (double, float, sparse rows): every operation the session
 // uses agrees with the same operation on the dense double matrix they stand for.
-#include "core/weight_matrix.h"
+#include "semcage/core/weight_matrix.h"
 
 #include <unistd.h>
 
 #include <filesystem>
 #include <random>
 
-#include "core/control_points.h"
-#include "core/edit_session.h"
-#include "core/selection_deformer.h"
-#include "io/project.h"
-#include "io/mesh_io.h"
+#include "semcage/core/control_points.h"
+#include "semcage/core/edit_session.h"
+#include "semcage/core/selection_deformer.h"
+#include "semcage/io/project.h"
+#include "semcage/io/mesh_io.h"
 #include "test_support.h"
 
 namespace semcage {

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "core/command.h"
-#include "gestures/gesture_recognizer.h"
-#include "gestures/synthetic_hand.h"
+#include "semcage/core/command.h"
+#include "semcage/gestures/gesture_recognizer.h"
+#include "semcage/gestures/synthetic_hand.h"
 
 namespace semcage::gestures::test {
 

@@ -8,15 +8,15 @@
 #include <fstream>
 #include <numbers>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 #include "gesture_scenarios.h"
-#include "gestures/demo_sequences.h"
-#include "gestures/gesture_edits.h"
-#include "gestures/hand_replay.h"
-#include "gestures/hand_stream.h"
-#include "io/project.h"
+#include "semcage/gestures/demo_sequences.h"
+#include "semcage/gestures/gesture_edits.h"
+#include "semcage/gestures/hand_replay.h"
+#include "semcage/gestures/hand_stream.h"
+#include "semcage/io/project.h"
 #include "test_support.h"
-#include "view/camera.h"
+#include "semcage/view/camera.h"
 
 namespace semcage::gestures {
 namespace {

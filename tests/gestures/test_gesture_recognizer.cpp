@@ -3,7 +3,7 @@
 // stop() and reset() do, and that a front end following the protocol ends with one undoable
 // command per gesture.
 
-#include "gestures/gesture_recognizer.h"
+#include "semcage/gestures/gesture_recognizer.h"
 
 #include <gtest/gtest.h>
 
@@ -12,10 +12,10 @@
 #include <numbers>
 #include <vector>
 
-#include "core/edit_session.h"
-#include "core/parts.h"
+#include "semcage/core/edit_session.h"
+#include "semcage/core/parts.h"
 #include "gesture_scenarios.h"
-#include "gestures/synthetic_hand.h"
+#include "semcage/gestures/synthetic_hand.h"
 #include "test_support.h"
 
 namespace semcage::gestures {

@@ -3,14 +3,14 @@
 // orientation; the palm normal; hysteresis; runtimes without orientations; and the generator's
 // own contract (XR order and conventions, mirror symmetry, determinism, dropouts).
 
-#include "gestures/hand_features.h"
+#include "semcage/gestures/hand_features.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "gestures/synthetic_hand.h"
+#include "semcage/gestures/synthetic_hand.h"
 
 namespace semcage::gestures {
 namespace {

@@ -2,7 +2,7 @@
 // decimals, through streams and files; and every kind of bad input, each refused with the file,
 // the line and the value.
 
-#include "gestures/hand_stream.h"
+#include "semcage/gestures/hand_stream.h"
 
 #include <gtest/gtest.h>
 
@@ -12,10 +12,10 @@
 #include <regex>
 #include <sstream>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 #include "gesture_scenarios.h"
-#include "gestures/gesture_recognizer.h"
-#include "gestures/synthetic_hand.h"
+#include "semcage/gestures/gesture_recognizer.h"
+#include "semcage/gestures/synthetic_hand.h"
 
 namespace semcage::gestures {
 namespace {

@@ -1,10 +1,10 @@
-#include "gestures/one_euro_filter.h"
+#include "semcage/gestures/one_euro_filter.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "gestures/synthetic_hand.h"
+#include "semcage/gestures/synthetic_hand.h"
 
 namespace semcage::gestures {
 namespace {

@@ -1,4 +1,4 @@
-#include "io/annotations_io.h"
+#include "semcage/io/annotations_io.h"
 
 #include <filesystem>
 #include <fstream>
@@ -7,7 +7,7 @@
 
 #include <unistd.h>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 #include "test_support.h"
 
 namespace semcage {

@@ -1,4 +1,4 @@
-#include "io/mesh_io.h"
+#include "semcage/io/mesh_io.h"
 
 #include <unistd.h>
 
@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 #include "test_support.h"
 
 namespace semcage {

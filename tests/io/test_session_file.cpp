@@ -1,10 +1,10 @@
-#include "io/session_file.h"
+#include "semcage/io/session_file.h"
 
 #include <filesystem>
 #include <fstream>
 
-#include "core/error.h"
-#include "io/mesh_io.h"
+#include "semcage/core/error.h"
+#include "semcage/io/mesh_io.h"
 #include "test_support.h"
 
 namespace semcage::io {

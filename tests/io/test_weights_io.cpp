@@ -1,4 +1,4 @@
-#include "io/weights_io.h"
+#include "semcage/io/weights_io.h"
 
 #include <cmath>
 #include <cstring>
@@ -8,8 +8,8 @@
 #include <random>
 #include <sstream>
 
-#include "core/error.h"
-#include "core/green_coordinates.h"
+#include "semcage/core/error.h"
+#include "semcage/core/green_coordinates.h"
 #include "io/hash.h"
 #include "test_support.h"
 

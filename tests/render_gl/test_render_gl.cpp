@@ -2,11 +2,11 @@
 // on pixels, against projections computed here.
 #include <Eigen/Geometry>
 
-#include "io/project.h"
-#include "render_gl/headless.h"
-#include "render_gl/session_renderer.h"
+#include "semcage/io/project.h"
+#include "semcage/render_gl/headless.h"
+#include "semcage/render_gl/session_renderer.h"
 #include "test_support.h"
-#include "view/camera.h"
+#include "semcage/view/camera.h"
 
 namespace semcage::render {
 namespace {

@@ -2,8 +2,8 @@
 // glyphs land, in which colour, and that an empty panel draws nothing.
 #include <cmath>
 
-#include "render_gl/headless.h"
-#include "render_gl/text_panel.h"
+#include "semcage/render_gl/headless.h"
+#include "semcage/render_gl/text_panel.h"
 #include "test_support.h"
 
 namespace semcage::render {

@@ -1,9 +1,9 @@
 #include <Eigen/Geometry>
 
-#include "core/edit_session.h"
+#include "semcage/core/edit_session.h"
 #include "test_support.h"
-#include "view/appearance.h"
-#include "view/camera.h"
+#include "semcage/view/appearance.h"
+#include "semcage/view/camera.h"
 
 namespace semcage::view {
 namespace {

@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "voice/grammar.h"
-#include "voice/recognizer.h"
-#include "voice/wav.h"
+#include "semcage/voice/grammar.h"
+#include "semcage/voice/recognizer.h"
+#include "semcage/voice/wav.h"
 
 namespace semcage::voice::test {
 

@@ -31,9 +31,9 @@
 #include <thread>
 
 #include "speech_corpus.h"
-#include "voice/adaptation.h"
-#include "voice/grammar.h"
-#include "voice/recognizer.h"
+#include "semcage/voice/adaptation.h"
+#include "semcage/voice/grammar.h"
+#include "semcage/voice/recognizer.h"
 
 namespace semcage::voice {
 namespace {

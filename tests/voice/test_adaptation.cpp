@@ -19,12 +19,12 @@
 #include <thread>
 #include <chrono>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 #include "speech_corpus.h"
-#include "voice/adaptation.h"
-#include "voice/grammar.h"
-#include "voice/live_enrolment.h"
-#include "voice/recognizer.h"
+#include "semcage/voice/adaptation.h"
+#include "semcage/voice/grammar.h"
+#include "semcage/voice/live_enrolment.h"
+#include "semcage/voice/recognizer.h"
 
 namespace semcage::voice {
 namespace {

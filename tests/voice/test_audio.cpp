@@ -11,13 +11,13 @@
 #include <filesystem>
 #include <thread>
 
-#include "core/error.h"
-#include "voice/command_queue.h"
-#include "voice/denoise.h"
-#include "voice/earcon.h"
-#include "voice/recognizer.h"
-#include "voice/vad.h"
-#include "voice/wav.h"
+#include "semcage/core/error.h"
+#include "semcage/voice/command_queue.h"
+#include "semcage/voice/denoise.h"
+#include "semcage/voice/earcon.h"
+#include "semcage/voice/recognizer.h"
+#include "semcage/voice/vad.h"
+#include "semcage/voice/wav.h"
 
 namespace semcage::voice {
 namespace {

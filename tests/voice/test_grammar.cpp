@@ -9,10 +9,10 @@
 #include <filesystem>
 #include <sstream>
 
-#include "core/command.h"
-#include "core/error.h"
-#include "voice/grammar.h"
-#include "voice/recognizer.h"
+#include "semcage/core/command.h"
+#include "semcage/core/error.h"
+#include "semcage/voice/grammar.h"
+#include "semcage/voice/recognizer.h"
 
 namespace semcage::voice {
 namespace {

@@ -11,11 +11,11 @@
 #include <limits>
 #include <thread>
 
-#include "core/parts.h"
+#include "semcage/core/parts.h"
 #include "speech_corpus.h"
-#include "voice/recognizer.h"
-#include "voice/voice_input.h"
-#include "voice/wav.h"
+#include "semcage/voice/recognizer.h"
+#include "semcage/voice/voice_input.h"
+#include "semcage/voice/wav.h"
 
 namespace semcage::voice {
 namespace {

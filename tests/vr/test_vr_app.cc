@@ -16,20 +16,20 @@
 #include <string>
 #include <vector>
 
-#include "core/edit_session.h"
+#include "semcage/core/edit_session.h"
 #include "../gestures/gesture_scenarios.h"
 #include "../test_support.h"
-#include "gestures/demo_sequences.h"
-#include "gestures/gesture_edits.h"
-#include "gestures/hand_stream.h"
-#include "io/mesh_io.h"
-#include "io/project.h"
-#include "io/session_file.h"
-#include "view/camera.h"
+#include "semcage/gestures/demo_sequences.h"
+#include "semcage/gestures/gesture_edits.h"
+#include "semcage/gestures/hand_stream.h"
+#include "semcage/io/mesh_io.h"
+#include "semcage/io/project.h"
+#include "semcage/io/session_file.h"
+#include "semcage/view/camera.h"
 #if SEMCAGE_VR_VOICE
 #include "../chimes.h"
 #include "../voice/speech_corpus.h"
-#include "voice/adaptation.h"
+#include "semcage/voice/adaptation.h"
 #endif
 
 namespace semcage {

@@ -6,8 +6,8 @@
 #include <numbers>
 #include <sstream>
 
-#include "core/error.h"
-#include "gestures/synthetic_hand.h"
+#include "semcage/core/error.h"
+#include "semcage/gestures/synthetic_hand.h"
 #include "script.h"
 #include "xr_convert.h"
 

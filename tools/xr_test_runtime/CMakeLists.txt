@@ -9,7 +9,7 @@ add_library(semcage_xr_test_runtime SHARED
   ${PROJECT_SOURCE_DIR}/src/gestures/hand.cpp
   ${PROJECT_SOURCE_DIR}/src/core/memory.cpp
 )
-target_include_directories(semcage_xr_test_runtime PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(semcage_xr_test_runtime PRIVATE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 # OpenXR's headers only: the loader is the app's business; GL comes from the app's binding at
 # run time.
 target_link_libraries(semcage_xr_test_runtime PRIVATE OpenXR::headers Eigen3::Eigen ${CMAKE_DL_LIBS})

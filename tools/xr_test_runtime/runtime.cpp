@@ -46,7 +46,7 @@
 
 #include <Eigen/Geometry>
 
-#include "core/error.h"
+#include "semcage/core/error.h"
 #include "script.h"
 
 // The loader-runtime interface (the loader's loader_interfaces.h, not shipped by Debian's

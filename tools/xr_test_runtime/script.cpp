@@ -6,8 +6,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/error.h"
-#include "gestures/hand_stream.h"
+#include "semcage/core/error.h"
+#include "semcage/gestures/hand_stream.h"
 
 namespace semcage::xr_test {
 namespace {

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "gestures/hand.h"
+#include "semcage/gestures/hand.h"
 
 namespace semcage::xr_test {
 

@@ -4,8 +4,8 @@
 #include <unistd.h>
 
 #include "editor.h"
-#include "io/project.h"
-#include "io/session_file.h"
+#include "semcage/io/project.h"
+#include "semcage/io/session_file.h"
 #include "test_support.h"
 
 namespace semcage {

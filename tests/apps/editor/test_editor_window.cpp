@@ -11,16 +11,16 @@
 #include <tuple>
 #include <nlohmann/json.hpp>
 
-#include "core/cage_check.h"
-#include "io/mesh_io.h"
-#include "io/project.h"
-#include "io/session_file.h"
+#include "semcage/core/cage_check.h"
+#include "semcage/io/mesh_io.h"
+#include "semcage/io/project.h"
+#include "semcage/io/session_file.h"
 #include "test_support.h"
-#include "view/camera.h"
+#include "semcage/view/camera.h"
 #if SEMCAGE_HAVE_VOICE
 #include "../../chimes.h"
 #include "../../voice/speech_corpus.h"
-#include "voice/adaptation.h"
+#include "semcage/voice/adaptation.h"
 #endif
 
 namespace semcage {

@@ -1,0 +1,99 @@
+#pragma once
+// Loading the inputs of an editing session from files (mesh, cage, annotations, weights) and
+// running commands that need files (save). Shared by every front end.
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "semcage/core/cage_check.h"
+#include "semcage/core/edit_session.h"
+#include "semcage/io/mesh_io.h"
+#include "semcage/io/weights_io.h"
+
+namespace semcage::io {
+
+struct ProjectPaths {
+  std::string mesh;
+  std::string cage;
+  std::string annotations;  ///< optional: empty for none
+  std::string weights;      ///< optional: empty to compute mean value coordinates
+};
+
+/// The generalized barycentric coordinates computed when no weights file is given.
+enum class CoordinateType { MeanValue, Green, Harmonic };
+/// "mvc" / "green" / "harmonic" (as the command line spells them); nullopt for anything else.
+std::optional<CoordinateType> parse_coordinate_type(const std::string& name);
+/// The command line's spelling: "mvc", "green", "harmonic".
+const char* coordinate_type_name(CoordinateType type);
+
+struct Project {
+  ProjectPaths paths;
+  Mesh mesh, cage;
+  MeshReadInfo mesh_info, cage_info;
+  std::optional<AnnotationFile> annotations;
+  PartHierarchy parts;
+  WeightsData weights;
+  bool weights_computed = false;  ///< true when no weights file was given
+  /// What was computed when weights_computed (and the harmonic grid's resolution); a session
+  /// records it, since the same cage states give another mesh with other coordinates.
+  std::optional<CoordinateType> coordinates;
+  int harmonic_resolution = 0;
+  CageReport cage_report;
+  EnclosureReport enclosure;
+  std::vector<std::string> notes;  ///< what the loader inferred or warns about
+};
+
+
+struct LoadOptions {
+  unsigned threads = 0;
+  CoordinateType coordinates = CoordinateType::MeanValue;
+  int harmonic_resolution = 64;  ///< grid cells along the cage's longest side (harmonic only)
+  /// How the session stores W: unset keeps a weights file's own storage and computes doubles;
+  /// float halves the memory; sparse keeps |w| >= sparse_epsilon (rows renormalised). Computed
+  /// mean value coordinates in float or sparse form are made block by block, never as a whole
+  /// dense double matrix.
+  std::optional<WeightStorage> storage;
+  double sparse_epsilon = 1e-3;
+  std::function<void(std::int64_t, std::int64_t)> progress;  ///< weights computation progress
+};
+
+/// Reads and checks everything. Throws InputError for unreadable or invalid input; a cage with
+/// defects or one that leaves mesh vertices outside is reported in cage_report / enclosure /
+/// notes, not thrown: the user decides.
+Project load_project(const ProjectPaths& paths, const LoadOptions& options = {});
+
+/// The editing session of a project: its mesh, cage, weights (and Green coordinates' face
+/// weights) and parts.
+std::unique_ptr<EditSession> make_session(const Project& project);
+
+/// Where front ends keep what they make between runs (the editor's autosaves and generated
+/// cages, the voice enrolment): $XDG_STATE_HOME/semcage, else ~/.local/state/semcage.
+std::string default_state_dir();
+
+/// The file stem of a path: "data/hand.obj" -> "hand".
+std::string file_stem(const std::string& path);
+
+/// Throws InputError (naming `source`:`line` when given, else `path`) when `path` is one of the
+/// project's inputs, under any name (a link, another spelling): an output written there would
+/// replace what the project -- and every session saved of it -- is loaded from.
+void check_not_an_input(const std::string& path, const ProjectPaths& inputs, const std::string& source = "",
+                        std::size_t line = 0);
+
+/// Runs one command on the session; save commands write files from the session's state (mesh
+/// and cage by extension, annotations with their triangle ids unchanged, weights), never over
+/// an input. Throws InputError for commands that cannot apply, and for write failures (naming
+/// `source` and `line`).
+CommandResult run_command(EditSession& session, const Project& project, const Command& command,
+                          const std::string& source = "<command>", std::size_t line = 0);
+
+/// Runs an edit script line by line (blank lines and '#' comments skipped), calling `on_result`
+/// after each command. Stops at the first line that fails by throwing its InputError (which
+/// names the script and line); the edits before it stay applied, so the user's work is kept.
+/// Returns the number of commands run.
+std::size_t run_script(EditSession& session, const Project& project, const std::string& path,
+                       const std::function<void(std::size_t line, const CommandResult&)>& on_result = {});
+
+}  // namespace semcage::io
