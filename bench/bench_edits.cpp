@@ -100,8 +100,7 @@ void BM_PerFrameEdit(benchmark::State& state) {
   Eigen::MatrixX3f Vf(n, 3);
   auto t0 = Clock::now();
   parallel_for_blocks(
-      n,
-      [&](std::ptrdiff_t b, std::ptrdiff_t e) { Vf.middleRows(b, e - b).noalias() = Wf.middleRows(b, e - b) * Cf; },
+      n, [&](std::ptrdiff_t b, std::ptrdiff_t e) { Vf.middleRows(b, e - b).noalias() = Wf.middleRows(b, e - b) * Cf; },
       threads, 4096);
   const double dense = seconds_since(t0);
   benchmark::DoNotOptimize(Vf.data());
@@ -128,8 +127,7 @@ void BM_GreenPreview(benchmark::State& state) {
   s.set_face_weights(gc.psi);
   for (int j = 0; j < selected; ++j) s.apply(parse_command("select point " + std::to_string(j)));
   std::vector<Command> frames;
-  for (int f = 0; f < 16; ++f)
-    frames.push_back(parse_command("translate 0 0 " + std::to_string(0.01 * (f + 1))));
+  for (int f = 0; f < 16; ++f) frames.push_back(parse_command("translate 0 0 " + std::to_string(0.01 * (f + 1))));
   std::size_t f = 0;
   for (auto _ : state) {
     s.preview(frames[f++ % frames.size()]);

@@ -91,8 +91,12 @@ const std::vector<TrackingFrame>& sequence() {
       r.hold(s);
     };
     // A drag with the right index.
-    r.move_to(at(relaxed_hand(), front), 0.6).move_to(at(pointing_hand(), front), 0.25).hold(0.5)
-        .move_to(at(pointing_hand(), front + Vector3d(0.15, 0.05, 0)), 0.7).hold(0.4).move_to(at(open_hand(), front + Vector3d(0.15, 0.05, 0)), 0.3);
+    r.move_to(at(relaxed_hand(), front), 0.6)
+        .move_to(at(pointing_hand(), front), 0.25)
+        .hold(0.5)
+        .move_to(at(pointing_hand(), front + Vector3d(0.15, 0.05, 0)), 0.7)
+        .hold(0.4)
+        .move_to(at(open_hand(), front + Vector3d(0.15, 0.05, 0)), 0.3);
     l.hold(r.duration() - l.duration());
     // A rotation: palms facing, turned 40° about +Y, closed.
     const Vector3d c(0, 1.35, -0.45);
@@ -104,32 +108,57 @@ const std::vector<TrackingFrame>& sequence() {
       r.move_to(at(open_hand(), c + 0.14 * a, palm_orientation(-a, f)), dt);
       if (k == 0) both_hold(0.5);
     }
-    l.move_to(at(fist(), l.last().palm_position, l.last().palm_orientation), 0.3).move_to(at(relaxed_hand(), side_l, side_q), 0.7);
-    r.move_to(at(fist(), r.last().palm_position, r.last().palm_orientation), 0.3).move_to(at(relaxed_hand(), side_r, side_q), 0.7);
+    l.move_to(at(fist(), l.last().palm_position, l.last().palm_orientation), 0.3)
+        .move_to(at(relaxed_hand(), side_l, side_q), 0.7);
+    r.move_to(at(fist(), r.last().palm_position, r.last().palm_orientation), 0.3)
+        .move_to(at(relaxed_hand(), side_r, side_q), 0.7);
     // Scaling with the right hand raised in the middle of the view, then out of it.
     const Quaterniond up_q = palm_orientation(Vector3d(0, 0, -1), Vector3d(0, 1, -0.5));
-    r.move_to(at(open_hand(), Vector3d(0, 1.6, -0.45), up_q), 0.7).hold(1.5).move_to(at(fist(), Vector3d(0, 1.6, -0.45), up_q), 0.3)
-        .hold(1.0).move_to(at(fist(), Vector3d(0.7, 1.6, -0.3), up_q), 0.4).move_to(at(relaxed_hand(), side_r, side_q), 0.6);
+    r.move_to(at(open_hand(), Vector3d(0, 1.6, -0.45), up_q), 0.7)
+        .hold(1.5)
+        .move_to(at(fist(), Vector3d(0, 1.6, -0.45), up_q), 0.3)
+        .hold(1.0)
+        .move_to(at(fist(), Vector3d(0.7, 1.6, -0.3), up_q), 0.4)
+        .move_to(at(relaxed_hand(), side_r, side_q), 0.6);
     l.hold(r.duration() - l.duration());
     // Swipes with the left hand, down and up.
     const Vector3d s0(-0.05, 1.45, -0.4);
-    l.move_to(at(open_hand(), s0), 0.7).hold(0.3).move_to(at(open_hand(), s0 - Vector3d(0, 0.22, 0)), 0.18).hold(0.3)
-        .move_to(at(open_hand(), s0), 0.9).hold(1.2).move_to(at(open_hand(), s0 + Vector3d(0, 0.2, 0)), 0.18).hold(0.4)
+    l.move_to(at(open_hand(), s0), 0.7)
+        .hold(0.3)
+        .move_to(at(open_hand(), s0 - Vector3d(0, 0.22, 0)), 0.18)
+        .hold(0.3)
+        .move_to(at(open_hand(), s0), 0.9)
+        .hold(1.2)
+        .move_to(at(open_hand(), s0 + Vector3d(0, 0.2, 0)), 0.18)
+        .hold(0.4)
         .move_to(at(relaxed_hand(), side_l, side_q), 0.8);
     r.hold(l.duration() - r.duration());
     // Pinches: one select, then a two-hand stretch.
     const Quaterniond ql = palm_orientation(Vector3d(0.5, -1, 0), Vector3d(0.2, 0.2, -1));
     const Quaterniond qr = palm_orientation(Vector3d(-0.5, -1, 0), Vector3d(-0.2, 0.2, -1));
-    r.move_to(at(relaxed_hand(), front, qr), 0.6).move_to(at(pinching_hand(), front, qr), 0.2).hold(0.4).move_to(at(relaxed_hand(), front, qr), 0.2).hold(0.5);
+    r.move_to(at(relaxed_hand(), front, qr), 0.6)
+        .move_to(at(pinching_hand(), front, qr), 0.2)
+        .hold(0.4)
+        .move_to(at(relaxed_hand(), front, qr), 0.2)
+        .hold(0.5);
     l.move_to(at(relaxed_hand(), Vector3d(-0.2, 1.35, -0.4), ql), 1.9);
-    l.move_to(at(pinching_hand(), Vector3d(-0.2, 1.35, -0.4), ql), 0.2).hold(0.5).move_to(at(pinching_hand(), Vector3d(-0.3, 1.35, -0.4), ql), 0.6)
-        .hold(0.3).move_to(at(relaxed_hand(), side_l, side_q), 0.8);
-    r.move_to(at(pinching_hand(), Vector3d(0.1, 1.35, -0.4), qr), 0.2).hold(0.5).move_to(at(pinching_hand(), Vector3d(0.2, 1.35, -0.4), qr), 0.6)
-        .hold(0.3).move_to(at(relaxed_hand(), side_r, side_q), 0.8);
+    l.move_to(at(pinching_hand(), Vector3d(-0.2, 1.35, -0.4), ql), 0.2)
+        .hold(0.5)
+        .move_to(at(pinching_hand(), Vector3d(-0.3, 1.35, -0.4), ql), 0.6)
+        .hold(0.3)
+        .move_to(at(relaxed_hand(), side_l, side_q), 0.8);
+    r.move_to(at(pinching_hand(), Vector3d(0.1, 1.35, -0.4), qr), 0.2)
+        .hold(0.5)
+        .move_to(at(pinching_hand(), Vector3d(0.2, 1.35, -0.4), qr), 0.6)
+        .hold(0.3)
+        .move_to(at(relaxed_hand(), side_r, side_q), 0.8);
     // Everyday motion to fill the 30 s: resting on the desk, a reach, a wave.
     const Vector3d desk_l(-0.2, 1.13, -0.35), desk_r(0.2, 1.13, -0.35);
     while (std::max(l.duration(), r.duration()) < 30.0) {
-      l.move_to(at(relaxed_hand(), desk_l), 0.9).hold(1.5).move_to(at(relaxed_hand(), Vector3d(-0.1, 1.3, -0.55)), 0.8).hold(0.6)
+      l.move_to(at(relaxed_hand(), desk_l), 0.9)
+          .hold(1.5)
+          .move_to(at(relaxed_hand(), Vector3d(-0.1, 1.3, -0.55)), 0.8)
+          .hold(0.6)
           .move_to(at(relaxed_hand(), desk_l), 0.9);
       HandPose wave = open_hand();
       const Quaterniond fwd = palm_orientation(Vector3d(0, 0, -1), Vector3d(0, 1, 0));
@@ -234,7 +263,8 @@ void BM_GestureRecognizer(benchmark::State& state) {
   const long long allocations = g_allocations.load() - allocations_before;
   state.SetItemsProcessed(state.iterations());
   state.counters["allocations_per_frame"] = static_cast<double>(allocations) / static_cast<double>(state.iterations());
-  state.counters["events_per_s_of_tracking"] = 90.0 * static_cast<double>(events) / static_cast<double>(state.iterations());
+  state.counters["events_per_s_of_tracking"] =
+      90.0 * static_cast<double>(events) / static_cast<double>(state.iterations());
   if (allocations != 0) state.SkipWithError("GestureRecognizer::update allocated in steady state");
 }
 BENCHMARK(BM_GestureRecognizer);
@@ -254,10 +284,14 @@ public:
 private:
   static double to_ns(benchmark::TimeUnit u) {
     switch (u) {
-      case benchmark::kSecond: return 1e9;
-      case benchmark::kMillisecond: return 1e6;
-      case benchmark::kMicrosecond: return 1e3;
-      default: return 1.0;
+      case benchmark::kSecond:
+        return 1e9;
+      case benchmark::kMillisecond:
+        return 1e6;
+      case benchmark::kMicrosecond:
+        return 1e3;
+      default:
+        return 1.0;
     }
   }
   std::map<std::string, double> ns_;
@@ -284,7 +318,8 @@ int main(int argc, char** argv) {
     if (euro > 0.0) std::printf(" = %.1f x the 1€ filtering alone (%.2f us)", full / euro, euro / 1e3);
     if (copy > 0.0) std::printf(", %.1f x a frame copy (%.3f us)", full / copy, copy / 1e3);
     if (trackers > 0.0) std::printf("; the hand trackers are %.0f %% of it", 100.0 * trackers / full);
-    std::printf("\ntarget <= 50 us per frame: %s (%.1f %% of it)\n", full <= 50e3 ? "met" : "MISSED", 100.0 * full / 50e3);
+    std::printf("\ntarget <= 50 us per frame: %s (%.1f %% of it)\n", full <= 50e3 ? "met" : "MISSED",
+                100.0 * full / 50e3);
     return full <= 50e3 ? 0 : 1;
   }
   return 0;

@@ -81,7 +81,9 @@ using semcage::Mesh;
 namespace baseline {
 
 template <class T>
-T sign(T x) { return x > T(0) ? T(1) : (x < T(0) ? T(-1) : T(0)); }
+T sign(T x) {
+  return x > T(0) ? T(1) : (x < T(0) ? T(-1) : T(0));
+}
 
 // GCTriInt(p, v1, v2, η) of the paper.
 template <class T>
@@ -102,8 +104,9 @@ T gc_tri_int(const Eigen::Matrix<T, 3, 1>& p, const Eigen::Matrix<T, 3, 1>& v1, 
     const T S = sin(thetas[k]), C = cos(thetas[k]);
     I[k] = T(-0.5) * sign(S) *
            (T(2) * sqrt(c) * atan(sqrt(c) * C / sqrt(lambda + S * S * c)) +
-            sqrt(lambda) * log(T(2) * sqrt(lambda) * S * S / ((T(1) - C) * (T(1) - C)) *
-                               (T(1) - T(2) * c * C / (c * (T(1) + C) + lambda + sqrt(lambda * lambda + lambda * c * S * S)))));
+            sqrt(lambda) *
+                log(T(2) * sqrt(lambda) * S * S / ((T(1) - C) * (T(1) - C)) *
+                    (T(1) - T(2) * c * C / (c * (T(1) + C) + lambda + sqrt(lambda * lambda + lambda * c * S * S)))));
   }
   return T(-1) / (T(4) * pi) * abs(I[0] - I[1] - sqrt(c) * beta);
 }
@@ -304,7 +307,8 @@ void BM_Green(benchmark::State& state, const GreenCase& c) {
     return;
   }
   const Eigen::Index np = m.points.rows();
-  const MatrixX3d strided = c.baseline_stride > 1 ? semcage::bench::every_kth(m.points, c.baseline_stride) : MatrixX3d();
+  const MatrixX3d strided =
+      c.baseline_stride > 1 ? semcage::bench::every_kth(m.points, c.baseline_stride) : MatrixX3d();
   const MatrixX3d& base_P = c.baseline_stride > 1 ? strided : m.points;
   const double base_scale = static_cast<double>(np) / static_cast<double>(base_P.rows());
   const double epsilon = baseline_epsilon(m.cage);
@@ -325,7 +329,7 @@ void BM_Green(benchmark::State& state, const GreenCase& c) {
       });
   state.counters["points"] = static_cast<double>(np);
   state.SetLabel(semcage::green_kernel_name(c.kernel == semcage::GreenKernel::automatic ? semcage::green_best_kernel()
-                                                                                         : c.kernel));
+                                                                                        : c.kernel));
 }
 
 void register_green(const std::string& family, const std::string& model_name, int iterations,
@@ -356,8 +360,8 @@ int main(int argc, char** argv) {
   register_benchmarks(large);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  std::vector<std::string> checked = {"critter", "hand", "bob", "teapot", "points:10000/cage:50",
-                                      "points:10000/cage:200", "points:10000/cage:1000"};
+  std::vector<std::string> checked = {
+      "critter", "hand", "bob", "teapot", "points:10000/cage:50", "points:10000/cage:200", "points:10000/cage:1000"};
   if (large) {
     checked.push_back("points:1000000/cage:50");
     checked.push_back("points:1000000/cage:200");

@@ -82,7 +82,7 @@ struct Result {
 
 Result mean_value_coordinates(const MatrixX3d& P, const Mesh& cage) {
   const Eigen::Index np = P.rows(), nc = cage.V.rows(), nf = cage.F.rows();
-  const double eps = 1e-10;                                           // the paper's epsilon
+  const double eps = 1e-10;                                          // the paper's epsilon
   const double snap = eps * semcage::bounding_box_diagonal(cage.V);  // "d_j < eps", scaled
   Result r{Weights::Zero(np, nc), std::vector<bool>(static_cast<std::size_t>(np), false)};
   std::vector<Eigen::Vector3d> u(static_cast<std::size_t>(nc));
@@ -132,9 +132,9 @@ Result mean_value_coordinates(const MatrixX3d& P, const Mesh& cage) {
       double c[3], s[3];
       bool skip = false;
       for (int k = 0; k < 3; ++k) {
-        c[k] = 2.0 * std::sin(h) * std::sin(h - theta[k]) /
-                   (std::sin(theta[(k + 1) % 3]) * std::sin(theta[(k + 2) % 3])) -
-               1.0;
+        c[k] =
+            2.0 * std::sin(h) * std::sin(h - theta[k]) / (std::sin(theta[(k + 1) % 3]) * std::sin(theta[(k + 2) % 3])) -
+            1.0;
         s[k] = sign * std::sqrt(std::max(0.0, 1.0 - c[k] * c[k]));
         if (std::abs(s[k]) <= eps) skip = true;  // x on t's plane, outside t: ignore t
       }
@@ -142,8 +142,7 @@ Result mean_value_coordinates(const MatrixX3d& P, const Mesh& cage) {
       // w_i = (theta_i - c_{i+1} theta_{i-1} - c_{i-1} theta_{i+1}) / (d_i sin(theta_{i+1}) s_{i-1})
       for (int k = 0; k < 3; ++k) {
         const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
-        const double wk = (theta[k] - c[k1] * theta[k2] - c[k2] * theta[k1]) /
-                          (d[p[k]] * std::sin(theta[k1]) * s[k2]);
+        const double wk = (theta[k] - c[k1] * theta[k2] - c[k2] * theta[k1]) / (d[p[k]] * std::sin(theta[k1]) * s[k2]);
         r.W(i, p[k]) += wk;
         total_w += wk;
       }
@@ -276,8 +275,8 @@ void BM_Weights(benchmark::State& state, const WeightsCase& c) {
         Weights W = semcage::mean_value_coordinates(m.mesh.V, m.cage, options);
         benchmark::DoNotOptimize(W.data());
       });
-  state.SetLabel(semcage::mvc_kernel_name(c.kernel == semcage::MvcKernel::automatic ? semcage::mvc_best_kernel()
-                                                                                     : c.kernel));
+  state.SetLabel(
+      semcage::mvc_kernel_name(c.kernel == semcage::MvcKernel::automatic ? semcage::mvc_best_kernel() : c.kernel));
 }
 
 void register_weights(const std::string& family, const std::string& model_name, int iterations,
@@ -425,13 +424,15 @@ int main(int argc, char** argv) {
   register_weights_benchmarks(large);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  std::vector<std::string> checked = {"critter", "hand", "bob", "teapot", "points:10000/cage:50",
-                                      "points:10000/cage:200", "points:10000/cage:1000"};
+  std::vector<std::string> checked = {
+      "critter", "hand", "bob", "teapot", "points:10000/cage:50", "points:10000/cage:200", "points:10000/cage:1000"};
   if (large) checked.push_back("points:1000000/cage:1000");
   for (const std::string& name : checked) {
     const Model& m = model(name);
-    if (m.ok) check_agreement(m);
-    else std::fprintf(stderr, "MVC check %-8s skipped: %s\n", name.c_str(), m.error.c_str());
+    if (m.ok)
+      check_agreement(m);
+    else
+      std::fprintf(stderr, "MVC check %-8s skipped: %s\n", name.c_str(), m.error.c_str());
   }
   std::fprintf(stderr, "MVC kernel: %s\n", semcage::mvc_kernel_name(semcage::mvc_best_kernel()));
   std::atexit(remove_weight_files);

@@ -30,7 +30,7 @@ struct Rig {
   std::unique_ptr<render::OffscreenTarget> eyes[2];
   std::vector<gestures::TrackingFrame> frames;
   std::size_t next = 0;
-  double offset = 0.0;             ///< added to the stream's times on each loop: time only advances
+  double offset = 0.0;  ///< added to the stream's times on each loop: time only advances
   gestures::TrackingFrame current;
 
   Rig(const io::ProjectPaths& paths, int w, int h) {
@@ -87,8 +87,10 @@ void run(benchmark::State& state, const io::ProjectPaths& paths, bool track, boo
   rig.frame();
   const auto start = std::chrono::steady_clock::now();
   for (auto _ : state) {
-    if (track) rig.track();
-    else rig.frame();  // the same frames, untracked
+    if (track)
+      rig.track();
+    else
+      rig.frame();  // the same frames, untracked
     if (draw) rig.draw();
   }
   // Wall time per frame as a share of the 11.1 ms of a 90 Hz frame.

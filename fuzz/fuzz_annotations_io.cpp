@@ -21,8 +21,7 @@ const semcage::Mesh& fixed_mesh() {
     m.V.resize(8, 3);
     for (int i = 0; i < 8; ++i) m.V.row(i) << (i & 1), ((i >> 1) & 1), ((i >> 2) & 1);
     m.F.resize(12, 3);
-    m.F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4,
-        6, 1, 3, 5, 3, 7, 5;
+    m.F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5;
     return m;
   }();
   return mesh;
@@ -41,17 +40,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const semcage::Mesh& mesh = fixed_mesh();
   // The order guess and renumbering must cope with any ids, in range or not.
   const semcage::TriangleOrderGuess guess = semcage::guess_triangle_order(file.annotations, mesh);
-  if (guess.forward_coherence < 0.0 || guess.forward_coherence > 1.0 ||
-      guess.reversed_coherence < 0.0 || guess.reversed_coherence > 1.0)
+  if (guess.forward_coherence < 0.0 || guess.forward_coherence > 1.0 || guess.reversed_coherence < 0.0 ||
+      guess.reversed_coherence > 1.0)
     __builtin_trap();
   try {
-    const semcage::PartHierarchy h =
-        semcage::build_part_hierarchy(file.annotations, mesh, "box", "fuzz.triant");
-    if (h.parts.empty() || h.parts.size() != file.annotations.size() + (h.parts[0].annotation < 0))
-      __builtin_trap();
+    const semcage::PartHierarchy h = semcage::build_part_hierarchy(file.annotations, mesh, "box", "fuzz.triant");
+    if (h.parts.empty() || h.parts.size() != file.annotations.size() + (h.parts[0].annotation < 0)) __builtin_trap();
     for (const semcage::Part& p : h.parts) semcage::find_parts(h, p.path);
-  } catch (const semcage::InputError&) {
-  }
+  } catch (const semcage::InputError&) {}
   // Whatever was read must be written back readably, with the same triangle ids. An InputError
   // here escapes on purpose: the writer produced a file its own reader refuses.
   std::ostringstream out;

@@ -24,8 +24,10 @@ std::string escaped(std::string_view t) {
   std::string out = "\"";
   for (const char ch : t) {
     const auto c = static_cast<unsigned char>(ch);
-    if (c == '"' || c == '\\') out += '\\', out += ch;
-    else if (c >= 32 && c < 127) out += ch;
+    if (c == '"' || c == '\\')
+      out += '\\', out += ch;
+    else if (c >= 32 && c < 127)
+      out += ch;
     else {
       char buf[8];
       std::snprintf(buf, sizeof buf, "\\x%02x", c);
@@ -39,9 +41,9 @@ void print_command(const char* label, const semcage::Command& c) {
   std::fprintf(stderr,
                "  %s: kind %d target %d point %d part %s level %d value %.17g automatic %d "
                "a (%.17g %.17g %.17g) b (%.17g %.17g %.17g) save %d path %s view %d\n",
-               label, static_cast<int>(c.kind), static_cast<int>(c.target), c.point, escaped(c.part).c_str(),
-               c.level, c.value, c.automatic ? 1 : 0, c.a(0), c.a(1), c.a(2), c.b(0), c.b(1), c.b(2),
-               static_cast<int>(c.save), escaped(c.path).c_str(), static_cast<int>(c.view));
+               label, static_cast<int>(c.kind), static_cast<int>(c.target), c.point, escaped(c.part).c_str(), c.level,
+               c.value, c.automatic ? 1 : 0, c.a(0), c.a(1), c.a(2), c.b(0), c.b(1), c.b(2), static_cast<int>(c.save),
+               escaped(c.path).c_str(), static_cast<int>(c.view));
 }
 
 // parse_command(to_string(c)) must give c back.
@@ -79,8 +81,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
       const semcage::Command c = semcage::parse_command(lines[n], "fuzz", n + 1);
       check_round_trip(c, lines[n]);
-    } catch (const semcage::InputError&) {
-    }
+    } catch (const semcage::InputError&) {}
   }
 
   std::vector<semcage::ScriptLine> script;
@@ -93,8 +94,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::size_t previous = 0;
   for (const semcage::ScriptLine& s : script) {
     if (s.line <= previous || s.line > lines.size()) {
-      std::fprintf(stderr, "fuzz_command: parse_script gave line %zu after line %zu (%zu lines)\n", s.line,
-                   previous, lines.size());
+      std::fprintf(stderr, "fuzz_command: parse_script gave line %zu after line %zu (%zu lines)\n", s.line, previous,
+                   lines.size());
       std::abort();
     }
     previous = s.line;
@@ -103,8 +104,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     bool same = false;
     try {
       same = semcage::parse_command(text, "fuzz", s.line) == s.command;
-    } catch (const semcage::InputError&) {
-    }
+    } catch (const semcage::InputError&) {}
     if (!same) {
       std::fprintf(stderr, "fuzz_command: parse_script and parse_command disagree on line %zu: %s\n", s.line,
                    escaped(text).c_str());

@@ -105,15 +105,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
       std::istringstream back(rounded.str());
       if (read_hand_stream(back, "rounded.hands", limits).size() != 1) fail("rounded text lost the frame", i);
-    } catch (const semcage::InputError&) {
-    }
+    } catch (const semcage::InputError&) {}
 
     const auto events = recognizer.update(f);
     if (events.size() > GestureRecognizer::kMaxEvents) fail("too many events", i);
     for (const GestureEvent& e : events) {
       if (!e.has_command) continue;
       const semcage::Command& c = e.command;
-      if (!std::isfinite(c.value) || !c.a.allFinite() || !c.b.allFinite()) fail("a command with a non-finite number", i);
+      if (!std::isfinite(c.value) || !c.a.allFinite() || !c.b.allFinite())
+        fail("a command with a non-finite number", i);
       try {
         if (!(semcage::parse_command(semcage::to_string(c)) == c)) fail("a command does not round-trip", i);
       } catch (const semcage::InputError& err) {

@@ -20,8 +20,7 @@ void run(Reader reader, const std::string& bytes) {
     for (Eigen::Index f = 0; f < m.F.rows(); ++f)
       for (int k = 0; k < 3; ++k)
         if (m.F(f, k) < 0 || m.F(f, k) >= m.V.rows()) __builtin_trap();
-  } catch (const semcage::InputError&) {
-  }
+  } catch (const semcage::InputError&) {}
 }
 
 }  // namespace

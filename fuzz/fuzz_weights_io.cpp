@@ -38,8 +38,7 @@ const semcage::Mesh& fixed_cage() {
     m.V.resize(8, 3);
     for (int i = 0; i < 8; ++i) m.V.row(i) << (i & 1), ((i >> 1) & 1), ((i >> 2) & 1);
     m.F.resize(12, 3);
-    m.F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4,
-        6, 1, 3, 5, 3, 7, 5;
+    m.F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5;
     return m;
   }();
   return cage;
@@ -59,16 +58,18 @@ bool all_finite(const semcage::WeightMatrix& W) {
     return true;
   };
   switch (W.storage()) {
-    case semcage::WeightStorage::Float: return finite(W.as_float().data(), W.stored());
-    case semcage::WeightStorage::Sparse: return finite(W.as_sparse().valuePtr(), W.stored());
-    default: return finite(W.as_double().data(), W.stored());
+    case semcage::WeightStorage::Float:
+      return finite(W.as_float().data(), W.stored());
+    case semcage::WeightStorage::Sparse:
+      return finite(W.as_sparse().valuePtr(), W.stored());
+    default:
+      return finite(W.as_double().data(), W.stored());
   }
 }
 
 // Exact equality, bit for bit where it matters (-0.0 vs 0.0 is a difference too).
 bool same(const semcage::io::WeightsData& a, const semcage::io::WeightsData& b) {
-  if (a.coordinate_name != b.coordinate_name || a.W.rows() != b.W.rows() || a.W.cols() != b.W.cols())
-    return false;
+  if (a.coordinate_name != b.coordinate_name || a.W.rows() != b.W.rows() || a.W.cols() != b.W.cols()) return false;
   auto same_values = [](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
     if (x.rows() != y.rows() || x.cols() != y.cols()) return false;
     for (Eigen::Index k = 0; k < x.size(); ++k)
@@ -81,8 +82,10 @@ bool same(const semcage::io::WeightsData& a, const semcage::io::WeightsData& b) 
   switch (a.W.storage()) {  // float to double is exact, sign included
     case semcage::WeightStorage::Float:
       return same_values(a.W.as_float().cast<double>(), b.W.as_float().cast<double>());
-    case semcage::WeightStorage::Sparse: return same_values(a.W.to_dense(), b.W.to_dense());
-    default: return same_values(a.W.as_double(), b.W.as_double());
+    case semcage::WeightStorage::Sparse:
+      return same_values(a.W.to_dense(), b.W.to_dense());
+    default:
+      return same_values(a.W.as_double(), b.W.as_double());
   }
 }
 
@@ -140,8 +143,7 @@ void fuzz_scw(const std::string& bytes) {
     std::istringstream in(bytes, std::ios::in | std::ios::binary);
     semcage::io::read_weights_binary(in, fixed_cage(), fixed_mesh(), "swapped.scw");
     fail("read_weights_binary accepted a file computed for another mesh");
-  } catch (const semcage::InputError&) {
-  }
+  } catch (const semcage::InputError&) {}
 }
 
 }  // namespace

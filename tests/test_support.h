@@ -34,24 +34,21 @@ inline Eigen::MatrixXd random_weights(Eigen::Index n, Eigen::Index c, std::mt199
 /// tests run at once (ctest -j) never share one. It exits 125 when no server could start.
 inline std::string with_xvfb(const std::string& screen) { return std::string(SEMCAGE_WITH_XVFB) + " " + screen + " "; }
 
-inline std::string seed_path(const std::string& file) {
-  return std::string(SEMCAGE_SEED_DIR) + "/" + file;
-}
+inline std::string seed_path(const std::string& file) { return std::string(SEMCAGE_SEED_DIR) + "/" + file; }
 
 /// Skips the current test, with the reason, when the authors' seed data is not beside the repo.
-#define SEMCAGE_REQUIRE_SEED()                                                              \
-  do {                                                                                     \
-    if (!std::filesystem::exists(::semcage::test::seed_path("hand.obj")))                  \
-      GTEST_SKIP() << "seed data not found at " SEMCAGE_SEED_DIR                           \
-                      " (the authors' models are read from ../shared/data/seed)";          \
+#define SEMCAGE_REQUIRE_SEED()                                                    \
+  do {                                                                            \
+    if (!std::filesystem::exists(::semcage::test::seed_path("hand.obj")))         \
+      GTEST_SKIP() << "seed data not found at " SEMCAGE_SEED_DIR                  \
+                      " (the authors' models are read from ../shared/data/seed)"; \
   } while (0)
 
 /// An axis-aligned box [lo, hi]^3 as 12 outward-facing triangles (8 vertices).
 inline Mesh box(double lo = -1.0, double hi = 1.0) {
   Mesh m;
   m.V.resize(8, 3);
-  for (int i = 0; i < 8; ++i)
-    m.V.row(i) << ((i & 1) ? hi : lo), ((i & 2) ? hi : lo), ((i & 4) ? hi : lo);
+  for (int i = 0; i < 8; ++i) m.V.row(i) << ((i & 1) ? hi : lo), ((i & 2) ? hi : lo), ((i & 4) ? hi : lo);
   m.F.resize(12, 3);
   m.F << 0, 2, 1, 1, 2, 3,  // z = lo
       4, 5, 6, 5, 7, 6,     // z = hi
@@ -132,13 +129,12 @@ inline Mesh icosahedron(double r = 1.0) {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0, s = r / std::sqrt(1.0 + t * t);
   Mesh m;
   m.V.resize(12, 3);
-  m.V << -1, t, 0, 1, t, 0, -1, -t, 0, 1, -t, 0, 0, -1, t, 0, 1, t, 0, -1, -t, 0, 1, -t, t, 0, -1,
-      t, 0, 1, -t, 0, -1, -t, 0, 1;
+  m.V << -1, t, 0, 1, t, 0, -1, -t, 0, 1, -t, 0, 0, -1, t, 0, 1, t, 0, -1, -t, 0, 1, -t, t, 0, -1, t, 0, 1, -t, 0, -1,
+      -t, 0, 1;
   m.V *= s;
   m.F.resize(20, 3);
-  m.F << 0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4, 11, 10, 2, 10, 7, 6,
-      7, 1, 8, 3, 9, 4, 3, 4, 2, 3, 2, 6, 3, 6, 8, 3, 8, 9, 4, 9, 5, 2, 4, 11, 6, 2, 10, 8, 6, 7,
-      9, 8, 1;
+  m.F << 0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3, 9, 4, 3,
+      4, 2, 3, 2, 6, 3, 6, 8, 3, 8, 9, 4, 9, 5, 2, 4, 11, 6, 2, 10, 8, 6, 7, 9, 8, 1;
   return m;
 }
 

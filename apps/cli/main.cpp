@@ -65,37 +65,45 @@ struct Inputs {
   /// any has a result).
   std::vector<const CLI::Option*> coordinate_options;
   bool coordinates_given() const {
-    return std::any_of(coordinate_options.begin(), coordinate_options.end(), [](const CLI::Option* o) { return o->count() > 0; });
+    return std::any_of(coordinate_options.begin(), coordinate_options.end(),
+                       [](const CLI::Option* o) { return o->count() > 0; });
   }
 };
 
 void add_inputs(CLI::App* cmd, Inputs& in, bool annotations_required) {
   cmd->add_option("mesh", in.paths.mesh, "triangle mesh (.obj, .off, .ply)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("cage", in.paths.cage, "closed triangle cage (.obj, .off, .ply)")->required()->check(CLI::ExistingFile);
-  auto* a = cmd->add_option("-a,--annotations", in.paths.annotations, "part annotations (.triant)")->check(CLI::ExistingFile);
+  cmd->add_option("cage", in.paths.cage, "closed triangle cage (.obj, .off, .ply)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  auto* a =
+      cmd->add_option("-a,--annotations", in.paths.annotations, "part annotations (.triant)")->check(CLI::ExistingFile);
   if (annotations_required) a->required();
   cmd->add_option("-w,--weights", in.paths.weights, "weights (.scw or .coord); computed (MVC) when absent")
       ->check(CLI::ExistingFile);
   cmd->add_option("-j,--threads", in.threads, "worker threads (0: all cores)");
-  const CLI::Option* coordinates = cmd->add_option("--coordinates", in.coordinates,
-                  "coordinates computed when no weights file is given: mvc (mean value), green (Green, "
-                  "shape-preserving) or harmonic (non-negative, local)")
-      ->check(CLI::IsMember({"mvc", "green", "harmonic"}));
-  const CLI::Option* grid = cmd->add_option("--grid", in.harmonic_resolution, "harmonic coordinates: grid cells along the cage's longest side")
-      ->check(CLI::Range(4, 1024));
+  const CLI::Option* coordinates =
+      cmd->add_option("--coordinates", in.coordinates,
+                      "coordinates computed when no weights file is given: mvc (mean value), green (Green, "
+                      "shape-preserving) or harmonic (non-negative, local)")
+          ->check(CLI::IsMember({"mvc", "green", "harmonic"}));
+  const CLI::Option* grid = cmd->add_option("--grid", in.harmonic_resolution,
+                                            "harmonic coordinates: grid cells along the cage's longest side")
+                                ->check(CLI::Range(4, 1024));
   in.coordinate_options.insert(in.coordinate_options.end(), {coordinates, grid});
   cmd->add_option("--storage", in.storage,
                   "how the weights are held: double (exact), float (half the memory) or sparse (|w| >= --epsilon "
                   "kept, rows renormalised); default: the weights file's own, else double")
       ->check(CLI::IsMember({"double", "float", "sparse"}));
-  cmd->add_option("--epsilon", in.sparse_epsilon, "--storage sparse: the smallest |w| kept")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--epsilon", in.sparse_epsilon, "--storage sparse: the smallest |w| kept")
+      ->check(CLI::NonNegativeNumber);
 }
 
 io::Project load(const Inputs& in) {
   // A weights file gives the coordinates; asking for others would be silently ignored.
   if (!in.paths.weights.empty() && in.coordinates_given())
-    throw InputError(in.paths.weights, "gives the weights (-w): --coordinates and --grid compute them instead; "
-                                       "give one or the other");
+    throw InputError(in.paths.weights,
+                     "gives the weights (-w): --coordinates and --grid compute them instead; "
+                     "give one or the other");
   ProgressBar bar("mean value coordinates");
   io::LoadOptions opt;
   opt.threads = in.threads;
@@ -122,18 +130,32 @@ nlohmann::json info_json(const io::Project& p) {
   const std::unique_ptr<EditSession> at_rest = io::make_session(p);
   const double repro = diag > 0 ? ((at_rest->deformed_vertices() - p.mesh.V).rowwise().norm().maxCoeff() / diag) : 0.0;
   return {
-      {"mesh", {{"path", p.paths.mesh}, {"vertices", p.mesh.num_vertices()}, {"faces", p.mesh.num_faces()},
-                {"polygons_triangulated", p.mesh_info.polygons_triangulated}, {"bounding_box_diagonal", diag}}},
+      {"mesh",
+       {{"path", p.paths.mesh},
+        {"vertices", p.mesh.num_vertices()},
+        {"faces", p.mesh.num_faces()},
+        {"polygons_triangulated", p.mesh_info.polygons_triangulated},
+        {"bounding_box_diagonal", diag}}},
       {"cage",
-       {{"path", p.paths.cage}, {"vertices", p.cage.num_vertices()}, {"faces", p.cage.num_faces()},
-        {"closed", r.closed()}, {"manifold", r.manifold()}, {"consistently_oriented", r.oriented()},
-        {"inside_out", r.inside_out()}, {"boundary_edges", edges(r.boundary_edges)},
-        {"nonmanifold_edges", edges(r.nonmanifold_edges)}, {"nonmanifold_vertices", r.nonmanifold_vertices},
-        {"misoriented_edges", edges(r.misoriented_edges)}, {"degenerate_faces", r.degenerate_faces},
-        {"unreferenced_vertices", r.unreferenced_vertices}, {"ok", r.ok()}}},
+       {{"path", p.paths.cage},
+        {"vertices", p.cage.num_vertices()},
+        {"faces", p.cage.num_faces()},
+        {"closed", r.closed()},
+        {"manifold", r.manifold()},
+        {"consistently_oriented", r.oriented()},
+        {"inside_out", r.inside_out()},
+        {"boundary_edges", edges(r.boundary_edges)},
+        {"nonmanifold_edges", edges(r.nonmanifold_edges)},
+        {"nonmanifold_vertices", r.nonmanifold_vertices},
+        {"misoriented_edges", edges(r.misoriented_edges)},
+        {"degenerate_faces", r.degenerate_faces},
+        {"unreferenced_vertices", r.unreferenced_vertices},
+        {"ok", r.ok()}}},
       {"enclosure", {{"vertices_outside", p.enclosure.outside.size()}, {"outside", p.enclosure.outside}}},
       {"weights",
-       {{"name", p.weights.coordinate_name}, {"computed", p.weights_computed}, {"rows", p.weights.W.rows()},
+       {{"name", p.weights.coordinate_name},
+        {"computed", p.weights_computed},
+        {"rows", p.weights.W.rows()},
         {"cols", p.weights.W.cols()},
         {"stored", to_string(p.weights.W.storage())},
         {"kept", p.weights.W.stored()},
@@ -153,8 +175,9 @@ void print_info(const io::Project& p) {
   std::cout << "mesh   " << p.paths.mesh << ": " << p.mesh.num_vertices() << " vertices, " << p.mesh.num_faces()
             << " faces\n";
   std::cout << "cage   " << p.paths.cage << ": " << p.cage.num_vertices() << " vertices, " << p.cage.num_faces()
-            << " faces; " << (p.cage_report.ok() ? "closed, manifold, consistently oriented, no degenerate faces"
-                                                  : "HAS DEFECTS (see notes)")
+            << " faces; "
+            << (p.cage_report.ok() ? "closed, manifold, consistently oriented, no degenerate faces"
+                                   : "HAS DEFECTS (see notes)")
             << "\n";
 #if SEMCAGE_HAVE_CAGE
   if (const auto crossing = self_intersections(p.cage); !crossing.empty()) {
@@ -167,8 +190,7 @@ void print_info(const io::Project& p) {
 #endif
   std::cout << "         encloses the mesh: "
             << (p.enclosure.outside.empty() ? std::string("yes, every vertex inside")
-                                            : "no, " + std::to_string(p.enclosure.outside.size()) +
-                                                  " vertices outside")
+                                            : "no, " + std::to_string(p.enclosure.outside.size()) + " vertices outside")
             << "\n";
   if (!p.enclosure.outside.empty()) {
     std::cout << "         outside:";
@@ -178,16 +200,15 @@ void print_info(const io::Project& p) {
   }
   const auto& w = j["weights"];
   std::cout << "weights " << w["name"].get<std::string>() << (p.weights_computed ? " (computed)" : " (from file)")
-            << ": " << w["rows"] << " x " << w["cols"]
-            << " " << w["stored"].get<std::string>()
-            << (p.weights.W.storage() == WeightStorage::Sparse ? " (" + std::to_string(w["kept"].get<std::size_t>()) + " kept)"
-                                                               : std::string())
-            << ", " << format_bytes(static_cast<double>(w["bytes"].get<std::size_t>()))
-            << ", range [" << w["min"] << ", " << w["max"]
-            << "], max |row sum - 1| " << w["max_row_sum_error"] << ", rest mesh reproduced to (max / diagonal) "
-            << w["max_reproduction_error_over_diagonal"] << "\n";
-  std::cout << "parts  " << p.parts.parts.size() << " on " << p.parts.max_level() + 1
-            << " levels; automatic threshold " << w["automatic_threshold"] << "\n";
+            << ": " << w["rows"] << " x " << w["cols"] << " " << w["stored"].get<std::string>()
+            << (p.weights.W.storage() == WeightStorage::Sparse
+                    ? " (" + std::to_string(w["kept"].get<std::size_t>()) + " kept)"
+                    : std::string())
+            << ", " << format_bytes(static_cast<double>(w["bytes"].get<std::size_t>())) << ", range [" << w["min"]
+            << ", " << w["max"] << "], max |row sum - 1| " << w["max_row_sum_error"]
+            << ", rest mesh reproduced to (max / diagonal) " << w["max_reproduction_error_over_diagonal"] << "\n";
+  std::cout << "parts  " << p.parts.parts.size() << " on " << p.parts.max_level() + 1 << " levels; automatic threshold "
+            << w["automatic_threshold"] << "\n";
   for (const auto& n : p.notes) std::cout << "note   " << n << "\n";
 }
 
@@ -201,22 +222,30 @@ int cmd_parts(const io::Project& p, std::optional<double> tau, std::optional<int
     if (level && part.level != *level) continue;
     const auto cps = s.control_points_of(static_cast<int>(i));
     if (json) {
-      out.push_back({{"index", i}, {"tag", part.tag}, {"path", part.path}, {"level", part.level},
-                     {"parent", part.parent}, {"annotation", part.annotation}, {"color", rgb(part.color)},
-                     {"triangles", part.triangles.size()}, {"vertices", part.vertices.size()},
-                     {"threshold", s.thresholds().of(static_cast<int>(i))}, {"control_points", cps}});
+      out.push_back({{"index", i},
+                     {"tag", part.tag},
+                     {"path", part.path},
+                     {"level", part.level},
+                     {"parent", part.parent},
+                     {"annotation", part.annotation},
+                     {"color", rgb(part.color)},
+                     {"triangles", part.triangles.size()},
+                     {"vertices", part.vertices.size()},
+                     {"threshold", s.thresholds().of(static_cast<int>(i))},
+                     {"control_points", cps}});
       continue;
     }
     std::cout << std::string(2 * static_cast<std::size_t>(part.level), ' ') << "#" << i << " " << part.tag
-              << "  (level " << part.level << ", " << part.triangles.size() << " triangles): "
-              << cps.size() << " control points:";
+              << "  (level " << part.level << ", " << part.triangles.size() << " triangles): " << cps.size()
+              << " control points:";
     for (const int j : cps) std::cout << " " << j;
     std::cout << "\n";
   }
   if (json)
     std::cout << nlohmann::json{{"threshold", s.thresholds().global},
                                 {"automatic_threshold", s.automatic_threshold()},
-                                {"parts", out}}.dump(2)
+                                {"parts", out}}
+                     .dump(2)
               << "\n";
   else
     std::cout << "threshold " << s.thresholds().global << " (automatic " << s.automatic_threshold() << ")\n";
@@ -253,8 +282,8 @@ int cmd_edit(const io::Project& p, const std::string& script, const std::string&
   }
   const std::size_t edits = s.history_position();
   if (failed) {
-    std::cerr << "stopped at " << script << ":" << failed << "; the " << edits
-              << " edit(s) before it were applied" << (out_mesh.empty() ? "" : " and saved to " + out_mesh) << "\n";
+    std::cerr << "stopped at " << script << ":" << failed << "; the " << edits << " edit(s) before it were applied"
+              << (out_mesh.empty() ? "" : " and saved to " + out_mesh) << "\n";
     return 1;
   }
   std::cerr << edits << " edit(s) applied" << (out_mesh.empty() ? "" : "; wrote " + out_mesh) << "\n";
@@ -262,7 +291,8 @@ int cmd_edit(const io::Project& p, const std::string& script, const std::string&
 }
 
 int cmd_demo(const std::string& sample_dir, const std::string& out_dir) {
-  io::ProjectPaths paths{sample_dir + "/critter.off", sample_dir + "/critter_cage.off", sample_dir + "/critter.triant", ""};
+  io::ProjectPaths paths{sample_dir + "/critter.off", sample_dir + "/critter_cage.off", sample_dir + "/critter.triant",
+                         ""};
   for (const auto* f : {&paths.mesh, &paths.cage, &paths.annotations})
     if (!std::filesystem::exists(*f)) throw InputError(*f, "bundled sample not found (use --sample-dir)");
   Inputs in;
@@ -276,7 +306,8 @@ int cmd_demo(const std::string& sample_dir, const std::string& out_dir) {
   std::cout << "\nrunning " << script << "\n";
   const int rc = cmd_edit(p, script, out_dir + "/critter_edited.obj", out_dir + "/critter_edited.triant",
                           out_dir + "/critter_cage_edited.obj", true);
-  if (rc == 0) std::cout << "wrote " << out_dir << "/critter_edited.obj, critter_edited.triant, critter_cage_edited.obj\n";
+  if (rc == 0)
+    std::cout << "wrote " << out_dir << "/critter_edited.obj, critter_edited.triant, critter_cage_edited.obj\n";
   return rc;
 }
 
@@ -363,13 +394,15 @@ int main(int argc, char** argv) {
   add_inputs(info, in, false);
   info->add_flag("--json", json, "machine-readable output");
 
-  auto* weights = app.add_subcommand("weights", "compute the coordinates (--coordinates, default mean value) and save them");
+  auto* weights =
+      app.add_subcommand("weights", "compute the coordinates (--coordinates, default mean value) and save them");
   add_inputs(weights, in, false);
   std::string weights_out;
   weights->add_option("-o,--output", weights_out, "output (.scw binary, or .coord text)")->required();
   std::optional<double> sparse_epsilon;
-  weights->add_option("--sparse", sparse_epsilon,
-                      "drop weights with |w| below this, renormalise each row, store sparsely (.scw)")
+  weights
+      ->add_option("--sparse", sparse_epsilon,
+                   "drop weights with |w| below this, renormalise each row, store sparsely (.scw)")
       ->check(CLI::NonNegativeNumber);
 
   auto* parts = app.add_subcommand("parts", "the part hierarchy with each part's control points");
@@ -395,7 +428,8 @@ int main(int argc, char** argv) {
   demo->add_option("--sample-dir", sample_dir, "where the bundled sample is");
   demo->add_option("-o,--output-dir", out_dir, "where to write the results");
 
-  auto* hands = app.add_subcommand("gestures", "recorded hand tracking: replay a stream's gestures, or write the demo stream");
+  auto* hands =
+      app.add_subcommand("gestures", "recorded hand tracking: replay a stream's gestures, or write the demo stream");
   hands->require_subcommand(1);
   auto* replay = hands->add_subcommand("replay", "the gestures of a hand stream, and with a model the edits they make");
   std::string stream;
@@ -403,17 +437,20 @@ int main(int argc, char** argv) {
   replay->add_option("stream", stream, "hand stream (docs/gestures.md)")->required()->check(CLI::ExistingFile);
   replay->add_option("mesh", hand_in.paths.mesh, "triangle mesh")->check(CLI::ExistingFile);
   replay->add_option("cage", hand_in.paths.cage, "cage")->check(CLI::ExistingFile);
-  replay->add_option("-a,--annotations", hand_in.paths.annotations, "part annotations (.triant)")->check(CLI::ExistingFile);
+  replay->add_option("-a,--annotations", hand_in.paths.annotations, "part annotations (.triant)")
+      ->check(CLI::ExistingFile);
   replay->add_option("-w,--weights", hand_in.paths.weights, "weights (.scw or .coord)")->check(CLI::ExistingFile);
   std::string hands_script, hands_mesh;
   replay->add_option("-s,--script-out", hands_script, "the edits as an edit script");
   replay->add_option("-o,--output", hands_mesh, "the deformed mesh");
-  auto* hands_demo = hands->add_subcommand("demo", "write the scripted demo session (select, drag, rotate) as a hand stream");
+  auto* hands_demo =
+      hands->add_subcommand("demo", "write the scripted demo session (select, drag, rotate) as a hand stream");
   std::string demo_stream;
   hands_demo->add_option("-o,--output", demo_stream, "hand stream to write")->required();
 
 #if SEMCAGE_HAVE_CAGE
-  auto* cage = app.add_subcommand("cage", "make a coarse closed cage that encloses a mesh (alpha wrap + simplification)");
+  auto* cage =
+      app.add_subcommand("cage", "make a coarse closed cage that encloses a mesh (alpha wrap + simplification)");
   std::string cage_mesh, cage_out;
   AutoCageOptions cage_opt;
   cage->add_option("mesh", cage_mesh, "triangle mesh (.obj, .off, .ply)")->required()->check(CLI::ExistingFile);
@@ -439,8 +476,8 @@ int main(int argc, char** argv) {
     if (*replay) {
       if (hand_in.paths.mesh.empty() != hand_in.paths.cage.empty())
         throw InputError(stream, "replay takes a mesh and a cage, or neither");
-      if (hand_in.paths.mesh.empty() && !(hands_script.empty() && hands_mesh.empty() && hand_in.paths.annotations.empty() &&
-                                          hand_in.paths.weights.empty()))
+      if (hand_in.paths.mesh.empty() && !(hands_script.empty() && hands_mesh.empty() &&
+                                          hand_in.paths.annotations.empty() && hand_in.paths.weights.empty()))
         throw InputError(stream, "-o, -s, -a and -w need a mesh and a cage to edit (replay STREAM MESH CAGE ...)");
       std::optional<io::Project> project;
       if (!hand_in.paths.mesh.empty()) project.emplace(load(hand_in));
@@ -448,8 +485,10 @@ int main(int argc, char** argv) {
     }
     const io::Project p = load(in);
     if (*info) {
-      if (json) std::cout << info_json(p).dump(2) << "\n";
-      else print_info(p);
+      if (json)
+        std::cout << info_json(p).dump(2) << "\n";
+      else
+        print_info(p);
       return 0;
     }
     if (*weights) {
@@ -468,8 +507,8 @@ int main(int argc, char** argv) {
       }
       io::check_not_an_input(weights_out, p.paths);
       io::save_weights(weights_out, w, p.mesh, p.cage);
-      std::cerr << "wrote " << weights_out << " (" << w.W.rows() << " x " << w.W.cols() << ", " << to_string(w.W.storage())
-                << ")\n";
+      std::cerr << "wrote " << weights_out << " (" << w.W.rows() << " x " << w.W.cols() << ", "
+                << to_string(w.W.storage()) << ")\n";
       return 0;
     }
     if (*parts) return cmd_parts(p, tau, level, json);

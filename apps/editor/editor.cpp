@@ -61,7 +61,8 @@ std::string generate_cage(const std::string& mesh_path, int vertices, const std:
     report->push_back("cage: encloses the mesh, min winding number " + std::to_string(r.min_winding) + ", " +
                       std::to_string(r.vertices_outside) + " vertices outside");
     report->push_back("cage: distance to the mesh max " + std::to_string(r.max_distance_relative()) + ", mean " +
-                      std::to_string(r.mean_distance_relative()) + " of the diagonal; " + std::to_string(r.seconds) + " s");
+                      std::to_string(r.mean_distance_relative()) + " of the diagonal; " + std::to_string(r.seconds) +
+                      " s");
     for (const auto& n : r.notes) report->push_back("cage: " + n);
   }
   return path;
@@ -298,18 +299,18 @@ bool Editor::load(const io::ProjectPaths& given, const io::LoadOptions& with) {
     const std::string dir = state_dir(options);
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
-    const std::size_t key =
-        std::hash<std::string>{}(paths.mesh + "|" + paths.cage + "|" + paths.annotations +
-                                 (paths.weights.empty() ? std::string() : "|" + paths.weights));
-    autosave_path_ = dir + "/" + std::filesystem::path(paths.mesh).stem().string() + "-" + std::to_string(key) +
-                     ".semcage";
+    const std::size_t key = std::hash<std::string>{}(paths.mesh + "|" + paths.cage + "|" + paths.annotations +
+                                                     (paths.weights.empty() ? std::string() : "|" + paths.weights));
+    autosave_path_ =
+        dir + "/" + std::filesystem::path(paths.mesh).stem().string() + "-" + std::to_string(key) + ".semcage";
     recovery_available_ = std::filesystem::exists(autosave_path_);
     autosave_is_ours_ = false;
     if (recovery_available_) say("an autosave of these inputs exists: " + autosave_path_);
     attach_hands();
 #if SEMCAGE_HAVE_VOICE
     if (voice_)  // the grammar follows the model's part names
-      for (const auto& line : voice_->input.set_model(&session_->parts(), options.output.empty() ? "edited.obj" : options.output))
+      for (const auto& line :
+           voice_->input.set_model(&session_->parts(), options.output.empty() ? "edited.obj" : options.output))
         say("voice: " + line);
 #endif
     return true;
@@ -364,14 +365,16 @@ bool Editor::write_sound_out() {
 #if SEMCAGE_HAVE_VOICE
   try {
     const Sound none(false);
-    voice::write_wav(options.sound_out, (sound_ ? sound_->gestures : none.gestures).track(hands_ ? hands_->time() : 0.0));
+    voice::write_wav(options.sound_out,
+                     (sound_ ? sound_->gestures : none.gestures).track(hands_ ? hands_->time() : 0.0));
     return true;
   } catch (const std::exception& e) {
     say(std::string("error: ") + e.what(), true);
     return false;
   }
 #else
-  say("error: --sound-out: this build has no sound (PortAudio and PocketSphinx were not found at configure time)", true);
+  say("error: --sound-out: this build has no sound (PortAudio and PocketSphinx were not found at configure time)",
+      true);
   return false;
 #endif
 }
@@ -447,9 +450,8 @@ void Editor::update_drag(double x, double y) {
     std::snprintf(buf, sizeof buf, "rotate %.17g %.17g %.17g  %.17g %.17g %.17g", drag_->a_s.x(), drag_->a_s.y(),
                   drag_->a_s.z(), a_e.x(), a_e.y(), a_e.z());
   } else {
-    const Eigen::Vector3d d = view::drag_translation(camera.view(), camera.fov_y, drag_->h, drag_->depth,
-                                                     x - drag_->x0, y - drag_->y0,
-                                                     drag_->kind == DragKind::TranslateDepth);
+    const Eigen::Vector3d d = view::drag_translation(camera.view(), camera.fov_y, drag_->h, drag_->depth, x - drag_->x0,
+                                                     y - drag_->y0, drag_->kind == DragKind::TranslateDepth);
     if (d.norm() == 0.0) return;
     std::snprintf(buf, sizeof buf, "translate %.17g %.17g %.17g", d.x(), d.y(), d.z());
   }
@@ -536,7 +538,8 @@ bool Editor::recover() {
   recovery_available_ = false;
   autosave_path_ = path;
   if (ec) {
-    say("error: the autosave " + path + " could not be restored and stays where it is; this run does not autosave", true);
+    say("error: the autosave " + path + " could not be restored and stays where it is; this run does not autosave",
+        true);
     autosave_path_.clear();
   } else {
     say("error: the autosave could not be restored; it is kept as " + aside + " (reopen it with --session)", true);

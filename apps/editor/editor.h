@@ -90,15 +90,15 @@ public:
   /// Runs the commands heard since the last call; true when any ran.
   bool poll_voice();
   struct VoiceStatus {
-    bool available = false;   ///< built with voice and listening
-    std::string message;      ///< the source, or why voice is off
+    bool available = false;  ///< built with voice and listening
+    std::string message;     ///< the source, or why voice is off
     double level_db = -120.0;
-    bool listening = false;   ///< an utterance is open
+    bool listening = false;  ///< an utterance is open
     bool push_to_talk = false;
     std::string last_phrase;
   };
   VoiceStatus voice_status() const;
-  void set_push_to_talk(bool held);       ///< the V key
+  void set_push_to_talk(bool held);  ///< the V key
   void set_push_to_talk_mode(bool on);
   /// The enrolment the recogniser loads: --voice-adaptation, else the Voice panel's own
   /// (enrolment_dir) when there is a valid one; empty for none. Checked once, and again after
@@ -143,7 +143,7 @@ private:
   std::string voice_error_;
   struct Enrolment;
   std::shared_ptr<Enrolment> enrolment_;
-  bool voice_wanted_ = false;  // voice was on when the enrolment began
+  bool voice_wanted_ = false;                      // voice was on when the enrolment began
   mutable std::optional<std::string> adaptation_;  // voice_adaptation(), once checked
   void finish_enrolment();
   void attach_hands();

@@ -21,7 +21,8 @@ int run_headless(const Options& given) {
   Options o = given;
   try {
     if (o.voice_enrol)
-      throw InputError("--voice-enrol", "the enrolment is read in the window (or with semcage-voice --enrol DIR --wav FILE)");
+      throw InputError("--voice-enrol",
+                       "the enrolment is read in the window (or with semcage-voice --enrol DIR --wav FILE)");
     std::optional<io::SessionFile> reopened;
     if (!o.session.empty()) {
       reopened = io::read_session(o.session);
@@ -39,7 +40,8 @@ int run_headless(const Options& given) {
     if (reopened) io::restore_session(session, project, *reopened, o.session);
     if (o.level) session.apply(parse_command("level " + std::to_string(*o.level)));
     if (!o.script.empty()) io::run_script(session, project, o.script);
-    if (!o.hover_part.empty()) session.set_hover({Hover::Kind::Part, session.resolve_part(o.hover_part, "--hover-part", 0)});
+    if (!o.hover_part.empty())
+      session.set_hover({Hover::Kind::Part, session.resolve_part(o.hover_part, "--hover-part", 0)});
 
     if (!o.voice_wav.empty()) {
 #if SEMCAGE_HAVE_VOICE
@@ -65,7 +67,8 @@ int run_headless(const Options& given) {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
       }
 #else
-      throw InputError(o.voice_wav, "this build has no voice (PocketSphinx and PortAudio were not found at configure time)");
+      throw InputError(o.voice_wav,
+                       "this build has no voice (PocketSphinx and PortAudio were not found at configure time)");
 #endif
     }
     std::optional<gestures::HandReplay> hands;
@@ -83,7 +86,8 @@ int run_headless(const Options& given) {
         voice::write_wav(o.sound_out, sound.track(until));
         std::cerr << "wrote " << o.sound_out << "\n";
 #else
-        throw InputError("--sound-out", "this build has no sound (PortAudio and PocketSphinx were not found at configure time)");
+        throw InputError("--sound-out",
+                         "this build has no sound (PortAudio and PocketSphinx were not found at configure time)");
 #endif
       }
     } else if (!o.sound_out.empty()) {
@@ -112,7 +116,8 @@ int run_headless(const Options& given) {
     if (!capsules.empty()) {
       framed.conservativeResize(framed.rows() + static_cast<Eigen::Index>(capsules.size()), 3);
       for (std::size_t k = 0; k < capsules.size(); ++k)
-        framed.row(session.deformed_vertices().rows() + static_cast<Eigen::Index>(k)) = capsules[k].a.cast<double>().transpose();
+        framed.row(session.deformed_vertices().rows() + static_cast<Eigen::Index>(k)) =
+            capsules[k].a.cast<double>().transpose();
     }
     camera.frame(framed);
     camera.zoom(1.0 / o.zoom);

@@ -59,9 +59,7 @@ struct Ui {
   int cage_vertices = 100;  ///< the Cage panel's target
 };
 
-void copy(std::array<char, 512>& dst, const std::string& s) {
-  std::snprintf(dst.data(), dst.size(), "%s", s.c_str());
-}
+void copy(std::array<char, 512>& dst, const std::string& s) { std::snprintf(dst.data(), dst.size(), "%s", s.c_str()); }
 
 void parts_tree(Editor& ed, Ui& ui, int p) {
   EditSession& s = *ed.session();
@@ -99,7 +97,8 @@ void enrolment_window(Editor& ed) {
   if (e.estimating) {
     ImGui::TextWrapped("%s", e.message.c_str());
   } else {
-    ImGui::Text("Read aloud, where you will work, then pause -- sentence %zu of %zu", std::min(e.read + 1, e.total), e.total);
+    ImGui::Text("Read aloud, where you will work, then pause -- sentence %zu of %zu", std::min(e.read + 1, e.total),
+                e.total);
     ImGui::ProgressBar(e.total ? static_cast<float>(e.read) / static_cast<float>(e.total) : 0.f, ImVec2(-1, 4), "");
     ImGui::Spacing();
     ImGui::SetWindowFontScale(1.6f);
@@ -215,7 +214,8 @@ void panels(Editor& ed, Ui& ui, render::SessionRenderer* renderer) {
     ImGui::Text("%.2f / %.2f s", h->time(), h->duration());
     const auto& r = h->driver().recognizer();
     if (r.active())
-      ImGui::TextColored(ImVec4(0.35f, 0.9f, 0.47f, 1), "gesture: %s", std::string(gestures::gesture_name(r.active_gesture())).c_str());
+      ImGui::TextColored(ImVec4(0.35f, 0.9f, 0.47f, 1), "gesture: %s",
+                         std::string(gestures::gesture_name(r.active_gesture())).c_str());
     else
       ImGui::TextDisabled("no gesture");
   }
@@ -223,7 +223,8 @@ void panels(Editor& ed, Ui& ui, render::SessionRenderer* renderer) {
     const Editor::EnrolmentStatus e = ed.enrolment_status();
     const Editor::VoiceStatus v = ed.voice_status();
     if (e.active) {
-      ImGui::TextWrapped("enrolling: sentence %zu of %zu (voice commands pause meanwhile)", std::min(e.read + 1, e.total), e.total);
+      ImGui::TextWrapped("enrolling: sentence %zu of %zu (voice commands pause meanwhile)",
+                         std::min(e.read + 1, e.total), e.total);
       if (!e.estimating && ImGui::Button("cancel enrolment")) ed.cancel_enrolment();
     } else {
       if (!v.available) {
@@ -241,7 +242,8 @@ void panels(Editor& ed, Ui& ui, render::SessionRenderer* renderer) {
       ImGui::TextDisabled("%s", adaptation.empty() ? "not enrolled" : ("enrolled: " + adaptation).c_str());
       if (ImGui::Button(adaptation.empty() ? "enrol my voice" : "enrol again")) ed.start_enrolment();
       if (ImGui::IsItemHovered())
-        ImGui::SetTooltip("read 30 sentences (about two minutes) where you will work: the recogniser adapts to your voice and room");
+        ImGui::SetTooltip(
+            "read 30 sentences (about two minutes) where you will work: the recogniser adapts to your voice and room");
     }
   }
   if (ImGui::CollapsingHeader("Cage")) {
@@ -346,20 +348,32 @@ void on_key(GLFWwindow* w, int key, int, int action, int mods) {
   if (ImGui::GetIO().WantCaptureKeyboard) return;
   Editor& ed = *in->ed;
   const bool ctrl = mods & GLFW_MOD_CONTROL;
-  if (ctrl && key == GLFW_KEY_Z) ed.run((mods & GLFW_MOD_SHIFT) ? "redo" : "undo");
-  else if (ctrl && key == GLFW_KEY_Y) ed.run("redo");
-  else if (ctrl && key == GLFW_KEY_S) ed.save_output();
-  else if (key == GLFW_KEY_S || key == GLFW_KEY_ENTER) ed.run("select");
-  else if (key == GLFW_KEY_D || key == GLFW_KEY_BACKSPACE) ed.run("discard");
-  else if (key == GLFW_KEY_A && ed.loaded()) ed.run(ed.session()->selection().empty() ? "select all" : "discard all");
-  else if (key >= GLFW_KEY_0 && key <= GLFW_KEY_9) ed.run("level " + std::to_string(key - GLFW_KEY_0));
-  else if (key == GLFW_KEY_PAGE_UP) ed.run("next level");
-  else if (key == GLFW_KEY_PAGE_DOWN) ed.run("previous level");
-  else if (key == GLFW_KEY_C && ed.loaded()) ed.run(ed.session()->view().cage_visible ? "hide cage" : "show cage");
+  if (ctrl && key == GLFW_KEY_Z)
+    ed.run((mods & GLFW_MOD_SHIFT) ? "redo" : "undo");
+  else if (ctrl && key == GLFW_KEY_Y)
+    ed.run("redo");
+  else if (ctrl && key == GLFW_KEY_S)
+    ed.save_output();
+  else if (key == GLFW_KEY_S || key == GLFW_KEY_ENTER)
+    ed.run("select");
+  else if (key == GLFW_KEY_D || key == GLFW_KEY_BACKSPACE)
+    ed.run("discard");
+  else if (key == GLFW_KEY_A && ed.loaded())
+    ed.run(ed.session()->selection().empty() ? "select all" : "discard all");
+  else if (key >= GLFW_KEY_0 && key <= GLFW_KEY_9)
+    ed.run("level " + std::to_string(key - GLFW_KEY_0));
+  else if (key == GLFW_KEY_PAGE_UP)
+    ed.run("next level");
+  else if (key == GLFW_KEY_PAGE_DOWN)
+    ed.run("previous level");
+  else if (key == GLFW_KEY_C && ed.loaded())
+    ed.run(ed.session()->view().cage_visible ? "hide cage" : "show cage");
   else if (key == GLFW_KEY_P && ed.loaded())
     ed.run(ed.session()->view().control_points_visible ? "hide control points" : "show control points");
-  else if (key == GLFW_KEY_F && ed.loaded()) ed.camera.frame(ed.session()->deformed_vertices());
-  else if (key == GLFW_KEY_SEMICOLON || key == GLFW_KEY_SLASH || key == GLFW_KEY_TAB) in->ui->focus_command = true;
+  else if (key == GLFW_KEY_F && ed.loaded())
+    ed.camera.frame(ed.session()->deformed_vertices());
+  else if (key == GLFW_KEY_SEMICOLON || key == GLFW_KEY_SLASH || key == GLFW_KEY_TAB)
+    in->ui->focus_command = true;
   else if (key == GLFW_KEY_ESCAPE) {
     glfwSetWindowShouldClose(w, GLFW_TRUE);
     on_close(w);  // asks first when there are unsaved edits
@@ -406,10 +420,14 @@ void on_cursor(GLFWwindow* w, double x, double y) {
   const double dx = x - in->last_x, dy = y - in->last_y;
   in->last_x = x;
   in->last_y = y;
-  if (ed.dragging()) ed.update_drag(x, y);
-  else if (in->orbiting) ed.camera.orbit(-dx * 0.01, dy * 0.01);
-  else if (in->panning) ed.camera.pan(dx, dy, height);
-  else if (!ImGui::GetIO().WantCaptureMouse) ed.hover(x, y, width, height);
+  if (ed.dragging())
+    ed.update_drag(x, y);
+  else if (in->orbiting)
+    ed.camera.orbit(-dx * 0.01, dy * 0.01);
+  else if (in->panning)
+    ed.camera.pan(dx, dy, height);
+  else if (!ImGui::GetIO().WantCaptureMouse)
+    ed.hover(x, y, width, height);
 }
 
 void on_scroll(GLFWwindow* w, double, double dy) {
@@ -541,7 +559,8 @@ int run_window(const Options& options) {
         if (samples > 0 && (!msaa || msaa->width() != fw || msaa->height() != fh))
           msaa = std::make_unique<render::OffscreenTarget>(fw, fh, samples);
         const render::FrameTarget target = samples > 0 ? msaa->target() : render::FrameTarget{0, 0, 0, fw, fh};
-        renderer->draw(target, render::to_float(ed.camera.view()), render::to_float(ed.camera.projection(double(fw) / fh)));
+        renderer->draw(target, render::to_float(ed.camera.view()),
+                       render::to_float(ed.camera.projection(double(fw) / fh)));
         if (samples > 0) msaa->blit_to(0);
       } else {
         glViewport(0, 0, fw, fh);

@@ -62,8 +62,10 @@ std::vector<std::string> read_prompts(const std::string& path) {
     ++line_no;
     std::string words;
     for (const char c : l) {
-      if (std::isalpha(static_cast<unsigned char>(c)) || c == '\'') words += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-      else if (!words.empty() && words.back() != ' ') words += ' ';
+      if (std::isalpha(static_cast<unsigned char>(c)) || c == '\'')
+        words += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      else if (!words.empty() && words.back() != ' ')
+        words += ' ';
     }
     while (!words.empty() && words.back() == ' ') words.pop_back();
     if (!words.empty()) prompts.push_back(words);
@@ -99,7 +101,8 @@ int enrol(const std::string& out, const std::string& wav, bool mic, int device, 
                     << "semcage, then pause (Ctrl+C stops)\n";
         shown = st.read;
         std::cout << "[" << st.read + 1 << "/" << st.total << "]  " << st.prompt << "\n" << std::flush;
-      } else if (st.stage == LiveEnrolment::Stage::Reading && st.message != said && st.message.rfind("that was", 0) == 0) {
+      } else if (st.stage == LiveEnrolment::Stage::Reading && st.message != said &&
+                 st.message.rfind("that was", 0) == 0) {
         std::cout << "    (" << st.message << ")\n" << std::flush;  // the same sentence again
       }
       said = st.message;
@@ -121,8 +124,8 @@ int enrol(const std::string& out, const std::string& wav, bool mic, int device, 
   }
   const EnrolmentReport r = estimate_adaptation(utts, out, ropt.model_dir);
   for (const auto& s : r.skipped) std::cerr << "semcage-voice: skipped: " << s << "\n";
-  std::cout << "wrote " << out << ": adapted to " << r.utterances << " sentences, " << std::fixed << std::setprecision(1)
-            << r.seconds << " s; use it with --adaptation " << out << "\n";
+  std::cout << "wrote " << out << ": adapted to " << r.utterances << " sentences, " << std::fixed
+            << std::setprecision(1) << r.seconds << " s; use it with --adaptation " << out << "\n";
   return 0;
 }
 
@@ -222,7 +225,9 @@ int main(int argc, char** argv) {
     std::optional<PartHierarchy> parts;
     if (!mesh.empty()) parts = load_parts(mesh, annotations);
     GrammarOptions gopt;
-    gopt.save_path = !save_path.empty() ? save_path : !mesh.empty() ? io::file_stem(mesh) + "_edited.obj" : "edited.obj";
+    gopt.save_path = !save_path.empty() ? save_path
+                     : !mesh.empty()    ? io::file_stem(mesh) + "_edited.obj"
+                                        : "edited.obj";
 
     RecognizerOptions ropt;
     ropt.model_dir = model_dir;
@@ -234,11 +239,13 @@ int main(int argc, char** argv) {
     ropt.prefix_hangover_frames = prefix_hangover;
     ropt.denoise = !no_denoise;
     ropt.keep_audio = !dump_dir.empty();
-    for (std::size_t i = 0; i + 1 < decoder_args.size(); i += 2) ropt.decoder_args.emplace_back(decoder_args[i], decoder_args[i + 1]);
+    for (std::size_t i = 0; i + 1 < decoder_args.size(); i += 2)
+      ropt.decoder_args.emplace_back(decoder_args[i], decoder_args[i + 1]);
     if (!enrol_out.empty()) return enrol(enrol_out, wav, mic, device, read_prompts(prompts_file), ropt);
     ropt.adaptation = adaptation;
     if (app.count("--garbage-penalty") || app.count("--quiet-garbage-penalty"))  // asked for: used as given
-      ropt.enrolled_garbage_phone_penalty = ropt.enrolled_quiet_garbage_phone_penalty = std::numeric_limits<double>::quiet_NaN();
+      ropt.enrolled_garbage_phone_penalty = ropt.enrolled_quiet_garbage_phone_penalty =
+          std::numeric_limits<double>::quiet_NaN();
 
     // The grammar only needs the dictionary; --list-grammar works without starting the decoder.
     std::shared_ptr<const PronouncingDictionary> dict;
@@ -258,7 +265,8 @@ int main(int argc, char** argv) {
     const Grammar grammar = build_grammar(*dict, parts ? &*parts : nullptr, gopt);
     for (const auto& u : grammar.unspeakable) {
       std::cerr << "semcage-voice: part #" << u.part << " '" << u.tag << "' cannot be said: ";
-      if (u.missing_words.empty()) std::cerr << "its name has no letters or digits\n";
+      if (u.missing_words.empty())
+        std::cerr << "its name has no letters or digits\n";
       else {
         std::cerr << "not in the pronouncing dictionary:";
         for (const auto& w : u.missing_words) std::cerr << " '" << w << "'";
@@ -277,8 +285,10 @@ int main(int argc, char** argv) {
     const Pcm earcon = make_earcon();
     if (mic && !no_earcon) {
       player_holder = std::make_unique<SoundPlayer>();
-      if (player_holder->available()) player = player_holder.get();
-      else std::cerr << "semcage-voice: " << player_holder->why() << "\n";
+      if (player_holder->available())
+        player = player_holder.get();
+      else
+        std::cerr << "semcage-voice: " << player_holder->why() << "\n";
     }
     int stops = 0, utterances = 0;
     rec->on_result = [&](const Recognition& r) {
@@ -288,7 +298,8 @@ int main(int argc, char** argv) {
         write_wav(dump_dir + "/utt_" + std::to_string(++utterances) + ".wav", u);
       }
       if (r.accepted) {
-        if (quiet) std::cout << r.command_text << "\n";
+        if (quiet)
+          std::cout << r.command_text << "\n";
         else
           std::cout << clock(r.start_sample) << " -" << clock(r.end_sample) << " s  \"" << r.phrase << "\"  ->  "
                     << r.command_text << "   (decoded " << std::fixed << std::setprecision(1) << r.decode_ms
@@ -319,11 +330,14 @@ int main(int argc, char** argv) {
         std::cout << wav << ": " << info.channels << " channel(s), " << info.sample_rate << " Hz, "
                   << info.bits_per_sample << " bits, " << std::fixed << std::setprecision(2)
                   << double(info.frames) / info.sample_rate << " s\n";
-      if (whole) rec->on_result(rec->recognize_utterance(pcm.samples.data(), pcm.samples.size()));
-      else feed_all(pcm);
+      if (whole)
+        rec->on_result(rec->recognize_utterance(pcm.samples.data(), pcm.samples.size()));
+      else
+        feed_all(pcm);
     }
     if (!raw.empty()) {
-      if (raw == "-") feed_all(read_raw_s16le(std::cin));
+      if (raw == "-")
+        feed_all(read_raw_s16le(std::cin));
       else {
         std::ifstream f(raw, std::ios::binary);
         if (!f) throw InputError(raw, "cannot open");

@@ -24,7 +24,8 @@ namespace semcage::vr {
 using GlError = GraphicsError;
 
 void load_gl(void* (*get_proc)(const char* name)) {
-  if (!gladLoadGL(reinterpret_cast<GLADloadfunc>(get_proc))) throw GlError("gladLoadGL failed (OpenGL 3.3 core needed)");
+  if (!gladLoadGL(reinterpret_cast<GLADloadfunc>(get_proc)))
+    throw GlError("gladLoadGL failed (OpenGL 3.3 core needed)");
 }
 
 unsigned long long current_gl_version() {

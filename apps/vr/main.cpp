@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
   app.add_option("mesh", so.paths.mesh, "triangle mesh (.obj, .off, .ply)")->check(CLI::ExistingFile);
   app.add_option("cage", so.paths.cage, "cage (closed triangle mesh)")->check(CLI::ExistingFile);
   std::string session;
-  app.add_option("--session", session, "reopen a saved session (.semcage, the editor's or -o's): its inputs unless given, its coordinates")
+  app.add_option("--session", session,
+                 "reopen a saved session (.semcage, the editor's or -o's): its inputs unless given, its coordinates")
       ->check(CLI::ExistingFile);
   app.add_option("-a,--annotations", so.paths.annotations, "part annotations (.triant)")->check(CLI::ExistingFile);
   app.add_option("-w,--weights", so.paths.weights, "weights (.scw or .coord); default: mean value coordinates")
@@ -48,41 +49,48 @@ int main(int argc, char** argv) {
          },
          "coordinates computed when no weights file is given: mvc, green or harmonic")
       ->check(CLI::IsMember({"mvc", "green", "harmonic"}));
-  app.add_option("--grid", so.load.harmonic_resolution, "harmonic coordinates: grid cells along the cage's longest side")
+  app.add_option("--grid", so.load.harmonic_resolution,
+                 "harmonic coordinates: grid cells along the cage's longest side")
       ->check(CLI::Range(4, 1024));
   app.add_option_function<std::string>(
          "--storage", [&](const std::string& s) { so.load.storage = parse_weight_storage(s); },
          "how the weights are held: double, float (half the memory) or sparse")
       ->check(CLI::IsMember({"double", "float", "sparse"}));
-  app.add_option("--epsilon", so.load.sparse_epsilon, "--storage sparse: the smallest |w| kept")->check(CLI::NonNegativeNumber);
+  app.add_option("--epsilon", so.load.sparse_epsilon, "--storage sparse: the smallest |w| kept")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("-o,--output", so.output, "write the deformed mesh here at exit (and on a spoken `save`)");
   app.add_option("-s,--script", so.script, "an edit script to run after loading")->check(CLI::ExistingFile);
   app.add_option("--script-out", so.script_out, "write the session's edits as an edit script at exit");
   app.add_option("-l,--level", so.level, "the part level to start at");
   app.add_option("--point-size", so.point_size, "control point radius and gaze pick radius, fraction of the diagonal")
       ->check(CLI::Range(0.001, 0.5));
-  app.add_option("--record-hands", so.record_hands, "record the tracked head and hands as a hand stream (docs/gestures.md)");
+  app.add_option("--record-hands", so.record_hands,
+                 "record the tracked head and hands as a hand stream (docs/gestures.md)");
   app.add_option("--voice-wav", so.voice_wav,
                  vr::voice_available() ? "voice commands spoken in a WAV file (fed at real-time pace)"
                                        : "voice commands from a WAV file (not in this build: no semcage_voice)");
-  app.add_flag("--no-sound", [&](std::int64_t) { so.sound = false; }, "no acknowledgement sound when a gesture engages");
+  app.add_flag(
+      "--no-sound", [&](std::int64_t) { so.sound = false; }, "no acknowledgement sound when a gesture engages");
   app.add_option("--sound-out", so.sound_out, "write the gestures' acknowledgement sounds to this WAV at exit");
   app.add_flag("--voice", so.voice_microphone, "voice commands from the default microphone");
   app.add_option("--voice-adaptation", so.voice_adaptation, "your voice's enrolment, written by semcage-voice --enrol")
       ->check(CLI::ExistingPath);
-  app.add_flag("--voice-enrol", so.voice_enrol,
-               "read the enrolment sentences shown over the model first (about two minutes); voice commands then use it");
+  app.add_flag(
+      "--voice-enrol", so.voice_enrol,
+      "read the enrolment sentences shown over the model first (about two minutes); voice commands then use it");
   app.add_option("--voice-enrol-wav", so.voice_enrol_wav, "--voice-enrol from a recording of the sentences")
       ->check(CLI::ExistingFile);
-  app.add_flag("--voice-fast", [&](std::int64_t) { so.voice_realtime = false; },
-               "feed --voice-wav as fast as it is recognised, not at real-time pace");
+  app.add_flag(
+      "--voice-fast", [&](std::int64_t) { so.voice_realtime = false; },
+      "feed --voice-wav as fast as it is recognised, not at real-time pace");
   std::string binding = "auto";
   app.add_option("--graphics", binding,
                  "OpenGL binding: egl (XR_MNDX_egl_enable), xlib (GLX window), auto (egl when offered)")
       ->check(CLI::IsMember({"auto", "egl", "xlib"}));
   app.add_flag("--mirror", xo.mirror, "show the left eye in a desktop window");
   app.add_flag("--stage", xo.stage, "track in the STAGE space (default LOCAL)");
-  app.add_option("--msaa", xo.msaa, "samples per pixel (default 4 on a GPU, none in software)")->check(CLI::Range(0, 16));
+  app.add_option("--msaa", xo.msaa, "samples per pixel (default 4 on a GPU, none in software)")
+      ->check(CLI::Range(0, 16));
   app.add_option("--max-frames", xo.max_frames, "ask the runtime to end the session after this many frames");
   app.add_flag("--stats", xo.stats, "print the per-frame CPU time at the end");
   CLI11_PARSE(app, argc, argv);
@@ -107,7 +115,7 @@ int main(int argc, char** argv) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
   }
-  xo.binding = binding == "egl" ? vr::XrOptions::Binding::Egl
+  xo.binding = binding == "egl"    ? vr::XrOptions::Binding::Egl
                : binding == "xlib" ? vr::XrOptions::Binding::Xlib
                                    : vr::XrOptions::Binding::Auto;
 

@@ -59,7 +59,8 @@ Scene::Scene(const SceneOptions& options) : options_(options), project_(io::load
   }
 #else
   if (!options_.sound_out.empty())
-    throw InputError("--sound-out", "this semcage-vr was built without sound (semcage_voice: PocketSphinx and PortAudio)");
+    throw InputError("--sound-out",
+                     "this semcage-vr was built without sound (semcage_voice: PocketSphinx and PortAudio)");
 #endif
   if (!options_.record_hands.empty()) {
     record_file_ = std::make_unique<std::ofstream>(options_.record_hands);
@@ -96,7 +97,8 @@ bool Scene::start_voice() {
             << "; voice commands wait until it is written\n";
   return true;
 #else
-  std::cerr << "error: --voice-enrol: this semcage-vr was built without voice (semcage_voice: PocketSphinx and PortAudio)\n";
+  std::cerr
+      << "error: --voice-enrol: this semcage-vr was built without voice (semcage_voice: PocketSphinx and PortAudio)\n";
   return options_.voice_enrol_wav.empty();
 #endif
 }
@@ -117,7 +119,8 @@ void Scene::poll_enrolment() {
   }
   if (st.stage == voice::LiveEnrolment::Stage::Done || st.stage == voice::LiveEnrolment::Stage::Failed) {
     const bool done = st.stage == voice::LiveEnrolment::Stage::Done;
-    std::cerr << (done ? "enrolment: " + st.message + "; written to " + st.out_dir : "error: enrolment failed: " + st.message)
+    std::cerr << (done ? "enrolment: " + st.message + "; written to " + st.out_dir
+                       : "error: enrolment failed: " + st.message)
               << "\n";
     enrolment_.reset();
     show_answer(done ? "enrolled: voice commands now use it" : "enrolment failed: " + st.message, !done);
@@ -146,12 +149,13 @@ bool Scene::start_listening() {
   vo.realtime = options_.voice_realtime;
   vo.adaptation = options_.voice_adaptation;
   // Without --voice-adaptation: the enrolment made in the editor's Voice panel, if there is one.
-  if (const std::string own = io::default_state_dir() + "/voice-enrolment"; vo.adaptation.empty() && voice::is_enrolment(own))
+  if (const std::string own = io::default_state_dir() + "/voice-enrolment";
+      vo.adaptation.empty() && voice::is_enrolment(own))
     vo.adaptation = own;
   if (!vo.adaptation.empty()) std::cerr << "voice: with the enrolment in " << vo.adaptation << "\n";
   vo.save_path = options_.output.empty() ? "edited.obj" : options_.output;
   vo.parts = &project_.parts;  // the first grammar has the part names: no rebuild while a command is heard
-  vo.earcon = !wav;  // a recording being played has nobody to hear the chirp
+  vo.earcon = !wav;            // a recording being played has nobody to hear the chirp
   voice_ = std::make_unique<voice::VoiceInput>(vo);
   if (!voice_->ok()) {
     std::cerr << (wav ? "error: voice: " : "warning: voice: ") << voice_->error()
@@ -159,7 +163,8 @@ bool Scene::start_listening() {
     voice_.reset();
     return !wav;
   }
-  for (const std::string& line : voice_->set_model(&project_.parts, vo.save_path)) std::cerr << "voice: " << line << "\n";
+  for (const std::string& line : voice_->set_model(&project_.parts, vo.save_path))
+    std::cerr << "voice: " << line << "\n";
   std::cerr << "voice: listening to " << voice_->source_name() << "\n";
   return true;
 #else
@@ -308,8 +313,8 @@ void Scene::draw(const render::FrameTarget& target, const Eigen::Matrix4d& eye_v
     const Eigen::Vector3d up = std::cos(tilt) * y - std::sin(tilt) * front;
     // Its bottom edge 3 cm over the cage's top: the more lines, the higher it reaches.
     const Eigen::Vector3d top = p.to_world(model_centre_) + (p.scale * model_top_ + 0.03) * y + height * up;
-    const Eigen::Matrix4f model =
-        panel_->placement(top.cast<float>(), right.cast<float>(), up.normalized().cast<float>(), static_cast<float>(width));
+    const Eigen::Matrix4f model = panel_->placement(top.cast<float>(), right.cast<float>(),
+                                                    up.normalized().cast<float>(), static_cast<float>(width));
     panel_->draw(target, model, render::to_float(eye_view), render::to_float(projection));
   }
 }

@@ -27,29 +27,29 @@ namespace semcage::voice {
 class VoiceInput;
 class GestureAcknowledgement;
 class LiveEnrolment;
-}
+}  // namespace semcage::voice
 
 namespace semcage::vr {
 
 struct SceneOptions {
   io::ProjectPaths paths;
-  io::LoadOptions load;                  ///< coordinates computed without a weights file, their grid, the storage of W
-  std::optional<io::SessionFile> reopen; ///< --session: restored after loading (its inputs and coordinates taken)
-  std::string session;                   ///< where `reopen` was read from, for messages
+  io::LoadOptions load;                   ///< coordinates computed without a weights file, their grid, the storage of W
+  std::optional<io::SessionFile> reopen;  ///< --session: restored after loading (its inputs and coordinates taken)
+  std::string session;                    ///< where `reopen` was read from, for messages
   std::optional<int> level;
-  std::string script;          ///< an edit script run after loading
-  std::string output;          ///< -o: the deformed mesh, written at exit, and the session beside it (.semcage)
-  std::string script_out;      ///< the session's edits as an edit script, written at exit
-  std::string record_hands;    ///< records the tracked frames as a hand stream (exact numbers)
-  std::string voice_wav;       ///< voice commands from a WAV file (when built with voice)
+  std::string script;             ///< an edit script run after loading
+  std::string output;             ///< -o: the deformed mesh, written at exit, and the session beside it (.semcage)
+  std::string script_out;         ///< the session's edits as an edit script, written at exit
+  std::string record_hands;       ///< records the tracked frames as a hand stream (exact numbers)
+  std::string voice_wav;          ///< voice commands from a WAV file (when built with voice)
   bool voice_microphone = false;  ///< voice commands from the default microphone
-  bool voice_realtime = true;  ///< feed the WAV at real-time pace
-  std::string voice_adaptation;  ///< the user's enrolment (semcage-voice --enrol)
-  bool voice_enrol = false;      ///< read the enrolment sentences in the headset first (voice waits)
-  std::string voice_enrol_wav;   ///< ... from this recording instead of the microphone
-  bool sound = true;           ///< the gesture chime on the sound output (when built with voice)
-  std::string sound_out;       ///< the gesture chimes as a WAV on the session's clock, written at exit
-  double point_size = 0.02;    ///< control point radius and gaze pick radius, fraction of the diagonal
+  bool voice_realtime = true;     ///< feed the WAV at real-time pace
+  std::string voice_adaptation;   ///< the user's enrolment (semcage-voice --enrol)
+  bool voice_enrol = false;       ///< read the enrolment sentences in the headset first (voice waits)
+  std::string voice_enrol_wav;    ///< ... from this recording instead of the microphone
+  bool sound = true;              ///< the gesture chime on the sound output (when built with voice)
+  std::string sound_out;          ///< the gesture chimes as a WAV on the session's clock, written at exit
+  double point_size = 0.02;       ///< control point radius and gaze pick radius, fraction of the diagonal
 };
 
 /// Whether this build has voice commands (semcage_voice with VoiceInput).
@@ -87,7 +87,8 @@ public:
   /// Uploads what changed since the last frame (positions, colours, the hands).
   void prepare_draw();
   /// Draws the scene for one eye: `eye_view` is the eye's view matrix in the tracking space.
-  void draw(const render::FrameTarget& target, const Eigen::Matrix4d& eye_view, const Eigen::Matrix4d& projection) const;
+  void draw(const render::FrameTarget& target, const Eigen::Matrix4d& eye_view,
+            const Eigen::Matrix4d& projection) const;
 
   /// Writes -o and --script-out. Returns false when a write failed (printed).
   bool finish();
@@ -123,7 +124,7 @@ private:
   bool panel_changed_ = true;
   void show_answer(const std::string& text, bool error);
   Eigen::Vector3d model_centre_ = Eigen::Vector3d::Zero();  ///< the mesh's bounding box's centre
-  double model_top_ = 0.0;  ///< how far the rest cage reaches above it (model units)
+  double model_top_ = 0.0;                                  ///< how far the rest cage reaches above it (model units)
   std::unique_ptr<std::ofstream> record_file_;
   std::unique_ptr<gestures::HandStreamWriter> recorder_;
 };

@@ -16,8 +16,7 @@ const char* header_name(XrResult r) {
     return #name;
     XR_LIST_ENUM_XrResult(SEMCAGE_XR_RESULT_CASE)
 #undef SEMCAGE_XR_RESULT_CASE
-    default:
-      return nullptr;
+        default : return nullptr;
   }
 }
 

@@ -24,7 +24,8 @@ gestures::HandFrame to_hand_frame(const XrHandJointLocationsEXT& locations) {
 
 gestures::View to_view(const XrSpaceLocation& head, std::span<const XrView> eyes) {
   gestures::View v;
-  constexpr XrSpaceLocationFlags kValid = XR_SPACE_LOCATION_POSITION_VALID_BIT | XR_SPACE_LOCATION_ORIENTATION_VALID_BIT;
+  constexpr XrSpaceLocationFlags kValid =
+      XR_SPACE_LOCATION_POSITION_VALID_BIT | XR_SPACE_LOCATION_ORIENTATION_VALID_BIT;
   v.valid = (head.locationFlags & kValid) == kValid;
   v.position = to_eigen(head.pose.position);
   v.orientation = to_eigen(head.pose.orientation);
@@ -81,8 +82,7 @@ std::vector<view::Capsule> capsule_hands(const gestures::TrackingFrame& frame,
   for (const Side side : {Side::Left, Side::Right}) {
     const gestures::HandFrame& hand = frame.hand(side);
     if (!hand.active) continue;
-    const bool engaged =
-        recognizer.active() && (recognizer.active_two_handed() || recognizer.active_hand() == side);
+    const bool engaged = recognizer.active() && (recognizer.active_two_handed() || recognizer.active_hand() == side);
     Rgb color = side == Side::Left ? Rgb{110, 160, 255} : Rgb{255, 165, 90};
     if (engaged) color = flash ? Rgb{255, 255, 255} : Rgb{90, 230, 120};
     auto joint = [&](int k) -> const gestures::JointLocation& { return hand.joints[static_cast<std::size_t>(k)]; };

@@ -44,15 +44,24 @@ double wall_us() {
 
 const char* state_name(XrSessionState s) {
   switch (s) {
-    case XR_SESSION_STATE_IDLE: return "IDLE";
-    case XR_SESSION_STATE_READY: return "READY";
-    case XR_SESSION_STATE_SYNCHRONIZED: return "SYNCHRONIZED";
-    case XR_SESSION_STATE_VISIBLE: return "VISIBLE";
-    case XR_SESSION_STATE_FOCUSED: return "FOCUSED";
-    case XR_SESSION_STATE_STOPPING: return "STOPPING";
-    case XR_SESSION_STATE_LOSS_PENDING: return "LOSS_PENDING";
-    case XR_SESSION_STATE_EXITING: return "EXITING";
-    default: return "UNKNOWN";
+    case XR_SESSION_STATE_IDLE:
+      return "IDLE";
+    case XR_SESSION_STATE_READY:
+      return "READY";
+    case XR_SESSION_STATE_SYNCHRONIZED:
+      return "SYNCHRONIZED";
+    case XR_SESSION_STATE_VISIBLE:
+      return "VISIBLE";
+    case XR_SESSION_STATE_FOCUSED:
+      return "FOCUSED";
+    case XR_SESSION_STATE_STOPPING:
+      return "STOPPING";
+    case XR_SESSION_STATE_LOSS_PENDING:
+      return "LOSS_PENDING";
+    case XR_SESSION_STATE_EXITING:
+      return "EXITING";
+    default:
+      return "UNKNOWN";
   }
 }
 
@@ -146,8 +155,10 @@ int XrProgram::run() {
     if (g_interrupted && !exit_requested_) {
       std::cerr << "interrupted: ending the session\n";
       exit_requested_ = true;
-      if (running_) SEMCAGE_XR(xrRequestExitSession(session_));
-      else exit_ = true;
+      if (running_)
+        SEMCAGE_XR(xrRequestExitSession(session_));
+      else
+        exit_ = true;
     }
     const bool had_events = poll_events();
     if (exit_) break;
@@ -186,14 +197,18 @@ void XrProgram::create_instance() {
                        std::string(kEditorHint));
   const bool egl = offered(kEglEnable);
   switch (options_.binding) {
-    case XrOptions::Binding::Auto: use_egl_ = egl; break;
+    case XrOptions::Binding::Auto:
+      use_egl_ = egl;
+      break;
     case XrOptions::Binding::Egl:
       if (!egl)
         throw MissingError(std::string("--graphics egl: the OpenXR runtime does not offer ") + kEglEnable +
                            " (use --graphics xlib)");
       use_egl_ = true;
       break;
-    case XrOptions::Binding::Xlib: use_egl_ = false; break;
+    case XrOptions::Binding::Xlib:
+      use_egl_ = false;
+      break;
   }
 
   std::vector<const char*> enabled = {XR_KHR_OPENGL_ENABLE_EXTENSION_NAME, XR_EXT_HAND_TRACKING_EXTENSION_NAME};
@@ -252,8 +267,8 @@ void XrProgram::create_system() {
       configurations.end())
     throw MissingError("the headset has no stereo view configuration (XR_VIEW_CONFIGURATION_TYPE_PRIMARY_STEREO)");
 
-  SEMCAGE_XR(xrEnumerateEnvironmentBlendModes(instance_, system_, XR_VIEW_CONFIGURATION_TYPE_PRIMARY_STEREO, 0,
-                                              &count, nullptr));
+  SEMCAGE_XR(xrEnumerateEnvironmentBlendModes(instance_, system_, XR_VIEW_CONFIGURATION_TYPE_PRIMARY_STEREO, 0, &count,
+                                              nullptr));
   std::vector<XrEnvironmentBlendMode> modes(count);
   SEMCAGE_XR(xrEnumerateEnvironmentBlendModes(instance_, system_, XR_VIEW_CONFIGURATION_TYPE_PRIMARY_STEREO, count,
                                               &count, modes.data()));
@@ -267,7 +282,7 @@ void XrProgram::create_graphics() {
   // The runtime's OpenGL requirements must be asked for before the session is made.
   XrGraphicsRequirementsOpenGLKHR requirements{XR_TYPE_GRAPHICS_REQUIREMENTS_OPENGL_KHR};
   SEMCAGE_XR(reinterpret_cast<PFN_xrGetOpenGLGraphicsRequirementsKHR>(get_gl_requirements_)(instance_, system_,
-                                                                                              &requirements));
+                                                                                            &requirements));
   graphics_ = use_egl_ ? make_egl_graphics(options_.mirror) : make_xlib_graphics(options_.mirror);
   std::cerr << "graphics: " << graphics_->description() << "\n";
   const unsigned long long version = current_gl_version();
@@ -312,8 +327,8 @@ void XrProgram::create_session() {
 
 void XrProgram::create_swapchains() {
   std::uint32_t count = 0;
-  SEMCAGE_XR(xrEnumerateViewConfigurationViews(instance_, system_, XR_VIEW_CONFIGURATION_TYPE_PRIMARY_STEREO, 0,
-                                               &count, nullptr));
+  SEMCAGE_XR(xrEnumerateViewConfigurationViews(instance_, system_, XR_VIEW_CONFIGURATION_TYPE_PRIMARY_STEREO, 0, &count,
+                                               nullptr));
   std::vector<XrViewConfigurationView> configs(count, {XR_TYPE_VIEW_CONFIGURATION_VIEW});
   SEMCAGE_XR(xrEnumerateViewConfigurationViews(instance_, system_, XR_VIEW_CONFIGURATION_TYPE_PRIMARY_STEREO, count,
                                                &count, configs.data()));
@@ -368,8 +383,9 @@ void XrProgram::create_swapchains() {
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     if (samples > 0) sc->msaa = std::make_unique<render::OffscreenTarget>(sc->width, sc->height, samples);
     std::cerr << "swapchain: " << sc->width << " x " << sc->height << ", " << images << " images, "
-              << (format == GL_SRGB8_ALPHA8 ? "GL_SRGB8_ALPHA8" : "GL_RGBA8 (no sRGB swapchain offered: the compositor takes "
-                                                                  "the display-ready colours as linear, so they look pale)")
+              << (format == GL_SRGB8_ALPHA8 ? "GL_SRGB8_ALPHA8"
+                                            : "GL_RGBA8 (no sRGB swapchain offered: the compositor takes "
+                                              "the display-ready colours as linear, so they look pale)")
               << (samples > 0 ? ", " + std::to_string(samples) + "x multisampled" : "") << "\n";
     swapchains_.push_back(std::move(sc));
   }
@@ -395,8 +411,8 @@ bool XrProgram::poll_events() {
         break;
       }
       case XR_TYPE_EVENT_DATA_EVENTS_LOST:
-        std::cerr << "note: the runtime lost "
-                  << reinterpret_cast<const XrEventDataEventsLost*>(&event)->lostEventCount << " event(s)\n";
+        std::cerr << "note: the runtime lost " << reinterpret_cast<const XrEventDataEventsLost*>(&event)->lostEventCount
+                  << " event(s)\n";
         break;
       default:
         break;  // reference space changes, interaction profiles: nothing to do
@@ -465,8 +481,8 @@ void XrProgram::frame() {
   locate.space = app_space_;
   XrViewState view_state{XR_TYPE_VIEW_STATE};
   std::uint32_t count = 0;
-  SEMCAGE_XR(xrLocateViews(session_, &locate, &view_state, static_cast<std::uint32_t>(views_.size()), &count,
-                           views_.data()));
+  SEMCAGE_XR(
+      xrLocateViews(session_, &locate, &view_state, static_cast<std::uint32_t>(views_.size()), &count, views_.data()));
   if (state_ == XR_SESSION_STATE_FOCUSED) {
     gestures::TrackingFrame tracked;
     tracked.t = to_seconds(time);

@@ -93,8 +93,8 @@ private:
   PFN_xrLocateHandJointsEXT locate_hand_joints_ = nullptr;
 
   XrSessionState state_ = XR_SESSION_STATE_UNKNOWN;
-  bool running_ = false;       ///< between xrBeginSession and xrEndSession
-  bool exit_ = false;          ///< leave the loop
+  bool running_ = false;  ///< between xrBeginSession and xrEndSession
+  bool exit_ = false;     ///< leave the loop
   bool exit_requested_ = false;
   int exit_code_ = 0;
   long frames_ = 0;

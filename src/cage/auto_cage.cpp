@@ -119,9 +119,7 @@ struct GridFrame {
   int coord(double x, int k) const {
     return std::clamp(static_cast<int>(std::floor((x - origin[k]) / cell)), 0, dims[k] - 1);
   }
-  std::size_t index(int i, int j, int l) const {
-    return (static_cast<std::size_t>(l) * dims[1] + j) * dims[0] + i;
-  }
+  std::size_t index(int i, int j, int l) const { return (static_cast<std::size_t>(l) * dims[1] + j) * dims[0] + i; }
   std::size_t size() const { return static_cast<std::size_t>(dims[0]) * dims[1] * dims[2]; }
   template <class F>
   void for_cells(const Box& b, F&& f) const {
@@ -236,8 +234,8 @@ struct Guard {
     std::array<Point, 3> p;
   };
 
-  /// Whether collapsing v0-v1 to x (or moving v0 to x when v1 == v0) keeps every mesh vertex enclosed and clear of the cage, and
-  /// the cage free of degenerate faces, flips and self-intersections.
+  /// Whether collapsing v0-v1 to x (or moving v0 to x when v1 == v0) keeps every mesh vertex enclosed and clear of the
+  /// cage, and the cage free of degenerate faces, flips and self-intersections.
   bool acceptable(VertexIndex v0, VertexIndex v1, const Point& x) const {
     std::vector<FaceIndex> old_faces;
     for (VertexIndex v : {v0, v1})
@@ -270,8 +268,8 @@ struct Guard {
       if (std::sqrt(nn.squared_length()) < min_double_area) return false;
       if (!(nn * no > 0)) return false;  // flipped
       // needles make poor cages (and poor mean value coordinates): refuse very thin triangles
-      const double l2 = (n.p[1] - n.p[0]).squared_length() + (n.p[2] - n.p[1]).squared_length() +
-                        (n.p[0] - n.p[2]).squared_length();
+      const double l2 =
+          (n.p[1] - n.p[0]).squared_length() + (n.p[2] - n.p[1]).squared_length() + (n.p[0] - n.p[2]).squared_length();
       if (2.0 * std::sqrt(3.0) * std::sqrt(nn.squared_length()) < 0.02 * l2) return false;
       news.push_back(n);
     }
@@ -470,10 +468,10 @@ long tighten(SM& tm, Guard& guard, const Tree& tree, int iterations) {
 }
 
 struct Input {
-  std::vector<Point> points;                        // every mesh vertex
-  std::vector<std::array<std::size_t, 3>> faces;    // faces with area
-  std::vector<Point> enclosed;                      // vertices some face references
-  MatrixX3d enclosed_matrix;                        // the same, #P by 3
+  std::vector<Point> points;                      // every mesh vertex
+  std::vector<std::array<std::size_t, 3>> faces;  // faces with area
+  std::vector<Point> enclosed;                    // vertices some face references
+  MatrixX3d enclosed_matrix;                      // the same, #P by 3
   Box box;
   double diag = 0.0;
 };
@@ -580,7 +578,8 @@ std::pair<double, double> cage_to_mesh_distance(const Mesh& cage, const Tree& tr
       cage.num_faces(),
       [&](std::ptrdiff_t b, std::ptrdiff_t e) {
         for (std::ptrdiff_t f = b; f < e; ++f) {
-          const Eigen::Vector3d a = cage.V.row(cage.F(f, 0)), bb = cage.V.row(cage.F(f, 1)), c = cage.V.row(cage.F(f, 2));
+          const Eigen::Vector3d a = cage.V.row(cage.F(f, 0)), bb = cage.V.row(cage.F(f, 1)),
+                                c = cage.V.row(cage.F(f, 2));
           const int n = std::clamp(static_cast<int>(std::ceil(std::sqrt(2.0 * areas(f) / per_sample))), 1, 60);
           double mx = 0.0, sum = 0.0;
           int count = 0;
@@ -619,8 +618,8 @@ AutoCageResult make_cage(const Mesh& mesh, const AutoCageOptions& options) {
   res.diagonal = diag;
   if (!(diag > 0)) throw InputError("<mesh>", "every vertex is at the same place: there is no extent to wrap");
 
-  double alpha_rel = options.alpha > 0 ? options.alpha
-                                       : std::clamp(0.5 / std::sqrt(double(target)), 1.0 / 60.0, 1.0 / 12.0);
+  double alpha_rel =
+      options.alpha > 0 ? options.alpha : std::clamp(0.5 / std::sqrt(double(target)), 1.0 / 60.0, 1.0 / 12.0);
   double offset_rel = options.offset > 0 ? options.offset : alpha_rel / 8.0;
 
   PointGrid grid(in.enclosed, in.box, diag / 40.0);
@@ -660,8 +659,9 @@ AutoCageResult make_cage(const Mesh& mesh, const AutoCageOptions& options) {
       if (wrap_vertices > target) {
         GH gh(wrap);
         GuardedPlacement placement{&gh, &guard};
-        SMS::edge_collapse(wrap, VertexStop{&guard},
-                           CGAL::parameters::get_cost(gh.get_cost()).get_placement(placement).visitor(GuardVisitor(&guard)));
+        SMS::edge_collapse(
+            wrap, VertexStop{&guard},
+            CGAL::parameters::get_cost(gh.get_cost()).get_placement(placement).visitor(GuardVisitor(&guard)));
       } else {
         res.notes.push_back("the wrap has only " + std::to_string(wrap_vertices) + " vertices (fewer than the " +
                             std::to_string(target) + " asked for): it is the cage; a smaller alpha gives more");
@@ -673,15 +673,17 @@ AutoCageResult make_cage(const Mesh& mesh, const AutoCageOptions& options) {
     if (reached > target && reached > static_cast<int>(std::floor(target * (1.0 + options.vertex_tolerance))) &&
         wrap_vertices > target) {
       last_failure = "the simplification stopped at " + std::to_string(reached) + " vertices";
-      res.notes.push_back("attempt " + std::to_string(attempt + 1) + " (offset " + fmt(offset_rel) +
-                          " of the diagonal) stopped at " + std::to_string(reached) +
-                          " vertices: further collapses would uncover the mesh or self-intersect; retrying with twice the offset");
+      res.notes.push_back(
+          "attempt " + std::to_string(attempt + 1) + " (offset " + fmt(offset_rel) + " of the diagonal) stopped at " +
+          std::to_string(reached) +
+          " vertices: further collapses would uncover the mesh or self-intersect; retrying with twice the offset");
       offset_rel *= 2.0;
       continue;
     }
     if (CGAL::Polygon_mesh_processing::does_self_intersect(wrap)) {
       last_failure = "the simplified cage intersects itself";
-      res.notes.push_back("attempt " + std::to_string(attempt + 1) + ": the cage intersects itself; retrying with twice the offset");
+      res.notes.push_back("attempt " + std::to_string(attempt + 1) +
+                          ": the cage intersects itself; retrying with twice the offset");
       offset_rel *= 2.0;
       continue;
     }
@@ -703,8 +705,8 @@ AutoCageResult make_cage(const Mesh& mesh, const AutoCageOptions& options) {
       continue;
     }
     if (reached > target)
-      res.notes.push_back("the cage has " + std::to_string(reached) + " vertices, " +
-                          std::to_string(reached - target) + " more than asked: further collapses would uncover the mesh");
+      res.notes.push_back("the cage has " + std::to_string(reached) + " vertices, " + std::to_string(reached - target) +
+                          " more than asked: further collapses would uncover the mesh");
     if (attempt > 0)
       res.notes.push_back("made on attempt " + std::to_string(attempt + 1) + " with offset " + fmt(offset_rel) +
                           " of the diagonal");
@@ -719,11 +721,12 @@ AutoCageResult make_cage(const Mesh& mesh, const AutoCageOptions& options) {
     return res;
   }
   if (last_failure.rfind("the simplification stopped", 0) == 0)
-    throw InputError("<mesh>", "a cage of " + std::to_string(target) + " vertices cannot enclose this mesh: " +
-                                   std::to_string(attempts) + " wraps (offsets up to " + fmt(offset_rel / 2.0) +
-                                   " of the diagonal) could not be coarsened below " + std::to_string(best_reached) +
-                                   " vertices without uncovering mesh vertices or self-intersecting; ask for at least " +
-                                   std::to_string(best_reached) + " vertices");
+    throw InputError("<mesh>",
+                     "a cage of " + std::to_string(target) + " vertices cannot enclose this mesh: " +
+                         std::to_string(attempts) + " wraps (offsets up to " + fmt(offset_rel / 2.0) +
+                         " of the diagonal) could not be coarsened below " + std::to_string(best_reached) +
+                         " vertices without uncovering mesh vertices or self-intersecting; ask for at least " +
+                         std::to_string(best_reached) + " vertices");
   throw std::runtime_error("automatic cage failed after " + std::to_string(attempts) + " attempts: " + last_failure);
 }
 
@@ -731,7 +734,8 @@ std::vector<std::array<int, 2>> self_intersections(const Mesh& cage, std::size_t
   SM tm;
   std::vector<VertexIndex> v;
   v.reserve(static_cast<std::size_t>(cage.num_vertices()));
-  for (Eigen::Index i = 0; i < cage.num_vertices(); ++i) v.push_back(tm.add_vertex(Point(cage.V(i, 0), cage.V(i, 1), cage.V(i, 2))));
+  for (Eigen::Index i = 0; i < cage.num_vertices(); ++i)
+    v.push_back(tm.add_vertex(Point(cage.V(i, 0), cage.V(i, 1), cage.V(i, 2))));
   std::vector<int> face_of;  // Surface_mesh face -> cage face
   for (Eigen::Index f = 0; f < cage.num_faces(); ++f) {
     const int a = cage.F(f, 0), b = cage.F(f, 1), c = cage.F(f, 2);

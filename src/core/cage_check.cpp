@@ -21,9 +21,7 @@ std::string list_some(const std::vector<T>& items, Fmt fmt, std::size_t max_item
   return s.str();
 }
 
-std::string edge_str(const Edge& e) {
-  return std::to_string(e[0]) + "-" + std::to_string(e[1]);
-}
+std::string edge_str(const Edge& e) { return std::to_string(e[0]) + "-" + std::to_string(e[1]); }
 
 int find_root(std::vector<int>& parent, int i) {
   while (parent[i] != i) i = parent[i] = parent[parent[i]];
@@ -84,9 +82,12 @@ CageReport check_cage(const Mesh& cage) {
   }
   for (const auto& [e, u] : uses) {
     const int total = u[0] + u[1];
-    if (total == 1) r.boundary_edges.push_back(e);
-    else if (total > 2) r.nonmanifold_edges.push_back(e);
-    else if (u[0] == 2 || u[1] == 2) r.misoriented_edges.push_back(e);
+    if (total == 1)
+      r.boundary_edges.push_back(e);
+    else if (total > 2)
+      r.nonmanifold_edges.push_back(e);
+    else if (u[0] == 2 || u[1] == 2)
+      r.misoriented_edges.push_back(e);
   }
   // A vertex is manifold when its faces, linked through shared edges, form one fan.
   for (Eigen::Index v = 0; v < nv; ++v) {
@@ -141,8 +142,7 @@ EnclosureReport check_enclosure(const MatrixX3d& P, const Mesh& cage, unsigned t
   r.winding = winding_numbers(P, cage, threads);
   double volume = 0.0;
   for (Eigen::Index f = 0; f < cage.num_faces(); ++f) {
-    const Eigen::Vector3d a = cage.V.row(cage.F(f, 0)), b = cage.V.row(cage.F(f, 1)),
-                          c = cage.V.row(cage.F(f, 2));
+    const Eigen::Vector3d a = cage.V.row(cage.F(f, 0)), b = cage.V.row(cage.F(f, 1)), c = cage.V.row(cage.F(f, 2));
     volume += a.dot(b.cross(c));
   }
   if (volume < 0.0) r.winding = -r.winding;

@@ -23,8 +23,7 @@ std::string lower(std::string s) {
 
 class Parser {
 public:
-  Parser(std::string_view text, const std::string& source, std::size_t line)
-      : source_(source), line_(line) {
+  Parser(std::string_view text, const std::string& source, std::size_t line) : source_(source), line_(line) {
     if (const auto hash = find_comment(text); hash != std::string_view::npos) text = text.substr(0, hash);
     rest_ = text;
     std::size_t i = 0;
@@ -182,7 +181,8 @@ Command parse(Parser& p) {
     if (!p.accept("level")) p.fail("expected '" + verb + " level'");
   } else if (verb == "threshold") {
     c.kind = CommandKind::Threshold;
-    if (p.accept("auto")) c.automatic = true;
+    if (p.accept("auto"))
+      c.automatic = true;
     else {
       c.value = p.number("a threshold in [0, 1] or 'auto'");
       if (c.value < 0.0 || c.value > 1.0) p.fail("threshold must be in [0, 1], got " + std::to_string(c.value));
@@ -219,19 +219,26 @@ Command parse(Parser& p) {
     c.kind = CommandKind::Reset;
   } else if (verb == "save") {
     c.kind = CommandKind::Save;
-    if (p.accept("cage")) c.save = SaveWhat::Cage;
-    else if (p.accept("annotations")) c.save = SaveWhat::Annotations;
-    else if (p.accept("weights")) c.save = SaveWhat::Weights;
-    else if (p.accept("mesh")) c.save = SaveWhat::Mesh;
+    if (p.accept("cage"))
+      c.save = SaveWhat::Cage;
+    else if (p.accept("annotations"))
+      c.save = SaveWhat::Annotations;
+    else if (p.accept("weights"))
+      c.save = SaveWhat::Weights;
+    else if (p.accept("mesh"))
+      c.save = SaveWhat::Mesh;
     c.path = p.rest("a file name");
   } else if (verb == "hide" || verb == "show") {
     c.kind = verb == "hide" ? CommandKind::Hide : CommandKind::Show;
-    if (p.accept("cage")) c.view = ViewItem::Cage;
+    if (p.accept("cage"))
+      c.view = ViewItem::Cage;
     else if (p.accept("control")) {
       if (!p.accept("points")) p.fail("expected 'control points'");
       c.view = ViewItem::ControlPoints;
-    } else if (p.accept("points")) c.view = ViewItem::ControlPoints;
-    else p.fail("expected 'cage' or 'control points' after '" + verb + "'");
+    } else if (p.accept("points"))
+      c.view = ViewItem::ControlPoints;
+    else
+      p.fail("expected 'cage' or 'control points' after '" + verb + "'");
   } else if (verb == "stop") {
     c.kind = CommandKind::Stop;
   } else {
@@ -280,31 +287,46 @@ std::vector<ScriptLine> parse_script(std::istream& in, const std::string& source
 std::string to_string(const Command& c) {
   auto target = [&]() -> std::string {
     switch (c.target) {
-      case Target::Hovered: return "";
-      case Target::Point: return " point " + std::to_string(c.point);
-      case Target::Part: return " part " + quoted(c.part);
-      case Target::All: return " all";
-      default: return "";
+      case Target::Hovered:
+        return "";
+      case Target::Point:
+        return " point " + std::to_string(c.point);
+      case Target::Part:
+        return " part " + quoted(c.part);
+      case Target::All:
+        return " all";
+      default:
+        return "";
     }
   };
   switch (c.kind) {
-    case CommandKind::Select: return "select" + target();
-    case CommandKind::Discard: return "discard" + target();
-    case CommandKind::Level: return "level " + std::to_string(c.level);
-    case CommandKind::NextLevel: return "next level";
-    case CommandKind::PreviousLevel: return "previous level";
+    case CommandKind::Select:
+      return "select" + target();
+    case CommandKind::Discard:
+      return "discard" + target();
+    case CommandKind::Level:
+      return "level " + std::to_string(c.level);
+    case CommandKind::NextLevel:
+      return "next level";
+    case CommandKind::PreviousLevel:
+      return "previous level";
     case CommandKind::Threshold:
       return "threshold " + (c.automatic ? std::string("auto") : num(c.value)) +
              (c.target == Target::Part ? " part " + quoted(c.part) : "");
-    case CommandKind::Translate: return "translate " + vec(c.a);
-    case CommandKind::Rotate: return "rotate " + vec(c.a) + "  " + vec(c.b);
+    case CommandKind::Translate:
+      return "translate " + vec(c.a);
+    case CommandKind::Rotate:
+      return "rotate " + vec(c.a) + "  " + vec(c.b);
     case CommandKind::Scale:
       return "scale " + num(c.value) + (c.target == Target::Selection ? " selection" : "");
     case CommandKind::Stretch:
       return "stretch " + num(c.value) + " " + vec(c.a) + (c.target == Target::Selection ? " selection" : "");
-    case CommandKind::Undo: return "undo";
-    case CommandKind::Redo: return "redo";
-    case CommandKind::Reset: return "reset";
+    case CommandKind::Undo:
+      return "undo";
+    case CommandKind::Redo:
+      return "redo";
+    case CommandKind::Reset:
+      return "reset";
     case CommandKind::Save: {
       static const char* what[] = {"", "cage ", "annotations ", "weights "};
       return "save " + std::string(what[static_cast<int>(c.save)]) + quoted(c.path);
@@ -313,15 +335,16 @@ std::string to_string(const Command& c) {
     case CommandKind::Hide:
       return std::string(c.kind == CommandKind::Show ? "show " : "hide ") +
              (c.view == ViewItem::Cage ? "cage" : "control points");
-    case CommandKind::Stop: return "stop";
+    case CommandKind::Stop:
+      return "stop";
   }
   return "";
 }
 
 bool operator==(const Command& a, const Command& b) {
-  return a.kind == b.kind && a.target == b.target && a.point == b.point && a.part == b.part &&
-         a.level == b.level && a.value == b.value && a.automatic == b.automatic && a.a == b.a &&
-         a.b == b.b && a.save == b.save && a.path == b.path && a.view == b.view;
+  return a.kind == b.kind && a.target == b.target && a.point == b.point && a.part == b.part && a.level == b.level &&
+         a.value == b.value && a.automatic == b.automatic && a.a == b.a && a.b == b.b && a.save == b.save &&
+         a.path == b.path && a.view == b.view;
 }
 
 }  // namespace semcage

@@ -16,8 +16,7 @@ double automatic_threshold(const WeightMatrix& W) {
 
 Eigen::MatrixXd part_influence(const WeightMatrix& W, const PartHierarchy& hierarchy) {
   const auto np = static_cast<Eigen::Index>(hierarchy.parts.size());
-  Eigen::MatrixXd influence =
-      Eigen::MatrixXd::Constant(np, W.cols(), -std::numeric_limits<double>::infinity());
+  Eigen::MatrixXd influence = Eigen::MatrixXd::Constant(np, W.cols(), -std::numeric_limits<double>::infinity());
   for (Eigen::Index p = 0; p < np; ++p) {
     const auto& vertices = hierarchy.parts[static_cast<std::size_t>(p)].vertices;
     auto row = influence.row(p);
@@ -37,7 +36,8 @@ Eigen::MatrixXd part_influence(const WeightMatrix& W, const PartHierarchy& hiera
             ++count[static_cast<std::size_t>(it.col())];
           }
         for (Eigen::Index j = 0; j < W.cols(); ++j)
-          if (count[static_cast<std::size_t>(j)] < static_cast<Eigen::Index>(vertices.size())) row(j) = std::max(row(j), 0.0);
+          if (count[static_cast<std::size_t>(j)] < static_cast<Eigen::Index>(vertices.size()))
+            row(j) = std::max(row(j), 0.0);
         break;
       }
     }

@@ -21,7 +21,8 @@ Eigen::Matrix3d rotation_between(const Eigen::Vector3d& a_s, const Eigen::Vector
   const Eigen::Vector3d s = a_s.stableNormalized(), e = a_e.stableNormalized();  // |a|^2 may overflow
   const Eigen::Vector3d axis = s.cross(e);
   const double sin_angle = axis.norm(), cos_angle = s.dot(e);
-  if (sin_angle > 1e-12) return Eigen::AngleAxisd(std::atan2(sin_angle, cos_angle), axis / sin_angle).toRotationMatrix();
+  if (sin_angle > 1e-12)
+    return Eigen::AngleAxisd(std::atan2(sin_angle, cos_angle), axis / sin_angle).toRotationMatrix();
   if (cos_angle > 0.0) return Eigen::Matrix3d::Identity();
   // Opposite axes: any perpendicular axis gives the half turn; take the most stable one.
   Eigen::Vector3d perp = s.unitOrthogonal();
@@ -42,13 +43,14 @@ Eigen::Matrix3d stretch_matrix(double s, const Eigen::Vector3d& axis) {
 }
 
 EditSession::EditSession(Mesh rest_mesh, Mesh rest_cage, WeightMatrix weights, PartHierarchy parts)
-    : rest_mesh_(std::move(rest_mesh)), rest_cage_(std::move(rest_cage)), W_(std::move(weights)),
+    : rest_mesh_(std::move(rest_mesh)),
+      rest_cage_(std::move(rest_cage)),
+      W_(std::move(weights)),
       parts_(std::move(parts)) {
   if (W_.rows() != rest_mesh_.num_vertices() || W_.cols() != rest_cage_.num_vertices())
     throw std::invalid_argument("EditSession: weights are " + std::to_string(W_.rows()) + " by " +
-                                std::to_string(W_.cols()) + ", mesh has " +
-                                std::to_string(rest_mesh_.num_vertices()) + " vertices, cage " +
-                                std::to_string(rest_cage_.num_vertices()));
+                                std::to_string(W_.cols()) + ", mesh has " + std::to_string(rest_mesh_.num_vertices()) +
+                                " vertices, cage " + std::to_string(rest_cage_.num_vertices()));
   influence_ = part_influence(W_, parts_);
   auto_threshold_ = semcage::automatic_threshold(W_);
   thresholds_.global = auto_threshold_;
@@ -108,8 +110,7 @@ std::vector<int> EditSession::control_points_of(int part) const {
   return control_points(influence_, part, thresholds_.of(part));
 }
 
-int EditSession::resolve_part(const std::string& reference, const std::string& source,
-                              std::size_t line) const {
+int EditSession::resolve_part(const std::string& reference, const std::string& source, std::size_t line) const {
   const std::vector<int> matches = find_parts(parts_, reference);
   auto describe = [&](int p) {
     const Part& part = parts_.parts[static_cast<std::size_t>(p)];
@@ -134,15 +135,15 @@ int EditSession::resolve_part(const std::string& reference, const std::string& s
   throw InputError(source, line, s.str());
 }
 
-std::vector<int> EditSession::target_points(const Command& c, const std::string& source,
-                                            std::size_t line, std::string* what) const {
+std::vector<int> EditSession::target_points(const Command& c, const std::string& source, std::size_t line,
+                                            std::string* what) const {
   const auto nc = static_cast<int>(rest_cage_.num_vertices());
   switch (c.target) {
     case Target::Point:
       if (c.point >= nc)
-        throw InputError(source, line, "control point " + std::to_string(c.point) +
-                                           " out of range (the cage has " + std::to_string(nc) +
-                                           " control points, 0.." + std::to_string(nc - 1) + ")");
+        throw InputError(source, line,
+                         "control point " + std::to_string(c.point) + " out of range (the cage has " +
+                             std::to_string(nc) + " control points, 0.." + std::to_string(nc - 1) + ")");
       *what = "control point " + std::to_string(c.point);
       return {c.point};
     case Target::Part: {
@@ -165,8 +166,9 @@ std::vector<int> EditSession::target_points(const Command& c, const std::string&
         *what = "the control points of " + parts_.parts[static_cast<std::size_t>(hover_.index)].path;
         return control_points_of(hover_.index);
       }
-      throw InputError(source, line, "nothing is hovered: look or point at a part or a control point, "
-                                     "or name one ('select part NAME', 'select point N')");
+      throw InputError(source, line,
+                       "nothing is hovered: look or point at a part or a control point, "
+                       "or name one ('select part NAME', 'select point N')");
     default:
       throw std::logic_error("bad selection target");
   }
@@ -174,8 +176,10 @@ std::vector<int> EditSession::target_points(const Command& c, const std::string&
 
 void EditSession::select(const std::vector<int>& points, bool add) {
   std::vector<int> out;
-  if (add) std::set_union(selection_.begin(), selection_.end(), points.begin(), points.end(), std::back_inserter(out));
-  else std::set_difference(selection_.begin(), selection_.end(), points.begin(), points.end(), std::back_inserter(out));
+  if (add)
+    std::set_union(selection_.begin(), selection_.end(), points.begin(), points.end(), std::back_inserter(out));
+  else
+    std::set_difference(selection_.begin(), selection_.end(), points.begin(), points.end(), std::back_inserter(out));
   selection_ = std::move(out);
 }
 
@@ -196,14 +200,15 @@ CommandResult EditSession::apply(const Command& c, const std::string& source, st
       const std::size_t before = selection_.size();
       select(pts, c.kind == CommandKind::Select);
       const std::size_t changed = before > selection_.size() ? before - selection_.size() : selection_.size() - before;
-      return {(c.kind == CommandKind::Select ? "selected " : "discarded ") + what + ": " +
-                  std::to_string(changed) + " changed, " + std::to_string(selection_.size()) + " selected",
+      return {(c.kind == CommandKind::Select ? "selected " : "discarded ") + what + ": " + std::to_string(changed) +
+                  " changed, " + std::to_string(selection_.size()) + " selected",
               false};
     }
     case CommandKind::Level:
       if (c.level > parts_.max_level())
-        throw InputError(source, line, "level " + std::to_string(c.level) + " does not exist (levels 0.." +
-                                           std::to_string(parts_.max_level()) + ")");
+        throw InputError(source, line,
+                         "level " + std::to_string(c.level) + " does not exist (levels 0.." +
+                             std::to_string(parts_.max_level()) + ")");
       level_ = c.level;
       return {"level " + std::to_string(level_), false};
     case CommandKind::NextLevel:
@@ -216,8 +221,7 @@ CommandResult EditSession::apply(const Command& c, const std::string& source, st
       const double tau = c.automatic ? auto_threshold_ : c.value;
       if (c.target == Target::Part) {
         const int p = resolve_part(c.part, source, line);
-        thresholds_.per_part[static_cast<std::size_t>(p)] =
-            c.automatic ? std::nullopt : std::optional<double>(tau);
+        thresholds_.per_part[static_cast<std::size_t>(p)] = c.automatic ? std::nullopt : std::optional<double>(tau);
         return {"threshold of " + parts_.parts[static_cast<std::size_t>(p)].path + " " +
                     (c.automatic ? "follows the global one" : std::to_string(tau)),
                 false};
@@ -232,8 +236,10 @@ CommandResult EditSession::apply(const Command& c, const std::string& source, st
       const AffineEdit e = affine_edit(c, C_, V_, source, line);
       move_points(C_, e);
       commit(label);
-      if (c.kind == CommandKind::Translate) return {"translated " + std::to_string(e.points.size()) + " control points", true};
-      if (c.kind == CommandKind::Rotate) return {"rotated " + std::to_string(e.points.size()) + " control points", true};
+      if (c.kind == CommandKind::Translate)
+        return {"translated " + std::to_string(e.points.size()) + " control points", true};
+      if (c.kind == CommandKind::Rotate)
+        return {"rotated " + std::to_string(e.points.size()) + " control points", true};
       return {e.all ? "scaled the model" : "scaled the selection", true};
     }
     case CommandKind::Undo:
@@ -265,7 +271,7 @@ CommandResult EditSession::apply(const Command& c, const std::string& source, st
 }
 
 EditSession::AffineEdit EditSession::affine_edit(const Command& c, const MatrixX3d& C, const MatrixX3d& V,
-                                                const std::string& source, std::size_t line) const {
+                                                 const std::string& source, std::size_t line) const {
   AffineEdit e;
   const bool model = (c.kind == CommandKind::Scale || c.kind == CommandKind::Stretch) && c.target != Target::Selection;
   if (model) {
@@ -288,8 +294,12 @@ EditSession::AffineEdit EditSession::affine_edit(const Command& c, const MatrixX
     return Eigen::Vector3d(q / static_cast<double>(e.points.size()));
   };
   switch (c.kind) {
-    case CommandKind::Translate: e.t = c.a; break;
-    case CommandKind::Rotate: about(rotation_between(c.a, c.b), centroid()); break;
+    case CommandKind::Translate:
+      e.t = c.a;
+      break;
+    case CommandKind::Rotate:
+      about(rotation_between(c.a, c.b), centroid());
+      break;
     case CommandKind::Scale:
     case CommandKind::Stretch: {
       const Eigen::Matrix3d M = c.kind == CommandKind::Scale ? Eigen::Matrix3d(c.value * Eigen::Matrix3d::Identity())
@@ -308,7 +318,9 @@ EditSession::AffineEdit EditSession::affine_edit(const Command& c, const MatrixX
   for (std::size_t k = 0; finite && k < e.points.size(); ++k)
     finite = (e.M * C.row(e.points[k]).transpose() + e.t).allFinite();
   if (!finite)
-    throw InputError(source, line, "'" + to_string(c) + "' would move control points beyond the range of numbers (a value too large)");
+    throw InputError(
+        source, line,
+        "'" + to_string(c) + "' would move control points beyond the range of numbers (a value too large)");
   return e;
 }
 
@@ -335,8 +347,10 @@ CommandResult EditSession::preview(const Command& c, const std::string& source, 
   if (!deformer_.prepared() || starting || e.all != deformer_all_ || (!e.all && e.points != deformer_points_)) {
     // Green coordinates: anchor_V_ holds psi's terms too, so the deformer's fixed part R keeps
     // those of the faces that do not move; the moving faces are added below.
-    if (e.all) deformer_.prepare_all(anchor_V_);
-    else deformer_.prepare(W_, anchor_C_, e.points, anchor_V_);
+    if (e.all)
+      deformer_.prepare_all(anchor_V_);
+    else
+      deformer_.prepare(W_, anchor_C_, e.points, anchor_V_);
     deformer_all_ = e.all;
     deformer_points_ = e.points;
     if (green) prepare_green_preview(e.points);
@@ -348,7 +362,8 @@ CommandResult EditSession::preview(const Command& c, const std::string& source, 
     const MatrixX3d terms = green_face_terms(rest_cage_, C_);
     MatrixX3d change(static_cast<Eigen::Index>(green_faces_.size()), 3);
     for (std::size_t k = 0; k < green_faces_.size(); ++k)
-      change.row(static_cast<Eigen::Index>(k)) = terms.row(green_faces_[k]) - green_anchor_terms_.row(static_cast<Eigen::Index>(k));
+      change.row(static_cast<Eigen::Index>(k)) =
+          terms.row(green_faces_[k]) - green_anchor_terms_.row(static_cast<Eigen::Index>(k));
     V_.noalias() += green_psi_ * change;
   }
   preview_command_ = c;

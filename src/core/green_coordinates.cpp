@@ -95,21 +95,21 @@ void check_faces(const Mesh& cage) {
 }
 
 struct EdgeRecord {
-  int a, b;                 ///< cage vertices, a to b
-  Eigen::Vector3d dir;      ///< unit direction
+  int a, b;             ///< cage vertices, a to b
+  Eigen::Vector3d dir;  ///< unit direction
   double length;
 };
 
 struct FaceRecord {
-  int v[3];                 ///< cage vertices
-  int edge[3];              ///< edge opposite corner k (from v[k+1] to v[k+2], either direction)
-  bool degenerate;          ///< zero area: contributes nothing
-  Eigen::Vector3d normal;   ///< outward unit normal
+  int v[3];                ///< cage vertices
+  int edge[3];             ///< edge opposite corner k (from v[k+1] to v[k+2], either direction)
+  bool degenerate;         ///< zero area: contributes nothing
+  Eigen::Vector3d normal;  ///< outward unit normal
   double twice_area;
-  Eigen::Vector3d m[3];     ///< in-plane outward normal of edge k
+  Eigen::Vector3d m[3];  ///< in-plane outward normal of edge k
   double edge_length[3];
-  double gamma[3];          ///< edge_length / twice_area: Γ_k(p) = d_k gamma_k
-  double G[3][3];           ///< g_k · m_e
+  double gamma[3];  ///< edge_length / twice_area: Γ_k(p) = d_k gamma_k
+  double G[3][3];   ///< g_k · m_e
 };
 
 struct Setup {
@@ -171,7 +171,7 @@ Setup make_setup(const Mesh& cage) {
       const Eigen::Vector3d d = p[(k + 2) % 3] - p[(k + 1) % 3];
       r.edge_length[k] = d.norm();
       r.m[k] = r.degenerate || r.edge_length[k] == 0.0 ? Eigen::Vector3d::Zero()
-                                                        : Eigen::Vector3d((d / r.edge_length[k]).cross(r.normal));
+                                                       : Eigen::Vector3d((d / r.edge_length[k]).cross(r.normal));
     }
     for (int k = 0; k < 3; ++k) {
       r.gamma[k] = r.degenerate ? 0.0 : r.edge_length[k] / r.twice_area;
@@ -309,8 +309,8 @@ Buffer make_buffer(std::size_t n) {
 
 struct KernelScratch {
   Buffer vertex, edge, acc, lane;
-  Scratch scalar;             ///< for the points on the scalar path
-  std::vector<double> psi;    ///< #F, likewise
+  Scratch scalar;           ///< for the points on the scalar path
+  std::vector<double> psi;  ///< #F, likewise
   KernelScratch(const Mesh& cage, const Setup& s, int lanes)
       : vertex(make_buffer(4 * static_cast<std::size_t>(lanes) * s.vx.size())),
         edge(make_buffer(2 * static_cast<std::size_t>(lanes) * s.edges.size())),
@@ -321,12 +321,13 @@ struct KernelScratch {
 };
 
 // The lanes in `reference` of the block at row i, recomputed on the scalar path.
-void reference_lanes(const Setup& s, KernelScratch& scratch, const MatrixX3d& P, GreenCoordinates& g,
-                     std::ptrdiff_t i, unsigned reference) {
+void reference_lanes(const Setup& s, KernelScratch& scratch, const MatrixX3d& P, GreenCoordinates& g, std::ptrdiff_t i,
+                     unsigned reference) {
   for (; reference != 0; reference &= reference - 1) {
     const Eigen::Index row = static_cast<Eigen::Index>(i + std::countr_zero(reference));
     point_coordinates(P.row(row).transpose(), *s.cage, s, scratch.scalar, scratch.psi.data());
-    for (Eigen::Index j = 0; j < g.phi.cols(); ++j) g.phi(row, j) = scratch.scalar.phi[static_cast<std::size_t>(j)] / kFourPi;
+    for (Eigen::Index j = 0; j < g.phi.cols(); ++j)
+      g.phi(row, j) = scratch.scalar.phi[static_cast<std::size_t>(j)] / kFourPi;
     for (Eigen::Index f = 0; f < g.psi.cols(); ++f) g.psi(row, f) = scratch.psi[static_cast<std::size_t>(f)] / kFourPi;
   }
 }
@@ -378,9 +379,10 @@ double gc_tri_int(const Eigen::Vector3d& p, const Eigen::Vector3d& v1, const Eig
     const double sign = S > 0.0 ? 1.0 : (S < 0.0 ? -1.0 : 0.0);
     I[i] = -0.5 * sign *
            (2.0 * sqrt_c * std::atan(sqrt_c * C / std::sqrt(lambda + S * S * c)) +
-            sqrt_lambda * std::log(2.0 * sqrt_lambda * S * S / ((1.0 - C) * (1.0 - C)) *
-                                   (1.0 - 2.0 * c * C / (c * (1.0 + C) + lambda +
-                                                         std::sqrt(lambda * lambda + lambda * c * S * S)))));
+            sqrt_lambda *
+                std::log(
+                    2.0 * sqrt_lambda * S * S / ((1.0 - C) * (1.0 - C)) *
+                    (1.0 - 2.0 * c * C / (c * (1.0 + C) + lambda + std::sqrt(lambda * lambda + lambda * c * S * S)))));
   }
   return -std::abs(I[0] - I[1] - sqrt_c * beta) / kFourPi;
 }
@@ -398,11 +400,16 @@ GreenKernel green_best_kernel() {
 
 const char* green_kernel_name(GreenKernel kernel) {
   switch (kernel) {
-    case GreenKernel::automatic: return "automatic";
-    case GreenKernel::reference: return "reference";
-    case GreenKernel::portable: return "portable";
-    case GreenKernel::avx2: return "avx2";
-    case GreenKernel::avx512: return "avx512";
+    case GreenKernel::automatic:
+      return "automatic";
+    case GreenKernel::reference:
+      return "reference";
+    case GreenKernel::portable:
+      return "portable";
+    case GreenKernel::avx2:
+      return "avx2";
+    case GreenKernel::avx512:
+      return "avx512";
   }
   return "unknown";
 }
@@ -517,15 +524,15 @@ Eigen::VectorXd green_stretch_factors(const Mesh& rest_cage, const MatrixX3d& de
     const Eigen::Vector3d u2 = deformed_cage_V.row(i1) - deformed_cage_V.row(i0),
                           v2 = deformed_cage_V.row(i2) - deformed_cage_V.row(i0);
     const double area = 0.5 * u.cross(v).norm();
-    const double q = u2.squaredNorm() * v.squaredNorm() - 2.0 * u2.dot(v2) * u.dot(v) + v2.squaredNorm() * u.squaredNorm();
+    const double q =
+        u2.squaredNorm() * v.squaredNorm() - 2.0 * u2.dot(v2) * u.dot(v) + v2.squaredNorm() * u.squaredNorm();
     s(j) = area > 0.0 ? std::sqrt(std::max(q, 0.0)) / (std::sqrt(8.0) * area) : 0.0;
   }
   return s;
 }
 
 MatrixX3d green_deform(const GreenCoordinates& g, const Mesh& rest_cage, const MatrixX3d& deformed_cage_V) {
-  if (g.phi.cols() != rest_cage.num_vertices() || g.psi.cols() != rest_cage.num_faces() ||
-      g.phi.rows() != g.psi.rows())
+  if (g.phi.cols() != rest_cage.num_vertices() || g.psi.cols() != rest_cage.num_faces() || g.phi.rows() != g.psi.rows())
     throw InputError("green coordinates", "are " + std::to_string(g.phi.rows()) + " by " +
                                               std::to_string(g.phi.cols()) + " and " + std::to_string(g.psi.rows()) +
                                               " by " + std::to_string(g.psi.cols()) + ", the cage has " +

@@ -70,8 +70,8 @@ SEMCAGE_SIMD_OP Vd twice_atan2(Vd y, Vd x) {
 }
 
 SEMCAGE_SIMD_KERNEL
-void compute_range(const Setup& s, KernelScratch& scratch, const MatrixX3d& P, GreenCoordinates& g, std::ptrdiff_t begin,
-                   std::ptrdiff_t end) {
+void compute_range(const Setup& s, KernelScratch& scratch, const MatrixX3d& P, GreenCoordinates& g,
+                   std::ptrdiff_t begin, std::ptrdiff_t end) {
   constexpr int L = kLanes;
   constexpr std::size_t Lz = static_cast<std::size_t>(L);
   const std::size_t nc = s.vx.size();
@@ -151,8 +151,10 @@ void compute_range(const Setup& s, KernelScratch& scratch, const MatrixX3d& P, G
       const FaceRecord& t = s.faces[f];
       double* const out = psi + static_cast<std::ptrdiff_t>(f) * np + i;
       if (t.degenerate) {
-        if (count == L) storeu(out, zero);
-        else for (int l = 0; l < count; ++l) out[l] = 0.0;
+        if (count == L)
+          storeu(out, zero);
+        else
+          for (int l = 0; l < count; ++l) out[l] = 0.0;
         continue;
       }
       const double* p0 = A + 4 * Lz * static_cast<std::size_t>(t.v[0]);
@@ -181,7 +183,8 @@ void compute_range(const Setup& s, KernelScratch& scratch, const MatrixX3d& P, G
       const Vd d1 = fma(set1(t.m[1].x()), a2x, fma(set1(t.m[1].y()), a2y, mul(set1(t.m[1].z()), a2z)));
       const Vd d2 = fma(set1(t.m[2].x()), a0x, fma(set1(t.m[2].y()), a0y, mul(set1(t.m[2].z()), a0z)));
       const Vd single = sub(fma(d0, L0, fma(d1, L1, mul(d2, L2))), mul(vabs(h), vabs(omega)));
-      if (count == L) storeu(out, mul(single, quarter_pi));
+      if (count == L)
+        storeu(out, mul(single, quarter_pi));
       else {
         store(staging, mul(single, quarter_pi));
         for (int l = 0; l < count; ++l) out[l] = staging[l];

@@ -146,8 +146,8 @@ Eigen::MatrixXd harmonic_coordinates(const MatrixX3d& P, const Mesh& cage, const
   const Eigen::Index nc = cage.num_vertices();
   const int nf = static_cast<int>(cage.num_faces());
   if (nc == 0 || nf == 0)
-    throw InputError(kWhere, "the cage is empty (" + std::to_string(nc) + " vertices, " + std::to_string(nf) +
-                                 " faces)");
+    throw InputError(kWhere,
+                     "the cage is empty (" + std::to_string(nc) + " vertices, " + std::to_string(nf) + " faces)");
   for (int f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k)
       if (cage.F(f, k) < 0 || cage.F(f, k) >= nc)
@@ -271,8 +271,10 @@ Eigen::MatrixXd harmonic_coordinates(const MatrixX3d& P, const Mesh& cage, const
     const double r_out2 = r_out * r_out;
     for (std::int64_t id = 0; id < nn; ++id) {
       if (kind[id] == Node::band) continue;
-      if (!on_border[region[id]] && std::abs(wn(region[id])) >= 0.5) kind[id] = Node::inside;
-      else if (dist2[id] <= r_out2) kind[id] = Node::shell;
+      if (!on_border[region[id]] && std::abs(wn(region[id])) >= 0.5)
+        kind[id] = Node::inside;
+      else if (dist2[id] <= r_out2)
+        kind[id] = Node::shell;
     }
   }
 
@@ -280,8 +282,10 @@ Eigen::MatrixXd harmonic_coordinates(const MatrixX3d& P, const Mesh& cage, const
   std::vector<std::int64_t> unknown_node;
   std::size_t band_count = 0;
   for (std::int64_t id = 0; id < nn; ++id) {
-    if (kind[id] == Node::inside) unknown_node.push_back(id);
-    else if (kind[id] == Node::band) ++band_count;
+    if (kind[id] == Node::inside)
+      unknown_node.push_back(id);
+    else if (kind[id] == Node::band)
+      ++band_count;
   }
   std::fill(region.begin(), region.end(), -1);  // from here on: the unknown's index (grid order)
   for (std::size_t u = 0; u < unknown_node.size(); ++u) region[unknown_node[u]] = static_cast<int>(u);
@@ -292,8 +296,9 @@ Eigen::MatrixXd harmonic_coordinates(const MatrixX3d& P, const Mesh& cage, const
     const double u = static_cast<double>(nu);
     const double bytes = 3.0 * dense_weight_bytes(u, static_cast<double>(nc)) + 12.0 * 11.0 * u +
                          dense_weight_bytes(static_cast<double>(P.rows()), static_cast<double>(nc));
-    require_memory(bytes, "harmonic coordinates solve, " + std::to_string(nu) + " unknowns of a " + name + " grid x " +
-                              std::to_string(nc) + " cage vertices",
+    require_memory(bytes,
+                   "harmonic coordinates solve, " + std::to_string(nu) + " unknowns of a " + name + " grid x " +
+                       std::to_string(nc) + " cage vertices",
                    kWhere);
   }
 
@@ -410,8 +415,10 @@ Eigen::MatrixXd harmonic_coordinates(const MatrixX3d& P, const Mesh& cage, const
           int cell[3];
           bool interpolate = x.allFinite();
           for (int a = 0; a < 3 && interpolate; ++a) {
-            if (!(s(a) >= 0.0 && s(a) <= g.n[a] - 1)) interpolate = false;
-            else cell[a] = std::min(static_cast<int>(s(a)), g.n[a] - 2);
+            if (!(s(a) >= 0.0 && s(a) <= g.n[a] - 1))
+              interpolate = false;
+            else
+              cell[a] = std::min(static_cast<int>(s(a)), g.n[a] - 2);
           }
           std::int64_t ids[8];
           double tw[8];

@@ -64,11 +64,9 @@ struct FaceTerm {
 // The scalar path's treatment of one triangle (corners p, unit vectors u towards them, distances
 // d), shared by mean_value_coordinates_point and the kernels' fallback so that both compute the
 // same term with the same operations.
-FaceTerm reference_face_term(const Eigen::Vector3d& x, const Eigen::Vector3d& p0,
-                             const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
-                             const Eigen::Vector3d& u0, const Eigen::Vector3d& u1,
-                             const Eigen::Vector3d& u2, const double d[3], double snap,
-                             double epsilon) {
+FaceTerm reference_face_term(const Eigen::Vector3d& x, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                             const Eigen::Vector3d& p2, const Eigen::Vector3d& u0, const Eigen::Vector3d& u1,
+                             const Eigen::Vector3d& u2, const double d[3], double snap, double epsilon) {
   FaceTerm term;
   // On (or within `snap` of) this triangle: its linear interpolant, the limit of MVC there.
   // Tested on the plane distance rather than on the angle sum, which only falls below pi
@@ -91,8 +89,7 @@ FaceTerm reference_face_term(const Eigen::Vector3d& x, const Eigen::Vector3d& p0
     }
   }
   // theta[k] is the angle opposite corner k, between the other two unit vectors.
-  const double theta[3] = {angle_between_unit(u1, u2), angle_between_unit(u2, u0),
-                           angle_between_unit(u0, u1)};
+  const double theta[3] = {angle_between_unit(u1, u2), angle_between_unit(u2, u0), angle_between_unit(u0, u1)};
   const double h = 0.5 * (theta[0] + theta[1] + theta[2]);
   const double sin_theta[3] = {std::sin(theta[0]), std::sin(theta[1]), std::sin(theta[2])};
   // sin(phi_k) = det[u0 u1 u2] / (sin theta_{k+1} sin theta_{k-1}) (spherical law of sines);
@@ -126,8 +123,8 @@ Eigen::Vector3d vertex_direction(const Mesh& cage, Eigen::Index j, const Eigen::
 
 }  // namespace
 
-bool mean_value_coordinates_point(const Eigen::Vector3d& x, const Mesh& cage, double snap,
-                                  double epsilon, double* w, Eigen::Vector3d* u, double* d) {
+bool mean_value_coordinates_point(const Eigen::Vector3d& x, const Mesh& cage, double snap, double epsilon, double* w,
+                                  Eigen::Vector3d* u, double* d) {
   const Eigen::Index nc = cage.num_vertices();
 
   Eigen::Index nearest = 0;
@@ -146,9 +143,9 @@ bool mean_value_coordinates_point(const Eigen::Vector3d& x, const Mesh& cage, do
   for (Eigen::Index f = 0; f < cage.num_faces(); ++f) {
     const int idx[3] = {cage.F(f, 0), cage.F(f, 1), cage.F(f, 2)};
     const double df[3] = {d[idx[0]], d[idx[1]], d[idx[2]]};
-    const FaceTerm term = reference_face_term(x, cage.V.row(idx[0]).transpose(), cage.V.row(idx[1]).transpose(),
-                                              cage.V.row(idx[2]).transpose(), u[idx[0]], u[idx[1]],
-                                              u[idx[2]], df, snap, epsilon);
+    const FaceTerm term =
+        reference_face_term(x, cage.V.row(idx[0]).transpose(), cage.V.row(idx[1]).transpose(),
+                            cage.V.row(idx[2]).transpose(), u[idx[0]], u[idx[1]], u[idx[2]], df, snap, epsilon);
     if (term.kind == FaceTerm::on_face) {
       std::fill(w, w + nc, 0.0);
       w[idx[0]] = term.w[0], w[idx[1]] = term.w[1], w[idx[2]] = term.w[2];
@@ -275,8 +272,9 @@ Setup make_setup(const Mesh& cage, double snap, double epsilon) {
   const std::size_t nchunks = (nf + kChunkFaces - 1) / kChunkFaces;
   std::vector<int> last_chunk(ne, -1);
   for (std::size_t f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) last_chunk[static_cast<std::size_t>(face_edge[3 * f + static_cast<std::size_t>(k)])] =
-        static_cast<int>(f / kChunkFaces);
+    for (int k = 0; k < 3; ++k)
+      last_chunk[static_cast<std::size_t>(face_edge[3 * f + static_cast<std::size_t>(k)])] =
+          static_cast<int>(f / kChunkFaces);
   std::vector<std::vector<int>> ending(nchunks);
   for (std::size_t e = 0; e < ne; ++e) ending[static_cast<std::size_t>(last_chunk[e])].push_back(static_cast<int>(e));
 
@@ -327,7 +325,7 @@ Setup make_setup(const Mesh& cage, double snap, double epsilon) {
 
 // 64-byte aligned doubles (one AVX-512 register, one cache line).
 class AlignedDoubles {
- public:
+public:
   explicit AlignedDoubles(std::size_t n)
       : data_(static_cast<double*>(
             ::operator new[](std::max<std::size_t>(n, 1) * sizeof(double), std::align_val_t(64)))) {}
@@ -336,7 +334,7 @@ class AlignedDoubles {
   AlignedDoubles& operator=(const AlignedDoubles&) = delete;
   double* get() const { return data_; }
 
- private:
+private:
   double* data_;
 };
 
@@ -424,8 +422,7 @@ unsigned resolve_flagged(const Setup& s, Scratch& scratch, int lanes, unsigned r
       if (term.kind == FaceTerm::on_face) {
         reference |= 1u << l;
       } else if (term.kind == FaceTerm::add) {
-        for (int k = 0; k < 3; ++k)
-          acc[static_cast<std::size_t>(r.v[k] * lanes + l)] += term.w[k];
+        for (int k = 0; k < 3; ++k) acc[static_cast<std::size_t>(r.v[k] * lanes + l)] += term.w[k];
       }
     }
   }
@@ -468,11 +465,16 @@ MvcKernel mvc_best_kernel() {
 
 const char* mvc_kernel_name(MvcKernel kernel) {
   switch (kernel) {
-    case MvcKernel::automatic: return "automatic";
-    case MvcKernel::reference: return "reference";
-    case MvcKernel::portable: return "portable";
-    case MvcKernel::avx2: return "avx2";
-    case MvcKernel::avx512: return "avx512";
+    case MvcKernel::automatic:
+      return "automatic";
+    case MvcKernel::reference:
+      return "reference";
+    case MvcKernel::portable:
+      return "portable";
+    case MvcKernel::avx2:
+      return "avx2";
+    case MvcKernel::avx512:
+      return "avx512";
   }
   return "unknown";
 }

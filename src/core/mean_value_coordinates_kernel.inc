@@ -136,9 +136,9 @@ void compute_range(const Setup& s, Scratch& scratch, const MatrixX3d& P, Weights
         const Vd s0 = load(e0 + 4 * L), s1 = load(e1 + 4 * L), s2 = load(e2 + 4 * L);
         const Vd p0 = mul(s1, s2), p1 = mul(s2, s0), p2 = mul(s0, s1);
         const Vd pmax = vmax(p0, vmax(p1, p2)), pmin = vmin(p0, vmin(p1, p2));
-        const Vd h = fma(set1(r.normal[0]), sub(X, set1(r.origin[0])),
-                         fma(set1(r.normal[1]), sub(Y, set1(r.origin[1])),
-                             mul(set1(r.normal[2]), sub(Z, set1(r.origin[2])))));
+        const Vd h =
+            fma(set1(r.normal[0]), sub(X, set1(r.origin[0])),
+                fma(set1(r.normal[1]), sub(Y, set1(r.origin[1])), mul(set1(r.normal[2]), sub(Z, set1(r.origin[2])))));
         const Mask ok = mand(mand(gt(vabs(det), mul(sliver, pmax)), gt(pmin, denominator)), gt(vabs(h), margin));
         double* const w_0 = acc + Lz * static_cast<std::size_t>(r.v[0]);
         double* const w_1 = acc + Lz * static_cast<std::size_t>(r.v[1]);

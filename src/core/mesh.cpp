@@ -12,8 +12,7 @@ double bounding_box_diagonal(const MatrixX3d& P) {
 Eigen::VectorXd face_areas(const Mesh& mesh) {
   Eigen::VectorXd A(mesh.num_faces());
   for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-    const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)),
-                          c = mesh.V.row(mesh.F(f, 2));
+    const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
     A(f) = 0.5 * (b - a).cross(c - a).norm();
   }
   return A;

@@ -19,8 +19,7 @@ inline unsigned thread_count(unsigned requested = 0) {
 /// Calls body(begin, end) on disjoint blocks covering [0, n). Runs inline for one thread or
 /// fewer than `min_per_thread` items per thread. `body` must be safe to run concurrently.
 template <class Body>
-void parallel_for_blocks(std::ptrdiff_t n, Body&& body, unsigned threads = 0,
-                         std::ptrdiff_t min_per_thread = 64) {
+void parallel_for_blocks(std::ptrdiff_t n, Body&& body, unsigned threads = 0, std::ptrdiff_t min_per_thread = 64) {
   if (n <= 0) return;
   const std::ptrdiff_t t = std::min<std::ptrdiff_t>(
       thread_count(threads), std::max<std::ptrdiff_t>(1, n / std::max<std::ptrdiff_t>(1, min_per_thread)));

@@ -14,7 +14,6 @@
 namespace semcage {
 namespace {
 
-
 std::string describe(const std::vector<Annotation>& annotations, int i) {
   return "annotation " + std::to_string(i) + " (" + quote(annotations[i].tag) + ")";
 }
@@ -41,9 +40,8 @@ FaceAdjacency face_adjacency(const Mesh& mesh) {
       edges.push_back({u, v, static_cast<int>(f)});
     }
   }
-  std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) {
-    return std::tie(x.a, x.b, x.face) < std::tie(y.a, y.b, y.face);
-  });
+  std::sort(edges.begin(), edges.end(),
+            [](const Edge& x, const Edge& y) { return std::tie(x.a, x.b, x.face) < std::tie(y.a, y.b, y.face); });
   std::vector<std::pair<int, int>> pairs;
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i;
@@ -66,8 +64,8 @@ FaceAdjacency face_adjacency(const Mesh& mesh) {
 
 // Area-weighted share of annotated triangles that touch (by an edge) another triangle of their
 // own annotation, reading file id t as face t (Forward) or face F-1-t (Reversed).
-double coherence(const std::vector<Annotation>& annotations, const FaceAdjacency& adj,
-                 const Eigen::VectorXd& weight, Eigen::Index nf, bool reversed) {
+double coherence(const std::vector<Annotation>& annotations, const FaceAdjacency& adj, const Eigen::VectorXd& weight,
+                 Eigen::Index nf, bool reversed) {
   std::vector<int> member(static_cast<std::size_t>(nf), -1);
   std::vector<int> counted(static_cast<std::size_t>(nf), -1);
   auto face_of = [&](int t) -> Eigen::Index {
@@ -148,8 +146,7 @@ std::vector<int> match_tag_or_path(const PartHierarchy& h, std::string_view refe
 
 }  // namespace
 
-TriangleOrderGuess guess_triangle_order(const std::vector<Annotation>& annotations,
-                                        const Mesh& mesh) {
+TriangleOrderGuess guess_triangle_order(const std::vector<Annotation>& annotations, const Mesh& mesh) {
   const Eigen::Index nf = mesh.num_faces();
   const FaceAdjacency adj = face_adjacency(mesh);
   Eigen::VectorXd weight = face_areas(mesh);
@@ -168,13 +165,11 @@ TriangleOrderGuess guess_triangle_order(const std::vector<Annotation>& annotatio
   TriangleOrderGuess g;
   g.forward_coherence = coherence(annotations, adj, weight, nf, false);
   g.reversed_coherence = coherence(annotations, adj, weight, nf, true);
-  g.order = g.reversed_coherence > g.forward_coherence ? TriangleOrder::Reversed
-                                                       : TriangleOrder::Forward;
+  g.order = g.reversed_coherence > g.forward_coherence ? TriangleOrder::Reversed : TriangleOrder::Forward;
   return g;
 }
 
-void apply_triangle_order(std::vector<Annotation>& annotations, TriangleOrder order,
-                          Eigen::Index num_faces) {
+void apply_triangle_order(std::vector<Annotation>& annotations, TriangleOrder order, Eigen::Index num_faces) {
   if (order == TriangleOrder::Forward) return;
   for (Annotation& a : annotations)
     for (int& t : a.triangles)
@@ -202,12 +197,24 @@ Rgb palette_color(int part_index) {
   const double p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
   double r = v, g = t, b = p;
   switch (sector) {
-    case 0: r = v, g = t, b = p; break;
-    case 1: r = q, g = v, b = p; break;
-    case 2: r = p, g = v, b = t; break;
-    case 3: r = p, g = q, b = v; break;
-    case 4: r = t, g = p, b = v; break;
-    default: r = v, g = p, b = q; break;
+    case 0:
+      r = v, g = t, b = p;
+      break;
+    case 1:
+      r = q, g = v, b = p;
+      break;
+    case 2:
+      r = p, g = v, b = t;
+      break;
+    case 3:
+      r = p, g = q, b = v;
+      break;
+    case 4:
+      r = t, g = p, b = v;
+      break;
+    default:
+      r = v, g = p, b = q;
+      break;
   }
   auto byte = [](double x) { return static_cast<std::uint8_t>(std::lround(x * 255.0)); };
   return {byte(r), byte(g), byte(b)};
@@ -228,8 +235,8 @@ PartHierarchy build_part_hierarchy(const std::vector<Annotation>& annotations, c
     for (const int t : annotations[i].triangles) {
       if (t < 0 || t >= nf)
         throw InputError(source, describe(annotations, i) + ": triangle id " + std::to_string(t) +
-                                     " is out of range (the mesh has " + std::to_string(nf) +
-                                     " faces, 0 to " + std::to_string(nf - 1) + ")");
+                                     " is out of range (the mesh has " + std::to_string(nf) + " faces, 0 to " +
+                                     std::to_string(nf - 1) + ")");
     }
     std::vector<int>& s = sets[i];
     s = annotations[i].triangles;
@@ -248,14 +255,11 @@ PartHierarchy build_part_hierarchy(const std::vector<Annotation>& annotations, c
     if (!annotations[i].id) continue;
     const auto [it, inserted] = index_of_id.emplace(*annotations[i].id, i);
     if (!inserted)
-      throw InputError(source, describe(annotations, i) + ": duplicate id " +
-                                   std::to_string(*annotations[i].id) + " (also " +
-                                   describe(annotations, it->second) + ")");
+      throw InputError(source, describe(annotations, i) + ": duplicate id " + std::to_string(*annotations[i].id) +
+                                   " (also " + describe(annotations, it->second) + ")");
   }
 
-  auto has_father = [&](int i) {
-    return annotations[i].father.has_value() && *annotations[i].father != -1;
-  };
+  auto has_father = [&](int i) { return annotations[i].father.has_value() && *annotations[i].father != -1; };
   int root = -1;  // annotation index of the root, -1 when created
   for (int i = 0; i < n && root < 0; ++i)
     if (!has_father(i) && static_cast<Eigen::Index>(sets[i].size()) == nf) root = i;
@@ -276,8 +280,8 @@ PartHierarchy build_part_hierarchy(const std::vector<Annotation>& annotations, c
       const int f = *annotations[i].father;
       const auto it = index_of_id.find(f);
       if (it == index_of_id.end())
-        throw InputError(source, describe(annotations, i) + ": father " + std::to_string(f) +
-                                     " is not the id of any annotation");
+        throw InputError(
+            source, describe(annotations, i) + ": father " + std::to_string(f) + " is not the id of any annotation");
       parent[i] = it->second == root ? -1 : it->second;
     }
     // Cycles: walk up from each annotation; meeting the current walk again closes a cycle.
@@ -294,8 +298,7 @@ PartHierarchy build_part_hierarchy(const std::vector<Annotation>& annotations, c
         std::string msg = "father links form a cycle: ";
         const auto start = std::find(walk.begin(), walk.end(), cur);
         for (auto it = start; it != walk.end(); ++it)
-          msg += describe(annotations, *it) + " id " + std::to_string(*annotations[*it].id) +
-                 " -> ";
+          msg += describe(annotations, *it) + " id " + std::to_string(*annotations[*it].id) + " -> ";
         msg += describe(annotations, cur);
         throw InputError(source, msg);
       }
@@ -310,8 +313,7 @@ PartHierarchy build_part_hierarchy(const std::vector<Annotation>& annotations, c
       if (area[i] > 0.0 && inside < options.containment_fraction * area[i]) {
         h.notes.push_back(describe(annotations, i) + " lies only " +
                           std::to_string(static_cast<int>(std::floor(100.0 * inside / area[i]))) +
-                          "% inside its father " + describe(annotations, p) +
-                          " (wrong triangle numbering?)");
+                          "% inside its father " + describe(annotations, p) + " (wrong triangle numbering?)");
       }
     }
   } else {
@@ -319,11 +321,10 @@ PartHierarchy build_part_hierarchy(const std::vector<Annotation>& annotations, c
       h.notes.push_back("father links ignored: " + describe(annotations, missing_id) +
                         " has no id; parents inferred by containment");
     else if (n > 1 || (n == 1 && root < 0))
-      h.notes.push_back("no father links: parents inferred by containment (a part goes under the "
-                        "smallest larger part holding >= " +
-                        std::to_string(static_cast<int>(std::lround(
-                            100.0 * options.containment_fraction))) +
-                        "% of its area)");
+      h.notes.push_back(
+          "no father links: parents inferred by containment (a part goes under the "
+          "smallest larger part holding >= " +
+          std::to_string(static_cast<int>(std::lround(100.0 * options.containment_fraction))) + "% of its area)");
     // Which annotations cover each face, as compressed rows.
     std::vector<std::size_t> offset(static_cast<std::size_t>(nf) + 1, 0);
     for (int i = 0; i < n; ++i)
@@ -358,11 +359,9 @@ PartHierarchy build_part_hierarchy(const std::vector<Annotation>& annotations, c
       int best = -1;
       for (const int b : touched) {
         if (!larger(b, a)) continue;
-        const bool inside =
-            area[a] > 0.0
-                ? shared_area[b] >= options.containment_fraction * area[a]
-                : static_cast<double>(shared_count[b]) >=
-                      options.containment_fraction * static_cast<double>(sets[a].size());
+        const bool inside = area[a] > 0.0 ? shared_area[b] >= options.containment_fraction * area[a]
+                                          : static_cast<double>(shared_count[b]) >=
+                                                options.containment_fraction * static_cast<double>(sets[a].size());
         if (inside && (best < 0 || larger(best, b))) best = b;
       }
       parent[a] = best == root ? -1 : best;
@@ -381,8 +380,8 @@ PartHierarchy build_part_hierarchy(const std::vector<Annotation>& annotations, c
     root_part.annotation = -1;
     root_part.triangles.resize(static_cast<std::size_t>(nf));
     for (Eigen::Index f = 0; f < nf; ++f) root_part.triangles[f] = static_cast<int>(f);
-    h.notes.push_back("no annotation without a father covers all " + std::to_string(nf) +
-                      " faces: created root part " + quote(root_part.tag));
+    h.notes.push_back("no annotation without a father covers all " + std::to_string(nf) + " faces: created root part " +
+                      quote(root_part.tag));
   }
   h.parts.push_back(std::move(root_part));
   for (int i = 0; i < n; ++i) {
@@ -415,9 +414,8 @@ PartHierarchy build_part_hierarchy(const std::vector<Annotation>& annotations, c
   for (int i = 0; i < n; ++i) {
     const Part& p = h.parts[h.annotation_part[i]];
     if (annotations[i].level && *annotations[i].level != p.level)
-      h.notes.push_back(describe(annotations, i) + ": level " +
-                        std::to_string(*annotations[i].level) + " in the file, depth " +
-                        std::to_string(p.level) + " in the hierarchy (the depth is used)");
+      h.notes.push_back(describe(annotations, i) + ": level " + std::to_string(*annotations[i].level) +
+                        " in the file, depth " + std::to_string(p.level) + " in the hierarchy (the depth is used)");
   }
 
   for (Part& p : h.parts) {

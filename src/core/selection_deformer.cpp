@@ -42,7 +42,8 @@ __attribute__((target("avx2,fma"))) void deform_avx2(const DeformArgs& a, std::p
   // Peel until the outputs are 32-byte aligned; stream only when all three columns are.
   std::ptrdiff_t i = b;
   while (i < e && (reinterpret_cast<std::uintptr_t>(a.x + i) & 31) != 0) deform_one(a, i++);
-  const bool stream = ((reinterpret_cast<std::uintptr_t>(a.y + i) | reinterpret_cast<std::uintptr_t>(a.z + i)) & 31) == 0;
+  const bool stream =
+      ((reinterpret_cast<std::uintptr_t>(a.y + i) | reinterpret_cast<std::uintptr_t>(a.z + i)) & 31) == 0;
   __m256 m[9], t[3];
   for (int k = 0; k < 9; ++k) m[k] = _mm256_set1_ps(a.m[k]);
   for (int k = 0; k < 3; ++k) t[k] = _mm256_set1_ps(a.t[k]);
@@ -76,8 +77,8 @@ using DeformKernel = void (*)(const DeformArgs&, std::ptrdiff_t, std::ptrdiff_t)
 
 DeformKernel best_deform_kernel() {
 #if SEMCAGE_DEFORM_X86
-  static const DeformKernel k = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? deform_avx2
-                                                                                                 : deform_portable;
+  static const DeformKernel k =
+      __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? deform_avx2 : deform_portable;
   return k;
 #else
   return deform_portable;
@@ -146,8 +147,7 @@ void SelectionDeformer::deform(const Eigen::Matrix3d& M, const Eigen::Vector3d& 
   // thread is started per call, which costs about what a thread does with 100K vertices here:
   // below 2^18 vertices a thread, one is faster.
   parallel_for_blocks(
-      (n_ + 7) / 8,
-      [&](std::ptrdiff_t b, std::ptrdiff_t e) { kernel(a, 8 * b, std::min<std::ptrdiff_t>(8 * e, n_)); },
+      (n_ + 7) / 8, [&](std::ptrdiff_t b, std::ptrdiff_t e) { kernel(a, 8 * b, std::min<std::ptrdiff_t>(8 * e, n_)); },
       threads, std::ptrdiff_t{1} << 15);
 }
 

@@ -75,7 +75,9 @@ SEMCAGE_SIMD_OP Vd vmin(Vd a, Vd b) { return b < a ? b : a; }
 SEMCAGE_SIMD_OP Vd vmax(Vd a, Vd b) { return b > a ? b : a; }
 SEMCAGE_SIMD_OP Vd vabs(Vd a) { return std::abs(a); }
 // As the AVX2 forms, from the bits (positive normal numbers; anything else is a flagged lane).
-SEMCAGE_SIMD_OP Vd exponent(Vd a) { return static_cast<double>(static_cast<int>(std::bit_cast<std::uint64_t>(a) >> 52) - 1023); }
+SEMCAGE_SIMD_OP Vd exponent(Vd a) {
+  return static_cast<double>(static_cast<int>(std::bit_cast<std::uint64_t>(a) >> 52) - 1023);
+}
 SEMCAGE_SIMD_OP Vd mantissa(Vd a) {
   return std::bit_cast<double>((std::bit_cast<std::uint64_t>(a) & 0x000FFFFFFFFFFFFFull) | 0x3FF0000000000000ull);
 }

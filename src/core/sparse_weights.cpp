@@ -43,8 +43,10 @@ SparseWeights sparsify(const Weights& W, double epsilon, SparsifyReport* report,
       }
       // A row whose kept weights would sum to almost nothing is kept whole.
       const bool keep_all = std::abs(sum_kept) < 1e-3 * sum_abs || count == 0;
-      if (keep_all) ++r.dense_rows;
-      else scale[static_cast<std::size_t>(b + i)] = sum_all / sum_kept;
+      if (keep_all)
+        ++r.dense_rows;
+      else
+        scale[static_cast<std::size_t>(b + i)] = sum_all / sum_kept;
       whole[static_cast<std::size_t>(b + i)] = keep_all;
       starts[b + i + 1] = starts[b + i] + (keep_all ? nonzero : count);
     }

@@ -12,9 +12,12 @@ namespace semcage {
 
 const char* to_string(WeightStorage s) {
   switch (s) {
-    case WeightStorage::Double: return "double";
-    case WeightStorage::Float: return "float";
-    case WeightStorage::Sparse: return "sparse";
+    case WeightStorage::Double:
+      return "double";
+    case WeightStorage::Float:
+      return "float";
+    case WeightStorage::Sparse:
+      return "sparse";
   }
   return "?";
 }
@@ -54,17 +57,23 @@ WeightMatrix::WeightMatrix(SparseWeights&& W) {
 
 Eigen::Index WeightMatrix::rows() const {
   switch (d_->storage) {
-    case WeightStorage::Float: return d_->flt.rows();
-    case WeightStorage::Sparse: return d_->sp.rows();
-    default: return d_->dbl.rows();
+    case WeightStorage::Float:
+      return d_->flt.rows();
+    case WeightStorage::Sparse:
+      return d_->sp.rows();
+    default:
+      return d_->dbl.rows();
   }
 }
 
 Eigen::Index WeightMatrix::cols() const {
   switch (d_->storage) {
-    case WeightStorage::Float: return d_->flt.cols();
-    case WeightStorage::Sparse: return d_->sp.cols();
-    default: return d_->dbl.cols();
+    case WeightStorage::Float:
+      return d_->flt.cols();
+    case WeightStorage::Sparse:
+      return d_->sp.cols();
+    default:
+      return d_->dbl.cols();
   }
 }
 
@@ -75,10 +84,13 @@ std::size_t WeightMatrix::stored() const {
 
 std::size_t WeightMatrix::bytes() const {
   switch (d_->storage) {
-    case WeightStorage::Float: return stored() * sizeof(float);
+    case WeightStorage::Float:
+      return stored() * sizeof(float);
     case WeightStorage::Sparse:
-      return stored() * (sizeof(double) + sizeof(std::int64_t)) + static_cast<std::size_t>(rows() + 1) * sizeof(std::int64_t);
-    default: return stored() * sizeof(double);
+      return stored() * (sizeof(double) + sizeof(std::int64_t)) +
+             static_cast<std::size_t>(rows() + 1) * sizeof(std::int64_t);
+    default:
+      return stored() * sizeof(double);
   }
 }
 
@@ -103,86 +115,103 @@ const SparseWeights& WeightMatrix::as_sparse() const {
 
 Weights WeightMatrix::to_dense() const {
   switch (d_->storage) {
-    case WeightStorage::Float: return d_->flt.cast<double>();
-    case WeightStorage::Sparse: return densify(d_->sp);
-    default: return d_->dbl;
+    case WeightStorage::Float:
+      return d_->flt.cast<double>();
+    case WeightStorage::Sparse:
+      return densify(d_->sp);
+    default:
+      return d_->dbl;
   }
 }
 
 double WeightMatrix::operator()(Eigen::Index i, Eigen::Index j) const {
   switch (d_->storage) {
-    case WeightStorage::Float: return d_->flt(i, j);
-    case WeightStorage::Sparse: return d_->sp.coeff(i, j);
-    default: return d_->dbl(i, j);
+    case WeightStorage::Float:
+      return d_->flt(i, j);
+    case WeightStorage::Sparse:
+      return d_->sp.coeff(i, j);
+    default:
+      return d_->dbl(i, j);
   }
 }
 
 Eigen::VectorXd WeightMatrix::col(Eigen::Index j) const {
   switch (d_->storage) {
-    case WeightStorage::Float: return d_->flt.col(j).cast<double>();
+    case WeightStorage::Float:
+      return d_->flt.col(j).cast<double>();
     case WeightStorage::Sparse: {
       Eigen::VectorXd c = Eigen::VectorXd::Zero(rows());
       for (Eigen::Index i = 0; i < rows(); ++i) c(i) = d_->sp.coeff(i, j);  // binary search per row
       return c;
     }
-    default: return d_->dbl.col(j);
+    default:
+      return d_->dbl.col(j);
   }
 }
 
 Eigen::RowVectorXd WeightMatrix::row(Eigen::Index i) const {
   switch (d_->storage) {
-    case WeightStorage::Float: return d_->flt.row(i).cast<double>();
+    case WeightStorage::Float:
+      return d_->flt.row(i).cast<double>();
     case WeightStorage::Sparse: {
       Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(cols());
       for (SparseWeights::InnerIterator it(d_->sp, i); it; ++it) r(it.col()) = it.value();
       return r;
     }
-    default: return d_->dbl.row(i);
+    default:
+      return d_->dbl.row(i);
   }
 }
 
 Eigen::VectorXd WeightMatrix::row_sums() const {
   switch (d_->storage) {
-    case WeightStorage::Float: return d_->flt.cast<double>().rowwise().sum();
+    case WeightStorage::Float:
+      return d_->flt.cast<double>().rowwise().sum();
     case WeightStorage::Sparse: {
       Eigen::VectorXd s = Eigen::VectorXd::Zero(rows());
       for (Eigen::Index i = 0; i < rows(); ++i)
         for (SparseWeights::InnerIterator it(d_->sp, i); it; ++it) s(i) += it.value();
       return s;
     }
-    default: return d_->dbl.rowwise().sum();
+    default:
+      return d_->dbl.rowwise().sum();
   }
 }
 
 double WeightMatrix::min_coeff() const {
   if (empty()) return 0.0;
   switch (d_->storage) {
-    case WeightStorage::Float: return d_->flt.minCoeff();
+    case WeightStorage::Float:
+      return d_->flt.minCoeff();
     case WeightStorage::Sparse: {
       double m = stored() < static_cast<std::size_t>(rows() * cols()) ? 0.0 : std::numeric_limits<double>::infinity();
       for (Eigen::Index k = 0; k < d_->sp.nonZeros(); ++k) m = std::min(m, d_->sp.valuePtr()[k]);
       return m;
     }
-    default: return d_->dbl.minCoeff();
+    default:
+      return d_->dbl.minCoeff();
   }
 }
 
 double WeightMatrix::max_coeff() const {
   if (empty()) return 0.0;
   switch (d_->storage) {
-    case WeightStorage::Float: return d_->flt.maxCoeff();
+    case WeightStorage::Float:
+      return d_->flt.maxCoeff();
     case WeightStorage::Sparse: {
       double m = stored() < static_cast<std::size_t>(rows() * cols()) ? 0.0 : -std::numeric_limits<double>::infinity();
       for (Eigen::Index k = 0; k < d_->sp.nonZeros(); ++k) m = std::max(m, d_->sp.valuePtr()[k]);
       return m;
     }
-    default: return d_->dbl.maxCoeff();
+    default:
+      return d_->dbl.maxCoeff();
   }
 }
 
 Eigen::RowVectorXd WeightMatrix::column_max() const {
   switch (d_->storage) {
-    case WeightStorage::Float: return d_->flt.colwise().maxCoeff().cast<double>();
+    case WeightStorage::Float:
+      return d_->flt.colwise().maxCoeff().cast<double>();
     case WeightStorage::Sparse: {
       // A column with fewer entries than rows has an implicit 0 somewhere.
       Eigen::RowVectorXd m = Eigen::RowVectorXd::Constant(cols(), -std::numeric_limits<double>::infinity());
@@ -196,7 +225,8 @@ Eigen::RowVectorXd WeightMatrix::column_max() const {
         if (count[static_cast<std::size_t>(j)] < rows()) m(j) = std::max(m(j), 0.0);
       return m;
     }
-    default: return d_->dbl.colwise().maxCoeff();
+    default:
+      return d_->dbl.colwise().maxCoeff();
   }
 }
 
@@ -227,7 +257,8 @@ MatrixX3d WeightMatrix::multiply(const MatrixX3d& C, unsigned threads) const {
               V.row(i) = v;
             }
             break;
-          default: V.middleRows(b, m).noalias() = d_->dbl.middleRows(b, m) * C;
+          default:
+            V.middleRows(b, m).noalias() = d_->dbl.middleRows(b, m) * C;
         }
       },
       threads, 4096);
@@ -266,9 +297,12 @@ void WeightMatrix::selection_sums(const std::vector<int>& S, const std::vector<c
 
 double weight_bytes(WeightStorage storage, double rows, double cols, double kept_share) {
   switch (storage) {
-    case WeightStorage::Float: return rows * cols * 4.0;
-    case WeightStorage::Sparse: return rows * cols * kept_share * 16.0 + (rows + 1) * 8.0;
-    default: return rows * cols * 8.0;
+    case WeightStorage::Float:
+      return rows * cols * 4.0;
+    case WeightStorage::Sparse:
+      return rows * cols * kept_share * 16.0 + (rows + 1) * 8.0;
+    default:
+      return rows * cols * 8.0;
   }
 }
 
@@ -283,7 +317,8 @@ WeightMatrix convert_weights(const WeightMatrix& W, WeightStorage storage, doubl
                        to_string(W.storage()) + " weights to " + to_string(storage),
                    "weights");
   switch (storage) {
-    case WeightStorage::Double: return W.to_dense();
+    case WeightStorage::Double:
+      return W.to_dense();
     case WeightStorage::Float:
       return W.storage() == WeightStorage::Double ? WeightMatrix(Eigen::MatrixXf(W.as_double().cast<float>()))
                                                   : WeightMatrix(Eigen::MatrixXf(W.to_dense().cast<float>()));
@@ -311,12 +346,16 @@ WeightAssembler::WeightAssembler(Eigen::Index rows, Eigen::Index cols, WeightSto
 void WeightAssembler::append(const Weights& block, const MatrixX3d* cage, const MatrixX3d* rest) {
   const Eigen::Index m = block.rows();
   if (block.cols() != cols_ || next_ + m > rows_)
-    throw std::invalid_argument("WeightAssembler::append: a " + std::to_string(m) + " x " + std::to_string(block.cols()) +
-                                " block does not fit at row " + std::to_string(next_) + " of " +
-                                std::to_string(rows_) + " x " + std::to_string(cols_));
+    throw std::invalid_argument("WeightAssembler::append: a " + std::to_string(m) + " x " +
+                                std::to_string(block.cols()) + " block does not fit at row " + std::to_string(next_) +
+                                " of " + std::to_string(rows_) + " x " + std::to_string(cols_));
   switch (storage_) {
-    case WeightStorage::Double: double_.middleRows(next_, m) = block; break;
-    case WeightStorage::Float: float_.middleRows(next_, m) = block.cast<float>(); break;
+    case WeightStorage::Double:
+      double_.middleRows(next_, m) = block;
+      break;
+    case WeightStorage::Float:
+      float_.middleRows(next_, m) = block.cast<float>();
+      break;
     case WeightStorage::Sparse: {
       SparsifyReport r;
       SparseWeights S = sparsify(block, epsilon_, &r, cage, rest);
@@ -336,8 +375,10 @@ WeightMatrix WeightAssembler::finish() {
     throw std::logic_error("WeightAssembler::finish: " + std::to_string(next_) + " of " + std::to_string(rows_) +
                            " rows appended");
   switch (storage_) {
-    case WeightStorage::Double: return WeightMatrix(std::move(double_));
-    case WeightStorage::Float: return WeightMatrix(std::move(float_));
+    case WeightStorage::Double:
+      return WeightMatrix(std::move(double_));
+    case WeightStorage::Float:
+      return WeightMatrix(std::move(float_));
     case WeightStorage::Sparse: {
       // One allocation at the final size; each block is freed once copied (at most the blocks
       // and the whole are held at once: twice the sparse matrix, briefly).

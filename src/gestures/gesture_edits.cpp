@@ -8,12 +8,31 @@ namespace semcage::gestures {
 
 const Bone kHandBones[kHandBoneCount] = {
     // thumb: wrist to metacarpal, then proximal, distal, tip
-    {1, 2}, {2, 3}, {3, 4}, {4, 5},
+    {1, 2},
+    {2, 3},
+    {3, 4},
+    {4, 5},
     // index, middle, ring, little: wrist to metacarpal, then along the finger
-    {1, 6}, {6, 7}, {7, 8}, {8, 9}, {9, 10},
-    {1, 11}, {11, 12}, {12, 13}, {13, 14}, {14, 15},
-    {1, 16}, {16, 17}, {17, 18}, {18, 19}, {19, 20},
-    {1, 21}, {21, 22}, {22, 23}, {23, 24}, {24, 25},
+    {1, 6},
+    {6, 7},
+    {7, 8},
+    {8, 9},
+    {9, 10},
+    {1, 11},
+    {11, 12},
+    {12, 13},
+    {13, 14},
+    {14, 15},
+    {1, 16},
+    {16, 17},
+    {17, 18},
+    {18, 19},
+    {19, 20},
+    {1, 21},
+    {21, 22},
+    {22, 23},
+    {23, 24},
+    {24, 25},
 };
 
 ModelPlacement place_in_front(const View& view_in, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
@@ -41,13 +60,18 @@ ModelPlacement place_in_front(const View& view_in, const Eigen::Vector3d& lo, co
 Command to_model_frame(const Command& world, const ModelPlacement& placement) {
   Command c = world;
   switch (c.kind) {
-    case CommandKind::Translate: c.a = placement.displacement_to_model(c.a); break;
+    case CommandKind::Translate:
+      c.a = placement.displacement_to_model(c.a);
+      break;
     case CommandKind::Rotate:
       c.a = placement.direction_to_model(c.a);
       c.b = placement.direction_to_model(c.b);
       break;
-    case CommandKind::Stretch: c.a = placement.direction_to_model(c.a); break;
-    default: break;  // factors, levels and selections do not depend on the frame
+    case CommandKind::Stretch:
+      c.a = placement.direction_to_model(c.a);
+      break;
+    default:
+      break;  // factors, levels and selections do not depend on the frame
   }
   return c;
 }

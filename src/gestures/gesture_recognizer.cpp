@@ -17,9 +17,7 @@ namespace {
 
 constexpr std::size_t L = 0, R = 1;
 
-double angle_of(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b));
-}
+double angle_of(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
 
 Command translate_command(const Eigen::Vector3d& d) {
   Command c;
@@ -32,24 +30,36 @@ Command translate_command(const Eigen::Vector3d& d) {
 
 std::string_view gesture_name(GestureKind g) {
   switch (g) {
-    case GestureKind::FingerDrag: return "finger-drag";
-    case GestureKind::Rotation: return "rotation";
-    case GestureKind::Scaling: return "scaling";
-    case GestureKind::Swipe: return "swipe";
-    case GestureKind::Select: return "select";
-    case GestureKind::Stretch: return "stretch";
-    case GestureKind::SceneGrab: return "scene-grab";
+    case GestureKind::FingerDrag:
+      return "finger-drag";
+    case GestureKind::Rotation:
+      return "rotation";
+    case GestureKind::Scaling:
+      return "scaling";
+    case GestureKind::Swipe:
+      return "swipe";
+    case GestureKind::Select:
+      return "select";
+    case GestureKind::Stretch:
+      return "stretch";
+    case GestureKind::SceneGrab:
+      return "scene-grab";
   }
   return "gesture?";
 }
 
 std::string_view end_reason_name(EndReason r) {
   switch (r) {
-    case EndReason::None: return "none";
-    case EndReason::Released: return "released";
-    case EndReason::TrackingLost: return "tracking lost";
-    case EndReason::Stopped: return "stopped";
-    case EndReason::Reset: return "reset";
+    case EndReason::None:
+      return "none";
+    case EndReason::Released:
+      return "released";
+    case EndReason::TrackingLost:
+      return "tracking lost";
+    case EndReason::Stopped:
+      return "stopped";
+    case EndReason::Reset:
+      return "reset";
   }
   return "reason?";
 }
@@ -58,16 +68,21 @@ std::string describe(const GestureEvent& e) {
   static const char* phases[] = {"begin", "update", "end", "trigger"};
   char t[32];
   std::snprintf(t, sizeof t, "%.4f", e.t);
-  std::string s = std::string(t) + " " + phases[static_cast<int>(e.phase)] + " " + std::string(gesture_name(e.gesture)) +
-                  " " + (e.two_handed ? "both" : e.hand == Side::Left ? "left" : "right");
+  std::string s = std::string(t) + " " + phases[static_cast<int>(e.phase)] + " " +
+                  std::string(gesture_name(e.gesture)) + " " +
+                  (e.two_handed           ? "both"
+                   : e.hand == Side::Left ? "left"
+                                          : "right");
   if (e.phase == GesturePhase::End) s += " (" + std::string(end_reason_name(e.reason)) + ")";
   if (e.has_command) s += ": " + to_string(e.command);
   if (e.gesture == GestureKind::SceneGrab && e.phase != GesturePhase::Begin) {
     const Eigen::AngleAxisd turn(e.scene.rotation);
     char m[128];
-    std::snprintf(m, sizeof m, ": scene moved %.4f %.4f %.4f, turned %.2f deg, scaled %.4f", e.scene.translation.x(),
-                  e.scene.translation.y(), e.scene.translation.z(), turn.angle() * 180.0 / 3.14159265358979 *
-                  (turn.axis().dot(Eigen::Vector3d::UnitY()) < 0 ? -1.0 : 1.0), e.scene.scale);
+    std::snprintf(
+        m, sizeof m, ": scene moved %.4f %.4f %.4f, turned %.2f deg, scaled %.4f", e.scene.translation.x(),
+        e.scene.translation.y(), e.scene.translation.z(),
+        turn.angle() * 180.0 / 3.14159265358979 * (turn.axis().dot(Eigen::Vector3d::UnitY()) < 0 ? -1.0 : 1.0),
+        e.scene.scale);
     s += m;
   }
   return s;
@@ -200,8 +215,10 @@ std::span<const GestureEvent> GestureRecognizer::update(const HandFrame& left, c
   }
   for (std::size_t h = 0; h < 2; ++h) {
     const HandFeatures& f = trackers_[h].features();
-    if (!view_.valid || !f.present) centre_[h] = false;
-    else if (f.palm_known) centre_[h] = o_.view_centre.below(centre_[h], view_.angle_from_centre(f.palm_position));
+    if (!view_.valid || !f.present)
+      centre_[h] = false;
+    else if (f.palm_known)
+      centre_[h] = o_.view_centre.below(centre_[h], view_.angle_from_centre(f.palm_position));
   }
 
   if (active_.on) continue_active(dt);
@@ -266,8 +283,10 @@ void GestureRecognizer::continue_active(double dt) {
       if (!view_.valid || !view_.contains(h.palm_position)) return end(EndReason::Released);
       dt = since_ok;
       const double rate = std::log(std::max(o_.scale_rate, 1.0));
-      if (h.open) active_.log_s += rate * dt;
-      else if (h.fist) active_.log_s -= rate * dt;
+      if (h.open)
+        active_.log_s += rate * dt;
+      else if (h.fist)
+        active_.log_s -= rate * dt;
       active_.log_s = std::clamp(active_.log_s, std::log(o_.scale_min), std::log(o_.scale_max));
       const double s = std::exp(active_.log_s);
       if (std::abs(s / active_.last_value - 1.0) >= o_.min_scale_change) {
@@ -381,7 +400,8 @@ void GestureRecognizer::engage() {
   // Scene grab: both fists, both still, apart.
   if (l.open || r.open || !both) grab_after_rotation_ = false;  // a hand opened (or left): fists start afresh
   bool grab = false;
-  if (o_.enable_grab && !grab_after_rotation_ && both && l.fist && r.fist && l.still && r.still && l.palm_known && r.palm_known)
+  if (o_.enable_grab && !grab_after_rotation_ && both && l.fist && r.fist && l.still && r.still && l.palm_known &&
+      r.palm_known)
     grab = (r.palm_position - l.palm_position).norm() >= o_.grab_min_distance;
   const bool go_grab = step(grab_, grab, both && !grab_after_rotation_, o_.grab_dwell, blink_both);
   if (grab) grab_.accumulate(r.palm_position - l.palm_position, t_, o_.grab_dwell);
@@ -406,8 +426,8 @@ void GestureRecognizer::engage() {
         view_.angle_from_centre(f.palm_position) <= o_.view_centre.enter && f.still && f.raised &&
         !(other.present && centre_[1 - h]) && !(f.fist && other.present && other.fist)) {
       const double d = (f.palm_position - view_.position).norm();
-      scale = d >= o_.scale_min_distance && d <= o_.scale_max_distance &&
-              view_.contains(f.palm_position, o_.view_margin);
+      scale =
+          d >= o_.scale_min_distance && d <= o_.scale_max_distance && view_.contains(f.palm_position, o_.view_margin);
     }
     go_scale[h] = step(scale_[h], scale, f.present, o_.scale_dwell, blink[h]);
   }
@@ -481,8 +501,9 @@ void GestureRecognizer::discrete() {
       const bool high_enough = !view_.valid || s.start_height >= view_.position.dot(up) - o_.swipe_max_below_eyes;
       // The pose must have been held for its dwell before the stroke began: a hand that opens on
       // the way (a reach lifting off a desk) is not swiping.
-      if (o_.enable_swipe && s.dir != 0 && !s.fired && pose && seen && s.start_t - s.pose_since >= o_.swipe_pose_dwell &&
-          std::abs(vy) >= o_.swipe_speed.enter && std::abs(vy) >= o_.swipe_dominance * vh &&
+      if (o_.enable_swipe && s.dir != 0 && !s.fired && pose && seen &&
+          s.start_t - s.pose_since >= o_.swipe_pose_dwell && std::abs(vy) >= o_.swipe_speed.enter &&
+          std::abs(vy) >= o_.swipe_dominance * vh &&
           std::abs(f.palm_position.dot(up) - s.start_height) >= o_.swipe_min_travel && high_enough && !returning &&
           !blocked()) {
         s.fired = true;

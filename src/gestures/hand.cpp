@@ -7,12 +7,32 @@ namespace semcage::gestures {
 
 std::string_view joint_name(int joint) {
   static constexpr std::string_view kNames[kJointCount] = {
-      "palm", "wrist",
-      "thumb metacarpal", "thumb proximal", "thumb distal", "thumb tip",
-      "index metacarpal", "index proximal", "index intermediate", "index distal", "index tip",
-      "middle metacarpal", "middle proximal", "middle intermediate", "middle distal", "middle tip",
-      "ring metacarpal", "ring proximal", "ring intermediate", "ring distal", "ring tip",
-      "little metacarpal", "little proximal", "little intermediate", "little distal", "little tip",
+      "palm",
+      "wrist",
+      "thumb metacarpal",
+      "thumb proximal",
+      "thumb distal",
+      "thumb tip",
+      "index metacarpal",
+      "index proximal",
+      "index intermediate",
+      "index distal",
+      "index tip",
+      "middle metacarpal",
+      "middle proximal",
+      "middle intermediate",
+      "middle distal",
+      "middle tip",
+      "ring metacarpal",
+      "ring proximal",
+      "ring intermediate",
+      "ring distal",
+      "ring tip",
+      "little metacarpal",
+      "little proximal",
+      "little intermediate",
+      "little distal",
+      "little tip",
   };
   return joint >= 0 && joint < kJointCount ? kNames[joint] : std::string_view("joint?");
 }

@@ -47,7 +47,8 @@ HandDriver::Step HandDriver::handle(std::span<const GestureEvent> events, EditSe
         placement_ = moved(grab_start_, e.scene);
         r.changed = true;
         if (e.phase == GesturePhase::End)
-          r.message = "scene-grab done: the model is " + std::to_string(placement_.scale * 1000.0) + " mm per model unit";
+          r.message =
+              "scene-grab done: the model is " + std::to_string(placement_.scale * 1000.0) + " mm per model unit";
       }
       s.changed |= r.changed;
       s.acknowledge |= r.acknowledge;

@@ -93,9 +93,10 @@ const HandFeatures& HandTracker::update(const HandFrame& frame, double t) {
     const Eigen::Vector3d offset = P.position - Wr.position;
     if (!palm_from_wrist_known_ || (P.position - from_wrist).norm() <= o_.max_rigid_mismatch) {
       // Consistent: follow the offset (slowly, 2 Hz: it is rigid; only the jitter changes it).
-      palm_from_wrist_ = palm_from_wrist_known_
-                             ? Eigen::Vector3d(palm_from_wrist_ + OneEuroFilter::alpha(2.0, t - last_t_) * (offset - palm_from_wrist_))
-                             : offset;
+      palm_from_wrist_ =
+          palm_from_wrist_known_
+              ? Eigen::Vector3d(palm_from_wrist_ + OneEuroFilter::alpha(2.0, t - last_t_) * (offset - palm_from_wrist_))
+              : offset;
       palm_from_wrist_known_ = true;
       mismatch_since_ = t;
     } else if (t - mismatch_since_ > o_.joint_hold) {
@@ -113,8 +114,8 @@ const HandFeatures& HandTracker::update(const HandFrame& frame, double t) {
     bool restart = gap > o_.tracking_grace;
     if (!restart && !was_present_) {
       // Farther than a hand can move while unseen: the runtime re-localised it.
-      restart = anchor_.initialised() &&
-                (anchor - anchor_.value()).norm() > o_.reacquire_jump + o_.max_hand_speed * gap;
+      restart =
+          anchor_.initialised() && (anchor - anchor_.value()).norm() > o_.reacquire_jump + o_.max_hand_speed * gap;
     }
     if (restart) {
       restart_filters();

@@ -227,8 +227,8 @@ bool HandStreamReader::next(TrackingFrame& frame) {
       for (const double a : {v.angle_left, v.angle_right, v.angle_up, v.angle_down})
         if (!(std::abs(a) < half)) tk.fail("fov angles must be within (-pi/2, pi/2) radians, got " + num(a));
       if (!(v.angle_left < v.angle_right) || !(v.angle_down < v.angle_up))
-        tk.fail("fov must have left < right and down < up, got " + num(v.angle_left) + " " + num(v.angle_right) +
-                " " + num(v.angle_up) + " " + num(v.angle_down));
+        tk.fail("fov must have left < right and down < up, got " + num(v.angle_left) + " " + num(v.angle_right) + " " +
+                num(v.angle_up) + " " + num(v.angle_down));
     }
     tk.keyword("left", "'left' and the left hand");
     read_hand(tk, frame.left, "left", limits_);
@@ -243,7 +243,8 @@ bool HandStreamReader::next(TrackingFrame& frame) {
   return false;
 }
 
-std::vector<TrackingFrame> read_hand_stream(std::istream& in, const std::string& source, const HandStreamLimits& limits) {
+std::vector<TrackingFrame> read_hand_stream(std::istream& in, const std::string& source,
+                                            const HandStreamLimits& limits) {
   HandStreamReader reader(in, source, limits);
   std::vector<TrackingFrame> frames;
   TrackingFrame f;

@@ -21,11 +21,11 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 // The right hand in its local frame (metres): origin at the wrist, -Z towards the fingers, +Y
 // out of the back of the hand, +X towards the little finger. The left hand mirrors x.
 struct FingerGeometry {
-  Vector3d base;      // metacarpal joint (near the wrist)
-  Vector3d knuckle;   // proximal joint (MCP)
+  Vector3d base;                    // metacarpal joint (near the wrist)
+  Vector3d knuckle;                 // proximal joint (MCP)
   std::array<double, 3> phalanges;  // proximal, intermediate, distal lengths
-  double rest_spread; // radians, towards +X
-  double spread_sign; // "away from the middle finger" in +X terms
+  double rest_spread;               // radians, towards +X
+  double spread_sign;               // "away from the middle finger" in +X terms
 };
 
 const std::array<FingerGeometry, 4> kFingers = {{
@@ -111,7 +111,9 @@ HandFrame synthesize_hand(const HandPose& pose, Side side) {
     if (left) v.x() = -v.x();
     return pose.palm_position + q * v;
   };
-  auto orient = [&](const Quaterniond& local) -> Quaterniond { return (q * (left ? mirror(local) : local)).normalized(); };
+  auto orient = [&](const Quaterniond& local) -> Quaterniond {
+    return (q * (left ? mirror(local) : local)).normalized();
+  };
   auto set = [&](HandJoint j, const Vector3d& local_pos, const Quaterniond& local_rot, double radius) {
     JointLocation& J = h[j];
     J.position = place(local_pos);

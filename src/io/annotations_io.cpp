@@ -76,8 +76,7 @@ public:
   bool end_object() override { return true; }
   bool start_array(std::size_t) override { return true; }
   bool end_array() override { return true; }
-  bool parse_error(std::size_t position, const std::string&,
-                   const nlohmann::detail::exception&) override {
+  bool parse_error(std::size_t position, const std::string&, const nlohmann::detail::exception&) override {
     byte = position;
     return false;
   }
@@ -87,8 +86,7 @@ public:
 // character (possibly a newline) is on the line being reported. Returns {line, column}, 1-based.
 std::pair<std::size_t, std::size_t> position_of_byte(const std::string& text, std::size_t byte) {
   const std::size_t at = std::min(byte > 0 ? byte - 1 : 0, text.size());
-  const std::size_t line =
-      1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + at, '\n'));
+  const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + at, '\n'));
   const std::size_t nl = at == 0 ? std::string::npos : text.rfind('\n', at - 1);
   const std::size_t column = at - (nl == std::string::npos ? 0 : nl + 1) + 1;
   return {line, column};
@@ -142,9 +140,7 @@ public:
       Rgb rgb{};
       for (std::size_t k = 0; k < 3; ++k) {
         const auto v = integer_in((*c)[k], 0, 255);
-        if (!v)
-          fail("\"color\" " + show(*c) + ": component " + show((*c)[k]) +
-               " is not an integer in 0-255");
+        if (!v) fail("\"color\" " + show(*c) + ": component " + show((*c)[k]) + " is not an integer in 0-255");
         rgb[k] = static_cast<std::uint8_t>(*v);
       }
       a.color = rgb;
@@ -173,8 +169,8 @@ private:
     return static_cast<int>(*t);
   }
 
-  std::optional<int> optional_int(const json& entry, const char* key, std::int64_t lo,
-                                  std::int64_t hi, const char* what) const {
+  std::optional<int> optional_int(const json& entry, const char* key, std::int64_t lo, std::int64_t hi,
+                                  const char* what) const {
     const auto it = entry.find(key);
     if (it == entry.end()) return std::nullopt;
     const auto v = integer_in(*it, lo, hi);
@@ -204,19 +200,15 @@ AnnotationFile read_annotations(std::istream& in, const std::string& name) {
       byte = locator.byte;
     }
     const auto [line, column] = position_of_byte(text, byte);
-    throw InputError(name, line,
-                     "malformed JSON at column " + std::to_string(column) + ": " +
-                         json_error_detail(e));
+    throw InputError(name, line, "malformed JSON at column " + std::to_string(column) + ": " + json_error_detail(e));
   }
   if (!doc.is_object()) throw InputError(name, "top level is not a JSON object");
   const auto list = doc.find("annotations");
   if (list == doc.end()) throw InputError(name, "missing \"annotations\" array");
-  if (!list->is_array())
-    throw InputError(name, "\"annotations\" " + show(*list) + " is not an array");
+  if (!list->is_array()) throw InputError(name, "\"annotations\" " + show(*list) + " is not an array");
   AnnotationFile file;
   file.annotations.reserve(list->size());
-  for (std::size_t i = 0; i < list->size(); ++i)
-    file.annotations.push_back(EntryReader(name, i).read((*list)[i]));
+  for (std::size_t i = 0; i < list->size(); ++i) file.annotations.push_back(EntryReader(name, i).read((*list)[i]));
   return file;
 }
 
@@ -255,8 +247,7 @@ void write_annotations(std::ostream& out, const AnnotationFile& file, Eigen::Ind
   out << doc.dump(4, ' ', false, ordered::error_handler_t::replace) << '\n';
 }
 
-void write_annotations(const std::string& path, const AnnotationFile& file,
-                       Eigen::Index num_faces) {
+void write_annotations(const std::string& path, const AnnotationFile& file, Eigen::Index num_faces) {
   std::ofstream out(path, std::ios::binary);
   if (!out) throw std::runtime_error(path + ": cannot write");
   write_annotations(out, file, num_faces);

@@ -91,8 +91,7 @@ Mesh read_obj_text(std::string_view text, const std::string& name, MeshReadInfo*
       for (int k = 0; k < 3; ++k) {
         const std::string_view tok = next_token(rest);
         if (tok.empty())
-          throw InputError(name, cur.line_number(),
-                           "vertex has " + std::to_string(k) + " coordinates (need 3)");
+          throw InputError(name, cur.line_number(), "vertex has " + std::to_string(k) + " coordinates (need 3)");
         const auto x = parse_double(tok);
         if (!x)
           throw InputError(name, cur.line_number(),
@@ -112,8 +111,7 @@ Mesh read_obj_text(std::string_view text, const std::string& name, MeshReadInfo*
           std::string_view tail = tok.substr(slash + 1);
           const auto slash2 = tail.find('/');
           const std::string_view vt = tail.substr(0, slash2);
-          const std::string_view vn =
-              slash2 == std::string_view::npos ? std::string_view() : tail.substr(slash2 + 1);
+          const std::string_view vn = slash2 == std::string_view::npos ? std::string_view() : tail.substr(slash2 + 1);
           if (slash2 == std::string_view::npos && vt.empty()) ok = false;  // "v/"
           if (slash2 != std::string_view::npos && vn.empty()) ok = false;  // "v/vt/" or "v//"
           if (!vt.empty() && !parse_int(vt)) ok = false;
@@ -122,27 +120,23 @@ Mesh read_obj_text(std::string_view text, const std::string& name, MeshReadInfo*
         const auto idx = ok ? parse_int(vpart) : std::nullopt;
         if (!idx) throw InputError(name, cur.line_number(), "bad face corner " + quote(tok));
         const std::int64_t i = *idx;
-        if (i == 0)
-          throw InputError(name, cur.line_number(),
-                           "face index 0 is invalid (OBJ indices start at 1)");
+        if (i == 0) throw InputError(name, cur.line_number(), "face index 0 is invalid (OBJ indices start at 1)");
         if (i < 0) {
           if (defined + i < 0)
             throw InputError(name, cur.line_number(),
-                             "face index " + std::to_string(i) + " out of range (" +
-                                 std::to_string(defined) + " vertices defined so far)");
+                             "face index " + std::to_string(i) + " out of range (" + std::to_string(defined) +
+                                 " vertices defined so far)");
           corners.push_back(static_cast<int>(defined + i));
         } else {
           if (i > kMaxIndexable)
-            throw InputError(name, cur.line_number(),
-                             "face index " + std::to_string(i) + " out of range");
+            throw InputError(name, cur.line_number(), "face index " + std::to_string(i) + " out of range");
           if (i > defined) forward.push_back({cur.line_number(), i});
           corners.push_back(static_cast<int>(i - 1));
         }
       }
       if (corners.size() < 3)
-        throw InputError(
-            name, cur.line_number(),
-            "face with " + std::to_string(corners.size()) + " corners (need at least 3)");
+        throw InputError(name, cur.line_number(),
+                         "face with " + std::to_string(corners.size()) + " corners (need at least 3)");
       fan_triangulate(corners, tris, info);
     }
     // Everything else (vt, vn, o, g, s, usemtl, mtllib, l, unknown keywords) is not geometry we
@@ -150,13 +144,12 @@ Mesh read_obj_text(std::string_view text, const std::string& name, MeshReadInfo*
   }
 
   const auto total = static_cast<std::int64_t>(coords.size() / 3);
-  if (total > kMaxIndexable)
-    throw InputError(name, "too many vertices (" + std::to_string(total) + ")");
+  if (total > kMaxIndexable) throw InputError(name, "too many vertices (" + std::to_string(total) + ")");
   for (const ForwardRef& r : forward) {
     if (r.index > total)
       throw InputError(name, r.line,
-                       "face index " + std::to_string(r.index) + " out of range (1.." +
-                           std::to_string(total) + " vertices defined)");
+                       "face index " + std::to_string(r.index) + " out of range (1.." + std::to_string(total) +
+                           " vertices defined)");
   }
   return make_mesh(coords, tris);
 }
@@ -203,20 +196,16 @@ Mesh read_off_text(std::string_view text, const std::string& name, MeshReadInfo*
     const std::string_view first = next_token(probe);
     if (is_off_keyword(first)) {
       const std::string_view after = trim(probe);
-      if (after.starts_with("BINARY"))
-        throw InputError(name, cur.line_number(), "binary OFF is not supported");
+      if (after.starts_with("BINARY")) throw InputError(name, cur.line_number(), "binary OFF is not supported");
       if (after.empty()) {
-        if (!next_content(content))
-          throw InputError(name, cur.line_number(), "missing counts after OFF header");
+        if (!next_content(content)) throw InputError(name, cur.line_number(), "missing counts after OFF header");
       } else {
         content = after;
       }
     } else if (first.ends_with("OFF")) {
-      throw InputError(name, cur.line_number(),
-                       "unsupported OFF variant " + quote(first) + " (only 3D OFF is read)");
+      throw InputError(name, cur.line_number(), "unsupported OFF variant " + quote(first) + " (only 3D OFF is read)");
     } else if (!parse_int(first)) {
-      throw InputError(name, cur.line_number(),
-                       "expected 'OFF' header or counts, got " + quote(first));
+      throw InputError(name, cur.line_number(), "expected 'OFF' header or counts, got " + quote(first));
     }
   }
 
@@ -225,12 +214,10 @@ Mesh read_off_text(std::string_view text, const std::string& name, MeshReadInfo*
   for (std::string_view tok = next_token(content); !tok.empty(); tok = next_token(content)) {
     const auto v = parse_int(tok);
     if (!v || *v < 0 || ncounts == 3)
-      throw InputError(name, cur.line_number(),
-                       "bad counts: expected 'vertices faces [edges]', got " + quote(tok));
+      throw InputError(name, cur.line_number(), "bad counts: expected 'vertices faces [edges]', got " + quote(tok));
     counts[ncounts++] = *v;
   }
-  if (ncounts < 2)
-    throw InputError(name, cur.line_number(), "bad counts: expected 'vertices faces [edges]'");
+  if (ncounts < 2) throw InputError(name, cur.line_number(), "bad counts: expected 'vertices faces [edges]'");
   const std::int64_t nv = counts[0];
   const std::int64_t nf = counts[1];
 
@@ -239,26 +226,24 @@ Mesh read_off_text(std::string_view text, const std::string& name, MeshReadInfo*
   const auto left = static_cast<std::int64_t>(cur.remaining_bytes());
   if (nv > (left + 1) / 6 || nv > kMaxIndexable)
     throw InputError(name, cur.line_number(),
-                     "vertex count " + std::to_string(nv) + " exceeds what the file can hold (" +
-                         std::to_string(left) + " bytes left)");
+                     "vertex count " + std::to_string(nv) + " exceeds what the file can hold (" + std::to_string(left) +
+                         " bytes left)");
   if (nf > (left + 1 - nv * 6) / 8)
     throw InputError(name, cur.line_number(),
-                     "face count " + std::to_string(nf) + " exceeds what the file can hold (" +
-                         std::to_string(left) + " bytes left)");
+                     "face count " + std::to_string(nf) + " exceeds what the file can hold (" + std::to_string(left) +
+                         " bytes left)");
 
   std::vector<double> coords;
   coords.reserve(static_cast<std::size_t>(nv) * 3);
   for (std::int64_t i = 0; i < nv; ++i) {
     if (!next_content(content))
       throw InputError(name, cur.line_number(),
-                       "unexpected end of file: read " + std::to_string(i) + " of " +
-                           std::to_string(nv) + " vertices");
+                       "unexpected end of file: read " + std::to_string(i) + " of " + std::to_string(nv) + " vertices");
     for (int k = 0; k < 3; ++k) {
       const std::string_view tok = next_token(content);
       if (tok.empty())
-        throw InputError(
-            name, cur.line_number(),
-            "vertex " + std::to_string(i) + " has " + std::to_string(k) + " coordinates (need 3)");
+        throw InputError(name, cur.line_number(),
+                         "vertex " + std::to_string(i) + " has " + std::to_string(k) + " coordinates (need 3)");
       const auto x = parse_double(tok);
       if (!x)
         throw InputError(name, cur.line_number(),
@@ -273,27 +258,24 @@ Mesh read_off_text(std::string_view text, const std::string& name, MeshReadInfo*
   for (std::int64_t f = 0; f < nf; ++f) {
     if (!next_content(content))
       throw InputError(name, cur.line_number(),
-                       "unexpected end of file: read " + std::to_string(f) + " of " +
-                           std::to_string(nf) + " faces");
+                       "unexpected end of file: read " + std::to_string(f) + " of " + std::to_string(nf) + " faces");
     const std::string_view ntok = next_token(content);
     const auto n = parse_int(ntok);
     if (!n) throw InputError(name, cur.line_number(), "bad face corner count " + quote(ntok));
     if (*n < 3)
-      throw InputError(name, cur.line_number(),
-                       "face with " + std::to_string(*n) + " corners (need at least 3)");
+      throw InputError(name, cur.line_number(), "face with " + std::to_string(*n) + " corners (need at least 3)");
     corners.clear();
     for (std::int64_t k = 0; k < *n; ++k) {
       const std::string_view tok = next_token(content);
       if (tok.empty())
-        throw InputError(
-            name, cur.line_number(),
-            "face announces " + std::to_string(*n) + " corners but has " + std::to_string(k));
+        throw InputError(name, cur.line_number(),
+                         "face announces " + std::to_string(*n) + " corners but has " + std::to_string(k));
       const auto idx = parse_int(tok);
       if (!idx) throw InputError(name, cur.line_number(), "bad face index " + quote(tok));
       if (*idx < 0 || *idx >= nv)
         throw InputError(name, cur.line_number(),
-                         "face index " + std::to_string(*idx) + " out of range (0.." +
-                             std::to_string(nv - 1) + ", " + std::to_string(nv) + " vertices)");
+                         "face index " + std::to_string(*idx) + " out of range (0.." + std::to_string(nv - 1) + ", " +
+                             std::to_string(nv) + " vertices)");
       corners.push_back(static_cast<int>(*idx));
     }
     // Anything left on the line is a face colour.
@@ -358,8 +340,7 @@ enum class PlyFormat { Ascii, BinaryLE, BinaryBE };
 // Which property of an element plays which role while reading.
 enum class Role { Skip, X, Y, Z, Faces };
 
-std::vector<Role> roles_for(const PlyElement& e, bool is_vertex, bool is_face,
-                            const std::string& name) {
+std::vector<Role> roles_for(const PlyElement& e, bool is_vertex, bool is_face, const std::string& name) {
   std::vector<Role> roles(e.props.size(), Role::Skip);
   int found[3] = {-1, -1, -1};
   int face_list = -1;
@@ -367,18 +348,14 @@ std::vector<Role> roles_for(const PlyElement& e, bool is_vertex, bool is_face,
     const PlyProperty& prop = e.props[p];
     if (is_vertex && (prop.name == "x" || prop.name == "y" || prop.name == "z")) {
       const int axis = prop.name[0] - 'x';
-      if (prop.is_list)
-        throw InputError(name, e.line, "vertex property '" + prop.name + "' must not be a list");
-      if (found[axis] >= 0)
-        throw InputError(name, e.line, "duplicate vertex property '" + prop.name + "'");
+      if (prop.is_list) throw InputError(name, e.line, "vertex property '" + prop.name + "' must not be a list");
+      if (found[axis] >= 0) throw InputError(name, e.line, "duplicate vertex property '" + prop.name + "'");
       found[axis] = static_cast<int>(p);
       roles[p] = static_cast<Role>(static_cast<int>(Role::X) + axis);
     }
     if (is_face && (prop.name == "vertex_indices" || prop.name == "vertex_index")) {
-      if (!prop.is_list)
-        throw InputError(name, e.line, "face property '" + prop.name + "' must be a list");
-      if (face_list >= 0)
-        throw InputError(name, e.line, "face element has more than one vertex index list");
+      if (!prop.is_list) throw InputError(name, e.line, "face property '" + prop.name + "' must be a list");
+      if (face_list >= 0) throw InputError(name, e.line, "face element has more than one vertex index list");
       if (!is_integral(prop.type))
         throw InputError(name, e.line, "face property '" + prop.name + "' must hold integers");
       face_list = static_cast<int>(p);
@@ -388,9 +365,8 @@ std::vector<Role> roles_for(const PlyElement& e, bool is_vertex, bool is_face,
   if (is_vertex) {
     for (int a = 0; a < 3; ++a)
       if (found[a] < 0)
-        throw InputError(
-            name, e.line,
-            std::string("vertex element has no '") + static_cast<char>('x' + a) + "' property");
+        throw InputError(name, e.line,
+                         std::string("vertex element has no '") + static_cast<char>('x' + a) + "' property");
   }
   if (is_face && face_list < 0)
     throw InputError(name, e.line, "face element has no 'vertex_indices' (or 'vertex_index') list");
@@ -451,14 +427,13 @@ struct PlyTarget {
 
 // Binary data: every error names the absolute byte offset of the value that failed.
 class BinaryReader {
- public:
+public:
   BinaryReader(std::string_view text, std::size_t pos, bool swap, const std::string& name)
       : text_(text), pos_(pos), swap_(swap), name_(name) {}
 
   std::size_t remaining() const { return text_.size() - pos_; }
 
-  void read_element(const PlyElement& e, const std::vector<Role>& roles, PlyTarget& out,
-                    MeshReadInfo* info) {
+  void read_element(const PlyElement& e, const std::vector<Role>& roles, PlyTarget& out, MeshReadInfo* info) {
     std::size_t min_record = 0;
     for (const PlyProperty& p : e.props) min_record += type_size(p.is_list ? p.count_type : p.type);
     if (min_record == 0 || e.count == 0) return;  // nothing stored per record
@@ -467,14 +442,13 @@ class BinaryReader {
     if (static_cast<std::uint64_t>(e.count) > remaining() / min_record)
       throw InputError(name_, "byte " + std::to_string(pos_) + ": element '" + e.name + "' count " +
                                   std::to_string(e.count) + " exceeds what the file can hold (" +
-                                  std::to_string(remaining()) + " bytes left, at least " +
-                                  std::to_string(min_record) + " per record: truncated in record " +
-                                  std::to_string(remaining() / min_record) + " or a bad count)");
+                                  std::to_string(remaining()) + " bytes left, at least " + std::to_string(min_record) +
+                                  " per record: truncated in record " + std::to_string(remaining() / min_record) +
+                                  " or a bad count)");
     const bool vertex = e.name == "vertex";
     const bool face = e.name == "face";
     if (vertex && e.count > kMaxIndexable)
-      throw InputError(name_,
-                       "vertex count " + std::to_string(e.count) + " is too large for int indices");
+      throw InputError(name_, "vertex count " + std::to_string(e.count) + " is too large for int indices");
     if (vertex) out.coords.reserve(static_cast<std::size_t>(e.count) * 3);
     if (face) out.tris.reserve(static_cast<std::size_t>(e.count) * 3);
 
@@ -499,27 +473,26 @@ class BinaryReader {
         // Beyond the bytes left even at one byte per item is nonsense; a count that merely
         // overruns the data is reported as truncation by take().
         if (!c.integral || c.i < 0 || static_cast<std::uint64_t>(c.i) > remaining())
-          throw InputError(name_, "byte " + std::to_string(at) + ": element '" + e.name +
-                                      "' record " + std::to_string(r) + ": list count " +
+          throw InputError(name_, "byte " + std::to_string(at) + ": element '" + e.name + "' record " +
+                                      std::to_string(r) + ": list count " +
                                       (c.integral ? std::to_string(c.i) : std::to_string(c.d)) +
-                                      " is negative or exceeds the " + std::to_string(remaining()) +
-                                      " bytes left");
+                                      " is negative or exceeds the " + std::to_string(remaining()) + " bytes left");
         if (roles[p] != Role::Faces) {
           take(static_cast<std::size_t>(c.i) * item, e, r);
           continue;
         }
         if (c.i < 3)
-          throw InputError(name_, "byte " + std::to_string(at) + ": face " + std::to_string(r) +
-                                      " has " + std::to_string(c.i) + " corners (need at least 3)");
+          throw InputError(name_, "byte " + std::to_string(at) + ": face " + std::to_string(r) + " has " +
+                                      std::to_string(c.i) + " corners (need at least 3)");
         out.corners.clear();
         for (std::int64_t k = 0; k < c.i; ++k) {
           const std::size_t iat = pos_;
           const Scalar idx = decode(take(item, e, r), prop.type, swap_);
           if (idx.i < 0 || idx.i >= out.num_vertices || idx.i > kMaxIndexable)
-            throw InputError(name_, "byte " + std::to_string(iat) + ": face " + std::to_string(r) +
-                                        " index " + std::to_string(idx.i) + " out of range (0.." +
-                                        std::to_string(out.num_vertices - 1) + ", " +
-                                        std::to_string(out.num_vertices) + " vertices)");
+            throw InputError(name_, "byte " + std::to_string(iat) + ": face " + std::to_string(r) + " index " +
+                                        std::to_string(idx.i) + " out of range (0.." +
+                                        std::to_string(out.num_vertices - 1) + ", " + std::to_string(out.num_vertices) +
+                                        " vertices)");
           out.corners.push_back(static_cast<int>(idx.i));
         }
         fan_triangulate(out.corners, out.tris, info);
@@ -528,13 +501,12 @@ class BinaryReader {
     }
   }
 
- private:
+private:
   const char* take(std::size_t n, const PlyElement& e, std::int64_t record) {
     if (n > remaining())
-      throw InputError(name_, "byte " + std::to_string(pos_) + ": truncated data in element '" +
-                                  e.name + "' record " + std::to_string(record) + " (need " +
-                                  std::to_string(n) + " bytes, " + std::to_string(remaining()) +
-                                  " left)");
+      throw InputError(name_, "byte " + std::to_string(pos_) + ": truncated data in element '" + e.name + "' record " +
+                                  std::to_string(record) + " (need " + std::to_string(n) + " bytes, " +
+                                  std::to_string(remaining()) + " left)");
     const char* p = text_.data() + pos_;
     pos_ += n;
     return p;
@@ -549,25 +521,22 @@ class BinaryReader {
 // Ascii data is a whitespace separated token stream (records usually, but not necessarily, one
 // per line); the line of each token is tracked for messages.
 class AsciiReader {
- public:
+public:
   AsciiReader(std::string_view text, std::size_t pos, std::size_t line, const std::string& name)
       : text_(text), pos_(pos), line_(line), name_(name) {}
 
-  void read_element(const PlyElement& e, const std::vector<Role>& roles, PlyTarget& out,
-                    MeshReadInfo* info) {
+  void read_element(const PlyElement& e, const std::vector<Role>& roles, PlyTarget& out, MeshReadInfo* info) {
     if (e.props.empty() || e.count == 0) return;
     // Each value needs a digit and a separator; the final newline may be missing.
     const std::uint64_t min_record = 2 * e.props.size();
     if (static_cast<std::uint64_t>(e.count) > (remaining() + 1) / min_record)
       throw InputError(name_, line_,
                        "element '" + e.name + "' count " + std::to_string(e.count) +
-                           " exceeds what the file can hold (" + std::to_string(remaining()) +
-                           " bytes left)");
+                           " exceeds what the file can hold (" + std::to_string(remaining()) + " bytes left)");
     const bool vertex = e.name == "vertex";
     const bool face = e.name == "face";
     if (vertex && e.count > kMaxIndexable)
-      throw InputError(name_,
-                       "vertex count " + std::to_string(e.count) + " is too large for int indices");
+      throw InputError(name_, "vertex count " + std::to_string(e.count) + " is too large for int indices");
     if (vertex) out.coords.reserve(static_cast<std::size_t>(e.count) * 3);
     if (face) out.tris.reserve(static_cast<std::size_t>(e.count) * 3);
 
@@ -580,9 +549,9 @@ class AsciiReader {
           if (roles[p] == Role::Skip) continue;
           const auto v = parse_double(tok);
           if (!v)
-            throw InputError(name_, line_,
-                             "bad vertex coordinate " + quote(tok) + " for '" + prop.name +
-                                 "' (expected a finite number)");
+            throw InputError(
+                name_, line_,
+                "bad vertex coordinate " + quote(tok) + " for '" + prop.name + "' (expected a finite number)");
           xyz[static_cast<int>(roles[p]) - static_cast<int>(Role::X)] = *v;
           continue;
         }
@@ -590,16 +559,14 @@ class AsciiReader {
         const auto c = parse_int(ctok);
         if (!c || *c < 0 || static_cast<std::uint64_t>(*c) > remaining())
           throw InputError(name_, line_,
-                           "element '" + e.name + "' record " + std::to_string(r) +
-                               ": bad list count " + quote(ctok));
+                           "element '" + e.name + "' record " + std::to_string(r) + ": bad list count " + quote(ctok));
         if (roles[p] != Role::Faces) {
           for (std::int64_t k = 0; k < *c; ++k) token(e, r);
           continue;
         }
         if (*c < 3)
           throw InputError(name_, line_,
-                           "face " + std::to_string(r) + " has " + std::to_string(*c) +
-                               " corners (need at least 3)");
+                           "face " + std::to_string(r) + " has " + std::to_string(*c) + " corners (need at least 3)");
         out.corners.clear();
         for (std::int64_t k = 0; k < *c; ++k) {
           const std::string_view tok = token(e, r);
@@ -608,8 +575,8 @@ class AsciiReader {
           if (*idx < 0 || *idx >= out.num_vertices || *idx > kMaxIndexable)
             throw InputError(name_, line_,
                              "face index " + std::to_string(*idx) + " out of range (0.." +
-                                 std::to_string(out.num_vertices - 1) + ", " +
-                                 std::to_string(out.num_vertices) + " vertices)");
+                                 std::to_string(out.num_vertices - 1) + ", " + std::to_string(out.num_vertices) +
+                                 " vertices)");
           out.corners.push_back(static_cast<int>(*idx));
         }
         fan_triangulate(out.corners, out.tris, info);
@@ -618,7 +585,7 @@ class AsciiReader {
     }
   }
 
- private:
+private:
   std::size_t remaining() const { return text_.size() - pos_; }
 
   std::string_view token(const PlyElement& e, std::int64_t record) {
@@ -633,11 +600,11 @@ class AsciiReader {
     }
     if (pos_ >= text_.size())
       throw InputError(name_, line_,
-                       "unexpected end of file in element '" + e.name + "' record " +
-                           std::to_string(record) + " of " + std::to_string(e.count));
+                       "unexpected end of file in element '" + e.name + "' record " + std::to_string(record) + " of " +
+                           std::to_string(e.count));
     const std::size_t b = pos_;
-    while (pos_ < text_.size() && text_[pos_] != ' ' && text_[pos_] != '\t' &&
-           text_[pos_] != '\r' && text_[pos_] != '\n')
+    while (pos_ < text_.size() && text_[pos_] != ' ' && text_[pos_] != '\t' && text_[pos_] != '\r' &&
+           text_[pos_] != '\n')
       ++pos_;
     return text_.substr(b, pos_ - b);
   }
@@ -651,8 +618,7 @@ class AsciiReader {
 Mesh read_ply_text(std::string_view text, const std::string& name, MeshReadInfo* info) {
   LineCursor cur(text);
   std::string_view line;
-  if (!cur.next(line) || trim(line) != "ply")
-    throw InputError(name, 1, "not a PLY file (first line must be 'ply')");
+  if (!cur.next(line) || trim(line) != "ply") throw InputError(name, 1, "not a PLY file (first line must be 'ply')");
 
   std::optional<PlyFormat> format;
   std::vector<PlyElement> elements;
@@ -678,8 +644,7 @@ Mesh read_ply_text(std::string_view text, const std::string& name, MeshReadInfo*
       } else {
         throw InputError(name, ln, "unknown PLY format " + quote(tok[1]));
       }
-      if (parse_double(tok[2]) != 1.0)
-        throw InputError(name, ln, "unsupported PLY version " + quote(tok[2]));
+      if (parse_double(tok[2]) != 1.0) throw InputError(name, ln, "unsupported PLY version " + quote(tok[2]));
     } else if (key == "element") {
       if (tok.size() != 3) throw InputError(name, ln, "expected 'element NAME COUNT'");
       const auto n = parse_int(tok[2]);
@@ -691,14 +656,12 @@ Mesh read_ply_text(std::string_view text, const std::string& name, MeshReadInfo*
       if (elements.empty()) throw InputError(name, ln, "property before any element");
       PlyProperty prop;
       if (tok.size() >= 2 && tok[1] == "list") {
-        if (tok.size() != 5)
-          throw InputError(name, ln, "expected 'property list COUNTTYPE ITEMTYPE NAME'");
+        if (tok.size() != 5) throw InputError(name, ln, "expected 'property list COUNTTYPE ITEMTYPE NAME'");
         const auto ct = ply_type(tok[2]);
         const auto it = ply_type(tok[3]);
         if (!ct) throw InputError(name, ln, "unknown property type " + quote(tok[2]));
         if (!it) throw InputError(name, ln, "unknown property type " + quote(tok[3]));
-        if (!is_integral(*ct))
-          throw InputError(name, ln, "list count type " + quote(tok[2]) + " is not an integer");
+        if (!is_integral(*ct)) throw InputError(name, ln, "list count type " + quote(tok[2]) + " is not an integer");
         prop = {std::string(tok[4]), *it, true, *ct};
       } else {
         if (tok.size() != 3) throw InputError(name, ln, "expected 'property TYPE NAME'");
@@ -722,19 +685,16 @@ Mesh read_ply_text(std::string_view text, const std::string& name, MeshReadInfo*
   target.num_vertices = vertex->count;
 
   std::vector<std::vector<Role>> roles;
-  for (const PlyElement& e : elements)
-    roles.push_back(roles_for(e, &e == vertex, e.name == "face", name));
+  for (const PlyElement& e : elements) roles.push_back(roles_for(e, &e == vertex, e.name == "face", name));
 
   if (*format == PlyFormat::Ascii) {
     AsciiReader reader(text, cur.offset(), cur.line_number() + 1, name);
-    for (std::size_t i = 0; i < elements.size(); ++i)
-      reader.read_element(elements[i], roles[i], target, info);
+    for (std::size_t i = 0; i < elements.size(); ++i) reader.read_element(elements[i], roles[i], target, info);
   } else {
     const bool file_le = *format == PlyFormat::BinaryLE;
     const bool swap = file_le != (std::endian::native == std::endian::little);
     BinaryReader reader(text, cur.offset(), swap, name);
-    for (std::size_t i = 0; i < elements.size(); ++i)
-      reader.read_element(elements[i], roles[i], target, info);
+    for (std::size_t i = 0; i < elements.size(); ++i) reader.read_element(elements[i], roles[i], target, info);
   }
   // Trailing bytes after the last element are tolerated (some writers pad).
   return make_mesh(target.coords, target.tris);

@@ -44,16 +44,19 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
     if (guess.order == TriangleOrder::Reversed) {
       apply_triangle_order(p.annotations->annotations, TriangleOrder::Reversed, p.mesh.num_faces());
       p.annotations->order = TriangleOrder::Reversed;
-      p.notes.push_back(paths.annotations + ": triangles are numbered from the last face (older annotation tool); "
-                        "detected by adjacency (" + std::to_string(static_cast<int>(100 * guess.reversed_coherence)) +
-                        "% coherent reversed vs " + std::to_string(static_cast<int>(100 * guess.forward_coherence)) +
+      p.notes.push_back(paths.annotations +
+                        ": triangles are numbered from the last face (older annotation tool); "
+                        "detected by adjacency (" +
+                        std::to_string(static_cast<int>(100 * guess.reversed_coherence)) + "% coherent reversed vs " +
+                        std::to_string(static_cast<int>(100 * guess.forward_coherence)) +
                         "% as written); they are written back the same way");
     }
     annotations = p.annotations->annotations;
   }
   p.parts = build_part_hierarchy(annotations, p.mesh, file_stem(paths.mesh),
                                  paths.annotations.empty() ? paths.mesh : paths.annotations);
-  for (const auto& n : p.parts.notes) p.notes.push_back((paths.annotations.empty() ? paths.mesh : paths.annotations) + ": " + n);
+  for (const auto& n : p.parts.notes)
+    p.notes.push_back((paths.annotations.empty() ? paths.mesh : paths.annotations) + ": " + n);
 
   const WeightStorage storage = options.storage.value_or(WeightStorage::Double);
   const double nv = static_cast<double>(p.mesh.num_vertices());
@@ -70,8 +73,8 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
   };
   const auto note_sparse = [&](const SparsifyReport& r, double diagonal) {
     p.notes.push_back("sparse weights, |w| >= " + std::to_string(r.epsilon) + ": kept " + std::to_string(r.kept) +
-                      " of " + std::to_string(r.total) + ", reproduction error " + std::to_string(r.max_error) +
-                      " (" + std::to_string(diagonal > 0 ? r.max_error / diagonal : 0.0) + " of the diagonal)");
+                      " of " + std::to_string(r.total) + ", reproduction error " + std::to_string(r.max_error) + " (" +
+                      std::to_string(diagonal > 0 ? r.max_error / diagonal : 0.0) + " of the diagonal)");
   };
   const auto store = [&](WeightMatrix W) {
     if (W.storage() == storage && storage != WeightStorage::Sparse) return W;
@@ -97,10 +100,11 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
       const MatrixX3d sums = p.weights.W.multiply(MatrixX3d::Ones(p.cage.num_vertices(), 3));
       Eigen::Index worst = 0;
       const double off = sums.col(0).array().isNaN().any() ? std::numeric_limits<double>::infinity()
-                                                             : (sums.col(0).array() - 1.0).abs().maxCoeff(&worst);
+                                                           : (sums.col(0).array() - 1.0).abs().maxCoeff(&worst);
       if (off > 1e-4)
         p.notes.push_back(paths.weights + ": rows do not sum to 1 (vertex " + std::to_string(worst) + ": " +
-                          std::to_string(sums(worst, 0)) + "): not coordinates of this mesh in this cage (or the "
+                          std::to_string(sums(worst, 0)) +
+                          "): not coordinates of this mesh in this cage (or the "
                           "vertex lies outside it); the mesh at rest is not reproduced there");
     }
     if (options.storage) p.weights.W = store(std::move(p.weights.W));
@@ -113,7 +117,8 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
     throw InputError(paths.cage, std::string(options.coordinates == CoordinateType::Green ? "Green" : "harmonic") +
                                      " coordinates need a closed, manifold, consistently oriented cage: " + what);
   } else if (options.coordinates == CoordinateType::Harmonic) {
-    const double transient = storage == WeightStorage::Double ? 0.0 : weight_bytes(WeightStorage::Double, nv, double(p.cage.num_vertices()));
+    const double transient =
+        storage == WeightStorage::Double ? 0.0 : weight_bytes(WeightStorage::Double, nv, double(p.cage.num_vertices()));
     need(p.cage.num_vertices(), "harmonic coordinates", "cage vertices", transient);
     HarmonicOptions h;
     h.resolution = options.harmonic_resolution;
@@ -130,9 +135,10 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
     // Computed whole in double, then stored: float converts both parts (the doubles of both are
     // held meanwhile), sparse only the vertex part (the face part stays dense double).
     const double vertex_part = double(p.cage.num_vertices()), face_part = double(p.cage.num_faces());
-    const double transient = storage == WeightStorage::Double  ? 0.0
-                             : storage == WeightStorage::Float ? weight_bytes(WeightStorage::Double, nv, vertex_part + face_part)
-                                                               : weight_bytes(WeightStorage::Double, nv, vertex_part);
+    const double transient = storage == WeightStorage::Double ? 0.0
+                             : storage == WeightStorage::Float
+                                 ? weight_bytes(WeightStorage::Double, nv, vertex_part + face_part)
+                                 : weight_bytes(WeightStorage::Double, nv, vertex_part);
     need(p.cage.num_vertices() + p.cage.num_faces(), "Green coordinates", "cage vertices and faces", transient);
     if (!p.enclosure.outside.empty())
       p.notes.push_back(paths.cage + ": " + std::to_string(p.enclosure.outside.size()) +
@@ -154,9 +160,13 @@ Project load_project(const ProjectPaths& paths, const LoadOptions& options) {
     } else {
       // Block by block, each stored as it comes: the dense doubles of one block at a time.
       const Eigen::Index n = p.mesh.num_vertices(), block = 32768;
-      const double transient = weight_bytes(WeightStorage::Double, double(std::min(n, block)), double(p.cage.num_vertices()));
-      if (storage == WeightStorage::Float) need(p.cage.num_vertices(), "mean value coordinates", "cage vertices", transient);
-      else require_memory(transient, "mean value coordinates, " + std::to_string(block) + " vertices at a time", paths.mesh);
+      const double transient =
+          weight_bytes(WeightStorage::Double, double(std::min(n, block)), double(p.cage.num_vertices()));
+      if (storage == WeightStorage::Float)
+        need(p.cage.num_vertices(), "mean value coordinates", "cage vertices", transient);
+      else
+        require_memory(transient, "mean value coordinates, " + std::to_string(block) + " vertices at a time",
+                       paths.mesh);
       WeightAssembler assembler(n, p.cage.num_vertices(), storage, options.sparse_epsilon);
       for (Eigen::Index b = 0; b < n; b += block) {
         const Eigen::Index m = std::min(block, n - b);
@@ -184,9 +194,12 @@ std::string default_state_dir() {
 
 const char* coordinate_type_name(CoordinateType type) {
   switch (type) {
-    case CoordinateType::Green: return "green";
-    case CoordinateType::Harmonic: return "harmonic";
-    case CoordinateType::MeanValue: break;
+    case CoordinateType::Green:
+      return "green";
+    case CoordinateType::Harmonic:
+      return "harmonic";
+    case CoordinateType::MeanValue:
+      break;
   }
   return "mvc";
 }
@@ -213,8 +226,10 @@ void check_not_an_input(const std::string& path, const ProjectPaths& inputs, con
     if (fs::exists(path, ec) && fs::exists(input, ec)) return fs::equivalent(path, input, ec);
     return fs::absolute(path, ec).lexically_normal() == fs::absolute(input, ec).lexically_normal();
   };
-  const std::pair<const std::string*, const char*> named[] = {
-      {&inputs.mesh, "mesh"}, {&inputs.cage, "cage"}, {&inputs.annotations, "annotations"}, {&inputs.weights, "weights"}};
+  const std::pair<const std::string*, const char*> named[] = {{&inputs.mesh, "mesh"},
+                                                              {&inputs.cage, "cage"},
+                                                              {&inputs.annotations, "annotations"},
+                                                              {&inputs.weights, "weights"}};
   for (const auto& [input, what] : named)
     if (same(*input)) {
       const std::string detail =
@@ -229,8 +244,8 @@ CommandResult save(EditSession& session, const Project& project, const Command& 
                    std::size_t line);
 }  // namespace
 
-CommandResult run_command(EditSession& session, const Project& project, const Command& c,
-                          const std::string& source, std::size_t line) {
+CommandResult run_command(EditSession& session, const Project& project, const Command& c, const std::string& source,
+                          std::size_t line) {
   if (c.kind != CommandKind::Save) return session.apply(c, source, line);
   check_not_an_input(c.path, project.paths, source, line);
   try {
@@ -253,8 +268,7 @@ CommandResult save(EditSession& session, const Project& project, const Command& 
       write_mesh(c.path, session.deformed_cage());
       return {"saved the deformed cage to " + c.path, false};
     case SaveWhat::Annotations:
-      if (!project.annotations)
-        throw InputError(source, line, "no annotations were loaded, so there are none to save");
+      if (!project.annotations) throw InputError(source, line, "no annotations were loaded, so there are none to save");
       write_annotations(c.path, *project.annotations, session.rest_mesh().num_faces());
       return {"saved the annotations to " + c.path, false};
     case SaveWhat::Weights:

@@ -15,9 +15,12 @@ std::string describe(const std::string& name, int resolution) {
   const auto type = parse_coordinate_type(name);
   if (!type) return "weights from a file";
   switch (*type) {
-    case CoordinateType::Green: return "Green coordinates";
-    case CoordinateType::Harmonic: return "harmonic coordinates on a grid of " + std::to_string(resolution);
-    case CoordinateType::MeanValue: break;
+    case CoordinateType::Green:
+      return "Green coordinates";
+    case CoordinateType::Harmonic:
+      return "harmonic coordinates on a grid of " + std::to_string(resolution);
+    case CoordinateType::MeanValue:
+      break;
   }
   return "mean value coordinates";
 }
@@ -48,8 +51,10 @@ void restore_session(EditSession& s, const Project& project, const SessionFile& 
     const int resolution = project.coordinates == CoordinateType::Harmonic ? project.harmonic_resolution : 0;
     if (loaded != f.coordinates || (loaded == "harmonic" && resolution != f.harmonic_resolution)) {
       std::string hint;
-      if (loaded.empty()) hint = "open it without the weights file";
-      else hint = "reopen with --coordinates " + f.coordinates;
+      if (loaded.empty())
+        hint = "open it without the weights file";
+      else
+        hint = "reopen with --coordinates " + f.coordinates;
       if (f.coordinates == "harmonic") hint += " --grid " + std::to_string(f.harmonic_resolution);
       throw InputError(source, "was edited with " + describe(f.coordinates, f.harmonic_resolution) +
                                    ", but the model is loaded with " + describe(loaded, resolution) + ": " + hint);
@@ -134,8 +139,8 @@ SessionFile read_session(const std::string& path) {
   SessionFile f;
   try {
     if (j.value("semcage_session", 0) != 1) throw InputError(path, "not a semcage session (version 1)");
-    f.paths = {j.at("mesh").get<std::string>(), j.at("cage").get<std::string>(),
-               j.value("annotations", std::string()), j.value("weights", std::string())};
+    f.paths = {j.at("mesh").get<std::string>(), j.at("cage").get<std::string>(), j.value("annotations", std::string()),
+               j.value("weights", std::string())};
     f.level = j.at("level").get<int>();
     f.threshold = j.at("threshold").get<double>();
     f.part_thresholds = j.value("part_thresholds", std::vector<std::pair<int, double>>{});
@@ -149,15 +154,18 @@ SessionFile read_session(const std::string& path) {
     if (f.coordinates == "harmonic") {
       f.harmonic_resolution = j.at("harmonic_resolution").get<int>();
       if (f.harmonic_resolution < 4 || f.harmonic_resolution > 1024)  // as the command line allows
-        throw InputError(path, "harmonic_resolution " + std::to_string(f.harmonic_resolution) + " out of range [4, 1024]");
+        throw InputError(path,
+                         "harmonic_resolution " + std::to_string(f.harmonic_resolution) + " out of range [4, 1024]");
     }
     for (const auto& e : j.at("history")) {
       const auto flat = e.at("cage").get<std::vector<double>>();
-      if (flat.size() % 3 != 0) throw InputError(path, "history entry with " + std::to_string(flat.size()) + " coordinates");
+      if (flat.size() % 3 != 0)
+        throw InputError(path, "history entry with " + std::to_string(flat.size()) + " coordinates");
       HistoryEntry h;
       h.label = e.at("label").get<std::string>();
       h.cage.resize(static_cast<Eigen::Index>(flat.size() / 3), 3);
-      for (std::size_t i = 0; i < flat.size(); ++i) h.cage(static_cast<Eigen::Index>(i / 3), static_cast<int>(i % 3)) = flat[i];
+      for (std::size_t i = 0; i < flat.size(); ++i)
+        h.cage(static_cast<Eigen::Index>(i / 3), static_cast<int>(i % 3)) = flat[i];
       f.history.push_back(std::move(h));
     }
   } catch (const nlohmann::json::exception& e) {

@@ -54,8 +54,7 @@ std::optional<double> parse_double(std::string_view t) {
   if (!t.empty() && t.front() == '+') t.remove_prefix(1);
   double v = 0.0;
   const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-  if (ec != std::errc() || p != t.data() + t.size() || t.empty() || !std::isfinite(v))
-    return std::nullopt;
+  if (ec != std::errc() || p != t.data() + t.size() || t.empty() || !std::isfinite(v)) return std::nullopt;
   return v;
 }
 
@@ -66,6 +65,5 @@ std::optional<std::int64_t> parse_int(std::string_view t) {
   if (ec != std::errc() || p != t.data() + t.size() || t.empty()) return std::nullopt;
   return v;
 }
-
 
 }  // namespace semcage::io

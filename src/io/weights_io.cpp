@@ -36,9 +36,8 @@ std::string lower_extension(const std::string& path) {
 
 void check_sizes(const std::string& name, const WeightMatrix& W, const Mesh& mesh, const Mesh& cage) {
   if (W.rows() != mesh.num_vertices() || W.cols() != cage.num_vertices())
-    throw InputError(name, "weights are " + std::to_string(W.rows()) + " by " +
-                               std::to_string(W.cols()) + " but the mesh has " +
-                               std::to_string(mesh.num_vertices()) + " vertices and the cage " +
+    throw InputError(name, "weights are " + std::to_string(W.rows()) + " by " + std::to_string(W.cols()) +
+                               " but the mesh has " + std::to_string(mesh.num_vertices()) + " vertices and the cage " +
                                std::to_string(cage.num_vertices()));
 }
 
@@ -56,8 +55,7 @@ public:
   void need(std::size_t n, const char* what) const {
     if (n > data_.size() - pos_)
       throw InputError(name_, "truncated at byte " + std::to_string(pos_) + ": " + what + " needs " +
-                                  std::to_string(n) + " bytes, " +
-                                  std::to_string(data_.size() - pos_) + " left");
+                                  std::to_string(n) + " bytes, " + std::to_string(data_.size() - pos_) + " left");
   }
   const char* take(std::size_t n, const char* what) {
     need(n, what);
@@ -97,29 +95,29 @@ WeightsData read_coord(std::istream& in, const std::string& name) {
   // Each weight takes at least two bytes ("0 "), so the file bounds the allocation.
   const auto bytes_left = static_cast<std::int64_t>(lines.remaining_bytes());
   if (*nv > (bytes_left / 2) / *nc)
-    throw InputError(name, 2, std::to_string(*nv) + " x " + std::to_string(*nc) +
-                                  " weights cannot fit in the " + std::to_string(bytes_left) +
-                                  " bytes that follow");
+    throw InputError(name, 2,
+                     std::to_string(*nv) + " x " + std::to_string(*nc) + " weights cannot fit in the " +
+                         std::to_string(bytes_left) + " bytes that follow");
   require_memory(dense_weight_bytes(static_cast<double>(*nv), static_cast<double>(*nc)),
                  std::to_string(*nv) + " x " + std::to_string(*nc) + " dense weights", name);
   Weights W(*nv, *nc);
   for (std::int64_t i = 0; i < *nv; ++i) {
     if (!lines.next(line))
       throw InputError(name, lines.line_number() + 1,
-                       "truncated: expected " + std::to_string(*nv) + " rows of weights, found " +
-                           std::to_string(i));
+                       "truncated: expected " + std::to_string(*nv) + " rows of weights, found " + std::to_string(i));
     std::int64_t j = 0;
     for (const auto token : split_whitespace(line)) {
       if (j == *nc)
-        throw InputError(name, lines.line_number(), "more than " + std::to_string(*nc) + " weights in row " + std::to_string(i));
+        throw InputError(name, lines.line_number(),
+                         "more than " + std::to_string(*nc) + " weights in row " + std::to_string(i));
       const auto v = parse_double(token);
       if (!v) throw InputError(name, lines.line_number(), "bad weight " + quote(token));
       W(i, j++) = *v;
     }
     if (j != *nc)
-      throw InputError(name, lines.line_number(),
-                       "row " + std::to_string(i) + " has " + std::to_string(j) + " weights, expected " +
-                           std::to_string(*nc));
+      throw InputError(
+          name, lines.line_number(),
+          "row " + std::to_string(i) + " has " + std::to_string(j) + " weights, expected " + std::to_string(*nc));
   }
   while (lines.next(line))
     if (!trim(line).empty())
@@ -162,10 +160,10 @@ WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, c
   const auto mesh_h = r.read<std::uint64_t>("the mesh hash"), cage_h = r.read<std::uint64_t>("the cage hash");
   if (nv != static_cast<std::uint64_t>(rest_mesh.num_vertices()) ||
       nc != static_cast<std::uint64_t>(rest_cage.num_vertices()))
-    throw InputError(name, "stale: computed for " + std::to_string(nv) + " mesh vertices and " +
-                               std::to_string(nc) + " cage vertices, but the mesh has " +
-                               std::to_string(rest_mesh.num_vertices()) + " and the cage " +
-                               std::to_string(rest_cage.num_vertices()) + "; recompute with `semcage weights`");
+    throw InputError(name, "stale: computed for " + std::to_string(nv) + " mesh vertices and " + std::to_string(nc) +
+                               " cage vertices, but the mesh has " + std::to_string(rest_mesh.num_vertices()) +
+                               " and the cage " + std::to_string(rest_cage.num_vertices()) +
+                               "; recompute with `semcage weights`");
   const auto mh = mesh_hash(rest_mesh), ch = mesh_hash(rest_cage);
   if (mesh_h != mh)
     throw InputError(name, "stale: computed for another rest mesh (hash " + hash_hex(mesh_h) + ", this mesh is " +
@@ -188,10 +186,12 @@ WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, c
     if (r.remaining() != bytes)
       throw InputError(name, "expected " + std::to_string(bytes) + " bytes of sparse weights, found " +
                                  std::to_string(r.remaining()));
-    require_memory(static_cast<double>(nnz * (sizeof(std::int64_t) + sizeof(double)) + (nv + 1) * sizeof(std::int64_t) * 2),
-                   dims + " sparse weights (" + std::to_string(nnz) + " kept)", name);
+    require_memory(
+        static_cast<double>(nnz * (sizeof(std::int64_t) + sizeof(double)) + (nv + 1) * sizeof(std::int64_t) * 2),
+        dims + " sparse weights (" + std::to_string(nnz) + " kept)", name);
     std::vector<std::int64_t> starts(nv + 1);
-    std::memcpy(starts.data(), r.take(starts.size() * sizeof(std::int64_t), "the row starts"), starts.size() * sizeof(std::int64_t));
+    std::memcpy(starts.data(), r.take(starts.size() * sizeof(std::int64_t), "the row starts"),
+                starts.size() * sizeof(std::int64_t));
     const char* cols = r.take(nnz * sizeof(std::uint32_t), "the column indices");
     const char* vals = r.take(nnz * sizeof(double), "the weights");
     if (starts.front() != 0 || starts.back() != static_cast<std::int64_t>(nnz))
@@ -216,7 +216,8 @@ WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, c
           throw InputError(name, "row " + std::to_string(i) + ": column " + std::to_string(j) +
                                      (j >= nc ? " is out of range (" + std::to_string(nc) + " cage vertices)"
                                               : " is not after the previous one"));
-        if (!std::isfinite(w)) throw InputError(name, "row " + std::to_string(i) + ": weight " + std::to_string(w) + " is not finite");
+        if (!std::isfinite(w))
+          throw InputError(name, "row " + std::to_string(i) + ": weight " + std::to_string(w) + " is not finite");
         previous = j;
         S.innerIndexPtr()[k] = j;
         S.valuePtr()[k] = w;
@@ -234,8 +235,7 @@ WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, c
   if (r.remaining() != count * entry + face_bytes)
     throw InputError(name, "expected " + std::to_string(count * entry + face_bytes) + " bytes of weights, found " +
                                std::to_string(r.remaining()));
-  require_memory(static_cast<double>(count * entry),
-                 dims + (single ? " dense float weights" : " dense weights"), name);
+  require_memory(static_cast<double>(count * entry), dims + (single ? " dense float weights" : " dense weights"), name);
   if (single) {
     Eigen::MatrixXf W(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nc));
     advise_huge_pages(W.data(), count * entry);
@@ -254,7 +254,8 @@ WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, c
     if (file_nf != nf)
       throw InputError(name, "stale: face weights for " + std::to_string(file_nf) + " cage faces, but the cage has " +
                                  std::to_string(nf) + "; recompute with `semcage weights`");
-    require_memory(static_cast<double>(nv * nf * sizeof(double)), std::to_string(nv) + " x " + std::to_string(nf) + " face weights", name);
+    require_memory(static_cast<double>(nv * nf * sizeof(double)),
+                   std::to_string(nv) + " x " + std::to_string(nf) + " face weights", name);
     Eigen::MatrixXd psi(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nf));
     std::memcpy(psi.data(), r.take(nv * nf * sizeof(double), "the face weights"), nv * nf * sizeof(double));
     if (!psi.allFinite()) throw InputError(name, "face weights contain NaN or Inf");
@@ -306,8 +307,7 @@ WeightsData read_weights_binary(std::istream& in, const Mesh& rest_mesh, const M
   return parse_weights_binary(data, rest_mesh, rest_cage, name);
 }
 
-void write_weights_binary(std::ostream& out, const WeightsData& weights, const Mesh& rest_mesh,
-                          const Mesh& rest_cage) {
+void write_weights_binary(std::ostream& out, const WeightsData& weights, const Mesh& rest_mesh, const Mesh& rest_cage) {
   auto put = [&](const auto& v) { out.write(reinterpret_cast<const char*>(&v), sizeof v); };
   out.write(kMagic, 8);
   put(kVersion);
@@ -328,7 +328,8 @@ void write_weights_binary(std::ostream& out, const WeightsData& weights, const M
       put(static_cast<std::uint64_t>(S.nonZeros()));
       for (Eigen::Index i = 0; i <= S.rows(); ++i) put(static_cast<std::int64_t>(S.outerIndexPtr()[i]));
       for (Eigen::Index k = 0; k < S.nonZeros(); ++k) put(static_cast<std::uint32_t>(S.innerIndexPtr()[k]));
-      out.write(reinterpret_cast<const char*>(S.valuePtr()), static_cast<std::streamsize>(S.nonZeros() * sizeof(double)));
+      out.write(reinterpret_cast<const char*>(S.valuePtr()),
+                static_cast<std::streamsize>(S.nonZeros() * sizeof(double)));
       return;
     }
     case WeightStorage::Float:
@@ -351,7 +352,8 @@ void write_weights_binary(std::ostream& out, const WeightsData& weights, const M
     } else {
       for (Eigen::Index f = 0; f < psi.cols(); ++f) {
         const Eigen::VectorXd column = psi.col(f);
-        out.write(reinterpret_cast<const char*>(column.data()), static_cast<std::streamsize>(column.size() * sizeof(double)));
+        out.write(reinterpret_cast<const char*>(column.data()),
+                  static_cast<std::streamsize>(column.size() * sizeof(double)));
       }
     }
   }
@@ -371,17 +373,19 @@ WeightsData load_weights(const std::string& path, const Mesh& rest_mesh, const M
   throw InputError(path, "unknown weights format '" + ext + "' (expected .coord or .scw)");
 }
 
-void save_weights(const std::string& path, const WeightsData& weights, const Mesh& rest_mesh,
-                  const Mesh& rest_cage) {
+void save_weights(const std::string& path, const WeightsData& weights, const Mesh& rest_mesh, const Mesh& rest_cage) {
   const std::string ext = lower_extension(path);
   if (ext != ".scw" && ext != ".coord")
     throw std::runtime_error(path + ": unknown weights format '" + ext + "' (expected .coord or .scw)");
   if (ext == ".coord" && !weights.face_weights.empty())
-    throw std::runtime_error(path + ": " + weights.coordinate_name + " have face weights, which .coord cannot hold; use .scw");
+    throw std::runtime_error(path + ": " + weights.coordinate_name +
+                             " have face weights, which .coord cannot hold; use .scw");
   std::ofstream out(path, std::ios::binary);
   if (!out) throw std::runtime_error(path + ": cannot open for writing");
-  if (ext == ".scw") write_weights_binary(out, weights, rest_mesh, rest_cage);
-  else write_coord(out, weights);
+  if (ext == ".scw")
+    write_weights_binary(out, weights, rest_mesh, rest_cage);
+  else
+    write_coord(out, weights);
   out.flush();
   if (!out) throw std::runtime_error(path + ": write failed");
 }

@@ -38,11 +38,11 @@ HeadlessContext::HeadlessContext() : egl_(std::make_unique<Egl>()) {
   EGLConfig config = nullptr;
   EGLint count = 0;
   if (!eglChooseConfig(egl_->display, config_attribs, &config, 1, &count)) egl_fail("eglChooseConfig");
-  const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
-                                    EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
-                                    EGL_NONE};
-  egl_->context = eglCreateContext(egl_->display, count > 0 ? config : EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT,
-                                   context_attribs);
+  const EGLint context_attribs[] = {
+      EGL_CONTEXT_MAJOR_VERSION,           3,       EGL_CONTEXT_MINOR_VERSION, 3, EGL_CONTEXT_OPENGL_PROFILE_MASK,
+      EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+  egl_->context =
+      eglCreateContext(egl_->display, count > 0 ? config : EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, context_attribs);
   if (egl_->context == EGL_NO_CONTEXT) egl_fail("eglCreateContext(OpenGL 3.3 core)");
   if (!eglMakeCurrent(egl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, egl_->context)) egl_fail("eglMakeCurrent");
   if (!gladLoaderLoadGL()) throw GlError("gladLoaderLoadGL failed");

@@ -11,12 +11,18 @@ namespace semcage::render {
 
 const char* gl_error_name(GLenum e) {
   switch (e) {
-    case GL_INVALID_ENUM: return "GL_INVALID_ENUM";
-    case GL_INVALID_VALUE: return "GL_INVALID_VALUE";
-    case GL_INVALID_OPERATION: return "GL_INVALID_OPERATION";
-    case GL_INVALID_FRAMEBUFFER_OPERATION: return "GL_INVALID_FRAMEBUFFER_OPERATION";
-    case GL_OUT_OF_MEMORY: return "GL_OUT_OF_MEMORY";
-    default: return "an unknown GL error";
+    case GL_INVALID_ENUM:
+      return "GL_INVALID_ENUM";
+    case GL_INVALID_VALUE:
+      return "GL_INVALID_VALUE";
+    case GL_INVALID_OPERATION:
+      return "GL_INVALID_OPERATION";
+    case GL_INVALID_FRAMEBUFFER_OPERATION:
+      return "GL_INVALID_FRAMEBUFFER_OPERATION";
+    case GL_OUT_OF_MEMORY:
+      return "GL_OUT_OF_MEMORY";
+    default:
+      return "an unknown GL error";
   }
 }
 
@@ -307,10 +313,12 @@ Eigen::Matrix4f to_float(const Eigen::Matrix4d& m) { return m.cast<float>(); }
 
 Renderer::Renderer() {
   mesh_program_ = link_program({{GL_VERTEX_SHADER, kMeshVs}, {GL_FRAGMENT_SHADER, kMeshFs}});
-  line_program_ = link_program({{GL_VERTEX_SHADER, kLineVs}, {GL_GEOMETRY_SHADER, kLineGs}, {GL_FRAGMENT_SHADER, kFlatFs}});
-  point_program_ = link_program({{GL_VERTEX_SHADER, kPointVs}, {GL_GEOMETRY_SHADER, kPointGs}, {GL_FRAGMENT_SHADER, kPointFs}});
-  capsule_program_ =
-      link_program({{GL_VERTEX_SHADER, kCapsuleVs}, {GL_GEOMETRY_SHADER, kCapsuleGs}, {GL_FRAGMENT_SHADER, kCapsuleFs}});
+  line_program_ =
+      link_program({{GL_VERTEX_SHADER, kLineVs}, {GL_GEOMETRY_SHADER, kLineGs}, {GL_FRAGMENT_SHADER, kFlatFs}});
+  point_program_ =
+      link_program({{GL_VERTEX_SHADER, kPointVs}, {GL_GEOMETRY_SHADER, kPointGs}, {GL_FRAGMENT_SHADER, kPointFs}});
+  capsule_program_ = link_program(
+      {{GL_VERTEX_SHADER, kCapsuleVs}, {GL_GEOMETRY_SHADER, kCapsuleGs}, {GL_FRAGMENT_SHADER, kCapsuleFs}});
 
   SEMCAGE_GL(glGenVertexArrays(1, &mesh_vao_));
   glGenBuffers(1, &mesh_positions_);
@@ -364,7 +372,7 @@ Renderer::Renderer() {
 
 Renderer::~Renderer() {
   const GLuint buffers[] = {mesh_positions_, mesh_normals_, mesh_colors_, mesh_indices_, face_color_buffer_,
-                            cage_positions_, cage_edges_, instances_, capsules_};
+                            cage_positions_, cage_edges_,   instances_,   capsules_};
   glDeleteBuffers(static_cast<GLsizei>(std::size(buffers)), buffers);
   glDeleteTextures(1, &face_color_texture_);
   const GLuint vaos[] = {mesh_vao_, cage_vao_, sphere_vao_, capsule_vao_};
@@ -383,8 +391,8 @@ void Renderer::update_capsules(const std::vector<view::Capsule>& capsules) {
                              c.color[1] / 255.0f, c.color[2] / 255.0f});
   capsule_count_ = static_cast<GLsizei>(capsules.size());
   glBindBuffer(GL_ARRAY_BUFFER, capsules_);
-  SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(),
-                          GL_STREAM_DRAW));
+  SEMCAGE_GL(
+      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STREAM_DRAW));
   glBindBuffer(GL_ARRAY_BUFFER, 0);
 }
 
@@ -393,8 +401,8 @@ void Renderer::set_topology(const MatrixX3i& mesh_faces, const MatrixX3i& cage_f
   const Eigen::Matrix<GLuint, Eigen::Dynamic, 3, Eigen::RowMajor> idx = mesh_faces.cast<GLuint>();
   mesh_index_count_ = static_cast<GLsizei>(idx.size());
   glBindVertexArray(mesh_vao_);
-  SEMCAGE_GL(glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(GLuint)),
-                          idx.data(), GL_STATIC_DRAW));
+  SEMCAGE_GL(glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(GLuint)), idx.data(),
+                          GL_STATIC_DRAW));
   // Unique cage edges, drawn once each.
   std::vector<GLuint> edges;
   std::vector<std::pair<int, int>> seen;
@@ -405,8 +413,8 @@ void Renderer::set_topology(const MatrixX3i& mesh_faces, const MatrixX3i& cage_f
   for (const auto& [a, b] : seen) edges.insert(edges.end(), {GLuint(a), GLuint(b)});
   cage_edge_count_ = static_cast<GLsizei>(edges.size());
   glBindVertexArray(cage_vao_);
-  SEMCAGE_GL(glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(edges.size() * sizeof(GLuint)),
-                          edges.data(), GL_STATIC_DRAW));
+  SEMCAGE_GL(glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(edges.size() * sizeof(GLuint)), edges.data(),
+                          GL_STATIC_DRAW));
   glBindVertexArray(0);
 }
 
@@ -421,16 +429,19 @@ void Renderer::update_mesh(const MatrixX3d& V) {
     const Eigen::Vector3d a = V.row(faces_(f, 0)), b = V.row(faces_(f, 1)), c = V.row(faces_(f, 2));
     const Eigen::Vector3d n = (b - a).cross(c - a);
     for (int k = 0; k < 3; ++k)
-      for (int d = 0; d < 3; ++d) scratch_normals_[3 * static_cast<std::size_t>(faces_(f, k)) + d] += static_cast<float>(n(d));
+      for (int d = 0; d < 3; ++d)
+        scratch_normals_[3 * static_cast<std::size_t>(faces_(f, k)) + d] += static_cast<float>(n(d));
   }
   // Same size as before (every edit): overwrite in place rather than reallocate.
   const auto bytes = static_cast<GLsizeiptr>(scratch_positions_.size() * sizeof(float));
   const bool reuse = bytes == mesh_buffer_bytes_;
-  for (const auto& [buffer, data] : {std::pair{mesh_positions_, scratch_positions_.data()},
-                                     std::pair{mesh_normals_, scratch_normals_.data()}}) {
+  for (const auto& [buffer, data] :
+       {std::pair{mesh_positions_, scratch_positions_.data()}, std::pair{mesh_normals_, scratch_normals_.data()}}) {
     glBindBuffer(GL_ARRAY_BUFFER, buffer);
-    if (reuse) SEMCAGE_GL(glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, data));
-    else SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, bytes, data, GL_DYNAMIC_DRAW));
+    if (reuse)
+      SEMCAGE_GL(glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, data));
+    else
+      SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, bytes, data, GL_DYNAMIC_DRAW));
   }
   mesh_buffer_bytes_ = bytes;
   // Keep a colour array of the right size so the attribute never reads past its buffer.
@@ -469,8 +480,8 @@ void Renderer::update_cage(const MatrixX3d& C, const std::vector<view::ControlPo
   for (Eigen::Index j = 0; j < C.rows(); ++j)
     for (int k = 0; k < 3; ++k) positions[3 * static_cast<std::size_t>(j) + k] = static_cast<float>(C(j, k));
   glBindBuffer(GL_ARRAY_BUFFER, cage_positions_);
-  SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(positions.size() * sizeof(float)),
-                          positions.data(), GL_DYNAMIC_DRAW));
+  SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(positions.size() * sizeof(float)), positions.data(),
+                          GL_DYNAMIC_DRAW));
   // Instances: the ones to mark when hidden first, so that pass draws a prefix.
   std::vector<std::size_t> order(looks.size());
   std::iota(order.begin(), order.end(), 0);
@@ -484,8 +495,8 @@ void Renderer::update_cage(const MatrixX3d& C, const std::vector<view::ControlPo
     if (look.state == view::PointState::Selected) c = appearance.selected;
     if (look.state == view::PointState::Hovered) c = appearance.hovered;
     occluded_instance_count_ += look.mark_occluded;
-    inst.insert(inst.end(), {positions[3 * j], positions[3 * j + 1], positions[3 * j + 2], c[0] / 255.0f,
-                             c[1] / 255.0f, c[2] / 255.0f});
+    inst.insert(inst.end(), {positions[3 * j], positions[3 * j + 1], positions[3 * j + 2], c[0] / 255.0f, c[1] / 255.0f,
+                             c[2] / 255.0f});
   }
   instance_count_ = static_cast<GLsizei>(order.size());
   glBindBuffer(GL_ARRAY_BUFFER, instances_);

@@ -88,7 +88,8 @@ struct TextPanel::Gl {
     glEnableVertexAttribArray(1);
     glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, sizeof(Vertex), reinterpret_cast<void*>(offsetof(Vertex, u)));
     glEnableVertexAttribArray(2);
-    glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(Vertex), reinterpret_cast<void*>(offsetof(Vertex, rgba)));
+    glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(Vertex),
+                          reinterpret_cast<void*>(offsetof(Vertex, rgba)));
     glBindVertexArray(0);
     SEMCAGE_GL(glBindBuffer(GL_ARRAY_BUFFER, 0));
   }
@@ -112,7 +113,8 @@ TextPanel::TextPanel(int columns, int rows)
 TextPanel::~TextPanel() = default;
 
 void TextPanel::set_lines(const std::vector<TextLine>& lines) {
-  const std::vector<TextLine> shown(lines.begin(), lines.begin() + std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(lines.size()), rows_));
+  const std::vector<TextLine> shown(
+      lines.begin(), lines.begin() + std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(lines.size()), rows_));
   if (shown == lines_ && (vertex_count_ > 0 || lines_.empty())) return;  // unchanged: no upload
   lines_ = shown;
   std::vector<Vertex> v;
@@ -142,7 +144,8 @@ void TextPanel::set_lines(const std::vector<TextLine>& lines) {
   }
   vertex_count_ = v.size();
   glBindBuffer(GL_ARRAY_BUFFER, gl_->vbo);
-  SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(Vertex)), v.data(), GL_DYNAMIC_DRAW));
+  SEMCAGE_GL(
+      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(Vertex)), v.data(), GL_DYNAMIC_DRAW));
   glBindBuffer(GL_ARRAY_BUFFER, 0);
 }
 
@@ -181,9 +184,12 @@ std::vector<std::string> wrap_text(const std::string& text, int columns) {
       lines.push_back(word.substr(0, n));
       word.erase(0, n);
     }
-    if (line.empty()) line = std::move(word);
-    else if (line.size() + 1 + word.size() <= n) line += " " + word;
-    else lines.push_back(std::exchange(line, std::move(word)));
+    if (line.empty())
+      line = std::move(word);
+    else if (line.size() + 1 + word.size() <= n)
+      line += " " + word;
+    else
+      lines.push_back(std::exchange(line, std::move(word)));
   }
   if (!line.empty()) lines.push_back(std::move(line));
   return lines;

@@ -24,15 +24,15 @@ Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 3> face_colors(const EditSession& se
   return colors;
 }
 
-std::vector<ControlPointLook> control_point_looks(const EditSession& session,
-                                                  const AppearanceOptions& options) {
+std::vector<ControlPointLook> control_point_looks(const EditSession& session, const AppearanceOptions& options) {
   const auto nc = static_cast<std::size_t>(session.rest_cage().num_vertices());
   std::vector<std::array<double, 3>> sum(nc, {0, 0, 0});
   std::vector<int> count(nc, 0);
   for (const int p : session.parts().parts_at_level(session.level())) {
     const Rgb& c = session.parts().parts[static_cast<std::size_t>(p)].color;
     for (const int j : session.control_points_of(p)) {
-      for (int k = 0; k < 3; ++k) sum[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)] += c[static_cast<std::size_t>(k)];
+      for (int k = 0; k < 3; ++k)
+        sum[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)] += c[static_cast<std::size_t>(k)];
       ++count[static_cast<std::size_t>(j)];
     }
   }

@@ -60,8 +60,8 @@ void OrbitCamera::frame(const MatrixX3d& P) {
   distance = radius / std::sin(fov_y / 2) * 1.05;
 }
 
-Ray pixel_ray(const Eigen::Matrix4d& view, const Eigen::Matrix4d& projection, double x, double y,
-              double width, double height) {
+Ray pixel_ray(const Eigen::Matrix4d& view, const Eigen::Matrix4d& projection, double x, double y, double width,
+              double height) {
   const double nx = 2.0 * x / width - 1.0, ny = 1.0 - 2.0 * y / height;
   const Eigen::Matrix4d inv = (projection * view).inverse();
   Eigen::Vector4d a = inv * Eigen::Vector4d(nx, ny, -1.0, 1.0), b = inv * Eigen::Vector4d(nx, ny, 1.0, 1.0);
@@ -70,21 +70,22 @@ Ray pixel_ray(const Eigen::Matrix4d& view, const Eigen::Matrix4d& projection, do
   return {a.head<3>(), (b - a).head<3>().normalized()};
 }
 
-Eigen::Vector3d drag_translation(const Eigen::Matrix4d& view, double fov_y, double height,
-                                 double depth, double dx, double dy, bool along_depth) {
+Eigen::Vector3d drag_translation(const Eigen::Matrix4d& view, double fov_y, double height, double depth, double dx,
+                                 double dy, bool along_depth) {
   const Eigen::Matrix3d R = view.block<3, 3>(0, 0);  // rows: right, up, back
   const double world_per_pixel = 2.0 * depth * std::tan(fov_y / 2) / std::max(height, 1.0);
   if (along_depth) return -R.row(2).transpose() * (-dy * world_per_pixel);
   return (R.row(0).transpose() * dx - R.row(1).transpose() * dy) * world_per_pixel;
 }
 
-Eigen::Vector3d trackball_vector(const Eigen::Matrix4d& view, double x, double y, double width,
-                                 double height) {
+Eigen::Vector3d trackball_vector(const Eigen::Matrix4d& view, double x, double y, double width, double height) {
   const double s = std::min(width, height);
   Eigen::Vector3d v((2.0 * x - width) / s, (height - 2.0 * y) / s, 0.0);
   const double d2 = v.head<2>().squaredNorm();
-  if (d2 <= 1.0) v.z() = std::sqrt(1.0 - d2);
-  else v.head<2>() /= std::sqrt(d2);
+  if (d2 <= 1.0)
+    v.z() = std::sqrt(1.0 - d2);
+  else
+    v.head<2>() /= std::sqrt(d2);
   // eye space -> world space
   return view.block<3, 3>(0, 0).transpose() * v;
 }
@@ -127,8 +128,8 @@ Pick pick(const Ray& ray, const MatrixX3d& C, double radius, const MatrixX3d& V,
   return out;
 }
 
-bool occluded(const Eigen::Vector3d& eye, const Eigen::Vector3d& point, double margin,
-              const MatrixX3d& V, const MatrixX3i& F) {
+bool occluded(const Eigen::Vector3d& eye, const Eigen::Vector3d& point, double margin, const MatrixX3d& V,
+              const MatrixX3i& F) {
   const Eigen::Vector3d d = point - eye;
   const double len = d.norm();
   if (len <= margin) return false;

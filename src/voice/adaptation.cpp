@@ -105,7 +105,8 @@ struct ScratchDir {
   bool keep = false;
   ScratchDir() {
     std::string t = (fs::temp_directory_path() / "semcage-enrol-XXXXXX").string();
-    if (!::mkdtemp(t.data())) throw VoiceError("enrolment: cannot make a directory in " + fs::temp_directory_path().string());
+    if (!::mkdtemp(t.data()))
+      throw VoiceError("enrolment: cannot make a directory in " + fs::temp_directory_path().string());
     path = t;
   }
   ~ScratchDir() {
@@ -192,7 +193,8 @@ void write_mixture_weights(const std::string& sendump_path, const std::string& o
       in.seekg(at);
       n = read_u32(in, swap);
     }
-    if (!in || n > 65536) throw InputError(sendump_path, "not a sendump file (a header string of " + std::to_string(n) + " bytes)");
+    if (!in || n > 65536)
+      throw InputError(sendump_path, "not a sendump file (a header string of " + std::to_string(n) + " bytes)");
     s.assign(n, '\0');
     if (n && !in.read(s.data(), n)) throw InputError(sendump_path, "truncated header");
     if (!s.empty() && s.back() == '\0') s.pop_back();
@@ -214,7 +216,9 @@ void write_mixture_weights(const std::string& sendump_path, const std::string& o
     if (key == "mixw_shift") shift = static_cast<std::uint32_t>(v);
     if (key == "cluster_count") clusters = static_cast<std::uint32_t>(v);
   }
-  if (clusters != 0) throw InputError(sendump_path, "clustered weights (cluster_count " + std::to_string(clusters) + ") are not supported");
+  if (clusters != 0)
+    throw InputError(sendump_path,
+                     "clustered weights (cluster_count " + std::to_string(clusters) + ") are not supported");
   if (senones == 0) {
     codewords = read_u32(in, swap);
     senones = read_u32(in, swap);
@@ -222,9 +226,9 @@ void write_mixture_weights(const std::string& sendump_path, const std::string& o
   const std::uint64_t body = std::uint64_t(streams) * codewords * senones;
   const auto left = file_size - static_cast<std::uint64_t>(in.tellg());
   if (!in || streams == 0 || codewords == 0 || senones == 0 || shift > 20 || body != left)
-    throw InputError(sendump_path, std::to_string(streams) + " streams x " + std::to_string(codewords) + " codewords x " +
-                                       std::to_string(senones) + " senones do not match the " + std::to_string(left) +
-                                       " bytes of weights");
+    throw InputError(sendump_path, std::to_string(streams) + " streams x " + std::to_string(codewords) +
+                                       " codewords x " + std::to_string(senones) + " senones do not match the " +
+                                       std::to_string(left) + " bytes of weights");
   std::vector<float> w(body);  // [senone][stream][codeword]
   std::vector<unsigned char> row(senones);
   for (std::uint32_t f = 0; f < streams; ++f)
@@ -275,7 +279,8 @@ void check_adaptation(const std::string& dir, const std::string& model_dir_in) {
   std::error_code ec;
   if (!fs::is_directory(mine, ec))
     throw InputError(dir, "not an enrolment directory (semcage-voice --enrol writes one)");
-  for (const char* f : {"mdef", "feat.params", "noisedict", "transition_matrices", "means", "variances", "mixture_weights"})
+  for (const char* f :
+       {"mdef", "feat.params", "noisedict", "transition_matrices", "means", "variances", "mixture_weights"})
     if (!fs::is_regular_file(mine / f, ec)) throw InputError((mine / f).string(), "missing from the enrolment");
   // The Gaussians: the stock model's shape (codebooks, streams, densities, each stream's length,
   // the count); the numbers are the user's.
@@ -303,12 +308,14 @@ EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utter
                                     const std::string& model_dir_in) {
   const std::string model_dir = model_dir_in.empty() ? default_model_dir() : model_dir_in;
   const fs::path lang = fs::path(model_dir) / "en-us", hmm = lang / "en-us", dict_path = lang / "cmudict-en-us.dict";
-  for (const fs::path& p : {hmm / "mdef", hmm / "means", hmm / "variances", hmm / "sendump", hmm / "feat.params", dict_path})
+  for (const fs::path& p :
+       {hmm / "mdef", hmm / "means", hmm / "variances", hmm / "sendump", hmm / "feat.params", dict_path})
     if (!fs::exists(p)) throw VoiceError("enrolment: no " + p.string() + " (apt-get install pocketsphinx-en-us)");
   const std::string bw = trainer_dir() + "/bw", map = trainer_dir() + "/map_adapt";
   for (const std::string& t : {bw, map})
     if (::access(t.c_str(), X_OK) != 0)
-      throw VoiceError("enrolment needs " + t + " (apt-get install sphinxtrain; SEMCAGE_SPHINXTRAIN_DIR points elsewhere)");
+      throw VoiceError("enrolment needs " + t +
+                       " (apt-get install sphinxtrain; SEMCAGE_SPHINXTRAIN_DIR points elsewhere)");
 
   EnrolmentReport report;
   PronouncingDictionary dict;
@@ -364,24 +371,70 @@ EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utter
     run_tool({"sphinx_fe", "-argfile", (hmm / "feat.params").string(), "-samprate", std::to_string(kSampleRate), "-c",
               d + "/ctl", "-di", wav.string(), "-do", feats.string(), "-ei", "wav", "-eo", "mfc", "-mswav", "yes"},
              d + "/fe.log", "sphinxbase-utils");
-    run_tool({"pocketsphinx_mdef_convert", "-text", (hmm / "mdef").string(), d + "/mdef.txt"}, d + "/mdef.log", "pocketsphinx");
+    run_tool({"pocketsphinx_mdef_convert", "-text", (hmm / "mdef").string(), d + "/mdef.txt"}, d + "/mdef.log",
+             "pocketsphinx");
     try {
       write_mixture_weights((hmm / "sendump").string(), d + "/mixture_weights");
     } catch (const InputError& e) {
       throw VoiceError(std::string("enrolment: ") + e.what());
     }
     fs::create_directories(dir.path / "acc");
-    run_tool({bw, "-hmmdir", hmm.string(), "-moddeffn", d + "/mdef.txt", "-ts2cbfn", ".ptm.", "-feat", "1s_c_d_dd", "-svspec",
-              "0-12/13-25/26-38", "-cmn", "batch", "-agc", "none", "-dictfn", dict_path.string(), "-fdictfn",
-              (hmm / "noisedict").string(), "-ctlfn", d + "/ctl", "-lsnfn", d + "/transcription", "-accumdir", d + "/acc",
-              "-mixwfn", d + "/mixture_weights", "-cepdir", feats.string(), "-cepext", "mfc"},
+    run_tool({bw,
+              "-hmmdir",
+              hmm.string(),
+              "-moddeffn",
+              d + "/mdef.txt",
+              "-ts2cbfn",
+              ".ptm.",
+              "-feat",
+              "1s_c_d_dd",
+              "-svspec",
+              "0-12/13-25/26-38",
+              "-cmn",
+              "batch",
+              "-agc",
+              "none",
+              "-dictfn",
+              dict_path.string(),
+              "-fdictfn",
+              (hmm / "noisedict").string(),
+              "-ctlfn",
+              d + "/ctl",
+              "-lsnfn",
+              d + "/transcription",
+              "-accumdir",
+              d + "/acc",
+              "-mixwfn",
+              d + "/mixture_weights",
+              "-cepdir",
+              feats.string(),
+              "-cepext",
+              "mfc"},
              d + "/bw.log", "sphinxtrain");
     // Transitions are kept as trained: a few sentences say little about durations.
-    run_tool({map, "-moddeffn", d + "/mdef.txt", "-ts2cbfn", ".ptm.", "-meanfn", (hmm / "means").string(), "-varfn",
-              (hmm / "variances").string(), "-mixwfn", d + "/mixture_weights", "-tmatfn",
-              (hmm / "transition_matrices").string(), "-accumdir", d + "/acc", "-mapmeanfn", (fresh / "means").string(),
-              "-mapvarfn", (fresh / "variances").string(), "-mapmixwfn", (fresh / "mixture_weights").string(),
-              "-maptmatfn", d + "/transition_matrices"},
+    run_tool({map,
+              "-moddeffn",
+              d + "/mdef.txt",
+              "-ts2cbfn",
+              ".ptm.",
+              "-meanfn",
+              (hmm / "means").string(),
+              "-varfn",
+              (hmm / "variances").string(),
+              "-mixwfn",
+              d + "/mixture_weights",
+              "-tmatfn",
+              (hmm / "transition_matrices").string(),
+              "-accumdir",
+              d + "/acc",
+              "-mapmeanfn",
+              (fresh / "means").string(),
+              "-mapvarfn",
+              (fresh / "variances").string(),
+              "-mapmixwfn",
+              (fresh / "mixture_weights").string(),
+              "-maptmatfn",
+              d + "/transition_matrices"},
              d + "/map_adapt.log", "sphinxtrain");
     for (const char* f : {"mdef", "feat.params", "noisedict", "transition_matrices"}) {
       fs::copy_file(hmm / f, fresh / f, fs::copy_options::overwrite_existing, ec);
@@ -400,8 +453,9 @@ EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utter
   fs::remove_all(old, ec);
   if (fs::exists(out, ec)) fs::rename(out, old, ec);
   if (!ec) fs::rename(fresh, out, ec);
-  if (ec) throw VoiceError("enrolment: cannot put the new enrolment at " + out.string() + ": " + ec.message() +
-                           " (it is in " + fresh.string() + ")");
+  if (ec)
+    throw VoiceError("enrolment: cannot put the new enrolment at " + out.string() + ": " + ec.message() +
+                     " (it is in " + fresh.string() + ")");
   fs::remove_all(old, ec);
   return report;
 }

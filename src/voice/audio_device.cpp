@@ -17,11 +17,11 @@
 
 // Every PortAudio call that can fail: the message names the call, PortAudio's reason and the
 // place.
-#define SEMCAGE_PA_CHECK(call, what)                                                              \
-  do {                                                                                            \
-    const PaError semcage_pa_err = (call);                                                        \
-    if (semcage_pa_err < 0)                                                                       \
-      throw ::semcage::voice::VoiceError(std::string(what) + ": " + Pa_GetErrorText(semcage_pa_err) + \
+#define SEMCAGE_PA_CHECK(call, what)                                                                       \
+  do {                                                                                                     \
+    const PaError semcage_pa_err = (call);                                                                 \
+    if (semcage_pa_err < 0)                                                                                \
+      throw ::semcage::voice::VoiceError(std::string(what) + ": " + Pa_GetErrorText(semcage_pa_err) +      \
                                          " (" #call " at " __FILE__ ":" + std::to_string(__LINE__) + ")"); \
   } while (0)
 
@@ -75,7 +75,8 @@ AudioDevices list_audio_devices() {
   if (const PaDeviceIndex o = Pa_GetDefaultOutputDevice(); o != paNoDevice) out.default_output = device_label(o);
   const PaDeviceIndex n = Pa_GetDeviceCount();
   for (PaDeviceIndex i = 0; i < n; ++i)
-    if (const PaDeviceInfo* d = Pa_GetDeviceInfo(i); d && d->maxInputChannels > 0) out.inputs.push_back(device_label(i));
+    if (const PaDeviceInfo* d = Pa_GetDeviceInfo(i); d && d->maxInputChannels > 0)
+      out.inputs.push_back(device_label(i));
   return out;
 }
 
@@ -94,9 +95,10 @@ Microphone::Microphone(Sink sink, MicrophoneOptions options)
   if (!impl_->pa.ok()) throw VoiceError("no microphone: PortAudio could not start: " + impl_->pa.error());
   const PaDeviceIndex dev = options_.device >= 0 ? options_.device : Pa_GetDefaultInputDevice();
   if (dev == paNoDevice || dev >= Pa_GetDeviceCount())
-    throw VoiceError(options_.device >= 0 ? "no microphone: there is no audio device #" + std::to_string(options_.device)
-                                          : std::string("no microphone: PortAudio finds no input device "
-                                                        "(is one plugged in, and is this user allowed to use it?)"));
+    throw VoiceError(options_.device >= 0
+                         ? "no microphone: there is no audio device #" + std::to_string(options_.device)
+                         : std::string("no microphone: PortAudio finds no input device "
+                                       "(is one plugged in, and is this user allowed to use it?)"));
   const PaDeviceInfo* info = Pa_GetDeviceInfo(dev);
   if (!info || info->maxInputChannels < 1)
     throw VoiceError("no microphone: " + device_label(dev) + " has no input channels");
@@ -184,8 +186,8 @@ SoundPlayer::SoundPlayer() : impl_(std::make_unique<Impl>()) {
   impl_->worker = std::thread([this] {
     while (auto s = impl_->sounds.pop()) {
       PaStream* stream = nullptr;
-      if (Pa_OpenDefaultStream(&stream, 0, 1, paInt16, s->sample_rate, paFramesPerBufferUnspecified, nullptr,
-                               nullptr) < 0)
+      if (Pa_OpenDefaultStream(&stream, 0, 1, paInt16, s->sample_rate, paFramesPerBufferUnspecified, nullptr, nullptr) <
+          0)
         continue;  // a busy device: this acknowledgement is lost, the next may play
       if (Pa_StartStream(stream) >= 0)
         Pa_WriteStream(stream, s->samples.data(), static_cast<unsigned long>(s->samples.size()));

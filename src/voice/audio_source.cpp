@@ -32,7 +32,8 @@ AudioSource::AudioSource(AudioSourceOptions options, Sink deliver, std::function
     const auto& s = wav_.samples;
     for (std::size_t i = 0; i < s.size() && !stopping_; i += kBlock) {
       if (realtime)  // block i is due when its first sample would have been spoken
-        std::this_thread::sleep_until(start + std::chrono::microseconds(static_cast<long long>(i) * 1000000 / kSampleRate));
+        std::this_thread::sleep_until(start +
+                                      std::chrono::microseconds(static_cast<long long>(i) * 1000000 / kSampleRate));
       sink(s.data() + i, std::min(kBlock, s.size() - i));
     }
     if (!stopping_ && on_end) on_end();

@@ -28,8 +28,8 @@ std::string join(const std::vector<std::string>& w, const char* sep = " ") {
 }
 
 const char* const kDigits[] = {"zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine"};
-const char* const kTeens[] = {"ten", "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen",
-                              "seventeen", "eighteen", "nineteen"};
+const char* const kTeens[] = {"ten",     "eleven",  "twelve",    "thirteen", "fourteen",
+                              "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"};
 const char* const kTens[] = {"", "", "twenty", "thirty", "forty", "fifty", "sixty", "seventy", "eighty", "ninety"};
 
 }  // namespace
@@ -196,8 +196,8 @@ struct Builder {
       for (const auto i : cuts) {
         const std::string a = w.substr(0, i), b = w.substr(i);
         if (dict.contains(a) && dict.contains(b)) {
-          g.notes.push_back("'" + w + "' (in '" + original + "') is not in the dictionary; said as '" + a +
-                            "' + '" + b + "'");
+          g.notes.push_back("'" + w + "' (in '" + original + "') is not in the dictionary; said as '" + a + "' + '" +
+                            b + "'");
           return dict.pronunciations(a)[0] + " " + dict.pronunciations(b)[0];
         }
       }
@@ -323,8 +323,8 @@ Grammar build_grammar(const PronouncingDictionary& dictionary, const PartHierarc
       if (!dictionary.contains(w[0])) continue;
       const std::string text = join(w);
       if (const Phrase* prev = g.find(text); prev && prev->command.part != reference) {
-        g.notes.push_back("'" + text + "' could mean '" + prev->command.part + "' or '" + reference +
-                          "'; it means '" + prev->command.part + "'");
+        g.notes.push_back("'" + text + "' could mean '" + prev->command.part + "' or '" + reference + "'; it means '" +
+                          prev->command.part + "'");
         continue;
       }
       b.add(std::move(w), c);
@@ -358,7 +358,7 @@ Grammar build_grammar(const PronouncingDictionary& dictionary, const PartHierarc
       // wins in find_parts): then the index does.
       const std::string numbered = first.tag + "[" + std::to_string(k + 1) + "]";
       add_part(w, find_parts(*parts, numbered) == std::vector<int>{members[k]} ? numbered
-                                                                                : "#" + std::to_string(members[k]));
+                                                                               : "#" + std::to_string(members[k]));
     }
     std::map<std::string, std::vector<int>> by_parent;
     for (const int m : members) {
@@ -405,10 +405,16 @@ std::string Grammar::jsgf() const {
         break;
       case CommandKind::Level:
       case CommandKind::NextLevel:
-      case CommandKind::PreviousLevel: levels.push_back(t); break;
+      case CommandKind::PreviousLevel:
+        levels.push_back(t);
+        break;
       case CommandKind::Show:
-      case CommandKind::Hide: views.push_back(t); break;
-      default: edits.push_back(t); break;
+      case CommandKind::Hide:
+        views.push_back(t);
+        break;
+      default:
+        edits.push_back(t);
+        break;
     }
   }
   // Which verbs take part names (a dictionary may lack one of them).

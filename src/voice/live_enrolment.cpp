@@ -30,13 +30,13 @@ struct LiveEnrolment::Impl {
   std::unique_ptr<Recognizer> recognizer;  // used on the source's thread only
   std::unique_ptr<AudioSource> source;
   std::thread estimator;
-  std::int64_t fed = 0;                    // samples fed to the recogniser (source thread)
+  std::int64_t fed = 0;  // samples fed to the recogniser (source thread)
   std::atomic<bool> hearing{false};
 
   mutable std::mutex mutex;  // guards the members below
   Stage stage = Stage::Reading;
   std::vector<EnrolmentUtterance> taken;
-  Recognition pending;       // pieces of the sentence being read
+  Recognition pending;  // pieces of the sentence being read
   bool have_pending = false;
   std::size_t again = 0;
   std::string message, source_name;

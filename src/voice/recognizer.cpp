@@ -32,11 +32,11 @@
 
 // Every PocketSphinx call that can fail goes through this: the message names the call and the
 // place, as the house style asks of GL and XR calls.
-#define SEMCAGE_PS_CHECK(call)                                                                 \
-  do {                                                                                         \
-    if ((call) < 0)                                                                            \
-      throw ::semcage::voice::VoiceError(std::string("PocketSphinx: ") + #call + " failed at " + \
-                                         __FILE__ + ":" + std::to_string(__LINE__));            \
+#define SEMCAGE_PS_CHECK(call)                                                                                    \
+  do {                                                                                                            \
+    if ((call) < 0)                                                                                               \
+      throw ::semcage::voice::VoiceError(std::string("PocketSphinx: ") + #call + " failed at " + __FILE__ + ":" + \
+                                         std::to_string(__LINE__));                                               \
   } while (0)
 
 namespace semcage::voice {
@@ -51,10 +51,9 @@ double now_ms() {
 
 // The phones of the en-us acoustic model (CMU/ARPAbet, 39, no stress marks): the alphabet of
 // the garbage loop.
-constexpr const char* kPhones[] = {"AA", "AE", "AH", "AO", "AW", "AY", "B",  "CH", "D",  "DH",
-                                   "EH", "ER", "EY", "F",  "G",  "HH", "IH", "IY", "JH", "K",
-                                   "L",  "M",  "N",  "NG", "OW", "OY", "P",  "R",  "S",  "SH",
-                                   "T",  "TH", "UH", "UW", "V",  "W",  "Y",  "Z",  "ZH"};
+constexpr const char* kPhones[] = {"AA", "AE", "AH", "AO", "AW", "AY", "B",  "CH", "D", "DH", "EH", "ER", "EY",
+                                   "F",  "G",  "HH", "IH", "IY", "JH", "K",  "L",  "M", "N",  "NG", "OW", "OY",
+                                   "P",  "R",  "S",  "SH", "T",  "TH", "UH", "UW", "V", "W",  "Y",  "Z",  "ZH"};
 constexpr const char* kGarbagePrefix = "ph_";  // no English word starts so: never a command word
 
 // Pronunciations of command words that cmudict lacks but speakers (and espeak-ng) use: the
@@ -159,15 +158,15 @@ struct Recognizer::Impl {
   ps_decoder_t* ps = nullptr;
   std::map<std::string, bool> added;  ///< words given to the decoder
   int serial = 0;
-  std::string search;                  ///< the one in use
-  std::vector<std::string> searches;   ///< one per penalty: [0] the default, [1] the quiet one
+  std::string search;                 ///< the one in use
+  std::vector<std::string> searches;  ///< one per penalty: [0] the default, [1] the quiet one
   std::vector<double> penalties;
   /// The phrases no other phrase extends, as the decoder spells them (the endpoint may end an
   /// utterance early on these), and the word sequences that begin a phrase and are none (it
   /// waits longer on these).
   std::unordered_set<std::string> final_phrases, unfinished;
-  std::vector<mfcc_t> initial_cmn;     ///< the model's cepstral mean (feat.params' -cmninit)
-  bool cmn_cold = true;                ///< no utterance of this stream has set the mean yet
+  std::vector<mfcc_t> initial_cmn;  ///< the model's cepstral mean (feat.params' -cmninit)
+  bool cmn_cold = true;             ///< no utterance of this stream has set the mean yet
   /// Back to the state ps_init leaves: the initial mean with no frames behind it, so that the
   /// next utterance's mean replaces it whole (cmn_live_set would weigh it as 500 frames).
   void reset_cmn() {
@@ -186,8 +185,11 @@ struct Recognizer::Impl {
 };
 
 Recognizer::Recognizer(RecognizerOptions options, std::shared_ptr<const PronouncingDictionary> dictionary)
-    : options_(std::move(options)), dictionary_(std::move(dictionary)), impl_(std::make_unique<Impl>()),
-      vad_(options_.vad), denoiser_(options_.denoise_options) {
+    : options_(std::move(options)),
+      dictionary_(std::move(dictionary)),
+      impl_(std::make_unique<Impl>()),
+      vad_(options_.vad),
+      denoiser_(options_.denoise_options) {
   const std::string dir = options_.model_dir.empty() ? default_model_dir() : options_.model_dir;
   const fs::path hmm = fs::path(dir) / "en-us" / "en-us";
   const fs::path dict = fs::path(dir) / "en-us" / "cmudict-en-us.dict";
@@ -233,10 +235,12 @@ Recognizer::Recognizer(RecognizerOptions options, std::shared_ptr<const Pronounc
       options_.quiet_garbage_phone_penalty = options_.enrolled_quiet_garbage_phone_penalty;
   }
   for (const auto& [k, v] : options_.decoder_args) {  // later ones replace earlier ones
-    const auto& key = k;  // clang 14 cannot capture a structured binding
+    const auto& key = k;                              // clang 14 cannot capture a structured binding
     auto it = std::find_if(pairs.begin(), pairs.end(), [&](const auto& p) { return p.first == key; });
-    if (it != pairs.end()) it->second = v;
-    else pairs.emplace_back(k, v);
+    if (it != pairs.end())
+      it->second = v;
+    else
+      pairs.emplace_back(k, v);
   }
   std::vector<std::string> args;
   for (const auto& [k, v] : pairs) {
@@ -409,8 +413,10 @@ void Recognizer::hear(const std::int16_t* samples, std::size_t n) {
     heard_.erase(heard_.begin(), heard_.begin() + (drop_to - heard_start_));
     heard_start_ = drop_to;
   }
-  if (options_.denoise) denoiser_.process(samples, n, heard_);
-  else heard_.insert(heard_.end(), samples, samples + n);
+  if (options_.denoise)
+    denoiser_.process(samples, n, heard_);
+  else
+    heard_.insert(heard_.end(), samples, samples + n);
 }
 
 void Recognizer::decode_heard() {
@@ -469,7 +475,7 @@ int Recognizer::handle(std::vector<VadEvent>& events, double call_start_ms) {
         kept_.clear();
         // The speech-to-noise ratio of the utterances so far picks the garbage penalty.
         snr_db_ = std::isnan(speech_level_db_) ? std::numeric_limits<double>::quiet_NaN()
-                                                : speech_level_db_ - vad_.noise_floor_db();
+                                               : speech_level_db_ - vad_.noise_floor_db();
         const std::size_t k = impl_->searches.size() > 1 && snr_db_ >= options_.quiet_snr_db ? 1 : 0;
         if (impl_->search != impl_->searches[k]) {
           SEMCAGE_PS_CHECK(ps_set_search(ps, impl_->searches[k].c_str()));

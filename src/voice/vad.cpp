@@ -79,8 +79,7 @@ double VoiceActivityDetector::frame_energy_db(const std::int16_t* f) {
   return 10.0 * std::log10(sum / options_.frame_samples + 1e-14);
 }
 
-void VoiceActivityDetector::process(const std::int16_t* samples, std::size_t n,
-                                    std::vector<VadEvent>& events) {
+void VoiceActivityDetector::process(const std::int16_t* samples, std::size_t n, std::vector<VadEvent>& events) {
   const auto fs = static_cast<std::size_t>(options_.frame_samples);
   std::size_t i = 0;
   if (!partial_.empty()) {
@@ -106,8 +105,7 @@ void VoiceActivityDetector::frame(const std::int16_t* f, std::vector<VadEvent>& 
     // The floor is frozen during speech, so a long utterance never becomes its own floor.
     history_db_.push_back(smooth_db_);
     if (history_db_.size() > static_cast<std::size_t>(options_.floor_window_frames)) history_db_.pop_front();
-    floor_db_ = std::max(*std::min_element(history_db_.begin(), history_db_.end()) + 1.0,
-                         options_.floor_min_dbfs);
+    floor_db_ = std::max(*std::min_element(history_db_.begin(), history_db_.end()) + 1.0, options_.floor_min_dbfs);
   }
   const std::int64_t frame_start = position_;
   position_ += options_.frame_samples;
@@ -150,11 +148,10 @@ void VoiceActivityDetector::frame(const std::int16_t* f, std::vector<VadEvent>& 
     last_loud_end_ = position_;
     if (e > floor_db_ + options_.onset_db) ++loud_frames_;
   }
-  const int hangover = hangover_override_ > 0                       ? hangover_override_
+  const int hangover = hangover_override_ > 0                         ? hangover_override_
                        : peak_db_ - floor_db_ < options_.noisy_snr_db ? options_.noisy_hangover_frames
                                                                       : options_.hangover_frames;
-  if (quiet_run_ >= hangover || speech_frames_ >= options_.max_speech_frames)
-    close(events);
+  if (quiet_run_ >= hangover || speech_frames_ >= options_.max_speech_frames) close(events);
 }
 
 void VoiceActivityDetector::close(std::vector<VadEvent>& events) {

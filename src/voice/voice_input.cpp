@@ -72,8 +72,10 @@ struct VoiceInput::Impl {
     // A WAV fed as fast as it is decoded waits for the recogniser: dropping the oldest audio
     // lost every command but the last 10 s of a longer file. Live audio (the microphone, a WAV
     // at real-time pace) must not block its thread: a stalled recogniser loses the oldest.
-    if (fast_file) audio.push_waiting(std::move(block));
-    else audio.push(std::move(block));
+    if (fast_file)
+      audio.push_waiting(std::move(block));
+    else
+      audio.push(std::move(block));
   }
 
   void run() {
@@ -144,8 +146,10 @@ VoiceInput::VoiceInput(VoiceInputOptions options) : impl_(std::make_unique<Impl>
     };
     if (m.options.earcon) {
       m.player = std::make_unique<SoundPlayer>();
-      if (m.player->available()) m.earcon = make_earcon();
-      else m.player.reset();  // no output device: the text alone says "heard you"
+      if (m.player->available())
+        m.earcon = make_earcon();
+      else
+        m.player.reset();  // no output device: the text alone says "heard you"
     }
     m.worker = std::thread([&m] { m.run(); });
     so.microphone = !from_wav;
@@ -156,8 +160,10 @@ VoiceInput::VoiceInput(VoiceInputOptions options) : impl_(std::make_unique<Impl>
     m.source = std::make_unique<AudioSource>(
         std::move(so), [&m](const std::int16_t* s, std::size_t n) { m.captured(s, n); },
         [&m] {
-          if (m.fast_file) m.audio.push_waiting({AudioItem::EndOfSource, {}});
-          else m.audio.push({AudioItem::EndOfSource, {}});
+          if (m.fast_file)
+            m.audio.push_waiting({AudioItem::EndOfSource, {}});
+          else
+            m.audio.push({AudioItem::EndOfSource, {}});
         });
     std::lock_guard lock(m.mutex);
     m.source_name = m.source->name();

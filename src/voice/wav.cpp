@@ -19,19 +19,24 @@ namespace semcage::voice {
 namespace {
 
 std::uint32_t u32(const unsigned char* p) {
-  return std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 |
-         std::uint32_t(p[3]) << 24;
+  return std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24;
 }
 std::uint16_t u16(const unsigned char* p) { return std::uint16_t(p[0] | p[1] << 8); }
 
 std::string format_name(int tag) {
   switch (tag) {
-    case 0x0002: return "Microsoft ADPCM";
-    case 0x0006: return "A-law";
-    case 0x0007: return "mu-law";
-    case 0x0011: return "IMA ADPCM";
-    case 0x0031: return "GSM 6.10";
-    case 0x0055: return "MP3";
+    case 0x0002:
+      return "Microsoft ADPCM";
+    case 0x0006:
+      return "A-law";
+    case 0x0007:
+      return "mu-law";
+    case 0x0011:
+      return "IMA ADPCM";
+    case 0x0031:
+      return "GSM 6.10";
+    case 0x0055:
+      return "MP3";
     default: {
       std::ostringstream s;
       s << "format tag 0x" << std::hex << tag;
@@ -40,8 +45,7 @@ std::string format_name(int tag) {
   }
 }
 
-constexpr const char* kConvertHint =
-    "; convert it with: sox in.wav -r 16000 -c 1 -b 16 -e signed-integer out.wav";
+constexpr const char* kConvertHint = "; convert it with: sox in.wav -r 16000 -c 1 -b 16 -e signed-integer out.wav";
 
 // Modified Bessel function of the first kind, order 0, by its power series (converges fast for
 // the beta used here).
@@ -60,8 +64,7 @@ double bessel_i0(double x) {
 Pcm read_wav(std::istream& in, const std::string& source, WavInfo* info) {
   auto fail = [&](const std::string& what) -> void { throw InputError(source, what); };
   unsigned char head[12];
-  if (!in.read(reinterpret_cast<char*>(head), 12))
-    fail("not a WAV file: shorter than a RIFF header (12 bytes)");
+  if (!in.read(reinterpret_cast<char*>(head), 12)) fail("not a WAV file: shorter than a RIFF header (12 bytes)");
   if (std::memcmp(head, "RIFF", 4) != 0 || std::memcmp(head + 8, "WAVE", 4) != 0)
     fail("not a WAV file: it does not start with RIFF....WAVE" + std::string(kConvertHint));
 
@@ -71,8 +74,7 @@ Pcm read_wav(std::istream& in, const std::string& source, WavInfo* info) {
   for (;;) {
     unsigned char ch[8];
     if (!in.read(reinterpret_cast<char*>(ch), 8)) {
-      fail(have_fmt ? "no 'data' chunk: the file holds no samples"
-                    : "no 'fmt ' chunk before the end of the file");
+      fail(have_fmt ? "no 'data' chunk: the file holds no samples" : "no 'fmt ' chunk before the end of the file");
     }
     const std::string id(reinterpret_cast<char*>(ch), 4);
     const std::uint32_t size = u32(ch + 4);
@@ -90,8 +92,7 @@ Pcm read_wav(std::istream& in, const std::string& source, WavInfo* info) {
         if (size < 40) fail("WAVE_FORMAT_EXTENSIBLE 'fmt ' chunk too short");
         wi.format = u16(&f[24]);  // the first two bytes of the sub-format GUID are the tag
       }
-      if (wi.format != 1 && wi.format != 3)
-        fail("unsupported WAV encoding: " + format_name(wi.format) + kConvertHint);
+      if (wi.format != 1 && wi.format != 3) fail("unsupported WAV encoding: " + format_name(wi.format) + kConvertHint);
       if (wi.channels < 1) fail("WAV header gives 0 channels");
       if (wi.sample_rate < 1000 || wi.sample_rate > 768000)
         fail("WAV header gives an implausible sample rate of " + std::to_string(wi.sample_rate) + " Hz");
@@ -129,13 +130,20 @@ Pcm read_wav(std::istream& in, const std::string& source, WavInfo* info) {
           double v = 0.0;  // in [-1, 1)
           if (wi.format == 1) {
             switch (bps) {
-              case 1: v = (int(p[0]) - 128) / 128.0; break;
-              case 2: v = std::int16_t(u16(p)) / 32768.0; break;
+              case 1:
+                v = (int(p[0]) - 128) / 128.0;
+                break;
+              case 2:
+                v = std::int16_t(u16(p)) / 32768.0;
+                break;
               case 3:  // three bytes only: reading four would run past the last sample
-                v = (std::int32_t(std::uint32_t(p[0]) << 8 | std::uint32_t(p[1]) << 16 | std::uint32_t(p[2]) << 24) >> 8) /
+                v = (std::int32_t(std::uint32_t(p[0]) << 8 | std::uint32_t(p[1]) << 16 | std::uint32_t(p[2]) << 24) >>
+                     8) /
                     8388608.0;
                 break;
-              default: v = std::int32_t(u32(p)) / 2147483648.0; break;
+              default:
+                v = std::int32_t(u32(p)) / 2147483648.0;
+                break;
             }
           } else if (bps == 4) {
             float f;
@@ -260,7 +268,8 @@ void StreamResampler::process(const std::int16_t* in, std::size_t n, std::vector
       const double w = table_[static_cast<std::size_t>(wi)] * (1.0 - wf) +
                        table_[static_cast<std::size_t>(std::min(wi + 1, kTable))] * wf;
       const long idx = k - static_cast<long>(base_);
-      const double xv = idx >= 0 && idx < static_cast<long>(history_.size()) ? history_[static_cast<std::size_t>(idx)] : 0.0;
+      const double xv =
+          idx >= 0 && idx < static_cast<long>(history_.size()) ? history_[static_cast<std::size_t>(idx)] : 0.0;
       acc += xv * cutoff_ * sinc * w;
     }
     out.push_back(static_cast<std::int16_t>(std::clamp(std::lround(acc), -32768L, 32767L)));

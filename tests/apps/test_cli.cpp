@@ -62,7 +62,8 @@ std::string seed(const char* f) { return test::seed_path(f); }
 TEST(Cli, HelpListsTheSubcommands) {
   const CliRun r = run("--help");
   EXPECT_EQ(r.status, 0);
-  for (const char* sub : {"info", "weights", "parts", "edit", "demo"}) EXPECT_NE(r.out.find(sub), std::string::npos) << sub;
+  for (const char* sub : {"info", "weights", "parts", "edit", "demo"})
+    EXPECT_NE(r.out.find(sub), std::string::npos) << sub;
 }
 
 TEST(Cli, EditTheHandIndexFingerEndToEnd) {
@@ -73,10 +74,11 @@ TEST(Cli, EditTheHandIndexFingerEndToEnd) {
                                       "select part \"Index finger\"\n"
                                       "translate 0 0.1 0\n"
                                       "rotate 1 0 0  0 1 0\n"
-                                      "save " + dir.file("saved.obj") + "\n");
+                                      "save " +
+                                          dir.file("saved.obj") + "\n");
   const std::string out = dir.file("out.obj"), out_triant = dir.file("out.triant");
   const CliRun r = run("edit " + seed("hand.obj") + " " + seed("hand_cage.obj") + " -a " + seed("hand.triant") +
-                    " -s " + script + " -o " + out + " --annotations-out " + out_triant);
+                       " -s " + script + " -o " + out + " --annotations-out " + out_triant);
   ASSERT_EQ(r.status, 0) << r.out;
 
   // The test's own expectation: weights, the automatic threshold, the index finger's control
@@ -182,7 +184,8 @@ TEST(Cli, PartsJsonOfTheHand) {
 
 TEST(Cli, WeightsRoundTripAndStaleRefusal) {
   TempDir dir;
-  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off", c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off";
+  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off",
+                    c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off";
   const std::string w = dir.file("w.scw");
   ASSERT_EQ(run("weights " + m + " " + c + " -o " + w).status, 0);
   const CliRun ok = run("info --json " + m + " " + c + " -w " + w);
@@ -200,7 +203,8 @@ TEST(Cli, WeightsRoundTripAndStaleRefusal) {
 
 TEST(Cli, SparseWeightsAreStoredSparselyAndEditTheSame) {
   TempDir dir;
-  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off", c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off";
+  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off",
+                    c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off";
   const std::string dense = dir.file("d.scw"), sparse = dir.file("s.scw");
   ASSERT_EQ(run("weights " + m + " " + c + " -o " + dense).status, 0);
   const CliRun made = run("weights " + m + " " + c + " -o " + sparse + " --sparse 0.01");
@@ -221,13 +225,14 @@ TEST(Cli, SparseWeightsAreStoredSparselyAndEditTheSame) {
   const Mesh ma = io::read_mesh(a), mb = io::read_mesh(b), rest = io::read_mesh(m);
   const double moved = (ma.V - rest.V).rowwise().norm().maxCoeff();
   EXPECT_NEAR(moved, 0.1, 1e-6);  // every control point moved: the mesh translates rigidly
-  EXPECT_LT((ma.V - mb.V).rowwise().norm().maxCoeff(), w["max_reproduction_error_over_diagonal"].get<double>() *
-                                                           bounding_box_diagonal(rest.V) + 1e-9);
+  EXPECT_LT((ma.V - mb.V).rowwise().norm().maxCoeff(),
+            w["max_reproduction_error_over_diagonal"].get<double>() * bounding_box_diagonal(rest.V) + 1e-9);
 }
 
 TEST(Cli, FloatAndSparseStorageChosenOnTheCommandLine) {
   TempDir dir;
-  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off", c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off";
+  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off",
+                    c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off";
   const std::string dense = dir.file("d.scw"), single = dir.file("f.scw");
   ASSERT_EQ(run("weights " + m + " " + c + " -o " + dense).status, 0);
   const CliRun made = run("weights " + m + " " + c + " -o " + single + " --storage float");
@@ -255,7 +260,8 @@ TEST(Cli, FloatAndSparseStorageChosenOnTheCommandLine) {
   EXPECT_NEAR((ma.V - mesh.V).rowwise().norm().maxCoeff(), 0.1, 1e-5);
   // Every control point moved by t: the sparse mesh is its rest (W_s C, off by the reproduction
   // error) moved by t.
-  const double repro = nlohmann::json::parse(sparse.out)["weights"]["max_reproduction_error_over_diagonal"].get<double>();
+  const double repro =
+      nlohmann::json::parse(sparse.out)["weights"]["max_reproduction_error_over_diagonal"].get<double>();
   EXPECT_GT(repro, 1e-6);
   MatrixX3d moved = mb.V;
   moved.col(0).array() -= 0.1;
@@ -267,7 +273,8 @@ TEST(Cli, FloatAndSparseStorageChosenOnTheCommandLine) {
 
 TEST(Cli, GreenCoordinatesEditAndSaveWithTheirFaceWeights) {
   TempDir dir;
-  const std::string d = SEMCAGE_SAMPLE_DIR, m = d + "/critter.off", c = d + "/critter_cage.off", a = d + "/critter.triant";
+  const std::string d = SEMCAGE_SAMPLE_DIR, m = d + "/critter.off", c = d + "/critter_cage.off",
+                    a = d + "/critter.triant";
   const std::string script = dir.file("e.script", "level 2\nselect part Snout\ntranslate 0 0.2 0.3\n");
   const std::string out = dir.file("out.obj"), cage_out = dir.file("cage.off"), w = dir.file("g.scw");
   const CliRun r = run("edit " + m + " " + c + " -a " + a + " --coordinates green -s " + script + " -o " + out +
@@ -314,8 +321,9 @@ TEST(Cli, GreenAndHarmonicCoordinatesRefuseAnOpenCage) {
   for (const std::string type : {"green", "harmonic"}) {
     const CliRun r = run("info " + m + " " + open + " --coordinates " + type);
     EXPECT_EQ(r.status, 2) << r.out;
-    EXPECT_NE(r.out.find("coordinates need a closed, manifold, consistently oriented cage: not closed: 3 boundary edge"),
-              std::string::npos)
+    EXPECT_NE(
+        r.out.find("coordinates need a closed, manifold, consistently oriented cage: not closed: 3 boundary edge"),
+        std::string::npos)
         << r.out;
   }
   const CliRun mvc = run("info " + m + " " + open);  // mean value coordinates go on, with the defect noted
@@ -325,9 +333,11 @@ TEST(Cli, GreenAndHarmonicCoordinatesRefuseAnOpenCage) {
 
 TEST(Cli, BadScriptLineKeepsTheEditsBeforeIt) {
   TempDir dir;
-  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off", c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off",
+  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off",
+                    c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off",
                     a = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.triant";
-  const std::string script = dir.file("s.script", "select part Snout\ntranslate 0 0 0.2\nselect part Tail\ntranslate 1 0 0\n");
+  const std::string script =
+      dir.file("s.script", "select part Snout\ntranslate 0 0 0.2\nselect part Tail\ntranslate 1 0 0\n");
   const std::string out = dir.file("out.obj");
   const CliRun r = run("edit " + m + " " + c + " -a " + a + " -s " + script + " -o " + out);
   EXPECT_EQ(r.status, 1);
@@ -346,7 +356,8 @@ TEST(Cli, BadScriptLineKeepsTheEditsBeforeIt) {
 // and written to -o (before, the write's error escaped the script, lost them and exited 3).
 TEST(Cli, AFailingSaveLineKeepsTheEditsBeforeIt) {
   TempDir dir;
-  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off", c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off",
+  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off",
+                    c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off",
                     a = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.triant";
   const std::string script =
       dir.file("s.script", "select part Snout\ntranslate 0 0 0.2\nsave " + dir.file("no/such/dir/x.obj") + "\n");
@@ -376,7 +387,8 @@ TEST(Cli, NoOutputReplacesAnInput) {
     return b.str();
   };
   const std::string mesh_before = bytes(m), cage_before = bytes(c);
-  for (const std::string& args : {"-o " + m, "-o " + dir.file("link.off"), "-o " + dir.file("out.obj") + " --cage-out " + c, "-o " + dir.file(".") + "/m.off"}) {
+  for (const std::string& args : {"-o " + m, "-o " + dir.file("link.off"),
+                                  "-o " + dir.file("out.obj") + " --cage-out " + c, "-o " + dir.file(".") + "/m.off"}) {
     const CliRun r = run("edit " + m + " " + c + " -a " + a + " -s " + script + " " + args);
     EXPECT_EQ(r.status, 2) << args << ": " << r.out;
     EXPECT_NE(r.out.find("(an input): writing there would replace it"), std::string::npos) << args << ": " << r.out;
@@ -399,16 +411,19 @@ TEST(Cli, NoOutputReplacesAnInput) {
 // Options that cannot act are refused rather than silently ignored.
 TEST(Cli, OptionsThatWouldBeIgnoredAreRefused) {
   TempDir dir;
-  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off", c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off";
+  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off",
+                    c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off";
   ASSERT_EQ(run("weights " + m + " " + c + " -o " + dir.file("mvc.scw")).status, 0);
   // Weights from a file with --coordinates asked for: before, a byte-for-byte copy of the file.
-  const CliRun green = run("weights " + m + " " + c + " -w " + dir.file("mvc.scw") + " --coordinates green -o " + dir.file("g.scw"));
+  const CliRun green =
+      run("weights " + m + " " + c + " -w " + dir.file("mvc.scw") + " --coordinates green -o " + dir.file("g.scw"));
   EXPECT_EQ(green.status, 2) << green.out;
   EXPECT_NE(green.out.find("--coordinates and --grid compute them instead"), std::string::npos) << green.out;
   EXPECT_FALSE(std::filesystem::exists(dir.file("g.scw")));
   // A replay without a model, asked for a mesh and a script: before, nothing written and 0.
   ASSERT_EQ(run("gestures demo -o " + dir.file("demo.hands")).status, 0);
-  const CliRun replay = run("gestures replay " + dir.file("demo.hands") + " -o " + dir.file("r.obj") + " -s " + dir.file("r.script"));
+  const CliRun replay =
+      run("gestures replay " + dir.file("demo.hands") + " -o " + dir.file("r.obj") + " -s " + dir.file("r.script"));
   EXPECT_EQ(replay.status, 2) << replay.out;
   EXPECT_NE(replay.out.find("need a mesh and a cage"), std::string::npos) << replay.out;
 }
@@ -417,7 +432,8 @@ TEST(Cli, OptionsThatWouldBeIgnoredAreRefused) {
 // user decides) but said, naming the vertex; the computed ones say nothing.
 TEST(Cli, WeightsWhoseRowsDoNotSumToOneAreNoted) {
   TempDir dir;
-  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off", c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off";
+  const std::string m = std::string(SEMCAGE_SAMPLE_DIR) + "/critter.off",
+                    c = std::string(SEMCAGE_SAMPLE_DIR) + "/critter_cage.off";
   const std::string good = dir.file("good.coord");
   ASSERT_EQ(run("weights " + m + " " + c + " -o " + good).status, 0);
   const CliRun fine = run("info " + m + " " + c + " -w " + good);

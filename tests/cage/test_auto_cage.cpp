@@ -58,9 +58,9 @@ void check_auto_cage(const std::string& name, const Mesh& mesh, int target) {
   EXPECT_GT(r.max_distance_to_mesh, 0.0);
   EXPECT_LE(r.mean_distance, r.max_distance_to_mesh);
   std::cout << std::fixed << std::setprecision(4) << "[ figures  ] " << name << " target " << target << ": "
-            << r.vertices << " vertices, min winding " << r.min_winding << ", max/diag "
-            << r.max_distance_relative() << ", mean/diag " << r.mean_distance_relative() << ", "
-            << std::setprecision(2) << r.seconds << " s, " << r.attempts << " wrap(s)\n";
+            << r.vertices << " vertices, min winding " << r.min_winding << ", max/diag " << r.max_distance_relative()
+            << ", mean/diag " << r.mean_distance_relative() << ", " << std::setprecision(2) << r.seconds << " s, "
+            << r.attempts << " wrap(s)\n";
   for (const auto& n : r.notes) std::cout << "[ note     ] " << n << "\n";
 }
 

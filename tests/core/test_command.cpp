@@ -58,14 +58,33 @@ TEST(Command, ParsesEveryForm) {
 }
 
 TEST(Command, ToStringRoundTrips) {
-  for (const char* text :
-       {"select", "discard part \"Nail\"", "select point 3", "select all", "level 1", "previous level",
-        "threshold 0.25", "threshold auto part \"Index finger\"", "translate 0.1 -0.2 3",
-        "rotate 1 0 0  0 0 1", "scale 1.5", "scale 0.5 selection", "stretch 2 1 0 0",
-        "stretch 0.5 0 0 1 selection", "undo", "redo", "reset", "save \"a b.obj\"",
-        "save annotations \"x.triant\"", "hide cage", "show control points", "stop",
-        "select part a\"b", "save a\"b\"", "select part \"say \\\"hi\\\"\"", "save \"c:\\\\x\"",
-        "select part #7"}) {
+  for (const char* text : {"select",
+                           "discard part \"Nail\"",
+                           "select point 3",
+                           "select all",
+                           "level 1",
+                           "previous level",
+                           "threshold 0.25",
+                           "threshold auto part \"Index finger\"",
+                           "translate 0.1 -0.2 3",
+                           "rotate 1 0 0  0 0 1",
+                           "scale 1.5",
+                           "scale 0.5 selection",
+                           "stretch 2 1 0 0",
+                           "stretch 0.5 0 0 1 selection",
+                           "undo",
+                           "redo",
+                           "reset",
+                           "save \"a b.obj\"",
+                           "save annotations \"x.triant\"",
+                           "hide cage",
+                           "show control points",
+                           "stop",
+                           "select part a\"b",
+                           "save a\"b\"",
+                           "select part \"say \\\"hi\\\"\"",
+                           "save \"c:\\\\x\"",
+                           "select part #7"}) {
     const Command c = parse_command(text);
     EXPECT_EQ(parse_command(to_string(c)), c) << text << " -> " << to_string(c);
   }

@@ -112,9 +112,9 @@ GreenCoordinates quadrature_coordinates(const MatrixX3d& P, const Mesh& cage, in
   g.psi.setZero(P.rows(), cage.num_faces());
   for (Eigen::Index i = 0; i < P.rows(); ++i)
     for (Eigen::Index f = 0; f < cage.num_faces(); ++f) {
-      const FaceIntegrals q = quadrature(P.row(i).transpose(), cage.V.row(cage.F(f, 0)).transpose(),
-                                         cage.V.row(cage.F(f, 1)).transpose(), cage.V.row(cage.F(f, 2)).transpose(),
-                                         panels);
+      const FaceIntegrals q =
+          quadrature(P.row(i).transpose(), cage.V.row(cage.F(f, 0)).transpose(), cage.V.row(cage.F(f, 1)).transpose(),
+                     cage.V.row(cage.F(f, 2)).transpose(), panels);
       g.psi(i, f) = q.psi;
       for (int c = 0; c < 3; ++c) g.phi(i, cage.F(f, c)) += q.phi[c];
     }
@@ -135,7 +135,8 @@ MatrixX3d transform(const MatrixX3d& X, const Eigen::Matrix3d& A, const Eigen::R
 
 TEST(GreenCoordinates, MatchBruteForceQuadratureOfTheDefiningIntegrals) {
   // Points well away from the faces, where 32x32 panels of 4x4 Gauss points converge to ~1e-12.
-  for (const auto& [name, cage] : {NamedCage{"box", test::box()}, NamedCage{"bumpy icosahedron", bumpy_icosahedron(3)}}) {
+  for (const auto& [name, cage] :
+       {NamedCage{"box", test::box()}, NamedCage{"bumpy icosahedron", bumpy_icosahedron(3)}}) {
     MatrixX3d P(4, 3);
     P << 0.0, 0.0, 0.0, 0.3, -0.2, 0.1, -0.35, 0.25, 0.3, 0.1, 0.3, -0.2;
     if (std::string(name) != "box") P *= 0.5;
@@ -192,7 +193,7 @@ TEST(GreenCoordinates, StayAccurateNearFacePlanes) {
       const Eigen::RowVector3d n = (b - a).cross(c - a).normalized();
       const Eigen::RowVector3d centre = (a + b + c) / 3.0;
       for (double e = 1e-2; e > 1e-15; e *= 0.1) {
-        pts.push_back(centre - e * diag * n);  // inside, just under the face
+        pts.push_back(centre - e * diag * n);                                      // inside, just under the face
         pts.push_back(0.5 * (a + b) + 0.05 * (0.5 * (a + b) - c) - e * diag * n);  // beside the face, in its plane
       }
       pts.push_back(centre);  // on the face: the limit from inside
@@ -282,9 +283,10 @@ TEST(GreenCoordinates, DoNotFollowAGeneralAffineMap) {
     A << 2.0, 0.3, 0.0, 0.0, 1.0, 0.4, 0.1, 0.0, 0.6;
     const Eigen::RowVector3d b(0.5, -1.0, 2.0);
     const double diag = bounding_box_diagonal(cage.V);
-    const double green = (green_deform(g, cage, transform(cage.V, A, b)) - transform(P, A, b)).rowwise().norm().maxCoeff();
-    const double mvc = (mean_value_coordinates(P, cage) * transform(cage.V, A, b) - transform(P, A, b))
-                           .rowwise().norm().maxCoeff();
+    const double green =
+        (green_deform(g, cage, transform(cage.V, A, b)) - transform(P, A, b)).rowwise().norm().maxCoeff();
+    const double mvc =
+        (mean_value_coordinates(P, cage) * transform(cage.V, A, b) - transform(P, A, b)).rowwise().norm().maxCoeff();
     EXPECT_GT(green, 1e-3 * diag) << name;
     EXPECT_LT(mvc, 1e-9 * diag) << name;
   }
@@ -295,7 +297,7 @@ TEST(GreenCoordinates, StretchingTheCageIsCloserToConformalThanMvc) {
   // interior points: MVC gives the stretch itself, singular values (2, 1, 1), ratio 2; Green
   // coordinates give a quasi-conformal map, whose singular value ratio must be smaller.
   for (const auto& [name, cage] : {NamedCage{"box", test::box()}, NamedCage{"icosahedron", test::icosahedron()},
-                                    NamedCage{"bumpy icosahedron", bumpy_icosahedron(3)}}) {
+                                   NamedCage{"bumpy icosahedron", bumpy_icosahedron(3)}}) {
     MatrixX3d deformed = cage.V;
     deformed.col(0) *= 2.0;
     const Eigen::RowVector3d centres[2] = {Eigen::RowVector3d(0.0, 0.0, 0.0), Eigen::RowVector3d(0.15, -0.1, 0.05)};
@@ -321,7 +323,9 @@ TEST(GreenCoordinates, StretchFactors) {
   const Mesh cage = test::icosahedron();
   std::mt19937 rng(2);
   const Eigen::Matrix3d Q = random_rotation(rng);
-  EXPECT_LT((green_stretch_factors(cage, transform(cage.V, Q, Eigen::RowVector3d(1, 2, 3))).array() - 1.0).abs().maxCoeff(), 1e-12);
+  EXPECT_LT(
+      (green_stretch_factors(cage, transform(cage.V, Q, Eigen::RowVector3d(1, 2, 3))).array() - 1.0).abs().maxCoeff(),
+      1e-12);
   EXPECT_LT((green_stretch_factors(cage, 2.5 * cage.V).array() - 2.5).abs().maxCoeff(), 1e-12);
   // One right triangle stretched by 2 along a leg: singular values (2, 1), s = sqrt((4 + 1) / 2).
   Mesh t;
@@ -398,8 +402,8 @@ void expect_model_reproduced(const std::string& name, const Mesh& mesh, const Me
   const MatrixX3d R = green_deform(g, cage, cage.V);
   const double err = P.rows() ? (R - P).rowwise().norm().maxCoeff() / diag : 0.0;
   std::cout << "[ green    ] " << name << ": " << P.rows() << " of " << mesh.V.rows()
-            << " vertices inside the cage, max reproduction error / cage diagonal " << err
-            << ", max |row sum - 1| " << row_sum_error(g) << "\n";
+            << " vertices inside the cage, max reproduction error / cage diagonal " << err << ", max |row sum - 1| "
+            << row_sum_error(g) << "\n";
   if (!e.outside.empty())
     std::cout << "[ green    ] " << name << ": " << e.outside.size()
               << " vertices outside the cage left out (Green coordinates do not reproduce them)\n";
@@ -478,8 +482,8 @@ MatrixX3d hard_points(const Mesh& cage, unsigned seed) {
       pts.push_back(a + e * diag * (centre - a).normalized());                           // near the vertex
     }
     pts.push_back(centre);
-    pts.push_back(0.3 * a + 0.7 * b);  // on the edge
-    pts.push_back(a);                   // on the vertex
+    pts.push_back(0.3 * a + 0.7 * b);        // on the edge
+    pts.push_back(a);                        // on the vertex
     pts.push_back(centre + 0.5 * diag * n);  // outside
   }
   MatrixX3d P(static_cast<Eigen::Index>(pts.size()), 3);
@@ -517,8 +521,8 @@ TEST(GreenKernels, AgreeWithTheScalarPath) {
       const GreenCoordinates g = with_kernel(P, cage, kernel);
       ASSERT_TRUE(g.phi.allFinite() && g.psi.allFinite()) << name << " " << green_kernel_name(kernel);
       const double phi = row_relative_difference(g.phi, r.phi), psi = row_relative_difference(g.psi, r.psi);
-      std::cout << "[ green    ] " << name << ", " << green_kernel_name(kernel) << ": max difference from the scalar path / row max: phi "
-                << phi << ", psi " << psi << "\n";
+      std::cout << "[ green    ] " << name << ", " << green_kernel_name(kernel)
+                << ": max difference from the scalar path / row max: phi " << phi << ", psi " << psi << "\n";
       EXPECT_LT(phi, 1e-12) << name << " " << green_kernel_name(kernel);
       EXPECT_LT(psi, 1e-12) << name << " " << green_kernel_name(kernel);
     }
@@ -585,8 +589,10 @@ TEST(GreenKernels, NonFiniteAndDegenerateInput) {
         EXPECT_FALSE(g.phi.row(i).allFinite()) << green_kernel_name(kernel);
         continue;
       }
-      EXPECT_LT((g.phi.row(i) - r.phi.row(i)).cwiseAbs().maxCoeff(), 1e-13) << green_kernel_name(kernel) << " row " << i;
-      EXPECT_LT((g.psi.row(i) - r.psi.row(i)).cwiseAbs().maxCoeff(), 1e-13) << green_kernel_name(kernel) << " row " << i;
+      EXPECT_LT((g.phi.row(i) - r.phi.row(i)).cwiseAbs().maxCoeff(), 1e-13)
+          << green_kernel_name(kernel) << " row " << i;
+      EXPECT_LT((g.psi.row(i) - r.psi.row(i)).cwiseAbs().maxCoeff(), 1e-13)
+          << green_kernel_name(kernel) << " row " << i;
     }
   }
 }

@@ -16,13 +16,10 @@
 namespace semcage {
 namespace {
 
-
 double longest_side(const Mesh& cage) { return (cage.V.colwise().maxCoeff() - cage.V.colwise().minCoeff()).maxCoeff(); }
 
 /// The a-priori reproduction bound of the header: sqrt(3) h, h = longest side / resolution.
-double reproduction_bound(const Mesh& cage, int resolution) {
-  return std::sqrt(3.0) * longest_side(cage) / resolution;
-}
+double reproduction_bound(const Mesh& cage, int resolution) { return std::sqrt(3.0) * longest_side(cage) / resolution; }
 
 double max_reproduction_error(const Eigen::MatrixXd& W, const MatrixX3d& P, const Mesh& cage) {
   return (W * cage.V - P).rowwise().norm().maxCoeff();
@@ -93,7 +90,7 @@ TEST(HarmonicCoordinates, TorusHoleStaysOutside) {
 TEST(HarmonicCoordinates, PointsOutsideTheCage) {
   const Mesh cage = test::box();
   MatrixX3d P(4, 3);
-  P << 5.0, 0.0, 0.0,  // outside the grid; closest point (1, 0, 0), the midpoint of edge 3-5
+  P << 5.0, 0.0, 0.0,   // outside the grid; closest point (1, 0, 0), the midpoint of edge 3-5
       1.02, 0.3, -0.2,  // just outside a face: interpolated from the shell
       0.0, -40.0, 0.0,  // far away; closest point (0, -1, 0), the midpoint of edge 1-4
       0.0, 0.0, 0.0;
@@ -161,8 +158,8 @@ TEST(HarmonicCoordinates, CritterSample) {
               << " x " << report.nz << ", " << report.interior_cells << " unknowns, " << report.boundary_cells
               << " boundary nodes, " << report.iterations << " iterations, solve " << report.solve_seconds
               << " s, min weight " << W.minCoeff() << ", max |row sum - 1| " << max_row_sum_error(W)
-              << ", reproduction " << error / diag << " diag (bound "
-              << reproduction_bound(cage, resolution) / diag << ")\n";
+              << ", reproduction " << error / diag << " diag (bound " << reproduction_bound(cage, resolution) / diag
+              << ")\n";
     EXPECT_GE(W.minCoeff(), -1e-9);
     EXPECT_LT(max_row_sum_error(W), 1e-6);
     EXPECT_LE(error, reproduction_bound(cage, resolution));
@@ -175,9 +172,8 @@ TEST(HarmonicCoordinates, CritterSample) {
   // 0.01 is about equal for both once the grid resolves the weights (HC 0.242 at resolution 32,
   // 0.264 at 64, MVC 0.261), but small weights are far rarer: above 1e-3, HC 0.85-0.89 vs MVC 0.97.
   const Eigen::MatrixXd M = mean_value_coordinates(mesh.V, cage);
-  std::cout << "[ harmonic ] critter share |w| > 0.01: HC " << share_above(W, 0.01) << ", MVC "
-            << share_above(M, 0.01) << "; |w| > 0.001: HC " << share_above(W, 0.001) << ", MVC "
-            << share_above(M, 0.001) << "\n";
+  std::cout << "[ harmonic ] critter share |w| > 0.01: HC " << share_above(W, 0.01) << ", MVC " << share_above(M, 0.01)
+            << "; |w| > 0.001: HC " << share_above(W, 0.001) << ", MVC " << share_above(M, 0.001) << "\n";
   EXPECT_LT(share_above(W, 0.001), share_above(M, 0.001) - 0.05);
 }
 

@@ -59,8 +59,7 @@ MatrixX3d surface_points(const Mesh& cage, unsigned seed) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<Eigen::RowVector3d> pts;
   for (Eigen::Index f = 0; f < cage.num_faces(); ++f) {
-    const Eigen::RowVector3d a = cage.V.row(cage.F(f, 0)), b = cage.V.row(cage.F(f, 1)),
-                             c = cage.V.row(cage.F(f, 2));
+    const Eigen::RowVector3d a = cage.V.row(cage.F(f, 0)), b = cage.V.row(cage.F(f, 1)), c = cage.V.row(cage.F(f, 2));
     double s = u(rng), t = u(rng);
     if (s + t > 1.0) s = 1.0 - s, t = 1.0 - t;
     pts.push_back(a + s * (b - a) + t * (c - a));
@@ -111,9 +110,7 @@ TEST(MeanValueCoordinates, LagrangePropertyAtCageVertices) {
     SCOPED_TRACE(mvc_kernel_name(kernel));
     for (const auto& [name, cage] : cages()) {
       const Weights W = mvc(cage.V, cage, kernel);
-      EXPECT_LT((W - Weights::Identity(cage.num_vertices(), cage.num_vertices())).cwiseAbs().maxCoeff(),
-                1e-12)
-          << name;
+      EXPECT_LT((W - Weights::Identity(cage.num_vertices(), cage.num_vertices())).cwiseAbs().maxCoeff(), 1e-12) << name;
     }
   }
 }
@@ -140,8 +137,7 @@ TEST(MeanValueCoordinates, OnFaceIsBarycentricAndOnEdgeIsLinear) {
 MatrixX3d points_near_surface(const Mesh& cage, int where) {
   std::vector<Eigen::RowVector3d> pts;
   for (Eigen::Index f = 0; f < cage.num_faces(); ++f) {
-    const Eigen::RowVector3d a = cage.V.row(cage.F(f, 0)), b = cage.V.row(cage.F(f, 1)),
-                             c = cage.V.row(cage.F(f, 2));
+    const Eigen::RowVector3d a = cage.V.row(cage.F(f, 0)), b = cage.V.row(cage.F(f, 1)), c = cage.V.row(cage.F(f, 2));
     const Eigen::RowVector3d n = (b - a).cross(c - a).normalized();
     const Eigen::RowVector3d base = where == 0 ? (a + b + c) / 3.0 : where == 1 ? 0.5 * (a + b) : a;
     for (double e = 1e-3; e > 1e-16; e *= 0.3)
@@ -175,15 +171,13 @@ TEST(MeanValueCoordinates, NearEdgesAndVerticesLosesAtMostOneDigit) {
         const Weights W = mvc(P, cage, kernel);
         ASSERT_TRUE(W.allFinite()) << name;
         EXPECT_LT((W.rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-12) << name;
-        EXPECT_LT((W * cage.V - P).rowwise().norm().maxCoeff(), 3e-8 * bounding_box_diagonal(cage.V))
-            << name;
+        EXPECT_LT((W * cage.V - P).rowwise().norm().maxCoeff(), 3e-8 * bounding_box_diagonal(cage.V)) << name;
       }
   }
 }
 
 TEST(MeanValueCoordinates, AffineInvariance) {
-  const Eigen::Matrix3d A = (Eigen::Matrix3d() << 1.2, 0.3, -0.1, 0.0, 0.8, 0.4, 0.2, -0.5, 1.1)
-                                .finished();
+  const Eigen::Matrix3d A = (Eigen::Matrix3d() << 1.2, 0.3, -0.1, 0.0, 0.8, 0.4, 0.2, -0.5, 1.1).finished();
   const Eigen::RowVector3d t(0.3, -2.0, 5.0);
   for (MvcKernel kernel : kernels()) {
     SCOPED_TRACE(mvc_kernel_name(kernel));
@@ -273,8 +267,7 @@ MatrixX3d hard_points(const Mesh& cage, unsigned seed) {
   std::vector<Eigen::RowVector3d> pts;
   const double diag = bounding_box_diagonal(cage.V);
   for (Eigen::Index f = 0; f < cage.num_faces(); ++f) {
-    const Eigen::RowVector3d a = cage.V.row(cage.F(f, 0)), b = cage.V.row(cage.F(f, 1)),
-                             c = cage.V.row(cage.F(f, 2));
+    const Eigen::RowVector3d a = cage.V.row(cage.F(f, 0)), b = cage.V.row(cage.F(f, 1)), c = cage.V.row(cage.F(f, 2));
     const Eigen::RowVector3d n = (b - a).cross(c - a).normalized();
     const Eigen::RowVector3d across = (b - a).cross(n).normalized();  // in the plane, away from c
     double s = u(rng), t = u(rng);

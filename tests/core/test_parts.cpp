@@ -106,8 +106,7 @@ bool has_note(const PartHierarchy& h, const std::string& needle) {
 TEST(Parts, CreatedRootAndContainmentOnBox) {
   const Mesh m = test::box();
   // No ids, no fathers, nothing covers all 12 faces: a root is created, parents by containment.
-  const std::vector<Annotation> a = {ann("Bottom", {0, 1}), ann("Sides", range(4, 12)),
-                                     ann("Left", {8, 9})};
+  const std::vector<Annotation> a = {ann("Bottom", {0, 1}), ann("Sides", range(4, 12)), ann("Left", {8, 9})};
   const PartHierarchy h = build_part_hierarchy(a, m, "box", "box.triant");
   ASSERT_EQ(h.parts.size(), 4u);
   EXPECT_EQ(h.parts[0].tag, "box");
@@ -132,13 +131,12 @@ TEST(Parts, CreatedRootAndContainmentOnBox) {
 }
 
 TEST(Parts, ContainmentFraction) {
-  const Mesh m = grid(10);  // 200 triangles of equal area
+  const Mesh m = grid(10);                // 200 triangles of equal area
   std::vector<int> in95 = range(80, 99);  // 19 inside the parent, 1 outside
   in95.push_back(150);
   std::vector<int> in80 = range(60, 76);  // 16 inside, 4 outside (and disjoint from In95)
   for (int t : {151, 152, 153, 154}) in80.push_back(t);
-  const std::vector<Annotation> a = {ann("Parent", range(0, 100)), ann("In95", in95),
-                                     ann("In80", in80)};
+  const std::vector<Annotation> a = {ann("Parent", range(0, 100)), ann("In95", in95), ann("In80", in80)};
   const PartHierarchy h = build_part_hierarchy(a, m, "grid", "grid.triant");
   EXPECT_EQ(h.parts[h.annotation_part[1]].parent, h.annotation_part[0]);
   EXPECT_EQ(h.parts[h.annotation_part[2]].parent, 0);  // 80% < 90%: under the root
@@ -157,24 +155,20 @@ TEST(Parts, ContainmentPicksSmallestContainerAndIsAreaWeighted) {
   m.V.row(m.F(150, 2)) << 6.0, 17.0, 0.0;
   std::vector<int> child = range(60, 79);
   child.push_back(150);
-  const std::vector<Annotation> a = {ann("Big", range(0, 100)), ann("Mid", range(50, 100)),
-                                     ann("Small", range(80, 99)), ann("Child", child),
-                                     ann("Leaf", {81, 82})};
+  const std::vector<Annotation> a = {ann("Big", range(0, 100)), ann("Mid", range(50, 100)), ann("Small", range(80, 99)),
+                                     ann("Child", child), ann("Leaf", {81, 82})};
   const PartHierarchy h = build_part_hierarchy(a, m, "grid", "grid.triant");
-  auto parent_tag = [&](int ann_index) {
-    return h.parts[h.parts[h.annotation_part[ann_index]].parent].tag;
-  };
+  auto parent_tag = [&](int ann_index) { return h.parts[h.parts[h.annotation_part[ann_index]].parent].tag; };
   EXPECT_EQ(parent_tag(1), "Big");
   EXPECT_EQ(parent_tag(2), "Mid");
-  EXPECT_EQ(parent_tag(3), "grid");  // 95% inside Mid by count, 66% by area
+  EXPECT_EQ(parent_tag(3), "grid");   // 95% inside Mid by count, 66% by area
   EXPECT_EQ(parent_tag(4), "Small");  // the smallest of Big, Mid, Small that contains it
   EXPECT_EQ(h.parts[h.annotation_part[4]].path, "grid/Big/Mid/Small/Leaf");
 }
 
 TEST(Parts, IdenticalSetsTieBreakByFileOrderAndEmptyGoesUnderRoot) {
   const Mesh m = test::box();
-  const std::vector<Annotation> a = {ann("First", {0, 1, 2}), ann("Second", {2, 1, 0}),
-                                     ann("Empty", {})};
+  const std::vector<Annotation> a = {ann("First", {0, 1, 2}), ann("Second", {2, 1, 0}), ann("Empty", {})};
   const PartHierarchy h = build_part_hierarchy(a, m, "box", "box.triant");
   EXPECT_EQ(h.parts[2].parent, 1);  // same triangles: the later one goes under the earlier
   EXPECT_EQ(h.parts[1].parent, 0);
@@ -207,8 +201,7 @@ TEST(Parts, RootNotFirstInFileAndFathersPointingForward) {
   const Mesh m = test::box();
   // The child comes before its father, and the root is third.
   const std::vector<Annotation> a = {ann(10, 11, "Nail", {4}), ann(11, 12, "Finger", {4, 5}),
-                                     ann(12, -1, "Hand", range(0, 12)),
-                                     ann(13, 12, "Palm", {0, 1})};
+                                     ann(12, -1, "Hand", range(0, 12)), ann(13, 12, "Palm", {0, 1})};
   const PartHierarchy h = build_part_hierarchy(a, m, "hand", "hand.triant");
   EXPECT_EQ(h.annotation_part, (std::vector<int>{1, 2, 0, 3}));
   EXPECT_EQ(h.parts[0].tag, "Hand");
@@ -234,8 +227,7 @@ TEST(Parts, LevelMismatchIsANoteAndFatherOutsideIsANote) {
 TEST(Parts, CreatedRootWithFatherLinks) {
   const Mesh m = test::box();
   // "Hand" is the top annotation but misses faces: it is a child of a created root.
-  const std::vector<Annotation> a = {ann(0, -1, "Hand", range(0, 11)),
-                                     ann(1, 0, "Finger", {1, 2})};
+  const std::vector<Annotation> a = {ann(0, -1, "Hand", range(0, 11)), ann(1, 0, "Finger", {1, 2})};
   const PartHierarchy h = build_part_hierarchy(a, m, "hand", "hand.triant");
   EXPECT_EQ(h.parts[0].tag, "hand");
   EXPECT_EQ(h.parts[2].path, "hand/Hand/Finger");
@@ -254,9 +246,7 @@ TEST(Parts, FathersIgnoredWhenAnIdIsMissing) {
 TEST(Parts, OutOfRangeTriangle) {
   const Mesh m = test::box();
   const std::string big = error_of({ann("Box", range(0, 12)), ann("Lid", {3, 12})}, m);
-  EXPECT_NE(big.find("test.triant: annotation 1 ('Lid'): triangle id 12 is out of range"),
-            std::string::npos)
-      << big;
+  EXPECT_NE(big.find("test.triant: annotation 1 ('Lid'): triangle id 12 is out of range"), std::string::npos) << big;
   EXPECT_NE(big.find("12 faces"), std::string::npos) << big;
   const std::string neg = error_of({ann("Lid", {-5})}, m);
   EXPECT_NE(neg.find("annotation 0 ('Lid'): triangle id -5"), std::string::npos) << neg;
@@ -264,35 +254,27 @@ TEST(Parts, OutOfRangeTriangle) {
 
 TEST(Parts, DuplicateIds) {
   const Mesh m = test::box();
-  const std::string e = error_of({ann(0, -1, "Box", range(0, 12)), ann(3, 0, "A", {1}),
-                                  ann(3, 0, "B", {2})},
-                                 m);
-  EXPECT_NE(e.find("annotation 2 ('B'): duplicate id 3 (also annotation 1 ('A'))"),
-            std::string::npos)
-      << e;
+  const std::string e = error_of({ann(0, -1, "Box", range(0, 12)), ann(3, 0, "A", {1}), ann(3, 0, "B", {2})}, m);
+  EXPECT_NE(e.find("annotation 2 ('B'): duplicate id 3 (also annotation 1 ('A'))"), std::string::npos) << e;
 }
 
 TEST(Parts, UnknownFather) {
   const Mesh m = test::box();
   const std::string e = error_of({ann(0, -1, "Box", range(0, 12)), ann(1, 42, "A", {1})}, m);
-  EXPECT_NE(e.find("annotation 1 ('A'): father 42 is not the id of any annotation"),
-            std::string::npos)
-      << e;
+  EXPECT_NE(e.find("annotation 1 ('A'): father 42 is not the id of any annotation"), std::string::npos) << e;
 }
 
 TEST(Parts, FatherCycle) {
   const Mesh m = test::box();
-  const std::string e = error_of({ann(0, -1, "Box", range(0, 12)), ann(1, 3, "A", {1}),
-                                  ann(2, 1, "B", {1}), ann(3, 2, "C", {1}), ann(4, 0, "D", {2})},
+  const std::string e = error_of({ann(0, -1, "Box", range(0, 12)), ann(1, 3, "A", {1}), ann(2, 1, "B", {1}),
+                                  ann(3, 2, "C", {1}), ann(4, 0, "D", {2})},
                                  m);
   EXPECT_NE(e.find("father links form a cycle"), std::string::npos) << e;
   for (const char* who : {"annotation 1 ('A')", "annotation 2 ('B')", "annotation 3 ('C')"})
     EXPECT_NE(e.find(who), std::string::npos) << e;
   EXPECT_EQ(e.find("('D')"), std::string::npos) << e;
   const std::string self = error_of({ann(0, -1, "Box", range(0, 12)), ann(5, 5, "Self", {1})}, m);
-  EXPECT_NE(self.find("cycle: annotation 1 ('Self') id 5 -> annotation 1 ('Self')"),
-            std::string::npos)
-      << self;
+  EXPECT_NE(self.find("cycle: annotation 1 ('Self') id 5 -> annotation 1 ('Self')"), std::string::npos) << self;
 }
 
 TEST(Parts, TrianglesSortedUniqueVerticesAndPalette) {
@@ -393,7 +375,8 @@ TEST(Parts, FindParts) {
   EXPECT_TRUE(find_parts(h, "   ").empty());
 
   // A tag with a slash in it is found as written, and as the voice grammar refers to it.
-  const PartHierarchy slash = build_part_hierarchy({ann("Body", range(0, 12)), ann("Left / foot", {0, 1})}, m, "box", "box.triant");
+  const PartHierarchy slash =
+      build_part_hierarchy({ann("Body", range(0, 12)), ann("Left / foot", {0, 1})}, m, "box", "box.triant");
   EXPECT_EQ(find_parts(slash, "Left / foot"), (std::vector<int>{1}));
   EXPECT_EQ(find_parts(slash, "left/foot"), (std::vector<int>{1}));
   EXPECT_EQ(find_parts(slash, slash.parts[1].tag), (std::vector<int>{1}));
@@ -421,12 +404,11 @@ TEST(PartsSeed, HandHierarchy) {
   ASSERT_EQ(level1.size(), 7u);
   std::vector<std::string> tags;
   for (int p : level1) tags.push_back(h.parts[p].tag);
-  EXPECT_EQ(tags, (std::vector<std::string>{"Little finger", "Ring finger", "Medium finger",
-                                            "Index finger", "Thumb", "Wrist", "Palm"}));
+  EXPECT_EQ(tags, (std::vector<std::string>{"Little finger", "Ring finger", "Medium finger", "Index finger", "Thumb",
+                                            "Wrist", "Palm"}));
   EXPECT_EQ(h.parts_at_level(2), (std::vector<int>{8, 9, 10, 11, 12}));
   const std::map<int, std::string> nail_parent = {
-      {8, "Index finger"}, {9, "Medium finger"}, {10, "Ring finger"},
-      {11, "Little finger"}, {12, "Thumb"}};
+      {8, "Index finger"}, {9, "Medium finger"}, {10, "Ring finger"}, {11, "Little finger"}, {12, "Thumb"}};
   for (const auto& [p, finger] : nail_parent) {
     EXPECT_EQ(h.parts[p].tag, "Nail");
     EXPECT_EQ(h.parts[h.parts[p].parent].tag, finger) << "part " << p;
@@ -436,9 +418,8 @@ TEST(PartsSeed, HandHierarchy) {
   EXPECT_EQ(find_parts(h, "Nail").size(), 5u);
   // Thumb and Palm overlap; both stay children of the hand.
   std::vector<int> shared;
-  std::set_intersection(h.parts[5].triangles.begin(), h.parts[5].triangles.end(),
-                        h.parts[7].triangles.begin(), h.parts[7].triangles.end(),
-                        std::back_inserter(shared));
+  std::set_intersection(h.parts[5].triangles.begin(), h.parts[5].triangles.end(), h.parts[7].triangles.begin(),
+                        h.parts[7].triangles.end(), std::back_inserter(shared));
   EXPECT_EQ(shared.size(), 884u);
 }
 
@@ -508,8 +489,7 @@ TEST(PartsSeed, ContainmentReproducesFatherLinks) {
   SEMCAGE_REQUIRE_SEED();
   for (const char* model : {"hand", "bob", "teapot"}) {
     const Mesh m = read_seed_obj(std::string(model) + ".obj");
-    const AnnotationFile file =
-        io::read_annotations(test::seed_path(std::string(model) + ".triant"));
+    const AnnotationFile file = io::read_annotations(test::seed_path(std::string(model) + ".triant"));
     std::vector<Annotation> bare = file.annotations;
     for (Annotation& a : bare) a.id.reset(), a.father.reset(), a.level.reset();
     const PartHierarchy linked = build_part_hierarchy(file.annotations, m, model, "x");

@@ -78,8 +78,8 @@ TEST(SparseWeights, LargerEpsilonKeepsFewerAndReproducesWorse) {
 
 TEST(SparseWeights, ARowWhoseKeptWeightsCancelIsKeptWhole) {
   Weights W(2, 4);
-  W << 0.6, 0.2, 0.1, 0.1,      // ordinary: only 0.6 is kept
-      0.6, -0.6, 0.5, 0.5;      // kept at eps 0.55: 0.6 - 0.6 = 0, so the row stays whole
+  W << 0.6, 0.2, 0.1, 0.1,  // ordinary: only 0.6 is kept
+      0.6, -0.6, 0.5, 0.5;  // kept at eps 0.55: 0.6 - 0.6 = 0, so the row stays whole
   SparsifyReport r;
   const SparseWeights S = sparsify(W, 0.55, &r);
   EXPECT_EQ(r.dense_rows, 1u);

@@ -106,7 +106,8 @@ Trial drag_trial(Random& rng, TrackingSimulator& sim, const GestureOptions& o) {
   const double sx = side_sign(side);
   const double scale = rng.uniform(0.85, 1.15);
   const Vector3d p0(sx * rng.uniform(-0.12, 0.2), rng.uniform(1.25, 1.45), rng.uniform(-0.5, -0.35));
-  const Quaterniond q = palm_orientation(tilt(rng, Vector3d(0, -1, 0), 50 * kDeg), tilt(rng, Vector3d(0, 0, -1), 25 * kDeg));
+  const Quaterniond q =
+      palm_orientation(tilt(rng, Vector3d(0, -1, 0), 50 * kDeg), tilt(rng, Vector3d(0, 0, -1), 25 * kDeg));
   Vector3d D = rng.unit_vector() * rng.uniform(0.03, 0.3);
   D.y() *= 0.6;
   const HandPose point = pointing_shape(rng);
@@ -214,10 +215,11 @@ Trial scaling_trial(Random& rng, TrackingSimulator& sim) {
   } else {
     // Out of the view, sideways or down: 15° beyond the edge of the field of view.
     const double d_out = (target - view.position).norm();
-    const Vector3d local = v < 0.65 ? Vector3d(sx * std::sin(std::abs(sx > 0 ? view.angle_right : view.angle_left) + 15 * kDeg), 0,
-                                               -std::cos(std::abs(sx > 0 ? view.angle_right : view.angle_left) + 15 * kDeg))
-                                    : Vector3d(0, -std::sin(std::abs(view.angle_down) + 15 * kDeg),
-                                               -std::cos(std::abs(view.angle_down) + 15 * kDeg));
+    const Vector3d local =
+        v < 0.65 ? Vector3d(sx * std::sin(std::abs(sx > 0 ? view.angle_right : view.angle_left) + 15 * kDeg), 0,
+                            -std::cos(std::abs(sx > 0 ? view.angle_right : view.angle_left) + 15 * kDeg))
+                 : Vector3d(0, -std::sin(std::abs(view.angle_down) + 15 * kDeg),
+                            -std::cos(std::abs(view.angle_down) + 15 * kDeg));
     const Vector3d out = view.position + d_out * (view.orientation * local);
     h.move_to(placed(shape, out, q, scale), t_out).hold(0.1);
     HandPose gone = h.last();
@@ -249,8 +251,9 @@ Trial swipe_trial(Random& rng, TrackingSimulator& sim, const GestureOptions& o) 
   const bool down = rng.chance(0.5);
   const Vector3d p0(sx * rng.uniform(-0.05, 0.18), down ? rng.uniform(1.35, 1.5) : rng.uniform(1.22, 1.32),
                     rng.uniform(-0.45, -0.35));
-  const Quaterniond q = palm_orientation(tilt(rng, Vector3d(0, -1, 0), 15 * kDeg),
-                                         AngleAxisd(rng.uniform(-20, 20) * kDeg, Vector3d::UnitY()) * Vector3d(-sx * 0.2, 0, -1));
+  const Quaterniond q =
+      palm_orientation(tilt(rng, Vector3d(0, -1, 0), 15 * kDeg),
+                       AngleAxisd(rng.uniform(-20, 20) * kDeg, Vector3d::UnitY()) * Vector3d(-sx * 0.2, 0, -1));
   const double travel = rng.uniform(0.15, 0.28);
   const double t_stroke = travel / rng.uniform(0.8, 1.3);
   const Vector3d p1 = p0 + (down ? -travel : travel) * Vector3d::UnitY();
@@ -409,13 +412,27 @@ Trial make_trial(GestureKind kind, std::uint64_t seed, const GestureOptions& opt
   TrackingSimulator sim(random_noise(rng), seed);
   Trial t;
   switch (kind) {
-    case GestureKind::FingerDrag: t = drag_trial(rng, sim, options); break;
-    case GestureKind::Rotation: t = rotation_trial(rng, sim); break;
-    case GestureKind::Scaling: t = scaling_trial(rng, sim); break;
-    case GestureKind::Swipe: t = swipe_trial(rng, sim, options); break;
-    case GestureKind::Select: t = select_trial(rng, sim); break;
-    case GestureKind::Stretch: t = stretch_trial(rng, sim); break;
-    case GestureKind::SceneGrab: t = grab_trial(rng, sim); break;
+    case GestureKind::FingerDrag:
+      t = drag_trial(rng, sim, options);
+      break;
+    case GestureKind::Rotation:
+      t = rotation_trial(rng, sim);
+      break;
+    case GestureKind::Scaling:
+      t = scaling_trial(rng, sim);
+      break;
+    case GestureKind::Swipe:
+      t = swipe_trial(rng, sim, options);
+      break;
+    case GestureKind::Select:
+      t = select_trial(rng, sim);
+      break;
+    case GestureKind::Stretch:
+      t = stretch_trial(rng, sim);
+      break;
+    case GestureKind::SceneGrab:
+      t = grab_trial(rng, sim);
+      break;
   }
   t.name = std::string(gesture_name(kind)) + " #" + std::to_string(seed);
   return t;
@@ -473,7 +490,8 @@ struct NonGestureSession::Script {
     const Vector3d p = desk_spot();
     const Quaterniond q = desk_orientation();
     HandPose s = relaxed_shape(rng);
-    if (rng.chance(0.35)) for (std::size_t k = 1; k < 5; ++k) s.curl[k] = rng.uniform(0.05, 0.25);  // flat
+    if (rng.chance(0.35))
+      for (std::size_t k = 1; k < 5; ++k) s.curl[k] = rng.uniform(0.05, 0.25);  // flat
     const double t_move = pace(p);
     motion.move_to(at_place(p, q), t_move);
     shape.move_to(with(s), t_move);
@@ -482,9 +500,12 @@ struct NonGestureSession::Script {
       HandPose tap = s;
       const std::size_t f = 1 + static_cast<std::size_t>(rng.uniform() * 4) % 4;
       tap.curl[f] = std::min(1.0, tap.curl[f] + rng.uniform(0.15, 0.35));
-      shape.move_to(with(tap), rng.uniform(0.08, 0.2)).move_to(with(s), rng.uniform(0.08, 0.2)).hold(rng.uniform(0.05, 0.8));
+      shape.move_to(with(tap), rng.uniform(0.08, 0.2))
+          .move_to(with(s), rng.uniform(0.08, 0.2))
+          .hold(rng.uniform(0.05, 0.8));
       if (rng.chance(0.2)) {
-        const Vector3d slide = motion.last().palm_position + Vector3d(rng.uniform(-0.04, 0.04), 0, rng.uniform(-0.04, 0.04));
+        const Vector3d slide =
+            motion.last().palm_position + Vector3d(rng.uniform(-0.04, 0.04), 0, rng.uniform(-0.04, 0.04));
         motion.hold(std::max(0.0, shape.duration() - motion.duration() - 0.4)).move_to(at_place(slide, q), 0.4);
       }
     }
@@ -531,7 +552,10 @@ struct NonGestureSession::Script {
     }
     sync(motion.duration());
     // Then down to the desk or the side.
-    if (rng.chance(0.5)) desk(until); else side_idle(until);
+    if (rng.chance(0.5))
+      desk(until);
+    else
+      side_idle(until);
   }
 
   void reach(double until) {
@@ -552,7 +576,8 @@ struct NonGestureSession::Script {
         .move_to(with(grasp), 0.4 * t_move + rng.uniform(0.0, 0.15));
     sync(std::min(until, std::max(motion.duration(), shape.duration()) + rng.uniform(0.3, 1.0)));
     // Carry it somewhere and let go, or bring it back.
-    const Vector3d put = rng.chance(0.5) ? desk_spot() : Vector3d(sx * rng.uniform(0.05, 0.25), rng.uniform(1.05, 1.3), -0.25);
+    const Vector3d put =
+        rng.chance(0.5) ? desk_spot() : Vector3d(sx * rng.uniform(0.05, 0.25), rng.uniform(1.05, 1.3), -0.25);
     motion.move_to(at_place(put, desk_orientation()), pace(put));
     sync(motion.duration());
     shape.move_to(with(relaxed_shape(rng)), rng.uniform(0.2, 0.4));
@@ -613,23 +638,35 @@ NonGestureSession::NonGestureSession(double minutes, std::uint64_t seed, Activit
   // Activity draws: u picks among the single-hand activities below.
   auto pick = [&](Activity a, bool resting_partner) {
     switch (a) {
-      case Activity::Desk: return rng.uniform(0.0, 0.30);
-      case Activity::Idle: return rng.uniform(0.30, 0.60);
-      case Activity::Waving: return resting_partner ? 0.05 : rng.uniform(0.60, 0.70);
-      case Activity::Reaching: return resting_partner ? 0.05 : rng.uniform(0.70, 0.90);
-      case Activity::Talking: return rng.uniform(0.90, 1.0);
-      default: return rng.uniform();
+      case Activity::Desk:
+        return rng.uniform(0.0, 0.30);
+      case Activity::Idle:
+        return rng.uniform(0.30, 0.60);
+      case Activity::Waving:
+        return resting_partner ? 0.05 : rng.uniform(0.60, 0.70);
+      case Activity::Reaching:
+        return resting_partner ? 0.05 : rng.uniform(0.70, 0.90);
+      case Activity::Talking:
+        return rng.uniform(0.90, 1.0);
+      default:
+        return rng.uniform();
     }
   };
   auto one = [&](Script& s, double until, double u) {
     const double start = s.end();
     std::string what;
-    if (u < 0.30) s.desk(until), what = "resting on a desk, typing";
-    else if (u < 0.45) s.side_idle(until), what = "idle at the side";
-    else if (u < 0.60) s.front_idle(until), what = "idle in front";
-    else if (u < 0.70) s.wave(until), what = "waving";
-    else if (u < 0.90) s.reach(until), what = "reaching and grasping";
-    else s.gesticulate(until), what = "talking with the hands";
+    if (u < 0.30)
+      s.desk(until), what = "resting on a desk, typing";
+    else if (u < 0.45)
+      s.side_idle(until), what = "idle at the side";
+    else if (u < 0.60)
+      s.front_idle(until), what = "idle in front";
+    else if (u < 0.70)
+      s.wave(until), what = "waving";
+    else if (u < 0.90)
+      s.reach(until), what = "reaching and grasping";
+    else
+      s.gesticulate(until), what = "talking with the hands";
     note(what, s.end() - start);
   };
   double t = 0.0;
@@ -675,7 +712,8 @@ NonGestureSession::NonGestureSession(double minutes, std::uint64_t seed, Activit
     const double yaw = head_rng.uniform(-30, 30) * kDeg;
     const double pitch = head_rng.chance(0.25) ? head_rng.uniform(-40, -25) * kDeg : head_rng.uniform(-15, 10) * kDeg;
     h.palm_orientation = Quaterniond(AngleAxisd(yaw, Vector3d::UnitY()) * AngleAxisd(pitch, Vector3d::UnitX()));
-    h.palm_position = v0.position + Vector3d(head_rng.uniform(-0.03, 0.03), head_rng.uniform(-0.02, 0.02), head_rng.uniform(-0.03, 0.03));
+    h.palm_position = v0.position + Vector3d(head_rng.uniform(-0.03, 0.03), head_rng.uniform(-0.02, 0.02),
+                                             head_rng.uniform(-0.03, 0.03));
     head_.move_to(h, head_rng.uniform(0.4, 1.2)).hold(head_rng.uniform(1.0, 4.0));
   }
 }
@@ -741,7 +779,8 @@ std::string protocol_error(const std::vector<GestureEvent>& events) {
           if (e.reason == EndReason::None) return "end without a reason: " + describe(e);
           open = false;
           break;
-        case GesturePhase::Trigger: return "a scene grab cannot trigger: " + describe(e);
+        case GesturePhase::Trigger:
+          return "a scene grab cannot trigger: " + describe(e);
       }
       continue;
     }
@@ -867,18 +906,22 @@ TrialScore score(const Trial& trial, const std::vector<GestureEvent>& events, co
     char b[256];
     switch (x.kind) {
       case GestureKind::FingerDrag:
-        std::snprintf(b, sizeof b, "expected translate %.4f %.4f %.4f", x.translation.x(), x.translation.y(), x.translation.z());
+        std::snprintf(b, sizeof b, "expected translate %.4f %.4f %.4f", x.translation.x(), x.translation.y(),
+                      x.translation.z());
         break;
       case GestureKind::Rotation:
-        std::snprintf(b, sizeof b, "expected %.2f° to (%.3f %.3f %.3f)", angle(x.a_s, x.a_e) / kDeg, x.a_e.x(), x.a_e.y(), x.a_e.z());
+        std::snprintf(b, sizeof b, "expected %.2f° to (%.3f %.3f %.3f)", angle(x.a_s, x.a_e) / kDeg, x.a_e.x(),
+                      x.a_e.y(), x.a_e.z());
         break;
       case GestureKind::Scaling:
         std::snprintf(b, sizeof b, "expected %+d for %.3f s", x.scale_direction, x.t_leave - engaged->t);
         break;
       case GestureKind::Stretch:
-        std::snprintf(b, sizeof b, "expected stretch %.4f %.3f %.3f %.3f", x.stretch, x.axis.x(), x.axis.y(), x.axis.z());
+        std::snprintf(b, sizeof b, "expected stretch %.4f %.3f %.3f %.3f", x.stretch, x.axis.x(), x.axis.y(),
+                      x.axis.z());
         break;
-      default: b[0] = 0;
+      default:
+        b[0] = 0;
     }
     s.why = "wrong parameters: " + to_string(c) + "; " + b;
   }

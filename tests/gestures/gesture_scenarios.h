@@ -21,16 +21,16 @@ struct Expectation {
   Side hand = Side::Right;
   bool two_handed = false;
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();  ///< drag: the index tip's displacement, m
-  Eigen::Vector3d a_s = Eigen::Vector3d::UnitX();        ///< rotation: palm-to-palm axis before and after
+  Eigen::Vector3d a_s = Eigen::Vector3d::UnitX();         ///< rotation: palm-to-palm axis before and after
   Eigen::Vector3d a_e = Eigen::Vector3d::UnitX();
-  int scale_direction = 1;                               ///< scaling: +1 grows, -1 shrinks
-  double t_arrive = 0.0;                                 ///< scaling: s, the hand still in the centre
-  double t_leave = 0.0;                                  ///< scaling: s, the palm leaves the view
-  CommandKind level = CommandKind::NextLevel;            ///< swipe
-  double stretch = 1.0;                                  ///< stretch: distance ratio of the pinches
-  double stretch_d0 = 0.0;                               ///< stretch: their distance at the start, m
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();       ///< stretch: the axis between them at the start
-  double yaw = 0.0;                                      ///< scene-grab: turn about +Y, radians
+  int scale_direction = 1;                          ///< scaling: +1 grows, -1 shrinks
+  double t_arrive = 0.0;                            ///< scaling: s, the hand still in the centre
+  double t_leave = 0.0;                             ///< scaling: s, the palm leaves the view
+  CommandKind level = CommandKind::NextLevel;       ///< swipe
+  double stretch = 1.0;                             ///< stretch: distance ratio of the pinches
+  double stretch_d0 = 0.0;                          ///< stretch: their distance at the start, m
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();  ///< stretch: the axis between them at the start
+  double yaw = 0.0;                                 ///< scene-grab: turn about +Y, radians
   // scene-grab also uses translation (the palms' midpoint), stretch and stretch_d0 (their distance)
 };
 

@@ -62,7 +62,8 @@ TEST(GestureAccuracy, EveryGestureWithNoiseAndDropouts) {
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("\n| gesture | trials | recognised | right parameters (recall) | precision | mean error | worst error |\n");
+  std::printf(
+      "\n| gesture | trials | recognised | right parameters (recall) | precision | mean error | worst error |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   int all = 0, all_correct = 0;
   for (const auto& [kind, t] : tally) {
@@ -86,16 +87,19 @@ TEST(GestureAccuracy, EveryGestureWithNoiseAndDropouts) {
         break;
       case GestureKind::Stretch:
         std::snprintf(err, sizeof err, "%.2f mm", 1e3 * mean);
-        std::snprintf(worst, sizeof worst, "%.2f mm (axis %.2f°)", 1e3 * t.worst_error, t.worst_axis * 180 / 3.14159265);
+        std::snprintf(worst, sizeof worst, "%.2f mm (axis %.2f°)", 1e3 * t.worst_error,
+                      t.worst_axis * 180 / 3.14159265);
         break;
       case GestureKind::SceneGrab:
         std::snprintf(err, sizeof err, "%.2f mm", 1e3 * mean);
-        std::snprintf(worst, sizeof worst, "%.2f mm (turn %.2f°)", 1e3 * t.worst_error, t.worst_axis * 180 / 3.14159265);
+        std::snprintf(worst, sizeof worst, "%.2f mm (turn %.2f°)", 1e3 * t.worst_error,
+                      t.worst_axis * 180 / 3.14159265);
         break;
-      default: break;
+      default:
+        break;
     }
-    std::printf("| %s | %d | %d | %d (%.1f %%) | %.1f %% | %s | %s |\n", std::string(gesture_name(kind)).c_str(), t.trials,
-                t.recognised, t.correct, 100 * recall, 100 * precision, err, worst);
+    std::printf("| %s | %d | %d | %d (%.1f %%) | %.1f %% | %s | %s |\n", std::string(gesture_name(kind)).c_str(),
+                t.trials, t.recognised, t.correct, 100 * recall, 100 * precision, err, worst);
     all += t.trials;
     all_correct += t.correct;
     EXPECT_GE(recall, 0.97) << gesture_name(kind);
@@ -120,9 +124,11 @@ TEST(GestureAccuracy, FalseEngagementsInTwelveMinutesOfEverydayMotion) {
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("\nnon-gesture motion: %.1f min (%zu frames at 90 Hz) in %.2f s:", minutes, session.frame_count(), seconds);
+  std::printf("\nnon-gesture motion: %.1f min (%zu frames at 90 Hz) in %.2f s:", minutes, session.frame_count(),
+              seconds);
   for (const auto& [what, s] : session.activities()) std::printf(" %s %.0f s;", what.c_str(), s);
-  std::printf("\nfalse engagements: %d (%.2f per 10 minutes)\n\n", false_engagements, false_engagements * 10.0 / minutes);
+  std::printf("\nfalse engagements: %d (%.2f per 10 minutes)\n\n", false_engagements,
+              false_engagements * 10.0 / minutes);
   EXPECT_LE(false_engagements * 10.0 / minutes, 1.0);
 }
 
@@ -153,7 +159,8 @@ TEST(GestureAccuracy, DISABLED_Trace) {
     for (int s = 0; s < 2; ++s) {
       const HandFeatures& h = r.hand(static_cast<Side>(s));
       std::printf(" | %c%s", s ? 'R' : 'L', h.present ? "" : " lost");
-      for (const FingerState& fs : h.fingers) std::printf(" %.2f%c", fs.curl, fs.extended ? 'e' : fs.curled ? 'c' : '.');
+      for (const FingerState& fs : h.fingers)
+        std::printf(" %.2f%c", fs.curl, fs.extended ? 'e' : fs.curled ? 'c' : '.');
       std::printf(" %s%s%s%s%s%s pinch %.3f%s palm %.3f %.3f %.3f v %.2f %.2f %.2f centre %.0f", h.open ? "O" : "-",
                   h.fist ? "F" : "-", h.pointing ? "P" : "-", h.still ? "S" : "-", h.palm_down ? "D" : "-",
                   h.raised ? "R" : "-", h.pinch_distance, h.pinching ? "*" : "", h.palm_position.x(),
@@ -189,7 +196,8 @@ TEST(GestureAccuracy, DISABLED_TraceEveryday) {
     for (int s = 0; s < 2; ++s) {
       const HandFeatures& h = r.hand(static_cast<Side>(s));
       std::printf(" | %c%s", s ? 'R' : 'L', h.present ? "" : " lost");
-      for (const FingerState& fs : h.fingers) std::printf(" %.2f%c", fs.curl, fs.extended ? 'e' : fs.curled ? 'c' : '.');
+      for (const FingerState& fs : h.fingers)
+        std::printf(" %.2f%c", fs.curl, fs.extended ? 'e' : fs.curled ? 'c' : '.');
       std::printf(" %s%s%s%s%s%s pinch %.3f%s palm %.3f %.3f %.3f v %.2f %.2f %.2f centre %.0f", h.open ? "O" : "-",
                   h.fist ? "F" : "-", h.pointing ? "P" : "-", h.still ? "S" : "-", h.palm_down ? "D" : "-",
                   h.raised ? "R" : "-", h.pinch_distance, h.pinching ? "*" : "", h.palm_position.x(),

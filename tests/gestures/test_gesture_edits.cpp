@@ -201,7 +201,7 @@ TEST(HandDriver, ASceneGrabCarriesTheModelWithTheHandsAndEditsNothing) {
       const HandDriver::Step step = driver.step(f, s);
       if (step.acknowledge) {
         ++engaged;
-        const auto& l = driver.recognizer().hand(Side::Left), &r = driver.recognizer().hand(Side::Right);
+        const auto &l = driver.recognizer().hand(Side::Left), &r = driver.recognizer().hand(Side::Right);
         held = before.to_model(0.5 * (l.palm_position + r.palm_position));
       }
     }

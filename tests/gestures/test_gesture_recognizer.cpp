@@ -149,8 +149,13 @@ TEST(GestureRecognizer, ALeftHandedDragUsesTheLeftIndex) {
   const Vector3d p0(-kFront.x(), kFront.y(), kFront.z());
   HandPose opened = open_hand();
   opened.curl[1] = pointing_hand().curl[1];
-  left.hold(0.4).move_to(at(pointing_hand(), p0), 0.25).hold(0.5).move_to(at(pointing_hand(), p0 + d), 0.6).hold(0.4)
-      .move_to(at(opened, p0 + d), 0.3).hold(0.5);
+  left.hold(0.4)
+      .move_to(at(pointing_hand(), p0), 0.25)
+      .hold(0.5)
+      .move_to(at(pointing_hand(), p0 + d), 0.6)
+      .hold(0.4)
+      .move_to(at(opened, p0 + d), 0.3)
+      .hold(0.5);
   const auto es = run(frames(left, PoseTrack(untracked())), o);
   const auto ends = of_phase(es, GesturePhase::End);
   ASSERT_EQ(ends.size(), 1u);
@@ -183,7 +188,8 @@ TEST(GestureRecognizer, TrackingLostMidDragEndsItWithoutAJump) {
   EXPECT_NEAR(ends[0].t, lost_from + o.tracking_grace, 0.02);
   Command last_before_loss;
   for (const GestureEvent& e : es) {
-    if (e.phase == GesturePhase::Update && e.t >= lost_from && e.t <= ends[0].t) ADD_FAILURE() << "update while lost: " << describe(e);
+    if (e.phase == GesturePhase::Update && e.t >= lost_from && e.t <= ends[0].t)
+      ADD_FAILURE() << "update while lost: " << describe(e);
     if (e.phase == GesturePhase::Update && e.t < lost_from) last_before_loss = e.command;
   }
   EXPECT_EQ(ends[0].command, last_before_loss);
@@ -253,7 +259,9 @@ void add_rotation(PoseTrack& l, PoseTrack& r, double from, double angle, double 
     return at(shape, c + sign * 0.14 * axis, palm_orientation(-sign * axis, R * Vector3d(0, 0.3, -1)));
   };
   l.move_to(place(from, Side::Left, relaxed_hand()), 0.4).move_to(place(from, Side::Left, open_hand()), 0.3).hold(hold);
-  r.move_to(place(from, Side::Right, relaxed_hand()), 0.4).move_to(place(from, Side::Right, open_hand()), 0.3).hold(hold);
+  r.move_to(place(from, Side::Right, relaxed_hand()), 0.4)
+      .move_to(place(from, Side::Right, open_hand()), 0.3)
+      .hold(hold);
   // The turn, in small steps so the hands stay on their circle.
   for (int k = 1; k <= 10; ++k) {
     l.move_to(place(from + angle * k / 10, Side::Left, open_hand()), 0.08);
@@ -292,7 +300,11 @@ PoseTrack scaling_track(const HandPose& shape, double hold) {
   const Vector3d centre(0.0, 1.6, -0.45);
   const Quaterniond q = palm_orientation(Vector3d(0, 0, -1), Vector3d(0, 1, -0.5));
   PoseTrack h(at(relaxed_hand(), Vector3d(0.25, 1.0, -0.2)));
-  h.hold(0.3).move_to(at(shape, centre, q), 0.7).hold(hold).move_to(at(shape, centre + Vector3d(0.8, 0, 0.1), q), 0.4).hold(0.3);
+  h.hold(0.3)
+      .move_to(at(shape, centre, q), 0.7)
+      .hold(hold)
+      .move_to(at(shape, centre + Vector3d(0.8, 0, 0.1), q), 0.4)
+      .hold(0.3);
   return h;
 }
 
@@ -337,8 +349,15 @@ TEST(GestureRecognizer, SwipeDownIsNextLevelUpIsPreviousAndTheWayBackIsIgnored) 
     PoseTrack h(at(relaxed_hand(), p0));
     // Swipe in 0.18 s (peak 2.3 m/s); back in 0.35 s (peak 1.2 m/s, past the swipe speed, but
     // opposite and within the return window).
-    h.hold(0.4).move_to(at(open_hand(), p0), 0.3).hold(0.3).move_to(at(open_hand(), p1), 0.18).hold(0.2)
-        .move_to(at(open_hand(), p0), 0.35).hold(0.3).move_to(at(relaxed_hand(), p0), 0.3).hold(0.3);
+    h.hold(0.4)
+        .move_to(at(open_hand(), p0), 0.3)
+        .hold(0.3)
+        .move_to(at(open_hand(), p1), 0.18)
+        .hold(0.2)
+        .move_to(at(open_hand(), p0), 0.35)
+        .hold(0.3)
+        .move_to(at(relaxed_hand(), p0), 0.3)
+        .hold(0.3);
     const auto es = run(frames(PoseTrack(untracked()), h));
     const auto triggers = of_phase(es, GesturePhase::Trigger);
     ASSERT_EQ(triggers.size(), 1u) << (down ? "down" : "up");
@@ -360,10 +379,15 @@ TEST(GestureRecognizer, SlowlyLoweringAnOpenHandIsNoSwipe) {
 TEST(GestureRecognizer, APinchSelectsOncePerPinch) {
   const Quaterniond q = palm_orientation(Vector3d(-1, -1, 0), Vector3d(0, 0.2, -1));
   PoseTrack h(at(relaxed_hand(), kFront, q));
-  h.hold(0.4).move_to(at(pinching_hand(), kFront, q), 0.25).hold(1.5)  // held long: still one select
-      .move_to(at(relaxed_hand(), kFront, q), 0.25).hold(0.4)
-      .move_to(at(pinching_hand(), kFront, q), 0.25).hold(0.3)
-      .move_to(at(relaxed_hand(), kFront, q), 0.25).hold(0.4);
+  h.hold(0.4)
+      .move_to(at(pinching_hand(), kFront, q), 0.25)
+      .hold(1.5)  // held long: still one select
+      .move_to(at(relaxed_hand(), kFront, q), 0.25)
+      .hold(0.4)
+      .move_to(at(pinching_hand(), kFront, q), 0.25)
+      .hold(0.3)
+      .move_to(at(relaxed_hand(), kFront, q), 0.25)
+      .hold(0.4);
   const auto es = run(frames(PoseTrack(untracked()), h));
   const auto triggers = of_phase(es, GesturePhase::Trigger);
   ASSERT_EQ(triggers.size(), 2u);
@@ -386,10 +410,20 @@ TEST(GestureRecognizer, TwoPinchesPulledApartStretchAlongTheAxisBetweenThemAndSe
   const Vector3d c(0.0, 1.35, -0.42);
   const Vector3d a = Vector3d(1, 0.2, 0).normalized();
   PoseTrack l(at(relaxed_hand(), c - 0.15 * a, ql)), r(at(relaxed_hand(), c + 0.15 * a, qr));
-  l.hold(0.4).move_to(at(pinching_hand(), c - 0.15 * a, ql), 0.2).hold(0.5).move_to(at(pinching_hand(), c - 0.25 * a, ql), 0.7)
-      .hold(0.4).move_to(at(relaxed_hand(), c - 0.25 * a, ql), 0.25).hold(0.4);
-  r.hold(0.4).move_to(at(pinching_hand(), c + 0.15 * a, qr), 0.2).hold(0.5).move_to(at(pinching_hand(), c + 0.25 * a, qr), 0.7)
-      .hold(0.4).move_to(at(relaxed_hand(), c + 0.25 * a, qr), 0.25).hold(0.4);
+  l.hold(0.4)
+      .move_to(at(pinching_hand(), c - 0.15 * a, ql), 0.2)
+      .hold(0.5)
+      .move_to(at(pinching_hand(), c - 0.25 * a, ql), 0.7)
+      .hold(0.4)
+      .move_to(at(relaxed_hand(), c - 0.25 * a, ql), 0.25)
+      .hold(0.4);
+  r.hold(0.4)
+      .move_to(at(pinching_hand(), c + 0.15 * a, qr), 0.2)
+      .hold(0.5)
+      .move_to(at(pinching_hand(), c + 0.25 * a, qr), 0.7)
+      .hold(0.4)
+      .move_to(at(relaxed_hand(), c + 0.25 * a, qr), 0.25)
+      .hold(0.4);
   const auto es = run(frames(l, r));
   EXPECT_EQ(test::protocol_error(es), "");
   EXPECT_EQ(engagements(es), 1);
@@ -449,7 +483,8 @@ TEST(GestureRecognizer, FramesThatDoNotAdvanceInTimeAreIgnored) {
 
 TEST(GestureRecognizer, DisabledGesturesNeverEngage) {
   GestureOptions o;
-  o.enable_drag = o.enable_rotation = o.enable_scaling = o.enable_swipe = o.enable_select = o.enable_stretch = o.enable_grab = false;
+  o.enable_drag = o.enable_rotation = o.enable_scaling = o.enable_swipe = o.enable_select = o.enable_stretch =
+      o.enable_grab = false;
   for (int k = 0; k < kGestureKindCount; ++k)
     EXPECT_EQ(engagements(run(test::make_trial(static_cast<GestureKind>(k), 7, o).frames, o)), 0) << k;
 }
@@ -470,10 +505,12 @@ TEST(GestureRecognizer, NamesOfGesturesAndReasons) {
 // ---- Everyday motion, activity by activity (the mix runs for 12 minutes in GestureAccuracy) --------
 
 TEST(GestureRecognizer, EverydayActivitiesTriggerNothing) {
-  const std::pair<test::Activity, const char*> activities[] = {
-      {test::Activity::Desk, "resting on a desk, typing"}, {test::Activity::Idle, "idle"},
-      {test::Activity::Waving, "waving"},                 {test::Activity::Reaching, "reaching"},
-      {test::Activity::Talking, "talking with the hands"}, {test::Activity::Clapping, "clapping"}};
+  const std::pair<test::Activity, const char*> activities[] = {{test::Activity::Desk, "resting on a desk, typing"},
+                                                               {test::Activity::Idle, "idle"},
+                                                               {test::Activity::Waving, "waving"},
+                                                               {test::Activity::Reaching, "reaching"},
+                                                               {test::Activity::Talking, "talking with the hands"},
+                                                               {test::Activity::Clapping, "clapping"}};
   for (const auto& [activity, name] : activities) {
     test::NonGestureSession session(1.5, 77 + static_cast<int>(activity), activity);
     GestureRecognizer r;

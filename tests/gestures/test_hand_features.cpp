@@ -27,9 +27,7 @@ HandFeatures features_of(const HandPose& pose, Side side, int frames = 1) {
   return tracker.features();
 }
 
-Quaterniond random_orientation(Random& rng) {
-  return palm_orientation(rng.unit_vector(), rng.unit_vector());
-}
+Quaterniond random_orientation(Random& rng) { return palm_orientation(rng.unit_vector(), rng.unit_vector()); }
 
 TEST(GestureFeatures, CurlReadsBackThePosedCurlForBothHandsAnySizeAndOrientation) {
   Random rng(11);
@@ -190,7 +188,8 @@ TEST(GestureSynthetic, JointsFollowTheXrConventions) {
         EXPECT_EQ(a.flags, joint_flags::kAll);
         // +Z of a joint points from the next joint back to it, along the bone.
         const Vector3d z = a.orientation * Vector3d::UnitZ();
-        EXPECT_GT(z.dot((a.position - b.position).normalized()), 0.999) << joint_name(index_of(finger_joint(finger, k)));
+        EXPECT_GT(z.dot((a.position - b.position).normalized()), 0.999)
+            << joint_name(index_of(finger_joint(finger, k)));
         EXPECT_GT(a.radius, 0.005);
       }
     }

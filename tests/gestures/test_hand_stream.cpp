@@ -145,7 +145,8 @@ TEST(HandStream, FilesCommentsBlankLinesAndCrlf) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no_such_file.hands: cannot open"), std::string::npos);
   }
-  std::istringstream in("# recorded by a test\r\n\r\nsemcage-hands 1\r\n  # a comment\r\nt 1 head - left - right -\r\n\r\n");
+  std::istringstream in(
+      "# recorded by a test\r\n\r\nsemcage-hands 1\r\n  # a comment\r\nt 1 head - left - right -\r\n\r\n");
   const std::vector<TrackingFrame> one = read_hand_stream(in, "crlf.hands");
   ASSERT_EQ(one.size(), 1u);
   EXPECT_FALSE(one[0].view.valid);
@@ -194,23 +195,36 @@ TEST(HandStreamErrors, NameTheFileTheLineAndTheValue) {
       {head + "t nan head - left - right -\n", "rec.hands:2: the frame time must be finite, got 'nan'"},
       {head + "t 1e999 head - left - right -\n", "rec.hands:2: expected a number for the frame time, got '1e999'"},
       {head + frame + frame, "rec.hands:3: time 0.5 is not after the previous frame's 0.5"},
-      {head + "t 1 head 0 1.6 0 0 0 0 0 fov -1 1 1 -1 left - right -\n", "rec.hands:2: head orientation must be a unit quaternion, got norm 0"},
-      {head + "t 1 head 0 1.6 0 0 0 0 1 fov -2 1 1 -1 left - right -\n", "rec.hands:2: fov angles must be within (-pi/2, pi/2) radians, got -2"},
-      {head + "t 1 head 0 1.6 0 0 0 0 1 fov 1 -1 1 -1 left - right -\n", "rec.hands:2: fov must have left < right and down < up"},
-      {head + "t 1 head 0 1.6 0 0 0 0 1 left - right -\n", "rec.hands:2: expected 'fov' and four angles (left right up down, radians), got 'left'"},
+      {head + "t 1 head 0 1.6 0 0 0 0 0 fov -1 1 1 -1 left - right -\n",
+       "rec.hands:2: head orientation must be a unit quaternion, got norm 0"},
+      {head + "t 1 head 0 1.6 0 0 0 0 1 fov -2 1 1 -1 left - right -\n",
+       "rec.hands:2: fov angles must be within (-pi/2, pi/2) radians, got -2"},
+      {head + "t 1 head 0 1.6 0 0 0 0 1 fov 1 -1 1 -1 left - right -\n",
+       "rec.hands:2: fov must have left < right and down < up"},
+      {head + "t 1 head 0 1.6 0 0 0 0 1 left - right -\n",
+       "rec.hands:2: expected 'fov' and four angles (left right up down, radians), got 'left'"},
       {head + "t 1 head - right -\n", "rec.hands:2: expected 'left' and the left hand, got 'right'"},
       {head + "t 1 head - left -\n", "rec.hands:2: expected 'right' and the right hand, got the end of the line"},
       {head + "t 1 head - left - right - more\n", "rec.hands:2: unexpected 'more' after the right hand"},
-      {one_frame(joints(27)), "rec.hands:2: the right hand must have 26 joints (XR_HAND_JOINT_COUNT_EXT) or be '-', got '27'"},
+      {one_frame(joints(27)),
+       "rec.hands:2: the right hand must have 26 joints (XR_HAND_JOINT_COUNT_EXT) or be '-', got '27'"},
       {one_frame("1000000000 0 1 -0.3"), "got '1000000000'"},
-      {one_frame("26" + joints(25).substr(2)), "rec.hands:2: expected a number for right little tip x, got the end of the line"},
-      {one_frame(joints(25)), "rec.hands:2: the right hand must have 26 joints (XR_HAND_JOINT_COUNT_EXT) or be '-', got '25'"},
-      {one_frame(joints(26, "0 1 -0.3 0 0 0 1 0.01 16")), "rec.hands:2: right palm flags must be in 0..15 (XrSpaceLocationFlags), got 16"},
-      {one_frame(joints(26, "0 1 -0.3 0 0 0 1 0.01 1.5")), "rec.hands:2: expected an integer for right palm flags, got '1.5'"},
-      {one_frame(joints(26, "0 1e5 -0.3 0 0 0 1 0.01 15")), "rec.hands:2: right palm position is more than 10000 m from the origin, got (0 1e+05 -0.3)"},
-      {one_frame(joints(26, "0 1 -0.3 0 0 0 1 -0.01 15")), "rec.hands:2: right palm radius must be in [0, 1] m, got -0.01"},
-      {one_frame(joints(26, "0 1 -0.3 0 0 0 3 0.01 15")), "rec.hands:2: right palm orientation must be a unit quaternion, got norm 3"},
-      {one_frame(joints(26, "0 1 -0.3 0 0 0 1 0.01 x")), "rec.hands:2: expected an integer for right palm flags, got 'x'"},
+      {one_frame("26" + joints(25).substr(2)),
+       "rec.hands:2: expected a number for right little tip x, got the end of the line"},
+      {one_frame(joints(25)),
+       "rec.hands:2: the right hand must have 26 joints (XR_HAND_JOINT_COUNT_EXT) or be '-', got '25'"},
+      {one_frame(joints(26, "0 1 -0.3 0 0 0 1 0.01 16")),
+       "rec.hands:2: right palm flags must be in 0..15 (XrSpaceLocationFlags), got 16"},
+      {one_frame(joints(26, "0 1 -0.3 0 0 0 1 0.01 1.5")),
+       "rec.hands:2: expected an integer for right palm flags, got '1.5'"},
+      {one_frame(joints(26, "0 1e5 -0.3 0 0 0 1 0.01 15")),
+       "rec.hands:2: right palm position is more than 10000 m from the origin, got (0 1e+05 -0.3)"},
+      {one_frame(joints(26, "0 1 -0.3 0 0 0 1 -0.01 15")),
+       "rec.hands:2: right palm radius must be in [0, 1] m, got -0.01"},
+      {one_frame(joints(26, "0 1 -0.3 0 0 0 3 0.01 15")),
+       "rec.hands:2: right palm orientation must be a unit quaternion, got norm 3"},
+      {one_frame(joints(26, "0 1 -0.3 0 0 0 1 0.01 x")),
+       "rec.hands:2: expected an integer for right palm flags, got 'x'"},
       {one_frame(joints(26, "0 inf -0.3 0 0 0 1 0.01 15")), "rec.hands:2: right palm y must be finite, got 'inf'"},
       {one_frame(joints(26, "0 1 -0.3 0 0 0 1 0.01 \x01")), "got '\\x01'"},
   };

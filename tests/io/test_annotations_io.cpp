@@ -55,8 +55,7 @@ AnnotationFile round_trip(const AnnotationFile& file, Eigen::Index num_faces) {
   return back;
 }
 
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
+#define EXPECT_CONTAINS(haystack, needle) EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
 
 }  // namespace
 
@@ -97,17 +96,17 @@ TEST(AnnotationsIo, ReadsLegacyStringIdsAndIgnoresUnknownKeys) {
 
 TEST(AnnotationsIo, MalformedJsonNamesTheLine) {
   std::size_t line = 0;
-  const std::string e = read_error("{\n  \"annotations\": [\n    {\"tag\": \"A\",\n"
-                                   "     \"triangles\": [1, 2,, 3]}\n  ]\n}\n",
-                                   &line);
+  const std::string e = read_error(
+      "{\n  \"annotations\": [\n    {\"tag\": \"A\",\n"
+      "     \"triangles\": [1, 2,, 3]}\n  ]\n}\n",
+      &line);
   EXPECT_EQ(line, 4u) << e;
   EXPECT_CONTAINS(e, "test.triant:4: malformed JSON");
   EXPECT_CONTAINS(read_error(""), "test.triant:1: malformed JSON");
   EXPECT_CONTAINS(read_error("{\"annotations\": [] } // comment"), "malformed JSON");
   EXPECT_CONTAINS(read_error("{\"annotations\": [],}"), "malformed JSON");
   // A number too large for a double is an out_of_range error in nlohmann, without a position.
-  const std::string big =
-      read_error("{\"annotations\": [\n{\"tag\": \"A\",\n \"triangles\": [8E978]}]}", &line);
+  const std::string big = read_error("{\"annotations\": [\n{\"tag\": \"A\",\n \"triangles\": [8E978]}]}", &line);
   EXPECT_EQ(line, 3u) << big;
   EXPECT_CONTAINS(big, "test.triant:3: malformed JSON at column");
   EXPECT_CONTAINS(big, "number overflow parsing '8E978'");
@@ -120,18 +119,15 @@ TEST(AnnotationsIo, MalformedJsonNamesTheLine) {
 TEST(AnnotationsIo, TopLevelErrors) {
   EXPECT_CONTAINS(read_error("[1, 2]"), "test.triant: top level is not a JSON object");
   EXPECT_CONTAINS(read_error(R"({"annotation": []})"), "missing \"annotations\" array");
-  EXPECT_CONTAINS(read_error(R"({"annotations": {"tag": "A"}})"),
-                  "\"annotations\" {\"tag\":\"A\"} is not an array");
+  EXPECT_CONTAINS(read_error(R"({"annotations": {"tag": "A"}})"), "\"annotations\" {\"tag\":\"A\"} is not an array");
   EXPECT_CONTAINS(read_error(R"({"annotations": [{"tag": "A", "triangles": []}, 5]})"),
                   "annotation 1: expected an object, got 5");
 }
 
 TEST(AnnotationsIo, TagAndTrianglesAreRequired) {
   EXPECT_CONTAINS(read_error(wrap(R"({"triangles": [1]})")), "annotation 0: missing \"tag\"");
-  EXPECT_CONTAINS(read_error(wrap(R"({"tag": 7, "triangles": [1]})")),
-                  "annotation 0: \"tag\" 7 is not a string");
-  EXPECT_CONTAINS(read_error(wrap(R"({"tag": "Palm"})")),
-                  "annotation 0 ('Palm'): missing \"triangles\"");
+  EXPECT_CONTAINS(read_error(wrap(R"({"tag": 7, "triangles": [1]})")), "annotation 0: \"tag\" 7 is not a string");
+  EXPECT_CONTAINS(read_error(wrap(R"({"tag": "Palm"})")), "annotation 0 ('Palm'): missing \"triangles\"");
   EXPECT_CONTAINS(read_error(wrap(R"({"tag": "Palm", "triangles": 3})")),
                   "annotation 0 ('Palm'): \"triangles\" 3 is not an array");
 }
@@ -139,8 +135,7 @@ TEST(AnnotationsIo, TagAndTrianglesAreRequired) {
 TEST(AnnotationsIo, BadTriangleIds) {
   const std::string entries = R"({"tag": "Hand", "triangles": [0]},
       {"tag": "Thumb", "triangles": [1]}, {"tag": "Wrist", "triangles": [2]},)";
-  EXPECT_CONTAINS(
-      read_error(wrap(entries + R"({"tag": "Index finger", "triangles": ["1", "abc"]})")),
+  EXPECT_CONTAINS(read_error(wrap(entries + R"({"tag": "Index finger", "triangles": ["1", "abc"]})")),
                   "test.triant: annotation 3 ('Index finger'): triangle id 'abc' (triangles[1]) "
                   "is not an integer");
   EXPECT_CONTAINS(read_error(wrap(R"({"tag": "A", "triangles": [1.5]})")),
@@ -153,8 +148,7 @@ TEST(AnnotationsIo, BadTriangleIds) {
   EXPECT_CONTAINS(read_error(wrap(R"({"tag": "A", "triangles": ["-2"]})")), "is negative");
   EXPECT_CONTAINS(read_error(wrap(R"({"tag": "A", "triangles": [99999999999]})")),
                   "triangle id 99999999999 (triangles[0]) is too large");
-  EXPECT_CONTAINS(read_error(wrap(R"({"tag": "A", "triangles": [18446744073709551615]})")),
-                  "is too large");
+  EXPECT_CONTAINS(read_error(wrap(R"({"tag": "A", "triangles": [18446744073709551615]})")), "is too large");
   EXPECT_CONTAINS(read_error(wrap(R"({"tag": "A", "triangles": [" 4"]})")), "is not an integer");
 }
 
@@ -164,8 +158,7 @@ TEST(AnnotationsIo, BadColour) {
                   "an integer in 0-255");
   EXPECT_CONTAINS(read_error(wrap(R"({"tag": "Palm", "color": [0.5, 0, 0], "triangles": []})")),
                   "component 0.5 is not an integer in 0-255");
-  EXPECT_CONTAINS(read_error(wrap(R"({"tag": "Palm", "color": [-1, 0, 0], "triangles": []})")),
-                  "component -1");
+  EXPECT_CONTAINS(read_error(wrap(R"({"tag": "Palm", "color": [-1, 0, 0], "triangles": []})")), "component -1");
   EXPECT_CONTAINS(read_error(wrap(R"({"tag": "Palm", "color": [1, 2], "triangles": []})")),
                   "annotation 0 ('Palm'): \"color\" [1,2] is not [r, g, b]");
   EXPECT_CONTAINS(read_error(wrap(R"({"tag": "Palm", "color": "red", "triangles": []})")),
@@ -181,13 +174,11 @@ TEST(AnnotationsIo, BadIdFatherLevel) {
                   "\"father\" -2 is not an annotation id or -1");
   EXPECT_CONTAINS(read_error(wrap(R"({"tag": "A", "level": 1.5, "triangles": []})")),
                   "\"level\" 1.5 is not a non-negative integer");
-  EXPECT_CONTAINS(read_error(wrap(R"({"tag": "A", "id": null, "triangles": []})")),
-                  "\"id\" null is not");
+  EXPECT_CONTAINS(read_error(wrap(R"({"tag": "A", "id": null, "triangles": []})")), "\"id\" null is not");
 }
 
 TEST(AnnotationsIo, LongAndOddTagsAreQuotedSafely) {
-  const std::string e = read_error(
-      wrap(R"({"tag": "a\u0001b very long tag that goes on and on and on and on",
+  const std::string e = read_error(wrap(R"({"tag": "a\u0001b very long tag that goes on and on and on and on",
                 "triangles": [-1]})"));
   EXPECT_CONTAINS(e, "annotation 0 ('a\\x01b very long");
   EXPECT_CONTAINS(e, "...')");
@@ -206,19 +197,15 @@ TEST(AnnotationsIo, HierarchyErrorsFromFile) {
   };
   const std::string root = R"({"id": 0, "father": -1, "tag": "Box",
       "triangles": [0,1,2,3,4,5,6,7,8,9,10,11]},)";
-  EXPECT_CONTAINS(
-      build_error(wrap(root + R"({"id": 1, "father": 9, "tag": "Lid", "triangles": [1]})")),
+  EXPECT_CONTAINS(build_error(wrap(root + R"({"id": 1, "father": 9, "tag": "Lid", "triangles": [1]})")),
                   "test.triant: annotation 1 ('Lid'): father 9 is not the id of any annotation");
-  EXPECT_CONTAINS(
-      build_error(wrap(root + R"({"id": 1, "father": 2, "tag": "A", "triangles": [1]},
+  EXPECT_CONTAINS(build_error(wrap(root + R"({"id": 1, "father": 2, "tag": "A", "triangles": [1]},
                                  {"id": 2, "father": 1, "tag": "B", "triangles": [1]})")),
                   "father links form a cycle: annotation 1 ('A') id 1 -> annotation 2 ('B') id 2 "
                   "-> annotation 1 ('A')");
-  EXPECT_CONTAINS(
-      build_error(wrap(root + R"({"id": 1, "father": 0, "tag": "Lid", "triangles": [12]})")),
+  EXPECT_CONTAINS(build_error(wrap(root + R"({"id": 1, "father": 0, "tag": "Lid", "triangles": [12]})")),
                   "annotation 1 ('Lid'): triangle id 12 is out of range (the mesh has 12 faces");
-  EXPECT_CONTAINS(
-      build_error(wrap(root + R"({"id": 0, "father": 0, "tag": "Lid", "triangles": [1]})")),
+  EXPECT_CONTAINS(build_error(wrap(root + R"({"id": 0, "father": 0, "tag": "Lid", "triangles": [1]})")),
                   "annotation 1 ('Lid'): duplicate id 0 (also annotation 0 ('Box'))");
 }
 
@@ -239,17 +226,16 @@ TEST(AnnotationsIo, WriteSchemaAndKeyOrder) {
   std::ostringstream out;
   io::write_annotations(out, f, 3);
   const std::string s = out.str();
-  const std::size_t id = s.find("\"id\""), father = s.find("\"father\""),
-                    level = s.find("\"level\""), tag = s.find("\"tag\""),
-                    color = s.find("\"color\""), tris = s.find("\"triangles\"");
+  const std::size_t id = s.find("\"id\""), father = s.find("\"father\""), level = s.find("\"level\""),
+                    tag = s.find("\"tag\""), color = s.find("\"color\""), tris = s.find("\"triangles\"");
   ASSERT_NE(id, std::string::npos);
   EXPECT_LT(id, father);
   EXPECT_LT(father, level);
   EXPECT_LT(level, tag);
   EXPECT_LT(tag, color);
   EXPECT_LT(color, tris);
-  EXPECT_CONTAINS(s, "\n    \"annotations\": [\n");  // 4-space indent like the authors' files
-  EXPECT_CONTAINS(s, "\"1\"");                        // string ids stay strings
+  EXPECT_CONTAINS(s, "\n    \"annotations\": [\n");        // 4-space indent like the authors' files
+  EXPECT_CONTAINS(s, "\"1\"");                             // string ids stay strings
   EXPECT_EQ(s.find("\"id\"", id + 1), std::string::npos);  // unset fields are not written
   EXPECT_EQ(s.back(), '\n');
   expect_same(parse(s), f);
@@ -275,8 +261,8 @@ TEST(AnnotationsIo, WriteReversedConvertsBackToFileNumbering) {
 }
 
 TEST(AnnotationsIo, ReadWritePathsAndUtf8Tags) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("semcage_annotations_io_" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("semcage_annotations_io_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "x.triant").string();
   AnnotationFile f = parse(wrap(R"({"id": 4, "tag": "Pouce \u00e9 \u624b", "triangles": [5]})"));
@@ -289,8 +275,7 @@ TEST(AnnotationsIo, ReadWritePathsAndUtf8Tags) {
   } catch (const InputError& e) {
     EXPECT_CONTAINS(e.what(), "missing.triant: cannot open");
   }
-  EXPECT_THROW(io::write_annotations((dir / "no/such/dir.triant").string(), f, 6),
-               std::runtime_error);
+  EXPECT_THROW(io::write_annotations((dir / "no/such/dir.triant").string(), f, 6), std::runtime_error);
   std::filesystem::remove_all(dir);
 }
 
@@ -327,8 +312,7 @@ TEST(AnnotationsIoSeed, HandFile) {
   EXPECT_EQ(f.annotations[12].father, 5);
   const AnnotationFile legacy = io::read_annotations(test::seed_path("hand_flat_legacy.triant"));
   ASSERT_EQ(legacy.annotations.size(), 7u);
-  for (const Annotation& a : legacy.annotations)
-    EXPECT_FALSE(a.id || a.father || a.level || a.color) << a.tag;
+  for (const Annotation& a : legacy.annotations) EXPECT_FALSE(a.id || a.father || a.level || a.color) << a.tag;
 }
 
 }  // namespace semcage

@@ -46,8 +46,7 @@ void expect_input_error(const std::function<void()>& f, std::initializer_list<st
     ADD_FAILURE() << "no InputError thrown";
   } catch (const InputError& e) {
     const std::string msg = e.what();
-    for (const std::string& p : parts)
-      EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+    for (const std::string& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
   }
 }
 
@@ -100,8 +99,8 @@ void put(std::string& s, T v, bool big_endian) {
 
 std::filesystem::path temp_dir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  auto dir = std::filesystem::temp_directory_path() /
-             ("semcage_mesh_io_" + std::to_string(::getpid()) + "_" + info->name());
+  auto dir =
+      std::filesystem::temp_directory_path() / ("semcage_mesh_io_" + std::to_string(::getpid()) + "_" + info->name());
   std::filesystem::create_directories(dir);
   return dir;
 }
@@ -111,8 +110,7 @@ std::filesystem::path temp_dir() {
 
 TEST(MeshIoObj, CornerVariantsGiveTheSameFace) {
   const std::string verts = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n";
-  for (const std::string f :
-       {"f 1 2 3\n", "f 1/1 2/1 3/1\n", "f 1//1 2//1 3//1\n", "f 1/1/1 2/1/1 3/1/1\n"}) {
+  for (const std::string f : {"f 1 2 3\n", "f 1/1 2/1 3/1\n", "f 1//1 2//1 3//1\n", "f 1/1/1 2/1/1 3/1/1\n"}) {
     const Mesh m = obj(verts + f);
     EXPECT_EQ(m.V.rows(), 3) << f;
     EXPECT_EQ(m.F, faces({{0, 1, 2}})) << f;
@@ -132,8 +130,7 @@ TEST(MeshIoObj, PositionsExactAndOrderKept) {
 
 TEST(MeshIoObj, NegativeIndicesAreRelativeToVerticesSoFar) {
   // The second face's -1 means vertex 4 (the last one defined at that line), not the file's last.
-  const Mesh m =
-      obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\nv 1 1 0\nf -3 -2 -1\nv 2 2 2\nf 1 -4/1 -1//2\n");
+  const Mesh m = obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\nv 1 1 0\nf -3 -2 -1\nv 2 2 2\nf 1 -4/1 -1//2\n");
   EXPECT_EQ(m.F, faces({{0, 1, 2}, {1, 2, 3}, {0, 1, 4}}));
 }
 
@@ -192,8 +189,7 @@ TEST(MeshIoObj, OutOfRangeIndexNamesLineIndexAndVertexCount) {
 }
 
 TEST(MeshIoObj, IndexZeroIsAnError) {
-  expect_input_error([] { obj("v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 0 1 2\n"); },
-                     {"x.obj:5:", "index 0"});
+  expect_input_error([] { obj("v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 0 1 2\n"); }, {"x.obj:5:", "index 0"});
 }
 
 TEST(MeshIoObj, FaceNeedsThreeCornersAndSaneCorners) {
@@ -259,10 +255,8 @@ const std::string kOffVerts = "0.0 0.0 0.0\n1.0 0.0 0.0\n0.0 1.0 0.0\n";
 TEST(MeshIoOff, TruncatedFileNamesWhatIsMissing) {
   expect_input_error([] { off("OFF\n3 1 0\n0.000000 0.000000 0.000000\n1.000000 0 0\n"); },
                      {"x.off:", "2 of 3 vertices"});
-  expect_input_error([] { off("OFF\n3 2 0\n" + kOffVerts + "3 0 1 2\n"); },
-                     {"x.off:", "1 of 2 faces"});
-  expect_input_error([] { off("OFF\n3 1 0\n" + kOffVerts + "4 0 1 2\n"); },
-                     {"x.off:6:", "4 corners"});
+  expect_input_error([] { off("OFF\n3 2 0\n" + kOffVerts + "3 0 1 2\n"); }, {"x.off:", "1 of 2 faces"});
+  expect_input_error([] { off("OFF\n3 1 0\n" + kOffVerts + "4 0 1 2\n"); }, {"x.off:6:", "4 corners"});
   // Too short for what the counts announce, caught before reading the data.
   expect_input_error([] { off("OFF\n3 1 0\n0 0 0\n1 0 0\n"); },
                      {"x.off:2:", "vertex count 3 exceeds what the file can hold (12 bytes left)"});
@@ -272,21 +266,16 @@ TEST(MeshIoOff, HostileCountsFailBeforeAllocating) {
   const auto t0 = std::chrono::steady_clock::now();
   expect_input_error([] { off("OFF\n4000000000 1 0\n0 0 0\n"); },
                      {"x.off:2:", "vertex count 4000000000 exceeds what the file can hold"});
-  expect_input_error([] { off("OFF\n1 900000000 0\n0 0 0\n3 0 0 0\n"); },
-                     {"x.off:2:", "face count 900000000"});
+  expect_input_error([] { off("OFF\n1 900000000 0\n0 0 0\n3 0 0 0\n"); }, {"x.off:2:", "face count 900000000"});
   expect_input_error([] { off("OFF\n-3 1 0\n"); }, {"x.off:2:", "'-3'"});
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
 }
 
 TEST(MeshIoOff, BadValuesNameTheLine) {
-  expect_input_error([] { off("OFF\n3 1 0\n" + kOffVerts + "3 0 1 3\n"); },
-                     {"x.off:6:", "face index 3 out of range"});
-  expect_input_error([] { off("OFF\n3 1 0\n0 0 0\n1 NaN 0\n0 1 0\n3 0 1 2\n"); },
-                     {"x.off:4:", "'NaN'"});
-  expect_input_error([] { off("OFF\n3 1 0\n" + kOffVerts + "2 0 1\n"); },
-                     {"x.off:6:", "2 corners"});
-  expect_input_error([] { off("OFF\n3 1 0\n" + kOffVerts + "3 0 -1 2\n"); },
-                     {"x.off:6:", "face index -1"});
+  expect_input_error([] { off("OFF\n3 1 0\n" + kOffVerts + "3 0 1 3\n"); }, {"x.off:6:", "face index 3 out of range"});
+  expect_input_error([] { off("OFF\n3 1 0\n0 0 0\n1 NaN 0\n0 1 0\n3 0 1 2\n"); }, {"x.off:4:", "'NaN'"});
+  expect_input_error([] { off("OFF\n3 1 0\n" + kOffVerts + "2 0 1\n"); }, {"x.off:6:", "2 corners"});
+  expect_input_error([] { off("OFF\n3 1 0\n" + kOffVerts + "3 0 -1 2\n"); }, {"x.off:6:", "face index -1"});
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -374,8 +363,8 @@ TEST(MeshIoPly, HandwrittenBigEndianBinary) {
   // The same file cut inside its fixed-size last record: the message names element, count,
   // offset of the element and the record the data ends in.
   const std::string cut = s.substr(0, s.size() - 2);
-  expect_input_error([&] { ply(cut); }, {"x.ply: byte " + std::to_string(s.size() - 8) + ":",
-                                         "element 'edge'", "count 1", "record 0"});
+  expect_input_error([&] { ply(cut); },
+                     {"x.ply: byte " + std::to_string(s.size() - 8) + ":", "element 'edge'", "count 1", "record 0"});
 }
 
 TEST(MeshIoPly, TruncatedBinaryNamesElementRecordAndOffset) {
@@ -384,7 +373,7 @@ TEST(MeshIoPly, TruncatedBinaryNamesElementRecordAndOffset) {
       "property double y\nproperty double z\nelement face 0\n"
       "property list uchar int vertex_indices\nend_header\n";
   const std::size_t header = s.size();
-  for (int i = 0; i < 8; ++i) put<double>(s, i, false);  // two vertices and two thirds of one
+  for (int i = 0; i < 8; ++i) put<double>(s, i, false);          // two vertices and two thirds of one
   expect_input_error([&] { ply(s); }, {"x.ply:", "3 exceeds"});  // caught by the size check
   // With room for the vertices overall but a face list cut short.
   s = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty double x\n"
@@ -395,20 +384,18 @@ TEST(MeshIoPly, TruncatedBinaryNamesElementRecordAndOffset) {
   put<std::int32_t>(s, 0, false);
   put<std::int32_t>(s, 1, false);
   const std::size_t missing_at = s.size();
-  expect_input_error([&] { ply(s); }, {"x.ply: byte " + std::to_string(missing_at) + ":",
-                                       "truncated", "element 'face'", "record 0"});
+  expect_input_error([&] { ply(s); },
+                     {"x.ply: byte " + std::to_string(missing_at) + ":", "truncated", "element 'face'", "record 0"});
   EXPECT_GT(missing_at, header);
 }
 
 TEST(MeshIoPly, HostileCountsFailFastWithTheCount) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string tail = "property float x\nproperty float y\nproperty float z\nend_header\n";
-  expect_input_error(
-      [&] { ply("ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\n" + tail); },
-      {"x.ply: byte ", "4000000000", "exceeds"});
-  expect_input_error(
-      [&] { ply("ply\nformat ascii 1.0\nelement vertex 4000000000\n" + tail + "0 0 0\n"); },
-      {"x.ply:", "4000000000", "exceeds"});
+  expect_input_error([&] { ply("ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\n" + tail); },
+                     {"x.ply: byte ", "4000000000", "exceeds"});
+  expect_input_error([&] { ply("ply\nformat ascii 1.0\nelement vertex 4000000000\n" + tail + "0 0 0\n"); },
+                     {"x.ply:", "4000000000", "exceeds"});
   // An element nobody reads is checked too.
   expect_input_error(
       [&] {
@@ -444,9 +431,8 @@ TEST(MeshIoPly, HeaderErrors) {
   expect_input_error([] { ply("plyx\nformat ascii 1.0\nend_header\n"); }, {"x.ply:1:"});
   expect_input_error([] { ply("ply\nformat binary_middle_endian 1.0\nend_header\n"); },
                      {"x.ply:2:", "'binary_middle_endian'"});
-  expect_input_error(
-      [] { ply("ply\nformat ascii 1.0\nelement vertex 1\nproperty float128 x\nend_header\n"); },
-      {"x.ply:4:", "'float128'"});
+  expect_input_error([] { ply("ply\nformat ascii 1.0\nelement vertex 1\nproperty float128 x\nend_header\n"); },
+                     {"x.ply:4:", "'float128'"});
   expect_input_error(
       [] {
         ply("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float z\n"
@@ -467,14 +453,10 @@ TEST(MeshIoPly, BadValuesInAsciiNameTheLine) {
   const std::string head =
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
-  expect_input_error([&] { ply(head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"); },
-                     {"x.ply:13:", "face index 3 out of range"});
-  expect_input_error([&] { ply(head + "0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n"); },
-                     {"x.ply:11:", "'inf'"});
-  expect_input_error([&] { ply(head + "0 0 0\n1 0 0\n0 1 0\n2 0 1\n"); },
-                     {"x.ply:13:", "2 corners"});
-  expect_input_error([&] { ply(head + "0 0 0\n1 0 0\n0 1 0\n"); },
-                     {"x.ply:", "end of file", "'face'"});
+  expect_input_error([&] { ply(head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"); }, {"x.ply:13:", "face index 3 out of range"});
+  expect_input_error([&] { ply(head + "0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n"); }, {"x.ply:11:", "'inf'"});
+  expect_input_error([&] { ply(head + "0 0 0\n1 0 0\n0 1 0\n2 0 1\n"); }, {"x.ply:13:", "2 corners"});
+  expect_input_error([&] { ply(head + "0 0 0\n1 0 0\n0 1 0\n"); }, {"x.ply:", "end of file", "'face'"});
 }
 
 TEST(MeshIoPly, NonFiniteAndOutOfRangeInBinary) {
@@ -498,8 +480,7 @@ TEST(MeshIoPly, NonFiniteAndOutOfRangeInBinary) {
   const std::size_t bad_at = s.size();
   put<std::int32_t>(s, 1, false);
   put<std::int32_t>(s, 0, false);
-  expect_input_error([&] { ply(s); },
-                     {"x.ply: byte " + std::to_string(bad_at) + ":", "index 1 out of range"});
+  expect_input_error([&] { ply(s); }, {"x.ply: byte " + std::to_string(bad_at) + ":", "index 1 out of range"});
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -570,8 +551,7 @@ TEST(MeshIoPath, FormatFromExtension) {
   EXPECT_EQ(io::mesh_format_from_path("a/b.obj"), io::MeshFormat::Obj);
   EXPECT_EQ(io::mesh_format_from_path("x.OFF"), io::MeshFormat::Off);
   EXPECT_EQ(io::mesh_format_from_path("dir.v2/x.PlY"), io::MeshFormat::Ply);
-  expect_input_error([] { io::mesh_format_from_path("model.stl"); },
-                     {"model.stl:", "'.stl'", ".obj", ".off", ".ply"});
+  expect_input_error([] { io::mesh_format_from_path("model.stl"); }, {"model.stl:", "'.stl'", ".obj", ".off", ".ply"});
   expect_input_error([] { io::mesh_format_from_path("model"); }, {"model:"});
 }
 
@@ -612,9 +592,8 @@ TEST(MeshIoSeed, ModelsHaveTheDocumentedSizes) {
     const char* file;
     Eigen::Index v, f;
   };
-  for (const Expected& e :
-       {Expected{"hand.obj", 10345, 20686}, Expected{"hand_cage.obj", 70, 136},
-        Expected{"bob.obj", 5344, 10688}, Expected{"teapot.obj", 11647, 23294}}) {
+  for (const Expected& e : {Expected{"hand.obj", 10345, 20686}, Expected{"hand_cage.obj", 70, 136},
+                            Expected{"bob.obj", 5344, 10688}, Expected{"teapot.obj", 11647, 23294}}) {
     const std::string path = test::seed_path(e.file);
     if (!std::filesystem::exists(path)) {
       ADD_FAILURE() << "seed file missing: " << path;

@@ -64,8 +64,10 @@ TEST(SessionFile, ASessionIsRestoredOnlyOntoTheCoordinatesItWasEditedWith) {
     FAIL() << "restored a Green session onto mean value coordinates";
   } catch (const InputError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find(path + ": was edited with Green coordinates, but the model is loaded with mean value coordinates"),
-              std::string::npos) << what;
+    EXPECT_NE(
+        what.find(path + ": was edited with Green coordinates, but the model is loaded with mean value coordinates"),
+        std::string::npos)
+        << what;
     EXPECT_NE(what.find("--coordinates green"), std::string::npos) << what;
   }
   EXPECT_EQ(wrong->history_position(), 0u);  // left as it was
@@ -150,8 +152,9 @@ TEST(SessionFile, BadFilesAreNamed) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(path + ": bad session field"), std::string::npos) << e.what();
   }
-  const std::string good = "{\"semcage_session\": 1, \"mesh\": \"m\", \"cage\": \"c\", \"level\": 0, \"threshold\": 0.5, "
-                           "\"position\": 0, \"view\": {}, \"history\": []";
+  const std::string good =
+      "{\"semcage_session\": 1, \"mesh\": \"m\", \"cage\": \"c\", \"level\": 0, \"threshold\": 0.5, "
+      "\"position\": 0, \"view\": {}, \"history\": []";
   std::ofstream(path) << good << ", \"coordinates\": \"bogus\"}";
   try {
     read_session(path);
@@ -164,7 +167,8 @@ TEST(SessionFile, BadFilesAreNamed) {
     read_session(path);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(path + ": harmonic_resolution 100000000 out of range"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path + ": harmonic_resolution 100000000 out of range"), std::string::npos)
+        << e.what();
   }
   std::ofstream(path) << good << "}";
   EXPECT_EQ(read_session(path).coordinates, "");  // an older session: not recorded

@@ -231,7 +231,8 @@ TEST(WeightsIo, FloatBinaryRoundTripIsExactAndHalfTheSize) {
   std::stringstream ff;
   write_weights_binary(ff, w, mesh, cage);
   EXPECT_EQ(ff.str().size(), f.str().size());
-  EXPECT_EQ(read_weights_binary(ff, mesh, cage, "w.scw").face_weights.as_double(), psi.cast<float>().cast<double>().eval());
+  EXPECT_EQ(read_weights_binary(ff, mesh, cage, "w.scw").face_weights.as_double(),
+            psi.cast<float>().cast<double>().eval());
 }
 
 TEST(WeightsIo, CorruptSparseBinaryIsRefused) {
@@ -261,7 +262,8 @@ TEST(WeightsIo, CorruptSparseBinaryIsRefused) {
   EXPECT_NE(read(patched(starts_at, std::int64_t(3))).find("row starts run from 3"), std::string::npos);
   // Row 0 claimed to run far past the entries present (row 1 then ends before it starts): refused
   // before row 0 is read, not read out of bounds.
-  EXPECT_NE(read(patched(starts_at + 8, std::int64_t(nnz) * 1000)).find("row 1 ends before it starts"), std::string::npos);
+  EXPECT_NE(read(patched(starts_at + 8, std::int64_t(nnz) * 1000)).find("row 1 ends before it starts"),
+            std::string::npos);
   EXPECT_NE(read(patched(cols_at, std::uint32_t(99))).find("column 99 is out of range"), std::string::npos);
   // The second entry of row 0 made equal to the first: not increasing.
   std::uint32_t first;
@@ -307,7 +309,8 @@ TEST(WeightsIo, GreenCoordinatesKeepTheirFaceWeights) {
             }).find("stale"),
             std::string::npos);
   std::ostringstream coord;
-  EXPECT_THROW(save_weights(std::filesystem::temp_directory_path() / "semcage-green.coord", w, mesh, cage), std::runtime_error);
+  EXPECT_THROW(save_weights(std::filesystem::temp_directory_path() / "semcage-green.coord", w, mesh, cage),
+               std::runtime_error);
 }
 
 TEST(WeightsIo, HashSeesEveryChange) {

@@ -25,13 +25,15 @@ struct Extent {
 
 // The panel drawn filling an image of its own pixel size, over a green background.
 Image draw(const TextPanel& panel) {
-  const int w = static_cast<int>(std::lround(panel.pixel_width())), h = static_cast<int>(std::lround(panel.pixel_height()));
+  const int w = static_cast<int>(std::lround(panel.pixel_width())),
+            h = static_cast<int>(std::lround(panel.pixel_height()));
   OffscreenTarget target(w, h, 0);
   glBindFramebuffer(GL_FRAMEBUFFER, target.target().framebuffer);
   glClearColor(0.0f, 1.0f, 0.0f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   // x in [-1, 1] across the panel (width 2), y scaled so its height fills the image too.
-  const Eigen::Matrix4f model = panel.placement({0, panel.pixel_height() / panel.pixel_width(), 0}, {1, 0, 0}, {0, 1, 0}, 2.0f);
+  const Eigen::Matrix4f model =
+      panel.placement({0, panel.pixel_height() / panel.pixel_width(), 0}, {1, 0, 0}, {0, 1, 0}, 2.0f);
   Eigen::Matrix4f projection = Eigen::Matrix4f::Identity();
   projection(1, 1) = panel.pixel_width() / panel.pixel_height();
   projection(2, 2) = -1.0f;  // the panel faces +z, towards an eye looking down -z
@@ -75,7 +77,8 @@ TEST(TextPanel, EachLinesGlyphsFallInItsBandAndCells) {
   // The background covers the lines shown, no more: one line of two.
   const Extent ground = glyphs(one, green);
   EXPECT_NEAR(panel.used_pixel_height(), 2 * margin + line, 0.01);
-  EXPECT_EQ(ground.count, static_cast<long>(one.width) * (one.height - static_cast<int>(std::lround(panel.used_pixel_height()))));
+  EXPECT_EQ(ground.count,
+            static_cast<long>(one.width) * (one.height - static_cast<int>(std::lround(panel.used_pixel_height()))));
   EXPECT_NEAR(ground.y0, panel.used_pixel_height(), 1.0);
   const Extent a = glyphs(one, white);
   ASSERT_GT(a.count, 50);

@@ -54,9 +54,12 @@ TEST(ViewAppearance, ControlPointColourIsTheAverageOfItsParts) {
     };
     const bool l = in(low), h = in(high);
     Rgb expected = AppearanceOptions{}.free_point;
-    if (l && h) expected = Rgb{105, 60, 40};
-    else if (l) expected = Rgb{10, 20, 30};
-    else if (h) expected = Rgb{200, 100, 50};
+    if (l && h)
+      expected = Rgb{105, 60, 40};
+    else if (l)
+      expected = Rgb{10, 20, 30};
+    else if (h)
+      expected = Rgb{200, 100, 50};
     EXPECT_EQ(looks[static_cast<std::size_t>(j)].color, expected) << j;
     EXPECT_EQ(looks[static_cast<std::size_t>(j)].state, PointState::Normal);
   }
@@ -123,8 +126,8 @@ TEST(ViewCamera, TrackballDragRotatesLikeTheMouse) {
 TEST(ViewCamera, PickPrefersVisibleControlPoints) {
   const Mesh m = test::box(-0.5, 0.5);
   MatrixX3d C(2, 3);
-  C << 0, 0, 1.0,   // in front of the box, seen from +z
-      0, 0, -1.0;   // behind it
+  C << 0, 0, 1.0,  // in front of the box, seen from +z
+      0, 0, -1.0;  // behind it
   const Ray from_front{{0, 0, 5}, {0, 0, -1}};
   Pick p = pick(from_front, C, 0.1, m.V, m.F);
   EXPECT_EQ(p.kind, Pick::Kind::Point);

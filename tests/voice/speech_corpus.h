@@ -27,10 +27,10 @@ inline bool have_program(const char* name) {
 }
 
 /// Skips the test, with the reason, when espeak-ng or sox is missing.
-#define SEMCAGE_REQUIRE_SPEECH_TOOLS()                                                              \
-  do {                                                                                              \
+#define SEMCAGE_REQUIRE_SPEECH_TOOLS()                                                                      \
+  do {                                                                                                      \
     if (!::semcage::voice::test::have_program("espeak-ng") || !::semcage::voice::test::have_program("sox")) \
-      GTEST_SKIP() << "espeak-ng and sox are needed to make test speech (apt-get install espeak-ng sox)"; \
+      GTEST_SKIP() << "espeak-ng and sox are needed to make test speech (apt-get install espeak-ng sox)";   \
   } while (0)
 
 struct Voice {
@@ -83,9 +83,9 @@ inline std::vector<std::vector<Pcm>> synthesize(const std::vector<Voice>& voices
       // Spoken to a temporary name and renamed, so an interrupted run leaves no half clip.
       scripts[k++ % 2] += "espeak-ng -v " + shell_quote(voices[v].name) + " -s " + std::to_string(voices[v].speed) +
                           " --stdout " + shell_quote(texts[t]) +
-                          " | sox -q -R -t wav - -r 16000 -c 1 -b 16 -e signed-integer " + shell_quote(out + ".part.wav") +
-                          " && mv " + shell_quote(out + ".part.wav") + " " + shell_quote(out) + " || echo FAILED " +
-                          shell_quote(out) + "\n";
+                          " | sox -q -R -t wav - -r 16000 -c 1 -b 16 -e signed-integer " +
+                          shell_quote(out + ".part.wav") + " && mv " + shell_quote(out + ".part.wav") + " " +
+                          shell_quote(out) + " || echo FAILED " + shell_quote(out) + "\n";
     }
   std::string cmd;
   for (std::size_t s = 0; s < scripts.size(); ++s) {
@@ -170,7 +170,8 @@ inline Stream make_stream(const std::vector<const Pcm*>& clips, double gap_s, do
       for (auto& v : n) v *= scale;
     }
     for (std::size_t i = 0; i < n.size(); ++i)
-      s.pcm.samples[i] = static_cast<std::int16_t>(std::clamp(std::lround(s.pcm.samples[i] + sigma * n[i]), -32768L, 32767L));
+      s.pcm.samples[i] =
+          static_cast<std::int16_t>(std::clamp(std::lround(s.pcm.samples[i] + sigma * n[i]), -32768L, 32767L));
   }
   return s;
 }
@@ -187,12 +188,12 @@ inline std::string spoken_wav(const TempDir& dir, const std::string& text) {
 
 /// Skips when there is no acoustic model (the service would only report that). A look at the
 /// files, not a Recognizer: loading the dictionary twice per test is what would cost time.
-#define SEMCAGE_REQUIRE_MODEL()                                                                   \
-  do {                                                                                            \
-    if (!std::filesystem::exists(::semcage::voice::default_model_dir() + "/en-us/en-us/mdef"))                      \
-      GTEST_SKIP() << "no PocketSphinx model under " << ::semcage::voice::default_model_dir() << " (pocketsphinx-en-us)"; \
+#define SEMCAGE_REQUIRE_MODEL()                                                                \
+  do {                                                                                         \
+    if (!std::filesystem::exists(::semcage::voice::default_model_dir() + "/en-us/en-us/mdef")) \
+      GTEST_SKIP() << "no PocketSphinx model under " << ::semcage::voice::default_model_dir()  \
+                   << " (pocketsphinx-en-us)";                                                 \
   } while (0)
-
 
 /// Every utterance a fresh recogniser with `options` and the fixed vocabulary finds in `pcm`,
 /// fed at once and flushed.

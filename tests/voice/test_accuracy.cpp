@@ -68,30 +68,81 @@ PartHierarchy hand_parts() {
 
 struct Set {
   std::vector<Voice> voices;
-  std::vector<std::string> in_grammar;  ///< spoken text; the expected command is the grammar's
-  std::vector<std::string> sentences;   ///< ordinary speech
-  std::vector<std::string> near_misses; ///< sounds like a command, is not one
+  std::vector<std::string> in_grammar;   ///< spoken text; the expected command is the grammar's
+  std::vector<std::string> sentences;    ///< ordinary speech
+  std::vector<std::string> near_misses;  ///< sounds like a command, is not one
 };
 
-const std::vector<std::string> kCommands = {
-    "select", "discard", "level zero", "level one", "level two", "level three", "level four", "level five",
-    "level six", "level seven", "level eight", "level nine", "next level", "previous level", "hide cage",
-    "show cage", "hide control points", "show control points", "undo", "redo", "reset", "save", "stop",
-    "select part index finger", "discard part thumb", "select part little finger", "select part ring finger",
-    "discard part palm", "select part wrist", "select part medium finger", "select part thumb nail",
-    "select part nail two", "discard part hand"};
+const std::vector<std::string> kCommands = {"select",
+                                            "discard",
+                                            "level zero",
+                                            "level one",
+                                            "level two",
+                                            "level three",
+                                            "level four",
+                                            "level five",
+                                            "level six",
+                                            "level seven",
+                                            "level eight",
+                                            "level nine",
+                                            "next level",
+                                            "previous level",
+                                            "hide cage",
+                                            "show cage",
+                                            "hide control points",
+                                            "show control points",
+                                            "undo",
+                                            "redo",
+                                            "reset",
+                                            "save",
+                                            "stop",
+                                            "select part index finger",
+                                            "discard part thumb",
+                                            "select part little finger",
+                                            "select part ring finger",
+                                            "discard part palm",
+                                            "select part wrist",
+                                            "select part medium finger",
+                                            "select part thumb nail",
+                                            "select part nail two",
+                                            "discard part hand"};
 
 Set test_set() {
   Set s;
   s.voices = {{"en-us", 160}, {"en-gb", 140}, {"en-us+f3", 175}, {"en-gb-x-rp+m3", 150}};
   s.in_grammar = kCommands;
-  s.sentences = {"what time is it", "i think we should go to lunch", "the weather is nice today",
-                 "can you hear me", "please pass the salt", "turn it a bit to the left",
-                 "that looks much better now", "where did i put my glasses", "let me think about it",
-                 "okay that is enough for today", "could you make it bigger", "move the finger up a little"};
-  s.near_misses = {"collect", "elect",   "selected", "discarded", "level eleven", "unto",     "radio",
-                   "receipt", "reside",  "shower",   "cabbage",   "hide page",    "show cake", "next lever",
-                   "stopwatch", "undo that", "select part banana", "safe", "redone", "level"};
+  s.sentences = {"what time is it",
+                 "i think we should go to lunch",
+                 "the weather is nice today",
+                 "can you hear me",
+                 "please pass the salt",
+                 "turn it a bit to the left",
+                 "that looks much better now",
+                 "where did i put my glasses",
+                 "let me think about it",
+                 "okay that is enough for today",
+                 "could you make it bigger",
+                 "move the finger up a little"};
+  s.near_misses = {"collect",
+                   "elect",
+                   "selected",
+                   "discarded",
+                   "level eleven",
+                   "unto",
+                   "radio",
+                   "receipt",
+                   "reside",
+                   "shower",
+                   "cabbage",
+                   "hide page",
+                   "show cake",
+                   "next lever",
+                   "stopwatch",
+                   "undo that",
+                   "select part banana",
+                   "safe",
+                   "redone",
+                   "level"};
   return s;
 }
 
@@ -99,11 +150,18 @@ Set dev_set() {
   Set s;
   s.voices = {{"en-gb-scotland", 160}, {"en-us+m2", 150}, {"en-gb+f2", 170}, {"en-us-nyc", 145}};
   s.in_grammar = kCommands;
-  s.sentences = {"good morning everyone", "i am not sure about that", "this is a really long sentence about nothing",
-                 "put it over there", "thank you very much", "how are you doing", "the cat sat on the mat",
-                 "we need more coffee", "is the meeting at noon", "make the hand a little smaller"};
-  s.near_misses = {"connect", "deselect", "discount", "lever", "revel two", "undone", "ready", "recess",
-                   "saves", "stock", "hike cage", "show page", "next letter", "previously", "control"};
+  s.sentences = {"good morning everyone",
+                 "i am not sure about that",
+                 "this is a really long sentence about nothing",
+                 "put it over there",
+                 "thank you very much",
+                 "how are you doing",
+                 "the cat sat on the mat",
+                 "we need more coffee",
+                 "is the meeting at noon",
+                 "make the hand a little smaller"};
+  s.near_misses = {"connect", "deselect", "discount",  "lever",     "revel two",   "undone",     "ready",  "recess",
+                   "saves",   "stock",    "hike cage", "show page", "next letter", "previously", "control"};
   return s;
 }
 
@@ -111,8 +169,8 @@ struct Outcome {
   std::string condition, text, expected, got, reason;
   bool in_grammar = false, sentence = false, ok = false;
   double decode_ms = -1.0;
-  double snr_db = 0.0, penalty = 0.0;  ///< of the (first) utterance found in the clip
-  double speech_end_ms = -1.0;         ///< end of the clip's speech to its command
+  double snr_db = 0.0, penalty = 0.0;       ///< of the (first) utterance found in the clip
+  double speech_end_ms = -1.0;              ///< end of the clip's speech to its command
   double outside_s = -1.0, after_s = -1.0;  ///< speech outside / after the words of its command
 };
 
@@ -134,7 +192,8 @@ struct Results {
     return n ? double(ok) / n : 0.0;
   }
   int count(bool in_grammar) const {
-    return static_cast<int>(std::count_if(outcomes.begin(), outcomes.end(), [&](const Outcome& o) { return o.in_grammar == in_grammar; }));
+    return static_cast<int>(
+        std::count_if(outcomes.begin(), outcomes.end(), [&](const Outcome& o) { return o.in_grammar == in_grammar; }));
   }
 };
 
@@ -161,11 +220,13 @@ const char* env(const char* name) {
 /// docs; the targets are for white noise).
 test::NoiseColour noise_colour() {
   return env("SEMCAGE_VOICE_NOISE") && std::string(env("SEMCAGE_VOICE_NOISE")) == "pink" ? test::NoiseColour::Pink
-                                                                                          : test::NoiseColour::White;
+                                                                                         : test::NoiseColour::White;
 }
 
 /// The set the run measures: SEMCAGE_VOICE_SET=dev chooses the development set.
-Set chosen_set() { return env("SEMCAGE_VOICE_SET") && std::string(env("SEMCAGE_VOICE_SET")) == "dev" ? dev_set() : test_set(); }
+Set chosen_set() {
+  return env("SEMCAGE_VOICE_SET") && std::string(env("SEMCAGE_VOICE_SET")) == "dev" ? dev_set() : test_set();
+}
 
 /// The clips of `texts` in every voice, in `dir` or in SEMCAGE_VOICE_CACHE (kept between runs).
 std::vector<std::vector<Pcm>> clips_of(const std::vector<Voice>& voices, const std::vector<std::string>& texts,
@@ -190,7 +251,8 @@ struct Compared {
 };
 Compared load_compared(const RecognizerOptions& with, const RecognizerOptions& without) {
   Compared c;
-  if (kSanitized) c.skip = "accuracy is not measured under the sanitizers";
+  if (kSanitized)
+    c.skip = "accuracy is not measured under the sanitizers";
   else if (!test::have_program("espeak-ng") || !test::have_program("sox"))
     c.skip = "espeak-ng and sox are needed to make test speech (apt-get install espeak-ng sox)";
   if (!c.skip.empty()) return c;
@@ -248,15 +310,18 @@ Results measure(const Measure& m) {
   if (const char* e = env("SEMCAGE_VOICE_ESCAPE"))  // "off", or the cost of leaving a command part-way
     ropt.garbage_escape_penalty = std::string(e) == "off" ? std::numeric_limits<double>::quiet_NaN() : std::stod(e);
   if (const char* q = env("SEMCAGE_VOICE_QUIET")) {  // "penalty snr_db" in quiet; "off": one penalty
-    if (std::string(q) == "off") ropt.quiet_garbage_phone_penalty = std::numeric_limits<double>::quiet_NaN();
-    else std::istringstream(q) >> ropt.quiet_garbage_phone_penalty >> ropt.quiet_snr_db;
+    if (std::string(q) == "off")
+      ropt.quiet_garbage_phone_penalty = std::numeric_limits<double>::quiet_NaN();
+    else
+      std::istringstream(q) >> ropt.quiet_garbage_phone_penalty >> ropt.quiet_snr_db;
   }
   if (env("SEMCAGE_VOICE_WHOLE")) ropt.whole_utterance = true;
   if (const char* e = env("SEMCAGE_VOICE_ENDPOINT"))  // "complete_frames prefix_frames"; "0 0": the VAD alone
     std::istringstream(e) >> ropt.complete_hangover_frames >> ropt.prefix_hangover_frames;
   if (const char* f = env("SEMCAGE_VOICE_FLOOR")) ropt.noise_floor_dbfs = std::stod(f);
   if (const char* w = env("SEMCAGE_VOICE_AROUND")) {  // "outside_s after_s"; "off": no limits
-    if (std::string(w) == "off") ropt.max_speech_outside_command_s = ropt.max_speech_after_command_s = kNoLimit;
+    if (std::string(w) == "off")
+      ropt.max_speech_outside_command_s = ropt.max_speech_after_command_s = kNoLimit;
     else {
       std::istringstream in(w);
       std::string outside, after;  // "nan" for no limit: std::stod reads it, operator>> does not
@@ -270,8 +335,10 @@ Results measure(const Measure& m) {
     std::istringstream(v) >> ropt.vad.onset_db >> ropt.vad.offset_db >> ropt.vad.hangover_frames >>
         ropt.vad.noisy_hangover_frames;
   if (const char* d = env("SEMCAGE_VOICE_DENOISE")) {  // "off", or "min_gain over_subtraction"
-    if (std::string(d) == "off") ropt.denoise = false;
-    else std::istringstream(d) >> ropt.denoise_options.min_gain >> ropt.denoise_options.over_subtraction;
+    if (std::string(d) == "off")
+      ropt.denoise = false;
+    else
+      std::istringstream(d) >> ropt.denoise_options.min_gain >> ropt.denoise_options.over_subtraction;
   }
   if (const char* a = env("SEMCAGE_VOICE_ARGS")) {  // "-beam 1e-60 -pbeam 1e-60": decoder tuning
     std::istringstream s(a);
@@ -328,7 +395,8 @@ Results measure(const Measure& m) {
       Recognizer* rec = adapted ? adapted.get() : plain.get();
       std::vector<const Pcm*> seq;
       for (const auto& c : clips[job.voice]) seq.push_back(&c);
-      const auto stream = test::make_stream(seq, 1.2, job.snr, 1234u + static_cast<unsigned>(job.voice), noise_colour());
+      const auto stream =
+          test::make_stream(seq, 1.2, job.snr, 1234u + static_cast<unsigned>(job.voice), noise_colour());
       const std::string cond = set.voices[job.voice].label() + (job.snr < 10.0 ? " noise+6dB" : " clean");
       if (const char* d = env("SEMCAGE_VOICE_DUMP")) {  // the streams, for replay with semcage-voice --wav
         std::string f = cond;
@@ -378,8 +446,10 @@ Results measure(const Measure& m) {
           }
         }
         for (const auto& a : accepted) o.got += (o.got.empty() ? "" : " + ") + a;
-        if (o.in_grammar) o.ok = accepted.size() == 1 && accepted[0] == o.expected;
-        else o.ok = accepted.empty();
+        if (o.in_grammar)
+          o.ok = accepted.size() == 1 && accepted[0] == o.expected;
+        else
+          o.ok = accepted.empty();
         if (o.got.empty() && o.reason.empty()) o.reason = "no utterance detected";
         outs.push_back(std::move(o));
       }
@@ -413,11 +483,13 @@ Results measure(const Measure& m) {
 void print(const char* title, const Results& r) {
   std::printf("[ %s ] %zu utterances, %.0f s of audio, %.1f s wall (synthesis included)\n", title, r.outcomes.size(),
               r.seconds_of_audio, r.wall_s);
-  std::printf("  in-grammar recognised: %.1f %% of %d (clean %.1f %%, noise %.1f %%)\n", 100 * r.rate(true), r.count(true),
-              100 * r.rate(true, 0), 100 * r.rate(true, 1));
-  std::printf("  out-of-grammar rejected: %.1f %% of %d (sentences %.1f %%, near misses %.1f %%; clean %.1f %%, noise %.1f %%)\n",
-              100 * r.rate(false), r.count(false), 100 * r.rate(false, -1, 1), 100 * r.rate(false, -1, 0),
-              100 * r.rate(false, 0), 100 * r.rate(false, 1));
+  std::printf("  in-grammar recognised: %.1f %% of %d (clean %.1f %%, noise %.1f %%)\n", 100 * r.rate(true),
+              r.count(true), 100 * r.rate(true, 0), 100 * r.rate(true, 1));
+  std::printf(
+      "  out-of-grammar rejected: %.1f %% of %d (sentences %.1f %%, near misses %.1f %%; clean %.1f %%, noise %.1f "
+      "%%)\n",
+      100 * r.rate(false), r.count(false), 100 * r.rate(false, -1, 1), 100 * r.rate(false, -1, 0),
+      100 * r.rate(false, 0), 100 * r.rate(false, 1));
   std::printf("  commands accepted in the pauses: %d\n", r.spurious);
   for (const auto& o : r.outcomes)
     if (!o.ok)
@@ -433,9 +505,10 @@ void report_target(const char* what, double value, double target, bool higher_is
 }
 
 bool tuning() {
-  for (const char* v : {"SEMCAGE_VOICE_SET", "SEMCAGE_VOICE_NOISE", "SEMCAGE_VOICE_AROUND", "SEMCAGE_VOICE_PENALTY", "SEMCAGE_VOICE_ESCAPE", "SEMCAGE_VOICE_ENDPOINT",
-                        "SEMCAGE_VOICE_CLEAN_SNR", "SEMCAGE_VOICE_QUIET", "SEMCAGE_VOICE_ARGS", "SEMCAGE_VOICE_FLOOR",
-                        "SEMCAGE_VOICE_DENOISE", "SEMCAGE_VOICE_VAD", "SEMCAGE_VOICE_NO_FILLER", "SEMCAGE_VOICE_WHOLE"})
+  for (const char* v : {"SEMCAGE_VOICE_SET", "SEMCAGE_VOICE_NOISE", "SEMCAGE_VOICE_AROUND", "SEMCAGE_VOICE_PENALTY",
+                        "SEMCAGE_VOICE_ESCAPE", "SEMCAGE_VOICE_ENDPOINT", "SEMCAGE_VOICE_CLEAN_SNR",
+                        "SEMCAGE_VOICE_QUIET", "SEMCAGE_VOICE_ARGS", "SEMCAGE_VOICE_FLOOR", "SEMCAGE_VOICE_DENOISE",
+                        "SEMCAGE_VOICE_VAD", "SEMCAGE_VOICE_NO_FILLER", "SEMCAGE_VOICE_WHOLE"})
     if (env(v)) return true;
   return false;
 }
@@ -468,13 +541,15 @@ TEST(VoiceAccuracy, GeneratedSpeechAccuracyRejectionAndLatency) {
   }
   ASSERT_FALSE(decode.empty());
   const double p95 = percentile(decode, 0.95);
-  std::printf("[ latency ] endpoint to command over %zu commands: median %.2f ms, 95th percentile %.2f ms, "
-              "max %.2f ms\n",
-              decode.size(), percentile(decode, 0.5), p95, percentile(decode, 1.0));
-  std::printf("[ latency ] end of speech to command (the VAD's hangover included) over %zu recognised commands: "
-              "median %.0f ms, 95th percentile %.0f ms (clean: median %.0f ms; +6 dB: median %.0f ms)\n",
-              total.size(), percentile(total, 0.5), percentile(total, 0.95), percentile(total_clean, 0.5),
-              percentile(total_noisy, 0.5));
+  std::printf(
+      "[ latency ] endpoint to command over %zu commands: median %.2f ms, 95th percentile %.2f ms, "
+      "max %.2f ms\n",
+      decode.size(), percentile(decode, 0.5), p95, percentile(decode, 1.0));
+  std::printf(
+      "[ latency ] end of speech to command (the VAD's hangover included) over %zu recognised commands: "
+      "median %.0f ms, 95th percentile %.0f ms (clean: median %.0f ms; +6 dB: median %.0f ms)\n",
+      total.size(), percentile(total, 0.5), percentile(total, 0.95), percentile(total_clean, 0.5),
+      percentile(total_noisy, 0.5));
   report_target("in-grammar recognised, all (%)", 100 * r.rate(true), 97);
   report_target("in-grammar recognised, +6 dB noise (%)", 100 * r.rate(true, 1), 97);
   report_target("in-grammar recognised, clean (%)", 100 * r.rate(true, 0), 97);
@@ -533,9 +608,10 @@ TEST(VoiceAccuracy, TheFirstCommandOfAStreamIsRecognised) {
   };
   const auto [with_rate, without_rate] = rates(c, rate);
   const std::size_t n = set.voices.size() * set.in_grammar.size();
-  std::printf("[ first command of a stream ] %zu clean commands, each alone in a fresh stream: recognised %.1f %% "
-              "with the second pass, %.1f %% without\n",
-              n, 100 * with_rate, 100 * without_rate);
+  std::printf(
+      "[ first command of a stream ] %zu clean commands, each alone in a fresh stream: recognised %.1f %% "
+      "with the second pass, %.1f %% without\n",
+      n, 100 * with_rate, 100 * without_rate);
   EXPECT_EQ(second_passes, static_cast<int>(n)) << "every first utterance is decoded twice";
   if (tuning()) return;
   // Regression floors under this build's test-set figures (docs/voice.md: 93.9 % with the
@@ -605,9 +681,10 @@ TEST(VoiceAccuracy, APauseBeforeAPartsNameDoesNotSplitTheCommand) {
     return double(ok) / n;
   };
   const auto [with_rate, without_rate] = rates(c, rate);
-  std::printf("[ a pause before the name ] %zu part commands x %zu voices, 450 ms before the name: %.1f %% one "
-              "command with the longer wait, %.1f %% without\n",
-              commands.size(), set.voices.size(), 100 * with_rate, 100 * without_rate);
+  std::printf(
+      "[ a pause before the name ] %zu part commands x %zu voices, 450 ms before the name: %.1f %% one "
+      "command with the longer wait, %.1f %% without\n",
+      commands.size(), set.voices.size(), 100 * with_rate, 100 * without_rate);
   if (tuning()) return;
   // Floors under this build's test-set figures (docs/voice.md: 85.0 % with the wait, 0 % without).
   EXPECT_GE(with_rate, 0.75);
@@ -677,11 +754,12 @@ TEST(VoiceAccuracy, EnrolmentAdaptsTheModelToTheVoiceAndTheRoom) {
   print("enrolled", adapted);
   print("not enrolled", plain);
   const int cond = clean && noisy ? -1 : noisy ? 1 : 0;
-  std::printf("[ enrolment ] in-grammar recognised %.1f %% enrolled vs %.1f %% not; out-of-grammar rejected %.1f %% vs "
-              "%.1f %% (sentences %.1f vs %.1f, near misses %.1f vs %.1f)\n",
-              100 * adapted.rate(true, cond), 100 * plain.rate(true, cond), 100 * adapted.rate(false, cond),
-              100 * plain.rate(false, cond), 100 * adapted.rate(false, cond, 1), 100 * plain.rate(false, cond, 1),
-              100 * adapted.rate(false, cond, 0), 100 * plain.rate(false, cond, 0));
+  std::printf(
+      "[ enrolment ] in-grammar recognised %.1f %% enrolled vs %.1f %% not; out-of-grammar rejected %.1f %% vs "
+      "%.1f %% (sentences %.1f vs %.1f, near misses %.1f vs %.1f)\n",
+      100 * adapted.rate(true, cond), 100 * plain.rate(true, cond), 100 * adapted.rate(false, cond),
+      100 * plain.rate(false, cond), 100 * adapted.rate(false, cond, 1), 100 * plain.rate(false, cond, 1),
+      100 * adapted.rate(false, cond, 0), 100 * plain.rate(false, cond, 0));
   report_target("enrolled: in-grammar recognised (%)", 100 * adapted.rate(true, cond), 97);
   report_target("enrolled: out-of-grammar rejected (%)", 100 * adapted.rate(false, cond), 90);
   if (tuning() || which != "noisy") return;
@@ -702,19 +780,29 @@ TEST(VoiceAccuracy, EnrolmentAdaptsTheModelToTheVoiceAndTheRoom) {
 // the next.
 TEST(VoiceAccuracy, RecordedHumanSpeechThatIsNoCommandIsRejected) {
   const char* env_dir = env("SEMCAGE_POCKETSPHINX_TESTDATA");
-  const std::filesystem::path data =
-      env_dir ? std::filesystem::path(env_dir) : std::filesystem::path(default_model_dir()).parent_path() / "test" / "data";
-  const std::vector<std::string> files = {
-      "goforward.raw", "numbers.raw", "something.raw", "tidigits/dhd.2934z.raw", "cards/001.wav", "cards/002.wav",
-      "cards/003.wav", "cards/004.wav", "cards/005.wav",
-      "librivox/sense_and_sensibility_01_austen_64kb-0870.wav", "librivox/sense_and_sensibility_01_austen_64kb-0880.wav",
-      "librivox/sense_and_sensibility_01_austen_64kb-0890.wav", "librivox/sense_and_sensibility_01_austen_64kb-0920.wav",
-      "librivox/sense_and_sensibility_01_austen_64kb-0930.wav"};
+  const std::filesystem::path data = env_dir
+                                         ? std::filesystem::path(env_dir)
+                                         : std::filesystem::path(default_model_dir()).parent_path() / "test" / "data";
+  const std::vector<std::string> files = {"goforward.raw",
+                                          "numbers.raw",
+                                          "something.raw",
+                                          "tidigits/dhd.2934z.raw",
+                                          "cards/001.wav",
+                                          "cards/002.wav",
+                                          "cards/003.wav",
+                                          "cards/004.wav",
+                                          "cards/005.wav",
+                                          "librivox/sense_and_sensibility_01_austen_64kb-0870.wav",
+                                          "librivox/sense_and_sensibility_01_austen_64kb-0880.wav",
+                                          "librivox/sense_and_sensibility_01_austen_64kb-0890.wav",
+                                          "librivox/sense_and_sensibility_01_austen_64kb-0920.wav",
+                                          "librivox/sense_and_sensibility_01_austen_64kb-0930.wav"};
   std::vector<Pcm> clips;
   for (const auto& f : files) {
     const auto path = data / f;
     if (!std::filesystem::exists(path))
-      GTEST_SKIP() << "no recording " << path << " (apt-get install pocketsphinx-testdata, or set SEMCAGE_POCKETSPHINX_TESTDATA)";
+      GTEST_SKIP() << "no recording " << path
+                   << " (apt-get install pocketsphinx-testdata, or set SEMCAGE_POCKETSPHINX_TESTDATA)";
     if (path.extension() == ".raw") {
       std::ifstream in(path, std::ios::binary);
       clips.push_back(read_raw_s16le(in));
@@ -764,10 +852,11 @@ TEST(VoiceAccuracy, RecordedHumanSpeechThatIsNoCommandIsRejected) {
     for (const auto& t : v) s += " [" + t + "]";
     return s;
   };
-  std::printf("[ recorded human speech ] %zu recordings that are no command: accepted clean %zu%s, +6 dB %zu%s; "
-              "without the limits on speech around the words: clean %zu%s, +6 dB %zu%s\n",
-              clips.size(), clean_with.size(), list(clean_with).c_str(), noisy_with.size(), list(noisy_with).c_str(),
-              clean_without.size(), list(clean_without).c_str(), noisy_without.size(), list(noisy_without).c_str());
+  std::printf(
+      "[ recorded human speech ] %zu recordings that are no command: accepted clean %zu%s, +6 dB %zu%s; "
+      "without the limits on speech around the words: clean %zu%s, +6 dB %zu%s\n",
+      clips.size(), clean_with.size(), list(clean_with).c_str(), noisy_with.size(), list(noisy_with).c_str(),
+      clean_without.size(), list(clean_without).c_str(), noisy_without.size(), list(noisy_without).c_str());
   EXPECT_TRUE(clean_with.empty()) << list(clean_with);
   EXPECT_TRUE(noisy_with.empty()) << list(noisy_with);
   // The limits are what reject them: without them the same clean stream gives commands.
@@ -784,10 +873,11 @@ TEST(VoiceAccuracy, PlainGrammarWithoutRejectionAcceptsMostUnrelatedSpeech) {
   m.voices = 2;
   const Results r = measure(m);
   if (!r.skip.empty()) GTEST_SKIP() << r.skip;
-  std::printf("[ no rejection ] in-grammar recognised %.1f %% (clean %.1f %%, noise %.1f %%), out-of-grammar rejected "
-              "%.1f %% (sentences %.1f %%, near misses %.1f %%)\n",
-              100 * r.rate(true), 100 * r.rate(true, 0), 100 * r.rate(true, 1), 100 * r.rate(false),
-              100 * r.rate(false, -1, 1), 100 * r.rate(false, -1, 0));
+  std::printf(
+      "[ no rejection ] in-grammar recognised %.1f %% (clean %.1f %%, noise %.1f %%), out-of-grammar rejected "
+      "%.1f %% (sentences %.1f %%, near misses %.1f %%)\n",
+      100 * r.rate(true), 100 * r.rate(true, 0), 100 * r.rate(true, 1), 100 * r.rate(false), 100 * r.rate(false, -1, 1),
+      100 * r.rate(false, -1, 0));
   // Far below what the phone loop rejects: the reason rejection exists.
   EXPECT_LT(r.rate(false), 0.40);
 }

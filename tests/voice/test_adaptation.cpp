@@ -85,7 +85,8 @@ TEST(VoiceAdaptation, MixtureWeightsAreExpandedFromTheCompressedForm) {
     for (int c = 0; c < 3; ++c)
       for (int sn = 0; sn < 4; ++sn) {
         const int byte = ((st * 3 + c) * 4 + sn) * 7 % 256;
-        EXPECT_FLOAT_EQ(w[static_cast<std::size_t>((sn * 2 + st) * 3 + c)], static_cast<float>(std::pow(1.0001, -(byte << 10))))
+        EXPECT_FLOAT_EQ(w[static_cast<std::size_t>((sn * 2 + st) * 3 + c)],
+                        static_cast<float>(std::pow(1.0001, -(byte << 10))))
             << "stream " << st << " codeword " << c << " senone " << sn;
       }
 }
@@ -279,7 +280,8 @@ TEST(VoiceAdaptation, AMissingOrFailingToolIsNamed) {
   ::setenv("SEMCAGE_SPHINXTRAIN_DIR", dir.path().c_str(), 1);
   std::vector<EnrolmentUtterance> utts(10, {"the cat sat on the mat", std::vector<std::int16_t>(kSampleRate * 2)});
   for (auto& u : utts)
-    for (std::size_t i = 0; i < u.samples.size(); ++i) u.samples[i] = static_cast<std::int16_t>((i * 7919) % 2001) - 1000;
+    for (std::size_t i = 0; i < u.samples.size(); ++i)
+      u.samples[i] = static_cast<std::int16_t>((i * 7919) % 2001) - 1000;
   const std::string out = dir.path() + "/out.enrolment";
   try {
     estimate_adaptation(utts, out);
@@ -295,8 +297,10 @@ TEST(VoiceAdaptation, AMissingOrFailingToolIsNamed) {
     fs::remove_all(fs::path(log).parent_path());
   }
   EXPECT_FALSE(fs::exists(out));
-  if (before) ::setenv("SEMCAGE_SPHINXTRAIN_DIR", saved.c_str(), 1);
-  else ::unsetenv("SEMCAGE_SPHINXTRAIN_DIR");
+  if (before)
+    ::setenv("SEMCAGE_SPHINXTRAIN_DIR", saved.c_str(), 1);
+  else
+    ::unsetenv("SEMCAGE_SPHINXTRAIN_DIR");
 }
 
 // Polls a live enrolment until it is done or failed (two minutes at most).
@@ -318,7 +322,8 @@ TEST(VoiceAdaptation, ALiveEnrolmentAsksAgainForAShortSentenceAndWritesNothingUn
   test::TempDir dir;
   const std::vector<std::string> prompts = {"the quick brown fox jumps over the lazy dog", "a second sentence to read"};
   const auto clips = test::synthesize({{"en-us", 160}}, {"yes", prompts[0]}, dir.path());
-  const test::Stream stream = test::make_stream({&clips[0][0], &clips[0][1]}, 1.2, std::numeric_limits<double>::infinity(), 1u);
+  const test::Stream stream =
+      test::make_stream({&clips[0][0], &clips[0][1]}, 1.2, std::numeric_limits<double>::infinity(), 1u);
   const std::string wav = dir.path() + "/short.wav";
   write_wav(wav, stream.pcm);
   LiveEnrolmentOptions lo;

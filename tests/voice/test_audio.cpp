@@ -29,7 +29,8 @@ std::string wav_bytes(int format, int channels, int rate, int bits, const std::s
   auto le16 = [](std::uint16_t v) { return std::string{char(v), char(v >> 8)}; };
   if (block_align < 0) block_align = channels * bits / 8;
   std::string fmt = le16(std::uint16_t(format)) + le16(std::uint16_t(channels)) + le32(std::uint32_t(rate)) +
-                    le32(std::uint32_t(rate * block_align)) + le16(std::uint16_t(block_align)) + le16(std::uint16_t(bits));
+                    le32(std::uint32_t(rate * block_align)) + le16(std::uint16_t(block_align)) +
+                    le16(std::uint16_t(bits));
   std::string body = "WAVE" + std::string("fmt ") + le32(std::uint32_t(fmt.size())) + fmt;
   body += "LIST" + le32(4) + "INFO";  // a chunk to skip
   if (with_data) body += "data" + le32(std::uint32_t(data.size())) + data;
@@ -103,9 +104,7 @@ TEST(VoiceWav, ATruncatedDataChunkIsReadUpToItsEnd) {
   EXPECT_EQ(info.frames, 2u);
 }
 
-TEST(VoiceWav, MissingFileIsAnInputError) {
-  EXPECT_THROW(read_wav("/nonexistent/x.wav"), InputError);
-}
+TEST(VoiceWav, MissingFileIsAnInputError) { EXPECT_THROW(read_wav("/nonexistent/x.wav"), InputError); }
 
 TEST(VoiceWav, WriteThenReadRoundTrips) {
   Pcm p;
@@ -128,7 +127,8 @@ Pcm sine(int rate, double hz, double seconds, double amplitude = 0.5) {
   p.sample_rate = rate;
   const auto n = static_cast<std::size_t>(seconds * rate);
   for (std::size_t i = 0; i < n; ++i)
-    p.samples.push_back(static_cast<std::int16_t>(amplitude * 32767 * std::sin(2 * std::numbers::pi * hz * double(i) / rate)));
+    p.samples.push_back(
+        static_cast<std::int16_t>(amplitude * 32767 * std::sin(2 * std::numbers::pi * hz * double(i) / rate)));
   return p;
 }
 
@@ -209,7 +209,7 @@ void append(std::vector<std::int16_t>& to, const std::vector<std::int16_t>& what
 TEST(VoiceVad, SplitsBurstsSeparatedByPausesInSilence) {
   std::vector<std::int16_t> s(8000, 0);  // 0.5 s
   append(s, burst(0.6, 0.3));
-  s.resize(s.size() + 16000, 0);         // 1 s pause
+  s.resize(s.size() + 16000, 0);  // 1 s pause
   append(s, burst(0.4, 0.3));
   s.resize(s.size() + 16000, 0);
   const Split r = run_vad(s);

@@ -79,12 +79,9 @@ Part part(const std::string& tag, int parent, int level, const std::string& path
 
 PartHierarchy hand() {
   PartHierarchy h;
-  h.parts = {part("Hand", -1, 0, "Hand"),
-             part("Index finger", 0, 1, "Hand/Index finger"),
-             part("Thumb", 0, 1, "Hand/Thumb"),
-             part("Nail", 1, 2, "Hand/Index finger/Nail"),
-             part("Nail", 2, 2, "Hand/Thumb/Nail"),
-             part("Xyzzy handle", 0, 1, "Hand/Xyzzy handle")};
+  h.parts = {part("Hand", -1, 0, "Hand"),           part("Index finger", 0, 1, "Hand/Index finger"),
+             part("Thumb", 0, 1, "Hand/Thumb"),     part("Nail", 1, 2, "Hand/Index finger/Nail"),
+             part("Nail", 2, 2, "Hand/Thumb/Nail"), part("Xyzzy handle", 0, 1, "Hand/Xyzzy handle")};
   return h;
 }
 
@@ -290,10 +287,9 @@ TEST(VoiceGrammar, RealDictionaryCoversTheVocabularyAndTheSeedNames) {
   const auto d = PronouncingDictionary::load(path);
   PartHierarchy h;
   int k = 0;
-  for (const char* t : {"Hand", "Little finger", "Ring finger", "Medium finger", "Index finger", "Thumb", "Wrist",
-                        "Palm", "Teapot", "Spout", "Handle", "Knob", "Flower", "Duck lifebuoy", "Beak", "Critter",
-                        "Snout", "Left foot", "Right foot"})
-  {
+  for (const char* t :
+       {"Hand", "Little finger", "Ring finger", "Medium finger", "Index finger", "Thumb", "Wrist", "Palm", "Teapot",
+        "Spout", "Handle", "Knob", "Flower", "Duck lifebuoy", "Beak", "Critter", "Snout", "Left foot", "Right foot"}) {
     h.parts.push_back(part(t, k == 0 ? -1 : 0, k == 0 ? 0 : 1, t));
     ++k;
   }

@@ -95,8 +95,8 @@ TEST(VoiceInput, AWavFedFasterThanRealTimeLosesNoCommand) {
   test::TempDir dir;
   const std::string first = spoken_wav(dir, "hide cage"), last = spoken_wav(dir, "level one"),
                     joined = dir.path() + "/long.wav";
-  const std::string cmd = "sox -q -R " + test::shell_quote(first) + " -p pad 0 20 | sox -q -R - " + test::shell_quote(last) +
-                          " " + test::shell_quote(joined);
+  const std::string cmd = "sox -q -R " + test::shell_quote(first) + " -p pad 0 20 | sox -q -R - " +
+                          test::shell_quote(last) + " " + test::shell_quote(joined);
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   VoiceInputOptions o = wav_options(joined);
   o.realtime = false;
@@ -216,13 +216,15 @@ TEST(VoiceRecognizer, SpeechTheMomentListeningStartsIsHeardAgainstTheRoomsFloor)
   SEMCAGE_REQUIRE_MODEL();
   test::TempDir dir;
   const std::string padded = spoken_wav(dir, "hide cage"), trimmed = dir.path() + "/trimmed.wav";
-  const std::string cmd = "sox -q -R " + test::shell_quote(padded) + " " + test::shell_quote(trimmed) + " silence 1 0.005 1%";
+  const std::string cmd =
+      "sox -q -R " + test::shell_quote(padded) + " " + test::shell_quote(trimmed) + " silence 1 0.005 1%";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   const Pcm speech = read_wav_16k(trimmed), room = read_wav_16k(padded);
   ASSERT_LT(speech.samples.size() + 4000, room.samples.size()) << "the leading half second was trimmed";
 
   const auto alone = test::recognise(RecognizerOptions{}, speech);
-  ASSERT_TRUE(alone.empty() || !alone[0].accepted) << "speech at a stream's first sample was taken: the test shows nothing";
+  ASSERT_TRUE(alone.empty() || !alone[0].accepted)
+      << "speech at a stream's first sample was taken: the test shows nothing";
 
   Recognizer rec{RecognizerOptions{}};
   rec.set_grammar(build_grammar(rec.dictionary(), nullptr));
@@ -343,9 +345,10 @@ TEST(VoiceRecognizer, InQuietAFinalCommandEndsAfterAShortPause) {
   };
   const double early = delay_ms(RecognizerOptions{}.complete_hangover_frames);
   const double vad = delay_ms(0);
-  std::printf("[ endpoint ] last sound of the second \"hide cage\" to its result: %.0f ms, "
-              "with the VAD alone %.0f ms\n",
-              early, vad);
+  std::printf(
+      "[ endpoint ] last sound of the second \"hide cage\" to its result: %.0f ms, "
+      "with the VAD alone %.0f ms\n",
+      early, vad);
   EXPECT_LT(early, 200.0);  // 120 ms of quiet and the block that completes it
   EXPECT_GE(vad, 290.0);    // the VAD's 300 ms
 }

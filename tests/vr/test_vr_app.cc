@@ -63,7 +63,8 @@ ProcessRun shell(const std::string& command) {
 std::string sample(const char* file) { return std::string(SEMCAGE_SAMPLE_DIR) + "/" + file; }
 std::string seed(const char* file) { return std::string(SEMCAGE_SEED_DIR) + "/" + file; }
 std::string critter_args() {
-  return sh_quote(sample("critter.off")) + " " + sh_quote(sample("critter_cage.off")) + " -a " + sh_quote(sample("critter.triant"));
+  return sh_quote(sample("critter.off")) + " " + sh_quote(sample("critter_cage.off")) + " -a " +
+         sh_quote(sample("critter.triant"));
 }
 
 class TempDir {
@@ -103,10 +104,10 @@ std::string unexpected_leaks(const std::string& out) {
   std::vector<std::string> frames;
   auto close = [&] {
     if (header.empty()) return;
-    const bool mesa = header.rfind("Indirect leak of 56 byte(s) in 1 object(s)", 0) == 0 && frames.size() == 2 &&
-                      frames[0].find("calloc") != std::string::npos &&
-                      (frames[1].find("libubsan") != std::string::npos ||
-                       frames[1].find("<unknown module>") != std::string::npos);
+    const bool mesa =
+        header.rfind("Indirect leak of 56 byte(s) in 1 object(s)", 0) == 0 && frames.size() == 2 &&
+        frames[0].find("calloc") != std::string::npos &&
+        (frames[1].find("libubsan") != std::string::npos || frames[1].find("<unknown module>") != std::string::npos);
     if (!mesa) {
       unexpected += header + "\n";
       for (const auto& f : frames) unexpected += f + "\n";
@@ -191,21 +192,31 @@ XrLog read_log(const std::string& path) {
       XrLog::Frame f;
       w >> f.index;
       for (std::string k; w >> k;) {
-        if (k == "time") w >> f.time;
-        else if (k == "render") w >> f.render;
-        else if (k == "hands") w >> f.hands;
-        else if (k == "layers") w >> f.layers;
+        if (k == "time")
+          w >> f.time;
+        else if (k == "render")
+          w >> f.render;
+        else if (k == "hands")
+          w >> f.hands;
+        else if (k == "layers")
+          w >> f.layers;
         else if (k == "view") {
           XrLog::View v;
           int index = 0;
           w >> index;
           f.views.push_back(v);
-        } else if (k == "swapchain") w >> f.views.back().swapchain;
-        else if (k == "image") w >> f.views.back().image;
-        else if (k == "rect") w >> f.views.back().rect[0] >> f.views.back().rect[1] >> f.views.back().rect[2] >> f.views.back().rect[3];
-        else if (k == "drawn") w >> f.views.back().drawn;
-        else if (k == "hash") w >> f.views.back().hash;
-        else if (k == "app-cpu-us") w >> f.app_cpu_us;
+        } else if (k == "swapchain")
+          w >> f.views.back().swapchain;
+        else if (k == "image")
+          w >> f.views.back().image;
+        else if (k == "rect")
+          w >> f.views.back().rect[0] >> f.views.back().rect[1] >> f.views.back().rect[2] >> f.views.back().rect[3];
+        else if (k == "drawn")
+          w >> f.views.back().drawn;
+        else if (k == "hash")
+          w >> f.views.back().hash;
+        else if (k == "app-cpu-us")
+          w >> f.app_cpu_us;
       }
       log.frames.push_back(f);
     }
@@ -286,7 +297,7 @@ TEST(VrApp, WithoutARuntimeItSaysSoAndExitsNonZero) {
   TempDir dir;
   const std::string out = dir.file("out.obj");
   const ProcessRun r = run_vr(critter_args() + " -o " + sh_quote(out), dir.file("none.xrscript"), dir.file("log"),
-                       dir.file("no-such-runtime.json"));
+                              dir.file("no-such-runtime.json"));
   EXPECT_GT(r.status, 0) << r.out;
   EXPECT_LT(r.status, 128) << "crashed: " << r.out;
   EXPECT_NE(r.out.find("no OpenXR runtime"), std::string::npos) << r.out;
@@ -322,7 +333,7 @@ TEST(VrApp, WithoutAHeadsetItSaysSo) {
 TEST(VrApp, WithoutHandTrackingItSaysSo) {
   TempDir dir;
   ProcessRun r = run_vr(critter_args(), dir.file("a.xrscript", "semcage-xr-script 1\nwithout XR_EXT_hand_tracking\n"),
-                 dir.file("log"));
+                        dir.file("log"));
   EXPECT_EQ(r.status, 3) << r.out;
   EXPECT_NE(r.out.find("no hand tracking"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("XR_EXT_hand_tracking"), std::string::npos) << r.out;
@@ -333,7 +344,8 @@ TEST(VrApp, WithoutHandTrackingItSaysSo) {
 
 TEST(VrApp, ABadRuntimeScriptIsReportedWithItsLine) {
   TempDir dir;
-  const ProcessRun r = run_vr(critter_args(), dir.file("bad.xrscript", "semcage-xr-script 1\neye-size 10\n"), dir.file("log"));
+  const ProcessRun r =
+      run_vr(critter_args(), dir.file("bad.xrscript", "semcage-xr-script 1\neye-size 10\n"), dir.file("log"));
   EXPECT_GT(r.status, 0) << r.out;
   EXPECT_LT(r.status, 128) << r.out;
   EXPECT_NE(r.out.find("bad.xrscript:2: 'eye-size' takes 2 value(s)"), std::string::npos) << r.out;
@@ -397,8 +409,8 @@ TEST(VrApp, FollowsTheSessionStatesAndSubmitsBothEyesEveryFrame) {
 TEST(VrApp, EndsTheSessionWhenAskedAndWhenTheRuntimeLosesIt) {
   TempDir dir;
   const std::string log_path = dir.file("log");
-  ProcessRun r = run_vr(critter_args() + " --max-frames 5", dir.file("a.xrscript", "semcage-xr-script 1\nframes 100\neye-size 32 24\n"),
-                 log_path);
+  ProcessRun r = run_vr(critter_args() + " --max-frames 5",
+                        dir.file("a.xrscript", "semcage-xr-script 1\nframes 100\neye-size 32 24\n"), log_path);
   ASSERT_EQ(r.status, 0) << r.out;
   XrLog log = read_log(log_path);
   EXPECT_TRUE(log.has("request-exit"));
@@ -406,17 +418,19 @@ TEST(VrApp, EndsTheSessionWhenAskedAndWhenTheRuntimeLosesIt) {
   EXPECT_TRUE(log.errors.empty()) << joined(log.errors);
 
   const std::string out = dir.file("kept.obj");
-  r = run_vr(critter_args() + " -o " + sh_quote(out),
-             dir.file("b.xrscript", "semcage-xr-script 1\nframes 100\neye-size 32 24\nat 0 focused\nat 3 loss-pending\n"),
-             log_path);
+  r = run_vr(
+      critter_args() + " -o " + sh_quote(out),
+      dir.file("b.xrscript", "semcage-xr-script 1\nframes 100\neye-size 32 24\nat 0 focused\nat 3 loss-pending\n"),
+      log_path);
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_NE(r.out.find("lost the session"), std::string::npos) << r.out;
   EXPECT_TRUE(fs::exists(out)) << "the work is kept";
   EXPECT_TRUE(read_log(log_path).has("destroy-instance"));
 
-  r = run_vr(critter_args(),
-             dir.file("c.xrscript", "semcage-xr-script 1\nframes 100\neye-size 32 24\nat 0 focused\nat 3 instance-loss\n"),
-             log_path);
+  r = run_vr(
+      critter_args(),
+      dir.file("c.xrscript", "semcage-xr-script 1\nframes 100\neye-size 32 24\nat 0 focused\nat 3 instance-loss\n"),
+      log_path);
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_NE(r.out.find("instance loss pending"), std::string::npos) << r.out;
   EXPECT_LT(r.status, 128) << r.out;
@@ -426,10 +440,12 @@ TEST(VrApp, EndsTheSessionWhenAskedAndWhenTheRuntimeLosesIt) {
 // coordinates it was edited with) where it left off; other coordinates are refused, named.
 TEST(VrApp, TheSessionWrittenAtExitReopensWhereItLeftOff) {
   TempDir dir;
-  const std::string xr = dir.file("s.xrscript", "semcage-xr-script 1\nframes 3\neye-size 32 24\n"), log_path = dir.file("log");
+  const std::string xr = dir.file("s.xrscript", "semcage-xr-script 1\nframes 3\neye-size 32 24\n"),
+                    log_path = dir.file("log");
   const std::string first = dir.file("a.obj"), second = dir.file("b.obj");
   const std::string edits = dir.file("e.script", "level 2\nselect part Snout\ntranslate 0 0.1 0.2\n");
-  ProcessRun r = run_vr(critter_args() + " --coordinates green -s " + sh_quote(edits) + " -o " + sh_quote(first), xr, log_path);
+  ProcessRun r =
+      run_vr(critter_args() + " --coordinates green -s " + sh_quote(edits) + " -o " + sh_quote(first), xr, log_path);
   ASSERT_EQ(r.status, 0) << r.out;
   const io::SessionFile saved = io::read_session(first + ".semcage");
   EXPECT_EQ(saved.coordinates, "green");
@@ -515,8 +531,8 @@ TEST(VrApp, TheDemoSessionEditsTheModelExactlyAsTheCommandLineReplayDoes) {
     }
   }
   const std::string cli_mesh = dir.file("cli.obj"), cli_script = dir.file("cli.script");
-  const ProcessRun cli = shell(sh_quote(SEMCAGE_CLI) + " gestures replay " + sh_quote(stream) + " " + critter_args() + " -o " +
-                        sh_quote(cli_mesh) + " -s " + sh_quote(cli_script));
+  const ProcessRun cli = shell(sh_quote(SEMCAGE_CLI) + " gestures replay " + sh_quote(stream) + " " + critter_args() +
+                               " -o " + sh_quote(cli_mesh) + " -s " + sh_quote(cli_script));
   ASSERT_EQ(cli.status, 0) << cli.out;
 
   // A selection is not an edit (no history entry): the pinch shows in the app's messages.
@@ -526,9 +542,8 @@ TEST(VrApp, TheDemoSessionEditsTheModelExactlyAsTheCommandLineReplayDoes) {
   ASSERT_EQ(edits.size(), 2u) << vr.out;
   EXPECT_EQ(edits[0].rfind("translate ", 0), 0u);
   EXPECT_EQ(edits[1].rfind("rotate ", 0), 0u);
-  EXPECT_TRUE(slurp(vr_mesh) == slurp(cli_mesh))
-      << "not the same mesh, bit for bit: they differ by up to "
-      << max_difference(io::read_mesh(vr_mesh), io::read_mesh(cli_mesh));
+  EXPECT_TRUE(slurp(vr_mesh) == slurp(cli_mesh)) << "not the same mesh, bit for bit: they differ by up to "
+                                                 << max_difference(io::read_mesh(vr_mesh), io::read_mesh(cli_mesh));
   EXPECT_GT(max_difference(io::read_mesh(vr_mesh), io::read_mesh(sample("critter.off"))), 1e-3) << "it moved";
 
   const XrLog log = read_log(log_path);
@@ -586,14 +601,15 @@ std::vector<gestures::TrackingFrame> look_at_part(const EditSession& s, int part
 std::string spoken_wav(const TempDir& dir, const std::string& text) {
   if (shell("command -v espeak-ng && command -v sox").status != 0) return "";
   const std::string path = dir.file("spoken.wav");
-  const ProcessRun r = shell("espeak-ng -v en-us -s 160 --stdout " + sh_quote(text) +
-                             " | sox -q -R -t wav - -r 16000 -c 1 -b 16 -e signed-integer " + sh_quote(path) + " pad 0.5 0.5");
+  const ProcessRun r =
+      shell("espeak-ng -v en-us -s 160 --stdout " + sh_quote(text) +
+            " | sox -q -R -t wav - -r 16000 -c 1 -b 16 -e signed-integer " + sh_quote(path) + " pad 0.5 0.5");
   return r.status == 0 ? path : "";
 }
 
 /// Looks at `part_name`, selects it -- by the demo's pinch, or by saying `spoken` ("select", or
-/// `select part NAME`; the right hand then comes into view only after the pinch) -- and drags; the mesh must be what the edit
-/// script `level L; select part NAME; translate d` makes, with d the drag the app recorded.
+/// `select part NAME`; the right hand then comes into view only after the pinch) -- and drags; the mesh must be what
+/// the edit script `level L; select part NAME; translate d` makes, with d the drag the app recorded.
 void gaze_select_drag(const std::string& mesh, const std::string& cage, const std::string& annotations,
                       const std::string& part_name, const std::string& spoken = "") {
   TempDir dir;
@@ -619,8 +635,9 @@ void gaze_select_drag(const std::string& mesh, const std::string& cage, const st
       sh_quote(mesh) + " " + sh_quote(cage) + " -a " + sh_quote(annotations) + " --level " + std::to_string(level);
   const std::string vr_mesh = dir.file("vr.obj"), vr_script = dir.file("vr.script"), log_path = dir.file("log");
   // With voice, frames come at the headset's pace, as the speech does.
-  const std::string script = dir.file(
-      "s.xrscript", std::string("semcage-xr-script 1\nhands session.hands\neye-size 48 36\n") + (voice ? "realtime\n" : ""));
+  const std::string script =
+      dir.file("s.xrscript",
+               std::string("semcage-xr-script 1\nhands session.hands\neye-size 48 36\n") + (voice ? "realtime\n" : ""));
   const ProcessRun vr = run_vr(args + " -o " + sh_quote(vr_mesh) + " --script-out " + sh_quote(vr_script) +
                                    (voice ? " --voice-wav " + sh_quote(wav) : std::string()),
                                script, log_path);
@@ -638,11 +655,11 @@ void gaze_select_drag(const std::string& mesh, const std::string& cage, const st
   const std::string& path = s.parts().parts[static_cast<std::size_t>(part)].path;
   EXPECT_NE(vr.out.find("selected the control points of " + path), std::string::npos) << vr.out;
 
-  const std::string expected_script = dir.file("expected.script", "level " + std::to_string(level) + "\nselect part \"" +
-                                                                      part_name + "\"\n" + edits[0] + "\n");
+  const std::string expected_script = dir.file(
+      "expected.script", "level " + std::to_string(level) + "\nselect part \"" + part_name + "\"\n" + edits[0] + "\n");
   const std::string expected_mesh = dir.file("expected.obj");
   const ProcessRun cli = shell(sh_quote(SEMCAGE_CLI) + " edit " + args.substr(0, args.find(" --level")) + " -s " +
-                        sh_quote(expected_script) + " -o " + sh_quote(expected_mesh));
+                               sh_quote(expected_script) + " -o " + sh_quote(expected_mesh));
   ASSERT_EQ(cli.status, 0) << cli.out;
   const Mesh got = io::read_mesh(vr_mesh), want = io::read_mesh(expected_mesh);
   const double diagonal = bounding_box_diagonal(project.mesh.V);
@@ -650,11 +667,11 @@ void gaze_select_drag(const std::string& mesh, const std::string& cage, const st
   EXPECT_GT(max_difference(got, project.mesh), 1e-3 * diagonal) << "the part moved";
 }
 
-#define SEMCAGE_REQUIRE_SEED_HAND()                                                                   \
-  do {                                                                                              \
-    if (!fs::exists(seed("hand.obj")))                                                              \
-      GTEST_SKIP() << "seed data not found at " SEMCAGE_SEED_DIR                                    \
-                      " (the authors' models are read from ../shared/data/seed)";                   \
+#define SEMCAGE_REQUIRE_SEED_HAND()                                               \
+  do {                                                                            \
+    if (!fs::exists(seed("hand.obj")))                                            \
+      GTEST_SKIP() << "seed data not found at " SEMCAGE_SEED_DIR                  \
+                      " (the authors' models are read from ../shared/data/seed)"; \
   } while (0)
 
 #ifdef SEMCAGE_VR_VOICE
@@ -738,10 +755,10 @@ TEST(VrApp, WhatTheVoiceHeardIsShownOverTheModelAndHideCageHidesIt) {
   TempDir dir;
   if (shell("command -v espeak-ng && command -v sox").status != 0) GTEST_SKIP() << "espeak-ng and sox are needed";
   const std::string speak = " | sox -q -R -t wav - -r 16000 -c 1 -b 16 -e signed-integer ";
-  ASSERT_EQ(shell("espeak-ng -v en-us -s 160 --stdout 'where did i put my glasses'" + speak + sh_quote(dir.file("a.wav")) +
-                  " pad 0.5 0.5 && espeak-ng -v en-us -s 160 --stdout 'hide cage'" + speak + sh_quote(dir.file("b.wav")) +
-                  " pad 0.5 1.2 && sox " + sh_quote(dir.file("a.wav")) + " " + sh_quote(dir.file("b.wav")) + " " +
-                  sh_quote(dir.file("talk.wav")))
+  ASSERT_EQ(shell("espeak-ng -v en-us -s 160 --stdout 'where did i put my glasses'" + speak +
+                  sh_quote(dir.file("a.wav")) + " pad 0.5 0.5 && espeak-ng -v en-us -s 160 --stdout 'hide cage'" +
+                  speak + sh_quote(dir.file("b.wav")) + " pad 0.5 1.2 && sox " + sh_quote(dir.file("a.wav")) + " " +
+                  sh_quote(dir.file("b.wav")) + " " + sh_quote(dir.file("talk.wav")))
                 .status,
             0);
   const long last = 90 * 6;  // 6 s at the runtime's 90 Hz: the speech is 4-5 s long
@@ -763,8 +780,10 @@ TEST(VrApp, WhatTheVoiceHeardIsShownOverTheModelAndHideCageHidesIt) {
   const ProcessRun still = run_vr(critter_args(), script("still", false), dir.file("still.log"));
   ASSERT_EQ(still.status, 0) << still.out;
 
-  const Rgb8Image spoken_first = read_ppm(dir.file("spoken-first-0.ppm")), spoken_last = read_ppm(dir.file("spoken-last-0.ppm")),
-                  typed_last = read_ppm(dir.file("typed-last-0.ppm")), still_first = read_ppm(dir.file("still-first-0.ppm")),
+  const Rgb8Image spoken_first = read_ppm(dir.file("spoken-first-0.ppm")),
+                  spoken_last = read_ppm(dir.file("spoken-last-0.ppm")),
+                  typed_last = read_ppm(dir.file("typed-last-0.ppm")),
+                  still_first = read_ppm(dir.file("still-first-0.ppm")),
                   still_last = read_ppm(dir.file("still-last-0.ppm"));
   for (const Rgb8Image* img : {&spoken_first, &spoken_last, &typed_last, &still_first, &still_last})
     ASSERT_EQ(img->width, 320) << "a snapshot is missing or unreadable in " << dir.file("");
@@ -812,12 +831,15 @@ TEST(VrApp, TheEnrolmentIsReadInTheHeadsetAndTheCommandsThatFollowUseIt) {
   // Real time, 50 s: reading the 124 s recording (decoded as fast as it goes) and estimating the
   // model took 18 s on this 2-core machine alone.
   const std::string state = dir.file("state"), enrolment = state + "/semcage/voice-enrolment";
-  const std::string script = dir.file("e.xrscript", "semcage-xr-script 1\nframes 4500\nrealtime\neye-size 320 240\nsnapshot 30 " +
-                                                        dir.file("reading") + "\n");
-  const ProcessRun vr = run_vr(critter_args() + " --voice-enrol-wav " + sh_quote(reading) + " --voice-wav " + sh_quote(command),
-                               script, dir.file("log"), SEMCAGE_XR_TEST_RUNTIME_JSON, "XDG_STATE_HOME=" + sh_quote(state) + " ");
+  const std::string script =
+      dir.file("e.xrscript", "semcage-xr-script 1\nframes 4500\nrealtime\neye-size 320 240\nsnapshot 30 " +
+                                 dir.file("reading") + "\n");
+  const ProcessRun vr =
+      run_vr(critter_args() + " --voice-enrol-wav " + sh_quote(reading) + " --voice-wav " + sh_quote(command), script,
+             dir.file("log"), SEMCAGE_XR_TEST_RUNTIME_JSON, "XDG_STATE_HOME=" + sh_quote(state) + " ");
   ASSERT_EQ(vr.status, 0) << vr.out;
-  const std::size_t enrolled = vr.out.find("enrolment: enrolled"), uses = vr.out.find("voice: with the enrolment in " + enrolment),
+  const std::size_t enrolled = vr.out.find("enrolment: enrolled"),
+                    uses = vr.out.find("voice: with the enrolment in " + enrolment),
                     heard = vr.out.find("voice: hide cage");
   ASSERT_NE(enrolled, std::string::npos) << vr.out;
   EXPECT_NO_THROW(voice::check_adaptation(enrolment));
@@ -828,9 +850,11 @@ TEST(VrApp, TheEnrolmentIsReadInTheHeadsetAndTheCommandsThatFollowUseIt) {
 
   // While reading, the panel over the model holds the sentence: against a run with nothing to
   // show, the first frames differ in a wide box at the cage's top, several lines high.
-  const ProcessRun still = run_vr(critter_args(), dir.file("s.xrscript", "semcage-xr-script 1\nframes 31\neye-size 320 240\nsnapshot 30 " +
-                                                                            dir.file("still") + "\n"),
-                                  dir.file("still.log"));
+  const ProcessRun still =
+      run_vr(critter_args(),
+             dir.file("s.xrscript",
+                      "semcage-xr-script 1\nframes 31\neye-size 320 240\nsnapshot 30 " + dir.file("still") + "\n"),
+             dir.file("still.log"));
   ASSERT_EQ(still.status, 0) << still.out;
   const Rgb8Image a = read_ppm(dir.file("reading-0.ppm")), b = read_ppm(dir.file("still-0.ppm"));
   ASSERT_EQ(a.width, 320);

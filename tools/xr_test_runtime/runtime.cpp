@@ -75,8 +75,8 @@ struct XrNegotiateRuntimeRequest {
   XrVersion runtimeApiVersion;
   PFN_xrGetInstanceProcAddr getInstanceProcAddr;
 };
-__attribute__((visibility("default"))) XrResult xrNegotiateLoaderRuntimeInterface(const XrNegotiateLoaderInfo* loaderInfo,
-                                                                                  XrNegotiateRuntimeRequest* runtimeRequest);
+__attribute__((visibility("default"))) XrResult xrNegotiateLoaderRuntimeInterface(
+    const XrNegotiateLoaderInfo* loaderInfo, XrNegotiateRuntimeRequest* runtimeRequest);
 }
 
 namespace semcage::xr_test {
@@ -96,8 +96,7 @@ const char* result_name(XrResult r) {
     return #name;
     XR_LIST_ENUM_XrResult(SEMCAGE_CASE)
 #undef SEMCAGE_CASE
-    default:
-      return nullptr;
+        default : return nullptr;
   }
 }
 
@@ -108,22 +107,30 @@ const char* structure_name(XrStructureType t) {
     return #name;
     XR_LIST_ENUM_XrStructureType(SEMCAGE_CASE)
 #undef SEMCAGE_CASE
-    default:
-      return nullptr;
+        default : return nullptr;
   }
 }
 
 const char* state_name(XrSessionState s) {
   switch (s) {
-    case XR_SESSION_STATE_IDLE: return "IDLE";
-    case XR_SESSION_STATE_READY: return "READY";
-    case XR_SESSION_STATE_SYNCHRONIZED: return "SYNCHRONIZED";
-    case XR_SESSION_STATE_VISIBLE: return "VISIBLE";
-    case XR_SESSION_STATE_FOCUSED: return "FOCUSED";
-    case XR_SESSION_STATE_STOPPING: return "STOPPING";
-    case XR_SESSION_STATE_LOSS_PENDING: return "LOSS_PENDING";
-    case XR_SESSION_STATE_EXITING: return "EXITING";
-    default: return "UNKNOWN";
+    case XR_SESSION_STATE_IDLE:
+      return "IDLE";
+    case XR_SESSION_STATE_READY:
+      return "READY";
+    case XR_SESSION_STATE_SYNCHRONIZED:
+      return "SYNCHRONIZED";
+    case XR_SESSION_STATE_VISIBLE:
+      return "VISIBLE";
+    case XR_SESSION_STATE_FOCUSED:
+      return "FOCUSED";
+    case XR_SESSION_STATE_STOPPING:
+      return "STOPPING";
+    case XR_SESSION_STATE_LOSS_PENDING:
+      return "LOSS_PENDING";
+    case XR_SESSION_STATE_EXITING:
+      return "EXITING";
+    default:
+      return "UNKNOWN";
   }
 }
 
@@ -443,10 +450,14 @@ void queue_state(Session& s, XrSessionState state) {
 
 int running_level(XrSessionState s) {
   switch (s) {
-    case XR_SESSION_STATE_SYNCHRONIZED: return 1;
-    case XR_SESSION_STATE_VISIBLE: return 2;
-    case XR_SESSION_STATE_FOCUSED: return 3;
-    default: return 0;
+    case XR_SESSION_STATE_SYNCHRONIZED:
+      return 1;
+    case XR_SESSION_STATE_VISIBLE:
+      return 2;
+    case XR_SESSION_STATE_FOCUSED:
+      return 3;
+    default:
+      return 0;
   }
 }
 XrSessionState running_state(int level) {
@@ -494,7 +505,9 @@ void apply_timeline(Session& s) {
 // ---------------------------------------------------------------------------------------------
 // GL images
 
-bool context_current(const Session& s) { return s.gl.current_context == nullptr || s.gl.current_context() == s.context; }
+bool context_current(const Session& s) {
+  return s.gl.current_context == nullptr || s.gl.current_context() == s.context;
+}
 
 struct SavedGl {
   GLint texture = 0, unpack = 0, pack = 0, pack_alignment = 4;
@@ -542,7 +555,8 @@ void read_image(const Session& s, const Swapchain& sc, GLuint texture, const XrR
     std::ofstream out(ppm, std::ios::binary);
     out << "P6\n" << rect.extent.width << " " << rect.extent.height << "\n255\n";
     for (int y = rect.offset.y + rect.extent.height - 1; y >= rect.offset.y; --y)  // GL's row 0 is the bottom
-      for (int x = rect.offset.x; x < rect.offset.x + rect.extent.width; ++x) out.write(reinterpret_cast<const char*>(at(x, y)), 3);
+      for (int x = rect.offset.x; x < rect.offset.x + rect.extent.width; ++x)
+        out.write(reinterpret_cast<const char*>(at(x, y)), 3);
   }
 }
 
@@ -550,12 +564,14 @@ void read_image(const Session& s, const Swapchain& sc, GLuint texture, const XrR
 // Instance
 
 XRAPI_ATTR XrResult XRAPI_CALL EnumerateApiLayerProperties(uint32_t capacity, uint32_t* count,
-                                                          XrApiLayerProperties* properties) {
-  return two_call("xrEnumerateApiLayerProperties", capacity, count, properties, 0, [](XrApiLayerProperties&, std::size_t) {});
+                                                           XrApiLayerProperties* properties) {
+  return two_call("xrEnumerateApiLayerProperties", capacity, count, properties, 0,
+                  [](XrApiLayerProperties&, std::size_t) {});
 }
 
 XRAPI_ATTR XrResult XRAPI_CALL EnumerateInstanceExtensionProperties(const char* layer, uint32_t capacity,
-                                                                   uint32_t* count, XrExtensionProperties* properties) {
+                                                                    uint32_t* count,
+                                                                    XrExtensionProperties* properties) {
   std::lock_guard lock(g_mutex);
   if (layer != nullptr && *layer != '\0') return XR_ERROR_API_LAYER_NOT_PRESENT;
   const Script* script = current_script();
@@ -563,7 +579,8 @@ XRAPI_ATTR XrResult XRAPI_CALL EnumerateInstanceExtensionProperties(const char* 
   const std::vector<std::string> names = offered_extensions(*script);
   for (uint32_t i = 0; properties != nullptr && i < std::min<std::size_t>(capacity, names.size()); ++i)
     if (properties[i].type != XR_TYPE_EXTENSION_PROPERTIES)
-      return fail(XR_ERROR_VALIDATION_FAILURE, "xrEnumerateInstanceExtensionProperties", "a property is not XR_TYPE_EXTENSION_PROPERTIES");
+      return fail(XR_ERROR_VALIDATION_FAILURE, "xrEnumerateInstanceExtensionProperties",
+                  "a property is not XR_TYPE_EXTENSION_PROPERTIES");
   return two_call("xrEnumerateInstanceExtensionProperties", capacity, count, properties, names.size(),
                   [&](XrExtensionProperties& p, std::size_t i) {
                     std::snprintf(p.extensionName, sizeof p.extensionName, "%s", names[i].c_str());
@@ -597,7 +614,8 @@ XRAPI_ATTR XrResult XRAPI_CALL CreateInstance(const XrInstanceCreateInfo* info, 
     const double offset = frames.front().t > 0.0 ? 0.0 : 1.0 - frames.front().t;
     if (offset != 0.0) in->log.line("note times shifted by " + std::to_string(offset) + " s (XrTime must be positive)");
     for (const auto& f : frames) in->frame_times.push_back(static_cast<XrTime>(std::llround((f.t + offset) * 1e9)));
-    if (frames.size() > 1) in->period = (in->frame_times.back() - in->frame_times.front()) / static_cast<XrTime>(frames.size() - 1);
+    if (frames.size() > 1)
+      in->period = (in->frame_times.back() - in->frame_times.front()) / static_cast<XrTime>(frames.size() - 1);
   } else {
     in->period = static_cast<XrTime>(std::llround(1e9 / in->script.frame_rate));
   }
@@ -646,20 +664,26 @@ XRAPI_ATTR XrResult XRAPI_CALL PollEvent(XrInstance instance, XrEventDataBuffer*
   return XR_SUCCESS;
 }
 
-XRAPI_ATTR XrResult XRAPI_CALL ResultToString(XrInstance instance, XrResult value, char buffer[XR_MAX_RESULT_STRING_SIZE]) {
+XRAPI_ATTR XrResult XRAPI_CALL ResultToString(XrInstance instance, XrResult value,
+                                              char buffer[XR_MAX_RESULT_STRING_SIZE]) {
   std::lock_guard lock(g_mutex);
   if (object<Instance>(instance) == nullptr) return XR_ERROR_HANDLE_INVALID;
-  if (const char* n = result_name(value)) std::snprintf(buffer, XR_MAX_RESULT_STRING_SIZE, "%s", n);
-  else std::snprintf(buffer, XR_MAX_RESULT_STRING_SIZE, "XR_UNKNOWN_%s_%d", value < 0 ? "FAILURE" : "SUCCESS", static_cast<int>(value));
+  if (const char* n = result_name(value))
+    std::snprintf(buffer, XR_MAX_RESULT_STRING_SIZE, "%s", n);
+  else
+    std::snprintf(buffer, XR_MAX_RESULT_STRING_SIZE, "XR_UNKNOWN_%s_%d", value < 0 ? "FAILURE" : "SUCCESS",
+                  static_cast<int>(value));
   return XR_SUCCESS;
 }
 
 XRAPI_ATTR XrResult XRAPI_CALL StructureTypeToString(XrInstance instance, XrStructureType value,
-                                                    char buffer[XR_MAX_STRUCTURE_NAME_SIZE]) {
+                                                     char buffer[XR_MAX_STRUCTURE_NAME_SIZE]) {
   std::lock_guard lock(g_mutex);
   if (object<Instance>(instance) == nullptr) return XR_ERROR_HANDLE_INVALID;
-  if (const char* n = structure_name(value)) std::snprintf(buffer, XR_MAX_STRUCTURE_NAME_SIZE, "%s", n);
-  else std::snprintf(buffer, XR_MAX_STRUCTURE_NAME_SIZE, "XR_UNKNOWN_STRUCTURE_TYPE_%d", static_cast<int>(value));
+  if (const char* n = structure_name(value))
+    std::snprintf(buffer, XR_MAX_STRUCTURE_NAME_SIZE, "%s", n);
+  else
+    std::snprintf(buffer, XR_MAX_STRUCTURE_NAME_SIZE, "XR_UNKNOWN_STRUCTURE_TYPE_%d", static_cast<int>(value));
   return XR_SUCCESS;
 }
 
@@ -697,14 +721,16 @@ XRAPI_ATTR XrResult XRAPI_CALL GetSystemProperties(XrInstance instance, XrSystem
   p->trackingProperties.orientationTracking = XR_TRUE;
   p->trackingProperties.positionTracking = XR_TRUE;
   for (auto* n = static_cast<XrBaseOutStructure*>(p->next); n != nullptr; n = n->next)
-    if (n->type == XR_TYPE_SYSTEM_HAND_TRACKING_PROPERTIES_EXT && in->extensions.count(XR_EXT_HAND_TRACKING_EXTENSION_NAME))
-      reinterpret_cast<XrSystemHandTrackingPropertiesEXT*>(n)->supportsHandTracking = in->script.hand_tracking ? XR_TRUE : XR_FALSE;
+    if (n->type == XR_TYPE_SYSTEM_HAND_TRACKING_PROPERTIES_EXT &&
+        in->extensions.count(XR_EXT_HAND_TRACKING_EXTENSION_NAME))
+      reinterpret_cast<XrSystemHandTrackingPropertiesEXT*>(n)->supportsHandTracking =
+          in->script.hand_tracking ? XR_TRUE : XR_FALSE;
   return XR_SUCCESS;
 }
 
 XRAPI_ATTR XrResult XRAPI_CALL EnumerateEnvironmentBlendModes(XrInstance instance, XrSystemId system,
-                                                             XrViewConfigurationType type, uint32_t capacity,
-                                                             uint32_t* count, XrEnvironmentBlendMode* modes) {
+                                                              XrViewConfigurationType type, uint32_t capacity,
+                                                              uint32_t* count, XrEnvironmentBlendMode* modes) {
   std::lock_guard lock(g_mutex);
   if (object<Instance>(instance) == nullptr) return XR_ERROR_HANDLE_INVALID;
   if (system != kSystem) return XR_ERROR_SYSTEM_INVALID;
@@ -714,7 +740,7 @@ XRAPI_ATTR XrResult XRAPI_CALL EnumerateEnvironmentBlendModes(XrInstance instanc
 }
 
 XRAPI_ATTR XrResult XRAPI_CALL EnumerateViewConfigurations(XrInstance instance, XrSystemId system, uint32_t capacity,
-                                                          uint32_t* count, XrViewConfigurationType* types) {
+                                                           uint32_t* count, XrViewConfigurationType* types) {
   std::lock_guard lock(g_mutex);
   if (object<Instance>(instance) == nullptr) return XR_ERROR_HANDLE_INVALID;
   if (system != kSystem) return XR_ERROR_SYSTEM_INVALID;
@@ -723,8 +749,8 @@ XRAPI_ATTR XrResult XRAPI_CALL EnumerateViewConfigurations(XrInstance instance, 
 }
 
 XRAPI_ATTR XrResult XRAPI_CALL GetViewConfigurationProperties(XrInstance instance, XrSystemId system,
-                                                             XrViewConfigurationType type,
-                                                             XrViewConfigurationProperties* p) {
+                                                              XrViewConfigurationType type,
+                                                              XrViewConfigurationProperties* p) {
   std::lock_guard lock(g_mutex);
   if (object<Instance>(instance) == nullptr) return XR_ERROR_HANDLE_INVALID;
   if (system != kSystem) return XR_ERROR_SYSTEM_INVALID;
@@ -737,8 +763,8 @@ XRAPI_ATTR XrResult XRAPI_CALL GetViewConfigurationProperties(XrInstance instanc
 }
 
 XRAPI_ATTR XrResult XRAPI_CALL EnumerateViewConfigurationViews(XrInstance instance, XrSystemId system,
-                                                              XrViewConfigurationType type, uint32_t capacity,
-                                                              uint32_t* count, XrViewConfigurationView* views) {
+                                                               XrViewConfigurationType type, uint32_t capacity,
+                                                               uint32_t* count, XrViewConfigurationView* views) {
   std::lock_guard lock(g_mutex);
   Instance* in = object<Instance>(instance);
   if (in == nullptr) return XR_ERROR_HANDLE_INVALID;
@@ -755,7 +781,7 @@ XRAPI_ATTR XrResult XRAPI_CALL EnumerateViewConfigurationViews(XrInstance instan
 }
 
 XRAPI_ATTR XrResult XRAPI_CALL GetOpenGLGraphicsRequirementsKHR(XrInstance instance, XrSystemId system,
-                                                               XrGraphicsRequirementsOpenGLKHR* r) {
+                                                                XrGraphicsRequirementsOpenGLKHR* r) {
   std::lock_guard lock(g_mutex);
   Instance* in = object<Instance>(instance);
   if (in == nullptr) return XR_ERROR_HANDLE_INVALID;
@@ -789,10 +815,12 @@ XRAPI_ATTR XrResult XRAPI_CALL CreateSession(XrInstance instance, const XrSessio
   for (auto* n = static_cast<const XrBaseInStructure*>(info->next); n != nullptr; n = n->next) {
     if (n->type == XR_TYPE_GRAPHICS_BINDING_EGL_MNDX) {
       if (!in->extensions.count(XR_MNDX_EGL_ENABLE_EXTENSION_NAME))
-        return fail(XR_ERROR_VALIDATION_FAILURE, "xrCreateSession", "an EGL binding without XR_MNDX_egl_enable enabled");
+        return fail(XR_ERROR_VALIDATION_FAILURE, "xrCreateSession",
+                    "an EGL binding without XR_MNDX_egl_enable enabled");
       const auto* b = reinterpret_cast<const XrGraphicsBindingEGLMNDX*>(n);
       if (b->getProcAddress == nullptr || b->display == EGL_NO_DISPLAY || b->context == EGL_NO_CONTEXT)
-        return fail(XR_ERROR_GRAPHICS_DEVICE_INVALID, "xrCreateSession", "the EGL binding lacks a display, context or getProcAddress");
+        return fail(XR_ERROR_GRAPHICS_DEVICE_INVALID, "xrCreateSession",
+                    "the EGL binding lacks a display, context or getProcAddress");
       g_egl_get_proc = b->getProcAddress;
       if (!s->gl.load_all(egl_get))
         return fail(XR_ERROR_GRAPHICS_DEVICE_INVALID, "xrCreateSession", "eglGetProcAddress gives no GL functions");
@@ -934,7 +962,7 @@ const XrReferenceSpaceType kSpaces[] = {XR_REFERENCE_SPACE_TYPE_VIEW, XR_REFEREN
                                         XR_REFERENCE_SPACE_TYPE_STAGE};
 
 XRAPI_ATTR XrResult XRAPI_CALL EnumerateReferenceSpaces(XrSession session, uint32_t capacity, uint32_t* count,
-                                                       XrReferenceSpaceType* spaces) {
+                                                        XrReferenceSpaceType* spaces) {
   std::lock_guard lock(g_mutex);
   if (object<Session>(session) == nullptr) return XR_ERROR_HANDLE_INVALID;
   return two_call("xrEnumerateReferenceSpaces", capacity, count, spaces, 3,
@@ -942,7 +970,7 @@ XRAPI_ATTR XrResult XRAPI_CALL EnumerateReferenceSpaces(XrSession session, uint3
 }
 
 XRAPI_ATTR XrResult XRAPI_CALL CreateReferenceSpace(XrSession session, const XrReferenceSpaceCreateInfo* info,
-                                                   XrSpace* space) {
+                                                    XrSpace* space) {
   std::lock_guard lock(g_mutex);
   Session* s = object<Session>(session);
   if (s == nullptr) return XR_ERROR_HANDLE_INVALID;
@@ -951,7 +979,8 @@ XRAPI_ATTR XrResult XRAPI_CALL CreateReferenceSpace(XrSession session, const XrR
   if (std::find(std::begin(kSpaces), std::end(kSpaces), info->referenceSpaceType) == std::end(kSpaces))
     return XR_ERROR_REFERENCE_SPACE_UNSUPPORTED;
   const Pose p = from_xr(info->poseInReferenceSpace);
-  if (std::abs(p.q.norm() - 1.0) > 1e-3) return fail(XR_ERROR_POSE_INVALID, "xrCreateReferenceSpace", "orientation not unit");
+  if (std::abs(p.q.norm() - 1.0) > 1e-3)
+    return fail(XR_ERROR_POSE_INVALID, "xrCreateReferenceSpace", "orientation not unit");
   auto* sp = new Space{s, info->referenceSpaceType, p};
   g_spaces.push_back(sp);
   *space = handle_of<XrSpace>(sp);
@@ -962,7 +991,8 @@ XRAPI_ATTR XrResult XRAPI_CALL CreateReferenceSpace(XrSession session, const XrR
   return XR_SUCCESS;
 }
 
-XRAPI_ATTR XrResult XRAPI_CALL GetReferenceSpaceBoundsRect(XrSession session, XrReferenceSpaceType, XrExtent2Df* bounds) {
+XRAPI_ATTR XrResult XRAPI_CALL GetReferenceSpaceBoundsRect(XrSession session, XrReferenceSpaceType,
+                                                           XrExtent2Df* bounds) {
   std::lock_guard lock(g_mutex);
   if (object<Session>(session) == nullptr) return XR_ERROR_HANDLE_INVALID;
   if (bounds == nullptr) return XR_ERROR_VALIDATION_FAILURE;
@@ -983,9 +1013,10 @@ XRAPI_ATTR XrResult XRAPI_CALL LocateSpace(XrSpace space, XrSpace base, XrTime t
   const Instance& in = *a->session->instance;
   const bool valid = world_pose(in, *a, time, wa) && world_pose(in, *b, time, wb);
   location->pose = to_xr(compose(inverse(wb), wa));
-  location->locationFlags = valid ? XR_SPACE_LOCATION_ORIENTATION_VALID_BIT | XR_SPACE_LOCATION_POSITION_VALID_BIT |
-                                        XR_SPACE_LOCATION_ORIENTATION_TRACKED_BIT | XR_SPACE_LOCATION_POSITION_TRACKED_BIT
-                                  : 0;
+  location->locationFlags = valid
+                                ? XR_SPACE_LOCATION_ORIENTATION_VALID_BIT | XR_SPACE_LOCATION_POSITION_VALID_BIT |
+                                      XR_SPACE_LOCATION_ORIENTATION_TRACKED_BIT | XR_SPACE_LOCATION_POSITION_TRACKED_BIT
+                                : 0;
   return XR_SUCCESS;
 }
 
@@ -999,7 +1030,7 @@ XRAPI_ATTR XrResult XRAPI_CALL DestroySpace(XrSpace space) {
 }
 
 XRAPI_ATTR XrResult XRAPI_CALL LocateViews(XrSession session, const XrViewLocateInfo* info, XrViewState* state,
-                                          uint32_t capacity, uint32_t* count, XrView* views) {
+                                           uint32_t capacity, uint32_t* count, XrView* views) {
   std::lock_guard lock(g_mutex);
   Session* s = object<Session>(session);
   if (s == nullptr) return XR_ERROR_HANDLE_INVALID;
@@ -1010,9 +1041,11 @@ XRAPI_ATTR XrResult XRAPI_CALL LocateViews(XrSession session, const XrViewLocate
     return XR_ERROR_VIEW_CONFIGURATION_TYPE_UNSUPPORTED;
   Space* base = object<Space>(info->space);
   if (base == nullptr) return XR_ERROR_HANDLE_INVALID;
-  if (info->displayTime <= 0) return fail(XR_ERROR_TIME_INVALID, "xrLocateViews", "time " + std::to_string(info->displayTime));
+  if (info->displayTime <= 0)
+    return fail(XR_ERROR_TIME_INVALID, "xrLocateViews", "time " + std::to_string(info->displayTime));
   for (uint32_t i = 0; views != nullptr && i < std::min<uint32_t>(capacity, kViewCount); ++i)
-    if (views[i].type != XR_TYPE_VIEW) return fail(XR_ERROR_VALIDATION_FAILURE, "xrLocateViews", "a view is not XR_TYPE_VIEW");
+    if (views[i].type != XR_TYPE_VIEW)
+      return fail(XR_ERROR_VALIDATION_FAILURE, "xrLocateViews", "a view is not XR_TYPE_VIEW");
   const Instance& in = *s->instance;
   Pose head, wb;
   gestures::View v;
@@ -1035,14 +1068,15 @@ XRAPI_ATTR XrResult XRAPI_CALL LocateViews(XrSession session, const XrViewLocate
 const std::int64_t kFormats[] = {GL_SRGB8_ALPHA8, GL_RGBA8, GL_DEPTH_COMPONENT24};
 
 XRAPI_ATTR XrResult XRAPI_CALL EnumerateSwapchainFormats(XrSession session, uint32_t capacity, uint32_t* count,
-                                                        int64_t* formats) {
+                                                         int64_t* formats) {
   std::lock_guard lock(g_mutex);
   if (object<Session>(session) == nullptr) return XR_ERROR_HANDLE_INVALID;
   return two_call("xrEnumerateSwapchainFormats", capacity, count, formats, 3,
                   [](int64_t& f, std::size_t i) { f = kFormats[i]; });
 }
 
-XRAPI_ATTR XrResult XRAPI_CALL CreateSwapchain(XrSession session, const XrSwapchainCreateInfo* info, XrSwapchain* swapchain) {
+XRAPI_ATTR XrResult XRAPI_CALL CreateSwapchain(XrSession session, const XrSwapchainCreateInfo* info,
+                                               XrSwapchain* swapchain) {
   std::lock_guard lock(g_mutex);
   Session* s = object<Session>(session);
   if (s == nullptr) return XR_ERROR_HANDLE_INVALID;
@@ -1085,8 +1119,9 @@ XRAPI_ATTR XrResult XRAPI_CALL CreateSwapchain(XrSession session, const XrSwapch
   *swapchain = handle_of<XrSwapchain>(sc);
   char fmt[16];
   std::snprintf(fmt, sizeof fmt, "0x%04llx", static_cast<unsigned long long>(info->format));
-  s->instance->log.line("swapchain " + std::to_string(sc->id) + " format " + fmt + " size " + std::to_string(sc->width) +
-                        " " + std::to_string(sc->height) + " images " + std::to_string(sc->images.size()));
+  s->instance->log.line("swapchain " + std::to_string(sc->id) + " format " + fmt + " size " +
+                        std::to_string(sc->width) + " " + std::to_string(sc->height) + " images " +
+                        std::to_string(sc->images.size()));
   return XR_SUCCESS;
 }
 
@@ -1100,7 +1135,7 @@ XRAPI_ATTR XrResult XRAPI_CALL DestroySwapchain(XrSwapchain swapchain) {
 }
 
 XRAPI_ATTR XrResult XRAPI_CALL EnumerateSwapchainImages(XrSwapchain swapchain, uint32_t capacity, uint32_t* count,
-                                                       XrSwapchainImageBaseHeader* images) {
+                                                        XrSwapchainImageBaseHeader* images) {
   std::lock_guard lock(g_mutex);
   Swapchain* sc = object<Swapchain>(swapchain);
   if (sc == nullptr) return XR_ERROR_HANDLE_INVALID;
@@ -1113,7 +1148,7 @@ XRAPI_ATTR XrResult XRAPI_CALL EnumerateSwapchainImages(XrSwapchain swapchain, u
 }
 
 XRAPI_ATTR XrResult XRAPI_CALL AcquireSwapchainImage(XrSwapchain swapchain, const XrSwapchainImageAcquireInfo* info,
-                                                    uint32_t* index) {
+                                                     uint32_t* index) {
   std::lock_guard lock(g_mutex);
   Swapchain* sc = object<Swapchain>(swapchain);
   if (sc == nullptr) return XR_ERROR_HANDLE_INVALID;
@@ -1226,11 +1261,13 @@ XRAPI_ATTR XrResult XRAPI_CALL EndFrame(XrSession session, const XrFrameEndInfo*
   if (!s->running) return fail(XR_ERROR_SESSION_NOT_RUNNING, call, "the session is not running");
   if (!s->in_frame) return fail(XR_ERROR_CALL_ORDER_INVALID, call, "no xrBeginFrame before it");
   if (info->displayTime != s->frame_time)
-    return fail(XR_ERROR_TIME_INVALID, call,
-                "displayTime " + std::to_string(info->displayTime) + " is not the frame's " + std::to_string(s->frame_time));
+    return fail(
+        XR_ERROR_TIME_INVALID, call,
+        "displayTime " + std::to_string(info->displayTime) + " is not the frame's " + std::to_string(s->frame_time));
   if (info->environmentBlendMode != XR_ENVIRONMENT_BLEND_MODE_OPAQUE)
     return fail(XR_ERROR_ENVIRONMENT_BLEND_MODE_UNSUPPORTED, call, "blend mode not OPAQUE");
-  if (info->layerCount > XR_MIN_COMPOSITION_LAYERS_SUPPORTED) return fail(XR_ERROR_LAYER_LIMIT_EXCEEDED, call, "too many layers");
+  if (info->layerCount > XR_MIN_COMPOSITION_LAYERS_SUPPORTED)
+    return fail(XR_ERROR_LAYER_LIMIT_EXCEEDED, call, "too many layers");
   if (info->layerCount > 0 && info->layers == nullptr) return fail(XR_ERROR_VALIDATION_FAILURE, call, "null layers");
 
   std::ostringstream line;
@@ -1251,7 +1288,8 @@ XRAPI_ATTR XrResult XRAPI_CALL EndFrame(XrSession session, const XrFrameEndInfo*
     const auto* p = reinterpret_cast<const XrCompositionLayerProjection*>(layer);
     if (object<Space>(p->space) == nullptr) return fail(XR_ERROR_HANDLE_INVALID, call, "the projection layer's space");
     if (p->viewCount != kViewCount || p->views == nullptr)
-      return fail(XR_ERROR_VALIDATION_FAILURE, call, "a projection layer needs 2 views, got " + std::to_string(p->viewCount));
+      return fail(XR_ERROR_VALIDATION_FAILURE, call,
+                  "a projection layer needs 2 views, got " + std::to_string(p->viewCount));
     line << " projection views " << p->viewCount;
     for (uint32_t v = 0; v < p->viewCount; ++v) {
       const XrCompositionLayerProjectionView& pv = p->views[v];
@@ -1260,14 +1298,15 @@ XRAPI_ATTR XrResult XRAPI_CALL EndFrame(XrSession session, const XrFrameEndInfo*
       Swapchain* sc = object<Swapchain>(pv.subImage.swapchain);
       if (sc == nullptr) return fail(XR_ERROR_HANDLE_INVALID, call, "view " + std::to_string(v) + "'s swapchain");
       if (sc->last_released < 0 || sc->released_frame != s->frames_ended)
-        return fail(XR_ERROR_LAYER_INVALID, call, "swapchain " + std::to_string(sc->id) + " released no image this frame");
+        return fail(XR_ERROR_LAYER_INVALID, call,
+                    "swapchain " + std::to_string(sc->id) + " released no image this frame");
       const XrRect2Di& r = pv.subImage.imageRect;
       if (r.offset.x < 0 || r.offset.y < 0 || r.extent.width <= 0 || r.extent.height <= 0 ||
           r.offset.x + r.extent.width > sc->width || r.offset.y + r.extent.height > sc->height)
         return fail(XR_ERROR_SWAPCHAIN_RECT_INVALID, call, "view " + std::to_string(v) + "'s image rect");
       if (pv.subImage.imageArrayIndex != 0) return fail(XR_ERROR_VALIDATION_FAILURE, call, "imageArrayIndex");
-      line << " view " << v << " swapchain " << sc->id << " image " << sc->last_released << " rect " << r.offset.x << " "
-           << r.offset.y << " " << r.extent.width << " " << r.extent.height;
+      line << " view " << v << " swapchain " << sc->id << " image " << sc->last_released << " rect " << r.offset.x
+           << " " << r.offset.y << " " << r.extent.width << " " << r.extent.height;
       if (in.script.readback && context_current(*s)) {
         long drawn = 0;
         std::uint32_t hash = 0;
@@ -1297,7 +1336,8 @@ XRAPI_ATTR XrResult XRAPI_CALL StringToPath(XrInstance instance, const char* str
   if (in == nullptr) return XR_ERROR_HANDLE_INVALID;
   if (string == nullptr || path == nullptr) return XR_ERROR_VALIDATION_FAILURE;
   const std::string s = string;
-  if (s.empty() || s[0] != '/' || s.back() == '/' || s.size() >= XR_MAX_PATH_LENGTH) return XR_ERROR_PATH_FORMAT_INVALID;
+  if (s.empty() || s[0] != '/' || s.back() == '/' || s.size() >= XR_MAX_PATH_LENGTH)
+    return XR_ERROR_PATH_FORMAT_INVALID;
   const auto it = std::find(in->paths.begin(), in->paths.end(), s);
   if (it != in->paths.end()) {
     *path = static_cast<XrPath>(it - in->paths.begin());
@@ -1309,7 +1349,7 @@ XRAPI_ATTR XrResult XRAPI_CALL StringToPath(XrInstance instance, const char* str
 }
 
 XRAPI_ATTR XrResult XRAPI_CALL PathToString(XrInstance instance, XrPath path, uint32_t capacity, uint32_t* count,
-                                           char* buffer) {
+                                            char* buffer) {
   std::lock_guard lock(g_mutex);
   Instance* in = object<Instance>(instance);
   if (in == nullptr) return XR_ERROR_HANDLE_INVALID;
@@ -1323,7 +1363,7 @@ XRAPI_ATTR XrResult XRAPI_CALL PathToString(XrInstance instance, XrPath path, ui
 // XR_EXT_hand_tracking
 
 XRAPI_ATTR XrResult XRAPI_CALL CreateHandTrackerEXT(XrSession session, const XrHandTrackerCreateInfoEXT* info,
-                                                   XrHandTrackerEXT* tracker) {
+                                                    XrHandTrackerEXT* tracker) {
   std::lock_guard lock(g_mutex);
   Session* s = object<Session>(session);
   if (s == nullptr) return XR_ERROR_HANDLE_INVALID;
@@ -1351,7 +1391,7 @@ XRAPI_ATTR XrResult XRAPI_CALL DestroyHandTrackerEXT(XrHandTrackerEXT tracker) {
 }
 
 XRAPI_ATTR XrResult XRAPI_CALL LocateHandJointsEXT(XrHandTrackerEXT tracker, const XrHandJointsLocateInfoEXT* info,
-                                                  XrHandJointLocationsEXT* locations) {
+                                                   XrHandJointLocationsEXT* locations) {
   std::lock_guard lock(g_mutex);
   HandTracker* h = object<HandTracker>(tracker);
   if (h == nullptr) return XR_ERROR_HANDLE_INVALID;
@@ -1416,9 +1456,18 @@ struct Entry {
 };
 
 const std::unordered_map<std::string_view, Entry>& functions() {
-#define SEMCAGE_FN(name, impl) {#name, {reinterpret_cast<PFN_xrVoidFunction>(&impl), nullptr}}
-#define SEMCAGE_EXT(name, impl, ext) {#name, {reinterpret_cast<PFN_xrVoidFunction>(&impl), ext}}
-#define SEMCAGE_STUB(name) {#name, {reinterpret_cast<PFN_xrVoidFunction>(&Unsupported<PFN_##name>::call), nullptr}}
+#define SEMCAGE_FN(name, impl)                                      \
+  {                                                                 \
+#name, { reinterpret_cast<PFN_xrVoidFunction>(&impl), nullptr } \
+  }
+#define SEMCAGE_EXT(name, impl, ext)                            \
+  {                                                             \
+#name, { reinterpret_cast<PFN_xrVoidFunction>(&impl), ext } \
+  }
+#define SEMCAGE_STUB(name)                                                                   \
+  {                                                                                          \
+#name, { reinterpret_cast<PFN_xrVoidFunction>(&Unsupported<PFN_##name>::call), nullptr } \
+  }
   static const std::unordered_map<std::string_view, Entry> table = {
       SEMCAGE_FN(xrGetInstanceProcAddr, GetInstanceProcAddr),
       SEMCAGE_FN(xrEnumerateApiLayerProperties, EnumerateApiLayerProperties),
@@ -1475,7 +1524,8 @@ const std::unordered_map<std::string_view, Entry>& functions() {
       SEMCAGE_STUB(xrGetInputSourceLocalizedName),
       SEMCAGE_STUB(xrApplyHapticFeedback),
       SEMCAGE_STUB(xrStopHapticFeedback),
-      SEMCAGE_EXT(xrGetOpenGLGraphicsRequirementsKHR, GetOpenGLGraphicsRequirementsKHR, XR_KHR_OPENGL_ENABLE_EXTENSION_NAME),
+      SEMCAGE_EXT(xrGetOpenGLGraphicsRequirementsKHR, GetOpenGLGraphicsRequirementsKHR,
+                  XR_KHR_OPENGL_ENABLE_EXTENSION_NAME),
       SEMCAGE_EXT(xrCreateHandTrackerEXT, CreateHandTrackerEXT, XR_EXT_HAND_TRACKING_EXTENSION_NAME),
       SEMCAGE_EXT(xrDestroyHandTrackerEXT, DestroyHandTrackerEXT, XR_EXT_HAND_TRACKING_EXTENSION_NAME),
       SEMCAGE_EXT(xrLocateHandJointsEXT, LocateHandJointsEXT, XR_EXT_HAND_TRACKING_EXTENSION_NAME),
@@ -1486,7 +1536,8 @@ const std::unordered_map<std::string_view, Entry>& functions() {
   return table;
 }
 
-XRAPI_ATTR XrResult XRAPI_CALL GetInstanceProcAddr(XrInstance instance, const char* name, PFN_xrVoidFunction* function) {
+XRAPI_ATTR XrResult XRAPI_CALL GetInstanceProcAddr(XrInstance instance, const char* name,
+                                                   PFN_xrVoidFunction* function) {
   std::lock_guard lock(g_mutex);
   if (name == nullptr || function == nullptr) return XR_ERROR_VALIDATION_FAILURE;
   *function = nullptr;
@@ -1494,7 +1545,8 @@ XRAPI_ATTR XrResult XRAPI_CALL GetInstanceProcAddr(XrInstance instance, const ch
   const auto it = table.find(name);
   if (instance == XR_NULL_HANDLE) {
     const std::string_view n = name;
-    if (n != "xrEnumerateInstanceExtensionProperties" && n != "xrEnumerateApiLayerProperties" && n != "xrCreateInstance")
+    if (n != "xrEnumerateInstanceExtensionProperties" && n != "xrEnumerateApiLayerProperties" &&
+        n != "xrCreateInstance")
       return XR_ERROR_HANDLE_INVALID;
   } else {
     Instance* in = object<Instance>(instance);

@@ -136,8 +136,9 @@ Script read_script(std::istream& in, const std::string& source, const std::strin
     }
     c.frame = end;
   }
-  s.timeline.erase(std::remove_if(s.timeline.begin(), s.timeline.end(), [](const StateChange& c) { return c.frame < 0; }),
-                   s.timeline.end());
+  s.timeline.erase(
+      std::remove_if(s.timeline.begin(), s.timeline.end(), [](const StateChange& c) { return c.frame < 0; }),
+      s.timeline.end());
   std::stable_sort(s.timeline.begin(), s.timeline.end(),
                    [](const StateChange& a, const StateChange& b) { return a.frame < b.frame; });
   return s;

@@ -38,21 +38,19 @@ struct Script {
   double frame_rate = 90.0;                     ///< without hands
   long frame_count = -1;                        ///< `frames N` without hands; -1: until the app ends
   int eye_width = 640, eye_height = 480;
-  double ipd = 0.064;                    ///< metres between the eyes
-  bool hmd = true;                       ///< false: xrGetSystem says XR_ERROR_FORM_FACTOR_UNAVAILABLE
-  bool hand_tracking = true;             ///< XrSystemHandTrackingPropertiesEXT::supportsHandTracking
-  std::vector<std::string> without;      ///< extensions not offered
-  std::vector<StateChange> timeline;     ///< in frame order; default: focused at 0, stopping at END
-  bool readback = true;                  ///< read both eyes back at xrEndFrame (drawn, hash)
+  double ipd = 0.064;                 ///< metres between the eyes
+  bool hmd = true;                    ///< false: xrGetSystem says XR_ERROR_FORM_FACTOR_UNAVAILABLE
+  bool hand_tracking = true;          ///< XrSystemHandTrackingPropertiesEXT::supportsHandTracking
+  std::vector<std::string> without;   ///< extensions not offered
+  std::vector<StateChange> timeline;  ///< in frame order; default: focused at 0, stopping at END
+  bool readback = true;               ///< read both eyes back at xrEndFrame (drawn, hash)
   std::vector<Snapshot> snapshots;
-  bool realtime = false;                 ///< xrWaitFrame waits until the frame's time
-  long max_frames = 20000;               ///< the runtime asks the app to stop after this many
-  std::string log_path;                  ///< `log FILE`; SEMCAGE_XR_LOG overrides it
+  bool realtime = false;    ///< xrWaitFrame waits until the frame's time
+  long max_frames = 20000;  ///< the runtime asks the app to stop after this many
+  std::string log_path;     ///< `log FILE`; SEMCAGE_XR_LOG overrides it
 
   /// The number of scripted frames: the stream's, or `frames`, or -1.
-  long scripted_frames() const {
-    return frames.empty() ? frame_count : static_cast<long>(frames.size());
-  }
+  long scripted_frames() const { return frames.empty() ? frame_count : static_cast<long>(frames.size()); }
 };
 
 /// Reads a script; `base_dir` resolves the relative paths in it.

@@ -15,8 +15,8 @@
 // winding number it causes is the winding number of the closed patch of old minus new faces, so it
 // is computed exactly and locally), cannot bring the cage nearer than a clearance to a mesh vertex
 // and cannot make the cage intersect itself. A rejected Garland-Heckbert placement is retried
-// pushed outward. Then, under the same guards, the cage vertices are drawn toward the mesh. If the guards stall above the target, the mesh is re-wrapped with a larger
-// offset (more room to coarsen) and simplified again.
+// pushed outward. Then, under the same guards, the cage vertices are drawn toward the mesh. If the guards stall above
+// the target, the mesh is re-wrapped with a larger offset (more room to coarsen) and simplified again.
 
 #include <array>
 #include <string>
@@ -44,21 +44,21 @@ struct AutoCageOptions {
 };
 
 struct AutoCageResult {
-  Mesh cage;                  ///< #C by 3 vertices, #CF by 3 faces, outward
-  int vertices = 0;           ///< #C
-  double min_winding = 0.0;   ///< smallest generalized winding number of a mesh vertex (> 0.5)
-  int vertices_outside = 0;   ///< mesh vertices with winding number below 0.5 (0 on success)
-  double diagonal = 0.0;      ///< bounding-box diagonal of the mesh, the unit of the *_relative figures
+  Mesh cage;                 ///< #C by 3 vertices, #CF by 3 faces, outward
+  int vertices = 0;          ///< #C
+  double min_winding = 0.0;  ///< smallest generalized winding number of a mesh vertex (> 0.5)
+  int vertices_outside = 0;  ///< mesh vertices with winding number below 0.5 (0 on success)
+  double diagonal = 0.0;     ///< bounding-box diagonal of the mesh, the unit of the *_relative figures
   /// One-sided Hausdorff distance from the cage surface (dense samples) to the mesh surface, model
   /// units: how far the cage strays from the model at worst.
   double max_distance_to_mesh = 0.0;
   double mean_distance = 0.0;  ///< area-weighted mean of the same distance, model units
   double max_distance_relative() const { return diagonal > 0 ? max_distance_to_mesh / diagonal : 0.0; }
   double mean_distance_relative() const { return diagonal > 0 ? mean_distance / diagonal : 0.0; }
-  double alpha = 0.0;         ///< alpha of the wrap that was used, model units
-  double offset = 0.0;        ///< its offset, model units
-  int attempts = 0;           ///< wraps made
-  double seconds = 0.0;       ///< wall time of make_cage
+  double alpha = 0.0;              ///< alpha of the wrap that was used, model units
+  double offset = 0.0;             ///< its offset, model units
+  int attempts = 0;                ///< wraps made
+  double seconds = 0.0;            ///< wall time of make_cage
   std::vector<std::string> notes;  ///< what the user should know (open boundaries, retries, ...)
 };
 

@@ -13,13 +13,13 @@ namespace semcage {
 using Edge = std::array<int, 2>;  ///< vertex indices, smaller first
 
 struct CageReport {
-  std::vector<Edge> boundary_edges;       ///< used by one face only: the cage is not closed
-  std::vector<Edge> nonmanifold_edges;    ///< used by three or more faces
-  std::vector<int> nonmanifold_vertices;  ///< faces around them form more than one fan
-  std::vector<Edge> misoriented_edges;    ///< two faces traverse them in the same direction
-  std::vector<int> degenerate_faces;      ///< repeated corner or area below 1e-12 of diag^2
-  std::vector<int> unreferenced_vertices; ///< in no face (harmless to MVC, but suspicious)
-  double signed_volume = 0.0;             ///< > 0 when faces point outward
+  std::vector<Edge> boundary_edges;        ///< used by one face only: the cage is not closed
+  std::vector<Edge> nonmanifold_edges;     ///< used by three or more faces
+  std::vector<int> nonmanifold_vertices;   ///< faces around them form more than one fan
+  std::vector<Edge> misoriented_edges;     ///< two faces traverse them in the same direction
+  std::vector<int> degenerate_faces;       ///< repeated corner or area below 1e-12 of diag^2
+  std::vector<int> unreferenced_vertices;  ///< in no face (harmless to MVC, but suspicious)
+  double signed_volume = 0.0;              ///< > 0 when faces point outward
 
   bool closed() const { return boundary_edges.empty(); }
   bool manifold() const { return nonmanifold_edges.empty() && nonmanifold_vertices.empty(); }

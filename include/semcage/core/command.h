@@ -32,8 +32,23 @@
 namespace semcage {
 
 enum class CommandKind {
-  Select, Discard, Level, NextLevel, PreviousLevel, Threshold,
-  Translate, Rotate, Scale, Stretch, Undo, Redo, Reset, Save, Show, Hide, Stop,
+  Select,
+  Discard,
+  Level,
+  NextLevel,
+  PreviousLevel,
+  Threshold,
+  Translate,
+  Rotate,
+  Scale,
+  Stretch,
+  Undo,
+  Redo,
+  Reset,
+  Save,
+  Show,
+  Hide,
+  Stop,
 };
 
 enum class Target {
@@ -51,22 +66,21 @@ enum class ViewItem { Cage, ControlPoints };
 struct Command {
   CommandKind kind = CommandKind::Stop;
   Target target = Target::Model;
-  int point = -1;                       ///< Target::Point
-  std::string part;                     ///< Target::Part, and Threshold with a part
-  int level = 0;                        ///< Level
-  double value = 0.0;                   ///< Threshold (unless automatic), Scale, Stretch factor
-  bool automatic = false;               ///< threshold auto
+  int point = -1;                               ///< Target::Point
+  std::string part;                             ///< Target::Part, and Threshold with a part
+  int level = 0;                                ///< Level
+  double value = 0.0;                           ///< Threshold (unless automatic), Scale, Stretch factor
+  bool automatic = false;                       ///< threshold auto
   Eigen::Vector3d a = Eigen::Vector3d::Zero();  ///< Translate d; Rotate a_s; Stretch axis
   Eigen::Vector3d b = Eigen::Vector3d::Zero();  ///< Rotate a_e
   SaveWhat save = SaveWhat::Mesh;
-  std::string path;                     ///< Save
-  ViewItem view = ViewItem::Cage;       ///< Show, Hide
+  std::string path;                ///< Save
+  ViewItem view = ViewItem::Cage;  ///< Show, Hide
 };
 
 /// Parses one command. Throws InputError(source, line, ...) naming the word that is wrong and
 /// what was expected (e.g. the list of commands for an unknown one).
-Command parse_command(std::string_view text, const std::string& source = "<command>",
-                      std::size_t line = 0);
+Command parse_command(std::string_view text, const std::string& source = "<command>", std::size_t line = 0);
 
 /// The canonical text of a command; parse_command(to_string(c)) == c.
 std::string to_string(const Command& command);

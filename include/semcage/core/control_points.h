@@ -35,9 +35,7 @@ struct Thresholds {
   double global = 0.0;
   std::vector<std::optional<double>> per_part;  ///< indexed by part; empty or nullopt: global
   double of(int part) const {
-    return part >= 0 && static_cast<std::size_t>(part) < per_part.size() && per_part[part]
-               ? *per_part[part]
-               : global;
+    return part >= 0 && static_cast<std::size_t>(part) < per_part.size() && per_part[part] ? *per_part[part] : global;
   }
 };
 

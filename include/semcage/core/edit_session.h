@@ -42,8 +42,8 @@ struct Hover {
 };
 
 struct HistoryEntry {
-  std::string label;  ///< the command's text
-  MatrixX3d cage;     ///< cage positions after it
+  std::string label;     ///< the command's text
+  MatrixX3d cage;        ///< cage positions after it
   std::uint64_t id = 0;  ///< unique within its session (set by the session; not saved): which state this is
 };
 
@@ -74,8 +74,7 @@ public:
   /// throw std::logic_error here; front ends run them (see io/command_runner.h). Throws
   /// InputError(source, line, ...) for commands that cannot apply: unknown or ambiguous part
   /// (naming the parts that exist or match), index out of range, empty selection, nothing to undo.
-  CommandResult apply(const Command& command, const std::string& source = "<command>",
-                      std::size_t line = 0);
+  CommandResult apply(const Command& command, const std::string& source = "<command>", std::size_t line = 0);
 
   // Interactive edits (mouse drags, gestures, the wheel): each frame shows the edit from where
   // it began, and the whole interaction ends as one command in the history.
@@ -98,7 +97,7 @@ public:
   const Mesh& rest_cage() const { return rest_cage_; }
   const WeightMatrix& weights() const { return W_; }
   const PartHierarchy& parts() const { return parts_; }
-  const MatrixX3d& cage_positions() const { return C_; }  ///< #C by 3, current
+  const MatrixX3d& cage_positions() const { return C_; }     ///< #C by 3, current
   const MatrixX3d& deformed_vertices() const { return V_; }  ///< #V by 3, W * C
   Mesh deformed_mesh() const { return {V_, rest_mesh_.F}; }
   Mesh deformed_cage() const { return {C_, rest_cage_.F}; }
@@ -170,7 +169,7 @@ private:
 
   bool previewing_ = false;
   Command preview_command_;
-  MatrixX3d anchor_C_, anchor_V_;   ///< the state where the preview began
+  MatrixX3d anchor_C_, anchor_V_;  ///< the state where the preview began
   SelectionDeformer deformer_;
   std::vector<int> deformer_points_;  ///< what deformer_ was prepared for
   bool deformer_all_ = false;

@@ -14,8 +14,7 @@ namespace semcage {
 class InputError : public std::runtime_error {
 public:
   InputError(std::string file, std::size_t line, const std::string& detail)
-      : std::runtime_error(format(file, line, detail)), file_(std::move(file)), line_(line),
-        detail_(detail) {}
+      : std::runtime_error(format(file, line, detail)), file_(std::move(file)), line_(line), detail_(detail) {}
   InputError(std::string file, const std::string& detail) : InputError(std::move(file), 0, detail) {}
 
   const std::string& file() const { return file_; }

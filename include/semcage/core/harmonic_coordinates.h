@@ -26,12 +26,12 @@ struct HarmonicOptions {
 
 /// What the solve did, for tests, logs and benchmarks.
 struct HarmonicReport {
-  int nx = 0, ny = 0, nz = 0;       ///< grid nodes along x, y, z (the grid has nx * ny * nz nodes)
-  std::size_t interior_cells = 0;   ///< nodes inside the cage whose values the Laplace solve finds
-  std::size_t boundary_cells = 0;   ///< Dirichlet nodes: within sqrt(3)/2 cells of the cage surface
-  int iterations = 0;               ///< conjugate gradient iterations of the slowest column
-  double solve_seconds = 0.0;       ///< factorisation and solves (not grid set-up or evaluation)
-  double max_residual = 0.0;        ///< max over columns of |A x - b|_inf / |b|_inf after the solve
+  int nx = 0, ny = 0, nz = 0;      ///< grid nodes along x, y, z (the grid has nx * ny * nz nodes)
+  std::size_t interior_cells = 0;  ///< nodes inside the cage whose values the Laplace solve finds
+  std::size_t boundary_cells = 0;  ///< Dirichlet nodes: within sqrt(3)/2 cells of the cage surface
+  int iterations = 0;              ///< conjugate gradient iterations of the slowest column
+  double solve_seconds = 0.0;      ///< factorisation and solves (not grid set-up or evaluation)
+  double max_residual = 0.0;       ///< max over columns of |A x - b|_inf / |b|_inf after the solve
 };
 
 /// Harmonic coordinates of the points P (#P by 3) with respect to the closed, outward-facing

@@ -67,7 +67,7 @@ Weights mean_value_coordinates(const MatrixX3d& P, const Mesh& cage, const MvcOp
 /// as a cage vertex (options.epsilon times the cage diagonal); `epsilon` is the angular tolerance.
 /// Returns false when the point's weights could not be normalised (a degenerate cage), in which
 /// case w holds the weights of the nearest cage vertex.
-bool mean_value_coordinates_point(const Eigen::Vector3d& x, const Mesh& cage, double snap,
-                                  double epsilon, double* w, Eigen::Vector3d* u, double* d);
+bool mean_value_coordinates_point(const Eigen::Vector3d& x, const Mesh& cage, double snap, double epsilon, double* w,
+                                  Eigen::Vector3d* u, double* d);
 
 }  // namespace semcage

@@ -25,7 +25,7 @@ struct Annotation {
   std::optional<int> level;   ///< as written; the hierarchy recomputes levels as depths
   std::string tag;            ///< not unique: the teapot has five "Flower"s
   std::optional<Rgb> color;
-  std::vector<int> triangles;  ///< face indices into the mesh, in file order (after renumbering)
+  std::vector<int> triangles;            ///< face indices into the mesh, in file order (after renumbering)
   bool triangle_ids_as_strings = false;  ///< the file wrote "12" instead of 12; kept on write
 };
 
@@ -49,26 +49,24 @@ struct TriangleOrderGuess {
   double forward_coherence = 0.0;   ///< in [0, 1]
   double reversed_coherence = 0.0;  ///< in [0, 1]
 };
-TriangleOrderGuess guess_triangle_order(const std::vector<Annotation>& annotations,
-                                        const Mesh& mesh);
+TriangleOrderGuess guess_triangle_order(const std::vector<Annotation>& annotations, const Mesh& mesh);
 
 /// Renumbers triangles between file order and mesh order (the map is its own inverse). Reversed
 /// maps t -> num_faces-1-t for 0 <= t < num_faces and leaves any other id unchanged, so no value
 /// is invented and build_part_hierarchy reports an out-of-range id exactly as the file wrote it.
 /// Validates nothing; Forward changes nothing.
-void apply_triangle_order(std::vector<Annotation>& annotations, TriangleOrder order,
-                          Eigen::Index num_faces);
+void apply_triangle_order(std::vector<Annotation>& annotations, TriangleOrder order, Eigen::Index num_faces);
 
 struct Part {
-  std::string tag;              ///< the annotation's tag, or the mesh name for a created root
-  std::string path;             ///< tags from the root, '/'-separated: "Hand/Index finger/Nail"
-  int annotation = -1;          ///< index into the annotation list; -1 for a created root
-  int parent = -1;              ///< index into PartHierarchy::parts; -1 for the root
-  std::vector<int> children;    ///< in annotation order
-  int level = 0;                ///< depth: root 0
+  std::string tag;            ///< the annotation's tag, or the mesh name for a created root
+  std::string path;           ///< tags from the root, '/'-separated: "Hand/Index finger/Nail"
+  int annotation = -1;        ///< index into the annotation list; -1 for a created root
+  int parent = -1;            ///< index into PartHierarchy::parts; -1 for the root
+  std::vector<int> children;  ///< in annotation order
+  int level = 0;              ///< depth: root 0
   Rgb color{200, 200, 200};
-  std::vector<int> triangles;   ///< sorted, unique face indices
-  std::vector<int> vertices;    ///< sorted, unique vertex indices of those faces
+  std::vector<int> triangles;  ///< sorted, unique face indices
+  std::vector<int> vertices;   ///< sorted, unique vertex indices of those faces
 };
 
 struct HierarchyOptions {
@@ -84,8 +82,8 @@ struct HierarchyOptions {
 struct PartHierarchy {
   std::vector<Part> parts;
   std::vector<int> annotation_part;  ///< part index of each annotation (added to the contract)
-  std::vector<std::string> notes;  ///< what was inferred: created root, containment, renumbering
-  int max_level() const;  ///< deepest level; -1 when there are no parts
+  std::vector<std::string> notes;    ///< what was inferred: created root, containment, renumbering
+  int max_level() const;             ///< deepest level; -1 when there are no parts
   /// Indices of parts at depth `level`, in part order.
   std::vector<int> parts_at_level(int level) const;
 };

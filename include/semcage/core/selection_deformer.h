@@ -36,14 +36,18 @@ public:
   bool prepared() const { return n_ > 0; }
   Eigen::Index vertices() const { return n_; }
   /// Bytes deform() reads and writes per call (for bandwidth figures).
-  std::size_t bytes_per_deform() const { return static_cast<std::size_t>(n_) * (kStride * sizeof(float) + 3 * sizeof(double)); }
+  std::size_t bytes_per_deform() const {
+    return static_cast<std::size_t>(n_) * (kStride * sizeof(float) + 3 * sizeof(double));
+  }
 
   static constexpr int kStride = 7;  ///< R (3), P (3), w per vertex
 
 private:
   void allocate(Eigen::Index n);
   float* plane(int k) { return data_.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(stride_); }
-  const float* plane(int k) const { return data_.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(stride_); }
+  const float* plane(int k) const {
+    return data_.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(stride_);
+  }
 
   std::vector<float> data_;  ///< kStride planes of stride_ floats: R x, y, z, P x, y, z, w
   Eigen::Index n_ = 0, stride_ = 0;

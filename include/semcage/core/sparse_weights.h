@@ -21,10 +21,10 @@ using SparseWeights = Eigen::SparseMatrix<double, Eigen::RowMajor, std::int64_t>
 
 struct SparsifyReport {
   double epsilon = 0.0;
-  std::size_t kept = 0, total = 0;   ///< entries kept, entries of the dense matrix
-  std::size_t dense_rows = 0;        ///< rows kept whole: their small weights summed to nearly 0
-  double max_error = 0.0;            ///< max over mesh vertices of |W_s C - W C| (model units)
-  double diagonal = 0.0;             ///< of the rest mesh, for max_error / diagonal
+  std::size_t kept = 0, total = 0;  ///< entries kept, entries of the dense matrix
+  std::size_t dense_rows = 0;       ///< rows kept whole: their small weights summed to nearly 0
+  double max_error = 0.0;           ///< max over mesh vertices of |W_s C - W C| (model units)
+  double diagonal = 0.0;            ///< of the rest mesh, for max_error / diagonal
   double share_kept() const { return total > 0 ? double(kept) / double(total) : 0.0; }
 };
 

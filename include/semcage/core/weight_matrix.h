@@ -115,7 +115,8 @@ private:
   double epsilon_;
   Weights double_;
   Eigen::MatrixXf float_;
-  std::deque<SparseWeights> blocks_;  ///< sparse: each block's rows, joined by finish() (a deque: never copied on growth)
+  std::deque<SparseWeights>
+      blocks_;  ///< sparse: each block's rows, joined by finish() (a deque: never copied on growth)
   SparsifyReport report_;
 };
 

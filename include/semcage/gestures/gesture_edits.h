@@ -56,10 +56,10 @@ Command to_model_frame(const Command& world, const ModelPlacement& placement);
 class GestureEditDriver {
 public:
   struct Result {
-    bool changed = false;       ///< the session's state changed (redraw)
-    bool acknowledge = false;   ///< play the earcon / flash: a gesture engaged or triggered
-    std::string message;        ///< what happened, for the log ("" when nothing worth saying)
-    bool error = false;         ///< message is an error (e.g. "select" with nothing hovered)
+    bool changed = false;      ///< the session's state changed (redraw)
+    bool acknowledge = false;  ///< play the earcon / flash: a gesture engaged or triggered
+    std::string message;       ///< what happened, for the log ("" when nothing worth saying)
+    bool error = false;        ///< message is an error (e.g. "select" with nothing hovered)
   };
 
   /// Applies one event. Errors of the session (InputError) become a Result with error set; the
@@ -70,8 +70,8 @@ public:
   void reset() { saw_update_ = failed_ = false; }
 
 private:
-  bool saw_update_ = false;         ///< this gesture had an Update (so the session previewed it)
-  bool failed_ = false;             ///< this gesture's edit failed once (said once, not per frame)
+  bool saw_update_ = false;  ///< this gesture had an Update (so the session previewed it)
+  bool failed_ = false;      ///< this gesture's edit failed once (said once, not per frame)
 };
 
 /// The bones of the capsule hand (the paper's Leap Motion capsule hands): joint index pairs,

@@ -76,17 +76,19 @@ struct SceneMotion {
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();  ///< about the up axis only
   double scale = 1.0;
-  Eigen::Vector3d apply(const Eigen::Vector3d& x) const { return pivot + translation + scale * (rotation * (x - pivot)); }
+  Eigen::Vector3d apply(const Eigen::Vector3d& x) const {
+    return pivot + translation + scale * (rotation * (x - pivot));
+  }
 };
 
 struct GestureEvent {
   GestureKind gesture = GestureKind::FingerDrag;
   GesturePhase phase = GesturePhase::Begin;
-  Side hand = Side::Right;    ///< the hand that made it (Right for two-hand gestures)
+  Side hand = Side::Right;  ///< the hand that made it (Right for two-hand gestures)
   bool two_handed = false;
   EndReason reason = EndReason::None;
-  double t = 0.0;             ///< s, the frame time
-  bool has_command = false;   ///< Update and Trigger always; End when an Update came before (not scene-grab)
+  double t = 0.0;            ///< s, the frame time
+  bool has_command = false;  ///< Update and Trigger always; End when an Update came before (not scene-grab)
   Command command;
   /// scene-grab: Update and End carry the motion since engage (has_command stays false: the
   /// scene's place is not an edit of the model).
@@ -126,7 +128,7 @@ public:
   std::span<const GestureEvent> reset();
 
   bool active() const { return active_.on; }
-  GestureKind active_gesture() const { return active_.kind; }  ///< meaningful when active()
+  GestureKind active_gesture() const { return active_.kind; }    ///< meaningful when active()
   Side active_hand() const { return active_.hand; }              ///< meaningful when active()
   bool active_two_handed() const { return active_.two_handed; }  ///< meaningful when active()
   const HandFeatures& hand(Side s) const { return trackers_[static_cast<std::size_t>(s)].features(); }
@@ -152,31 +154,33 @@ private:
         ++count;
       }
     }
-    Eigen::Vector3d mean(const Eigen::Vector3d& fallback) const { return count > 0 ? Eigen::Vector3d(sum / count) : fallback; }
+    Eigen::Vector3d mean(const Eigen::Vector3d& fallback) const {
+      return count > 0 ? Eigen::Vector3d(sum / count) : fallback;
+    }
   };
   struct Active {
     bool on = false;
     GestureKind kind = GestureKind::FingerDrag;
     Side hand = Side::Right;
     bool two_handed = false;
-    double last_ok = 0.0;              ///< s, the last frame its hands and joints were usable
+    double last_ok = 0.0;                             ///< s, the last frame its hands and joints were usable
     Eigen::Vector3d start = Eigen::Vector3d::Zero();  ///< drag: tip; rotation: a_s; stretch: axis
     Eigen::Vector3d last = Eigen::Vector3d::Zero();   ///< drag: d; rotation: a_e
-    double d0 = 1.0;                   ///< stretch: pinch distance at engage
+    double d0 = 1.0;                                  ///< stretch: pinch distance at engage
     /// stretch: each pinch point in its palm's frame at engage (left, right)
     std::array<Eigen::Vector3d, 2> local{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-    double log_s = 0.0;                ///< scaling: log of the factor
-    double last_value = 1.0;           ///< scaling, stretch: the last emitted factor
-    SceneMotion scene;                 ///< scene-grab: the last emitted
+    double log_s = 0.0;       ///< scaling: log of the factor
+    double last_value = 1.0;  ///< scaling, stretch: the last emitted factor
+    SceneMotion scene;        ///< scene-grab: the last emitted
     bool has_command = false;
-    Command command;                   ///< the last emitted
+    Command command;  ///< the last emitted
   };
   struct SwipeState {
     bool pose = false;
     double pose_since = 0.0;
-    int dir = 0;               ///< +1 up, -1 down, 0 no stroke
-    double start_height = 0.0; ///< m along up, at the stroke's start
-    double start_t = 0.0;      ///< s, the stroke's start
+    int dir = 0;                ///< +1 up, -1 down, 0 no stroke
+    double start_height = 0.0;  ///< m along up, at the stroke's start
+    double start_t = 0.0;       ///< s, the stroke's start
     bool fired = false;
   };
 

@@ -24,11 +24,30 @@ namespace semcage::gestures {
 enum class HandJoint : int {
   Palm = 0,
   Wrist = 1,
-  ThumbMetacarpal = 2, ThumbProximal = 3, ThumbDistal = 4, ThumbTip = 5,
-  IndexMetacarpal = 6, IndexProximal = 7, IndexIntermediate = 8, IndexDistal = 9, IndexTip = 10,
-  MiddleMetacarpal = 11, MiddleProximal = 12, MiddleIntermediate = 13, MiddleDistal = 14, MiddleTip = 15,
-  RingMetacarpal = 16, RingProximal = 17, RingIntermediate = 18, RingDistal = 19, RingTip = 20,
-  LittleMetacarpal = 21, LittleProximal = 22, LittleIntermediate = 23, LittleDistal = 24, LittleTip = 25,
+  ThumbMetacarpal = 2,
+  ThumbProximal = 3,
+  ThumbDistal = 4,
+  ThumbTip = 5,
+  IndexMetacarpal = 6,
+  IndexProximal = 7,
+  IndexIntermediate = 8,
+  IndexDistal = 9,
+  IndexTip = 10,
+  MiddleMetacarpal = 11,
+  MiddleProximal = 12,
+  MiddleIntermediate = 13,
+  MiddleDistal = 14,
+  MiddleTip = 15,
+  RingMetacarpal = 16,
+  RingProximal = 17,
+  RingIntermediate = 18,
+  RingDistal = 19,
+  RingTip = 20,
+  LittleMetacarpal = 21,
+  LittleProximal = 22,
+  LittleIntermediate = 23,
+  LittleDistal = 24,
+  LittleTip = 25,
 };
 
 /// XR_HAND_JOINT_COUNT_EXT.
@@ -68,8 +87,8 @@ struct JointLocation {
   /// Unit quaternion of the joint frame in world space (see the conventions above). Readers
   /// keep what they read; users normalise.
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
-  double radius = 0.0;     ///< metres: the distance from the joint to the skin
-  std::uint32_t flags = 0; ///< joint_flags bits
+  double radius = 0.0;      ///< metres: the distance from the joint to the skin
+  std::uint32_t flags = 0;  ///< joint_flags bits
 
   bool position_valid() const { return (flags & joint_flags::kPositionValid) != 0; }
   bool orientation_valid() const { return (flags & joint_flags::kOrientationValid) != 0; }

@@ -31,8 +31,8 @@ public:
   double pick_radius = 0.0;
 
   struct Step {
-    bool changed = false;       ///< the session changed: redraw, resync
-    bool acknowledge = false;   ///< a gesture engaged or triggered: play the earcon
+    bool changed = false;      ///< the session changed: redraw, resync
+    bool acknowledge = false;  ///< a gesture engaged or triggered: play the earcon
     /// HandReplay only (several frames per step): each acknowledgement's time, seconds since the
     /// stream's first frame.
     std::vector<double> acknowledge_times;

@@ -22,24 +22,24 @@
 namespace semcage::gestures {
 
 struct FingerState {
-  double curl = 0.0;       ///< 0 straight .. 1 fully curled; last known value
-  bool known = false;      ///< its joints were usable this frame
-  bool extended = false;   ///< hysteretic: options.finger_extended
-  bool curled = false;     ///< hysteretic: options.finger_curled (thumb: options.thumb_curled)
+  double curl = 0.0;      ///< 0 straight .. 1 fully curled; last known value
+  bool known = false;     ///< its joints were usable this frame
+  bool extended = false;  ///< hysteretic: options.finger_extended
+  bool curled = false;    ///< hysteretic: options.finger_curled (thumb: options.thumb_curled)
 };
 
 /// What one hand looks like in the current frame. Values marked "last known" keep their value
 /// while the joints they need are unusable; the matching *_known flag says so.
 struct HandFeatures {
-  bool present = false;        ///< tracked this frame (active, with a usable wrist or palm)
-  double lost_for = 0.0;       ///< s since the hand was last present (0 when present)
+  bool present = false;   ///< tracked this frame (active, with a usable wrist or palm)
+  double lost_for = 0.0;  ///< s since the hand was last present (0 when present)
   /// This frame starts a new track: the hand came back after more than tracking_grace, or
   /// came back within it but at least reacquire_jump away. Filters were restarted; gestures
   /// that used the hand must end.
   bool discontinuity = false;
 
   std::array<FingerState, kFingerCount> fingers{};  ///< thumb, index, middle, ring, little
-  double grab = 0.0;           ///< mean curl of index .. little; last known
+  double grab = 0.0;                                ///< mean curl of index .. little; last known
   bool grab_known = false;
   bool fist = false;           ///< hysteretic on grab
   bool open = false;           ///< index .. little extended and the thumb not curled
@@ -47,10 +47,10 @@ struct HandFeatures {
   bool open_firm = false;      ///< open, with every finger inside the `enter` thresholds
   bool pointing_firm = false;  ///< pointing, with every finger inside the `enter` thresholds
 
-  double pinch_distance = 1.0; ///< m, thumb tip to index tip; last known
+  double pinch_distance = 1.0;  ///< m, thumb tip to index tip; last known
   bool pinch_known = false;
-  bool pinching = false;       ///< hysteretic, and only after the hand was seen not pinching
-  double pinch_since = 0.0;    ///< s, when the current pinch began
+  bool pinching = false;                                  ///< hysteretic, and only after the hand was seen not pinching
+  double pinch_since = 0.0;                               ///< s, when the current pinch began
   Eigen::Vector3d pinch_point = Eigen::Vector3d::Zero();  ///< midpoint of the two tips; last known
 
   bool palm_known = false;
@@ -61,12 +61,12 @@ struct HandFeatures {
   /// palm_position + palm_orientation * p carries a point p fixed in the hand to the world.
   Eigen::Quaterniond palm_orientation = Eigen::Quaterniond::Identity();
   bool orientation_known = false;
-  bool palm_down = false;      ///< hysteretic on palm_normal . -up
-  bool still = false;          ///< hysteretic on |palm_velocity|
+  bool palm_down = false;  ///< hysteretic on palm_normal . -up
+  bool still = false;      ///< hysteretic on |palm_velocity|
 
   bool direction_known = false;
   Eigen::Vector3d direction = Eigen::Vector3d(0, 0, -1);  ///< unit, wrist to middle knuckle; last known
-  bool raised = false;         ///< hysteretic on direction . up (options.hand_raised)
+  bool raised = false;                                    ///< hysteretic on direction . up (options.hand_raised)
 
   bool index_tip_known = false;
   Eigen::Vector3d index_tip = Eigen::Vector3d::Zero();  ///< m, filtered; last known
@@ -97,11 +97,11 @@ private:
 
   Side side_;
   GestureOptions o_;
-  OneEuroFilter anchor_;                             ///< the palm, in the world
-  OneEuroRotationFilter rotation_;                   ///< the palm's orientation
+  OneEuroFilter anchor_;                                       ///< the palm, in the world
+  OneEuroRotationFilter rotation_;                             ///< the palm's orientation
   Eigen::Vector3d palm_from_wrist_ = Eigen::Vector3d::Zero();  ///< m, world: palm minus wrist
   bool palm_from_wrist_known_ = false;
-  double mismatch_since_ = 0.0;  ///< s, the last time palm and wrist agreed
+  double mismatch_since_ = 0.0;                       ///< s, the last time palm and wrist agreed
   std::array<OneEuroFilter, kJointCount> filters_{};  ///< each joint relative to the anchor
   std::array<Eigen::Vector3d, kJointCount> x_{};
   std::array<double, kJointCount> last_valid_{};

@@ -36,8 +36,8 @@ struct HandStreamLimits {
   /// memory whatever its size in the file: "left - right -" is a dozen bytes; longer streams:
   /// HandStreamReader, frame by frame).
   std::size_t max_frames = 200000;
-  double max_abs_coordinate = 1e4;                    ///< m, for valid positions and the head
-  double max_radius = 1.0;                            ///< m, for the radii of valid joints
+  double max_abs_coordinate = 1e4;  ///< m, for valid positions and the head
+  double max_radius = 1.0;          ///< m, for the radii of valid joints
 };
 
 /// Reads a hand stream frame by frame, in constant memory.

@@ -42,8 +42,8 @@ public:
   /// previous one changes nothing and returns the current estimate.
   const Eigen::Vector3d& filter(const Eigen::Vector3d& x, double t);
 
-  const Eigen::Vector3d& value() const { return x_; }       ///< the current estimate
-  const Eigen::Vector3d& velocity() const { return dx_; }   ///< m/s, low-passed at d_cutoff
+  const Eigen::Vector3d& value() const { return x_; }      ///< the current estimate
+  const Eigen::Vector3d& velocity() const { return dx_; }  ///< m/s, low-passed at d_cutoff
   double last_time() const { return t_; }
 
   /// The smoothing factor of a first-order low-pass filter with cutoff fc (Hz) sampled every dt (s).

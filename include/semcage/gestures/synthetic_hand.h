@@ -22,23 +22,23 @@ namespace semcage::gestures {
 
 /// A hand pose. Finger arrays are thumb, index, middle, ring, little.
 struct HandPose {
-  bool tracked = true;  ///< false: the frame's hand is inactive
+  bool tracked = true;                              ///< false: the frame's hand is inactive
   Eigen::Vector3d palm_position{0.0, 1.25, -0.35};  ///< m, world
   /// The palm joint's orientation (hand.h): -Z towards the fingers, +Y out of the back. Identity
   /// is a hand held flat, palm down, fingers pointing forward (-Z).
   Eigen::Quaterniond palm_orientation = Eigen::Quaterniond::Identity();
   std::array<double, kFingerCount> curl{};    ///< 0 straight .. 1 fully curled
   std::array<double, kFingerCount> spread{};  ///< radians added to the rest spread, away from the middle finger
-  double pinch = 0.0;   ///< 0 .. 1: thumb tip pulled onto the index tip
-  double scale = 1.0;   ///< hand size (0.85 small .. 1.15 large)
+  double pinch = 0.0;                         ///< 0 .. 1: thumb tip pulled onto the index tip
+  double scale = 1.0;                         ///< hand size (0.85 small .. 1.15 large)
 };
 
 /// Common poses; all at the default palm pose.
-HandPose open_hand();       ///< fingers straight and a little spread
-HandPose fist();            ///< every finger curled, thumb over them
-HandPose pointing_hand();   ///< index straight, the others curled
-HandPose relaxed_hand();    ///< the hand at rest: fingers half curled (0.3-0.5)
-HandPose pinching_hand();   ///< thumb and index tips together, the others relaxed
+HandPose open_hand();      ///< fingers straight and a little spread
+HandPose fist();           ///< every finger curled, thumb over them
+HandPose pointing_hand();  ///< index straight, the others curled
+HandPose relaxed_hand();   ///< the hand at rest: fingers half curled (0.3-0.5)
+HandPose pinching_hand();  ///< thumb and index tips together, the others relaxed
 
 /// Orientation of a palm whose normal (out of the palm) is `palm_normal` and whose fingers
 /// point along `fingers` (made perpendicular to the normal). Both need not be unit.
@@ -83,9 +83,9 @@ class Random {
 public:
   explicit Random(std::uint64_t seed = 1);
   std::uint64_t next();
-  double uniform();                        ///< [0, 1)
-  double uniform(double lo, double hi);    ///< [lo, hi)
-  double normal();                         ///< N(0, 1), Box-Muller
+  double uniform();                      ///< [0, 1)
+  double uniform(double lo, double hi);  ///< [lo, hi)
+  double normal();                       ///< N(0, 1), Box-Muller
   bool chance(double p) { return uniform() < p; }
   Eigen::Vector3d unit_vector();
 

@@ -46,7 +46,6 @@ struct Project {
   std::vector<std::string> notes;  ///< what the loader inferred or warns about
 };
 
-
 struct LoadOptions {
   unsigned threads = 0;
   CoordinateType coordinates = CoordinateType::MeanValue;

@@ -54,12 +54,10 @@ void write_coord(std::ostream& out, const WeightsData& weights);
 /// Reads a .scw file, refusing it unless it was computed for exactly this rest mesh and cage.
 WeightsData read_weights_binary(std::istream& in, const Mesh& rest_mesh, const Mesh& rest_cage,
                                 const std::string& name = "<scw>");
-void write_weights_binary(std::ostream& out, const WeightsData& weights, const Mesh& rest_mesh,
-                          const Mesh& rest_cage);
+void write_weights_binary(std::ostream& out, const WeightsData& weights, const Mesh& rest_mesh, const Mesh& rest_cage);
 
 /// By extension (.coord or .scw). Both check that the sizes match the mesh and cage.
 WeightsData load_weights(const std::string& path, const Mesh& rest_mesh, const Mesh& rest_cage);
-void save_weights(const std::string& path, const WeightsData& weights, const Mesh& rest_mesh,
-                  const Mesh& rest_cage);
+void save_weights(const std::string& path, const WeightsData& weights, const Mesh& rest_mesh, const Mesh& rest_cage);
 
 }  // namespace semcage::io

@@ -24,14 +24,13 @@ GLuint link_program(std::initializer_list<std::pair<GLenum, const char*>> stages
 inline void check_gl(const char* call, const char* file, int line) {
   const GLenum e = glGetError();
   if (e != GL_NO_ERROR)
-    throw GlError(std::string(call) + " failed with " + gl_error_name(e) + " at " + file + ":" +
-                  std::to_string(line));
+    throw GlError(std::string(call) + " failed with " + gl_error_name(e) + " at " + file + ":" + std::to_string(line));
 }
 
 }  // namespace semcage::render
 
-#define SEMCAGE_GL(call)                                          \
-  do {                                                            \
-    call;                                                         \
-    ::semcage::render::check_gl(#call, __FILE__, __LINE__);      \
+#define SEMCAGE_GL(call)                                    \
+  do {                                                      \
+    call;                                                   \
+    ::semcage::render::check_gl(#call, __FILE__, __LINE__); \
   } while (0)

@@ -21,17 +21,17 @@ namespace semcage::render {
 using Colors = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 3>;
 
 struct FrameTarget {
-  GLuint framebuffer = 0;  ///< 0: the default framebuffer
+  GLuint framebuffer = 0;                   ///< 0: the default framebuffer
   int x = 0, y = 0, width = 0, height = 0;  ///< viewport
 };
 
 struct DrawOptions {
   bool show_cage = true;
   bool show_control_points = true;
-  bool show_hands = true;         ///< the capsules of update_capsules (tracked hands)
-  bool heat_map = false;          ///< colour by update_vertex_colors instead of per-face colours
-  float point_radius = 0.02f;     ///< world units (editors default to 2 % of the diagonal)
-  float cage_line_width = 1.5f;   ///< pixels
+  bool show_hands = true;        ///< the capsules of update_capsules (tracked hands)
+  bool heat_map = false;         ///< colour by update_vertex_colors instead of per-face colours
+  float point_radius = 0.02f;    ///< world units (editors default to 2 % of the diagonal)
+  float cage_line_width = 1.5f;  ///< pixels
   Rgb background{38, 40, 46};
   Rgb cage_color{235, 235, 235};
   Rgb occluded_color{255, 220, 0};

@@ -38,7 +38,7 @@ Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 3> face_colors(const EditSession& se
 enum class PointState : std::uint8_t { Normal, Hovered, Selected };
 
 struct ControlPointLook {
-  Rgb color;           ///< resting colour: average of the current level's parts it belongs to
+  Rgb color;  ///< resting colour: average of the current level's parts it belongs to
   PointState state = PointState::Normal;
   bool mark_occluded = false;  ///< draw its hidden parts in `occluded` (hovered or selected)
 };
@@ -46,8 +46,7 @@ struct ControlPointLook {
 /// One entry per control point (#C): colour by the paper's rule (the average colour of the parts
 /// at the current level that the point belongs to at their threshold; `free_point` when none),
 /// with selection and hover applied.
-std::vector<ControlPointLook> control_point_looks(const EditSession& session,
-                                                  const AppearanceOptions& options = {});
+std::vector<ControlPointLook> control_point_looks(const EditSession& session, const AppearanceOptions& options = {});
 
 /// Heat-map colours for one control point's weights over the mesh (#V by 3): white at 0, red up
 /// to the column's largest weight, blue down to its most negative one (each side on its own

@@ -23,7 +23,7 @@ struct OrbitCamera {
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
   double distance = 3.0;
   double yaw = 0.0, pitch = 0.0;
-  double fov_y = 0.8;  ///< vertical field of view, radians
+  double fov_y = 0.8;        ///< vertical field of view, radians
   double near_ratio = 1e-3;  ///< near plane = near_ratio * distance
 
   Eigen::Vector3d eye() const;
@@ -39,23 +39,22 @@ struct OrbitCamera {
 };
 
 /// The ray through pixel (x, y) (origin top-left, in pixels) of a width x height viewport.
-Ray pixel_ray(const Eigen::Matrix4d& view, const Eigen::Matrix4d& projection, double x, double y,
-              double width, double height);
+Ray pixel_ray(const Eigen::Matrix4d& view, const Eigen::Matrix4d& projection, double x, double y, double width,
+              double height);
 
 /// World-space translation for a drag of (dx, dy) pixels of something at `depth` along the
 /// view axis: in the view plane, or along the view direction when `along_depth`.
-Eigen::Vector3d drag_translation(const Eigen::Matrix4d& view, double fov_y, double height,
-                                 double depth, double dx, double dy, bool along_depth);
+Eigen::Vector3d drag_translation(const Eigen::Matrix4d& view, double fov_y, double height, double depth, double dx,
+                                 double dy, bool along_depth);
 
 /// The virtual trackball (K. Shoemake's arcball): the unit vector on the ball under pixel (x, y),
 /// in world space. A drag from p0 to p1 is the rotation from a_s = ball(p0) to a_e = ball(p1).
-Eigen::Vector3d trackball_vector(const Eigen::Matrix4d& view, double x, double y, double width,
-                                 double height);
+Eigen::Vector3d trackball_vector(const Eigen::Matrix4d& view, double x, double y, double width, double height);
 
 struct Pick {
   enum class Kind { None, Point, Face } kind = Kind::None;
-  int index = -1;   ///< control point or face
-  double t = 0.0;   ///< ray parameter of the hit
+  int index = -1;  ///< control point or face
+  double t = 0.0;  ///< ray parameter of the hit
 };
 
 /// The nearest hit of the ray: a control point (sphere of `radius` about each row of C, #C by 3)
@@ -72,7 +71,7 @@ Hover hover_target(const Ray& ray, const EditSession& session, double radius);
 std::optional<std::pair<int, double>> ray_mesh(const Ray& ray, const MatrixX3d& V, const MatrixX3i& F);
 
 /// Whether the segment from `eye` to `point` is blocked by the mesh (stopping `margin` short).
-bool occluded(const Eigen::Vector3d& eye, const Eigen::Vector3d& point, double margin,
-              const MatrixX3d& V, const MatrixX3i& F);
+bool occluded(const Eigen::Vector3d& eye, const Eigen::Vector3d& point, double margin, const MatrixX3d& V,
+              const MatrixX3i& F);
 
 }  // namespace semcage::view

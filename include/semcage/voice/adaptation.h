@@ -56,11 +56,12 @@ RecognizerOptions enrolment_options(RecognizerOptions options);
 /// of utterances found is not the number of prompts (a sentence split by a long pause, or one
 /// left out), with the times of those found.
 std::vector<EnrolmentUtterance> enrolment_utterances(const Pcm& recording, const std::vector<std::string>& prompts,
-                                                     RecognizerOptions options, const std::string& source = "<recording>");
+                                                     RecognizerOptions options,
+                                                     const std::string& source = "<recording>");
 
 struct EnrolmentReport {
-  int utterances = 0;      ///< used for the estimate
-  double seconds = 0.0;    ///< of speech in them
+  int utterances = 0;                ///< used for the estimate
+  double seconds = 0.0;              ///< of speech in them
   std::vector<std::string> skipped;  ///< "sentence: why" (words the dictionary lacks)
 };
 

@@ -23,17 +23,17 @@ namespace semcage::voice {
 
 /// What the audio system can reach, for messages ("no microphone: ...").
 struct AudioDevices {
-  bool ok = false;             ///< PortAudio started
-  std::string error;           ///< why not, when !ok
-  std::string default_input;   ///< empty when there is none
+  bool ok = false;            ///< PortAudio started
+  std::string error;          ///< why not, when !ok
+  std::string default_input;  ///< empty when there is none
   std::string default_output;
   std::vector<std::string> inputs;  ///< every device with input channels
 };
 AudioDevices list_audio_devices();
 
 struct MicrophoneOptions {
-  int device = -1;             ///< PortAudio device index; -1 the default input
-  std::size_t block = 320;     ///< samples per callback at 16 kHz (20 ms)
+  int device = -1;          ///< PortAudio device index; -1 the default input
+  std::size_t block = 320;  ///< samples per callback at 16 kHz (20 ms)
 };
 
 /// Listens until destroyed or stop(). Throws VoiceError("no microphone: ...") when there is no

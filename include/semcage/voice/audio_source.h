@@ -20,9 +20,9 @@ class Microphone;
 struct AudioSourceOptions {
   bool microphone = true;  ///< false: `wav_path`
   std::string wav_path;
-  Pcm wav;                 ///< the WAV's samples when already read (16 kHz mono); else wav_path is read
-  bool realtime = true;    ///< WAV: each block when it would have been spoken; false: at once
-  int device = -1;         ///< microphone: PortAudio device index, -1 the default input
+  Pcm wav;               ///< the WAV's samples when already read (16 kHz mono); else wav_path is read
+  bool realtime = true;  ///< WAV: each block when it would have been spoken; false: at once
+  int device = -1;       ///< microphone: PortAudio device index, -1 the default input
 };
 
 class AudioSource {

@@ -114,9 +114,9 @@ private:
 /// What the voice front end hands the editor: the command as parse_command text (the same
 /// channel typed commands use), what was heard, and when.
 struct VoiceCommand {
-  std::string text;     ///< parse_command-compatible: `select part "Index finger"`
-  std::string phrase;   ///< the words heard: "select part index finger"
-  double start_s = 0.0; ///< stream time of the utterance
+  std::string text;      ///< parse_command-compatible: `select part "Index finger"`
+  std::string phrase;    ///< the words heard: "select part index finger"
+  double start_s = 0.0;  ///< stream time of the utterance
   double end_s = 0.0;
   double decode_ms = 0.0;  ///< end of utterance (endpoint) to this command
 };

@@ -19,16 +19,16 @@
 namespace semcage::voice {
 
 struct DenoiseOptions {
-  int frame = 512;                ///< samples per analysis frame (32 ms at 16 kHz), a power of 2
-  double smoothing = 0.8;         ///< periodogram smoothing before the minimum
-  int window_frames = 96;         ///< minimum over this many hops (1.5 s at 16 ms)
-  double bias = 2.0;              ///< minimum of the smoothed periodogram -> noise mean (measured, tests)
+  int frame = 512;         ///< samples per analysis frame (32 ms at 16 kHz), a power of 2
+  double smoothing = 0.8;  ///< periodogram smoothing before the minimum
+  int window_frames = 96;  ///< minimum over this many hops (1.5 s at 16 ms)
+  double bias = 2.0;       ///< minimum of the smoothed periodogram -> noise mean (measured, tests)
   /// The noise estimate is multiplied by this before the gain. Under 1 subtracts less than the
   /// noise: the acoustic model copes better with some noise left than with a distorted spectrum
   /// (development set: 0.5 recognised 70 % under +6 dB noise, 1.0 62 %, 2.0 47 %; docs/voice.md).
   double over_subtraction = 0.5;
   double decision_directed = 0.98;  ///< Ephraim-Malah's alpha
-  double min_gain = 0.1;          ///< gain floor (-20 dB): less "musical noise", less distortion
+  double min_gain = 0.1;            ///< gain floor (-20 dB): less "musical noise", less distortion
 };
 
 /// Feed any number of samples; the output is the input delayed by latency() samples.
@@ -51,16 +51,16 @@ private:
 
   DenoiseOptions options_;
   int hop_;
-  std::vector<double> window_;                 ///< sqrt-Hann, analysis and synthesis
-  std::vector<float> input_;                   ///< the last `frame` input samples, oldest first
-  int pending_ = 0;                            ///< input samples since the last frame
-  std::vector<double> overlap_;                ///< synthesis tail carried to the next hop
+  std::vector<double> window_;   ///< sqrt-Hann, analysis and synthesis
+  std::vector<float> input_;     ///< the last `frame` input samples, oldest first
+  int pending_ = 0;              ///< input samples since the last frame
+  std::vector<double> overlap_;  ///< synthesis tail carried to the next hop
   std::vector<std::complex<double>> spectrum_;
   std::vector<double> smoothed_, noise_, last_gain2_snr_;
-  std::deque<std::vector<double>> minima_;     ///< per sub-window minima of smoothed_
+  std::deque<std::vector<double>> minima_;  ///< per sub-window minima of smoothed_
   std::vector<double> current_min_;
   int sub_count_ = 0, frames_ = 0;
-  bool primed_ = false;                        ///< the first full frame seen
+  bool primed_ = false;  ///< the first full frame seen
 };
 
 }  // namespace semcage::voice

@@ -8,10 +8,10 @@ namespace semcage::voice {
 
 struct EarconOptions {
   int sample_rate = kSampleRate;
-  double first_hz = 880.0;   ///< A5, then up a fifth: a rising interval reads as "yes"
+  double first_hz = 880.0;  ///< A5, then up a fifth: a rising interval reads as "yes"
   double second_hz = 1320.0;
   double duration_s = 0.060;
-  double amplitude = 0.3;    ///< of full scale; quiet enough not to startle
+  double amplitude = 0.3;  ///< of full scale; quiet enough not to startle
 };
 
 /// The acceptance chirp: two equal halves, a raised-cosine envelope on each so neither click.

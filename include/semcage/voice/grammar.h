@@ -49,12 +49,12 @@ private:
 struct Phrase {
   std::vector<std::string> words;  ///< lower case, each in the dictionary (or in extra_words)
   Command command;
-  std::string text() const;        ///< words joined by single spaces
+  std::string text() const;  ///< words joined by single spaces
 };
 
 /// A part name that could not be made speakable, and why.
 struct UnspeakableName {
-  int part = -1;                   ///< index into PartHierarchy::parts
+  int part = -1;  ///< index into PartHierarchy::parts
   std::string tag;
   std::vector<std::string> missing_words;  ///< words absent from the dictionary
 };

@@ -21,11 +21,11 @@
 namespace semcage::voice {
 
 struct LiveEnrolmentOptions {
-  bool microphone = true;       ///< false: read the sentences from `wav_path`, as fast as it is decoded
+  bool microphone = true;  ///< false: read the sentences from `wav_path`, as fast as it is decoded
   std::string wav_path;
-  int device = -1;              ///< microphone: PortAudio device index, -1 the default input
-  std::string model_dir;        ///< PocketSphinx models; empty: the one found at build time
-  std::string out_dir;          ///< where the enrolment goes (replaced only when the new one is complete)
+  int device = -1;                   ///< microphone: PortAudio device index, -1 the default input
+  std::string model_dir;             ///< PocketSphinx models; empty: the one found at build time
+  std::string out_dir;               ///< where the enrolment goes (replaced only when the new one is complete)
   std::vector<std::string> prompts;  ///< empty: enrolment_prompts()
 };
 

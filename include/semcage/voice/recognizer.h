@@ -139,15 +139,15 @@ struct RecognizerOptions {
 /// One utterance, recognised or not.
 struct Recognition {
   bool accepted = false;
-  std::string phrase;        ///< the grammar words heard (accepted), or what was heard instead
-  std::string command_text;  ///< parse_command text when accepted
-  std::string reason;        ///< why it was rejected
+  std::string phrase;                             ///< the grammar words heard (accepted), or what was heard instead
+  std::string command_text;                       ///< parse_command text when accepted
+  std::string reason;                             ///< why it was rejected
   std::int64_t start_sample = 0, end_sample = 0;  ///< in the fed stream (16 kHz)
-  double decode_ms = 0.0;    ///< from the endpoint (the VAD closing the utterance) to this result
-  int score = 0;             ///< PocketSphinx path score (log base 1.0001, scaled)
-  double snr_db = 0.0;       ///< the speech-to-noise estimate that chose the penalty (NaN: none yet)
+  double decode_ms = 0.0;                         ///< from the endpoint (the VAD closing the utterance) to this result
+  int score = 0;                                  ///< PocketSphinx path score (log base 1.0001, scaled)
+  double snr_db = 0.0;                 ///< the speech-to-noise estimate that chose the penalty (NaN: none yet)
   double garbage_phone_penalty = 0.0;  ///< the penalty this utterance was decoded with
-  std::vector<std::int16_t> audio;  ///< what the decoder was given, when keep_audio
+  std::vector<std::int16_t> audio;     ///< what the decoder was given, when keep_audio
   /// The stream's first utterance: heard while it was spoken against the acoustic model's
   /// initial cepstral mean, then decoded again against its own (see Recognizer::feed).
   bool second_pass = false;
@@ -222,7 +222,7 @@ private:
   Recognition finish(std::int64_t start, std::int64_t end, bool measured);
   struct SpeechSpan {
     double frames = std::numeric_limits<double>::quiet_NaN();  ///< the VAD's speech, 10 ms frames
-    double hangover_frames = 0.0;                               ///< quiet decoded after it
+    double hangover_frames = 0.0;                              ///< quiet decoded after it
   };
   void read_hypothesis(Recognition& r, SpeechSpan speech);
   void steer_endpoint();
@@ -244,12 +244,12 @@ private:
   // it could not find the ends of utterances (measured: consecutive commands merged).
   Denoiser denoiser_;
   std::vector<std::int16_t> heard_;
-  std::int64_t heard_start_ = 0;             ///< stream position of heard_[0]
-  std::int64_t utterance_end_ = 0;           ///< stream position after the VAD's last utterance sample
-  std::int64_t decoded_to_ = 0;              ///< stream position after the last sample decoded
-  double input_db_ = -200.0;                 ///< the last block's level
+  std::int64_t heard_start_ = 0;    ///< stream position of heard_[0]
+  std::int64_t utterance_end_ = 0;  ///< stream position after the VAD's last utterance sample
+  std::int64_t decoded_to_ = 0;     ///< stream position after the last sample decoded
+  double input_db_ = -200.0;        ///< the last block's level
   double speech_level_db_ = std::numeric_limits<double>::quiet_NaN();  ///< recent utterances' peak (VAD band)
-  double snr_db_ = 0.0, penalty_ = 0.0;      ///< the open utterance's
+  double snr_db_ = 0.0, penalty_ = 0.0;                                ///< the open utterance's
   void hear(const std::int16_t* samples, std::size_t n);
   void decode_heard();
   void decode(const std::int16_t* samples, std::size_t n);

@@ -17,12 +17,12 @@
 namespace semcage::voice {
 
 struct VadOptions {
-  int frame_samples = 160;        ///< 10 ms at 16 kHz
-  double onset_db = 6.0;          ///< a frame is loud when this far above the noise floor
-  double offset_db = 3.0;         ///< ... and quiet again when below floor + offset_db
-  int onset_frames = 4;           ///< loud frames (of the last onset_window) that open speech
+  int frame_samples = 160;  ///< 10 ms at 16 kHz
+  double onset_db = 6.0;    ///< a frame is loud when this far above the noise floor
+  double offset_db = 3.0;   ///< ... and quiet again when below floor + offset_db
+  int onset_frames = 4;     ///< loud frames (of the last onset_window) that open speech
   int onset_window = 6;
-  int hangover_frames = 30;       ///< quiet frames that close an utterance (the endpoint delay)
+  int hangover_frames = 30;  ///< quiet frames that close an utterance (the endpoint delay)
   /// ... while the utterance's peak stands less than noisy_snr_db over the floor: under noise a
   /// stop closure and the weak consonants around it sink under floor + offset_db together, and
   /// 300 ms of them split "select | part index finger" (measured on the development set).
@@ -81,15 +81,15 @@ private:
 
   VadOptions options_;
   State state_ = State::Silence;
-  std::vector<std::int16_t> partial_;   ///< samples of an incomplete frame
+  std::vector<std::int16_t> partial_;  ///< samples of an incomplete frame
   std::deque<std::vector<std::int16_t>> preroll_;
-  std::deque<double> history_db_;       ///< smoothed frame energies for the minimum
+  std::deque<double> history_db_;  ///< smoothed frame energies for the minimum
   std::deque<bool> recent_loud_;
   double smooth_db_ = -200.0;
-  double peak_db_ = -200.0;             ///< of the open utterance
+  double peak_db_ = -200.0;  ///< of the open utterance
   double floor_db_ = -200.0;
   double last_db_ = -200.0;
-  std::int64_t position_ = 0;           ///< stream samples consumed, frame-aligned
+  std::int64_t position_ = 0;  ///< stream samples consumed, frame-aligned
   std::int64_t speech_start_ = 0, last_loud_end_ = 0;
   int quiet_run_ = 0, speech_frames_ = 0, loud_frames_ = 0;
   int hangover_override_ = 0;

@@ -37,15 +37,15 @@ struct VoiceInputOptions {
   /// false: always listening, the VAD finds the utterances. true: audio is heard only while
   /// set_push_to_talk(true) is in force; releasing the key ends the utterance at once.
   bool push_to_talk = false;
-  int device = -1;             ///< microphone: PortAudio device index, -1 the default input
-  std::string model_dir;       ///< PocketSphinx models; empty: the one found at build time
-  std::string adaptation;      ///< the user's enrolment (semcage-voice --enrol); empty: none
+  int device = -1;                       ///< microphone: PortAudio device index, -1 the default input
+  std::string model_dir;                 ///< PocketSphinx models; empty: the one found at build time
+  std::string adaptation;                ///< the user's enrolment (semcage-voice --enrol); empty: none
   std::string save_path = "edited.obj";  ///< what the spoken "save" writes (see set_model)
   /// The model's parts, for the grammar from the first block of audio on (set_model() later
   /// replaces it; a WAV fed faster than real time could otherwise start before it). Not owned;
   /// used only in the constructor.
   const PartHierarchy* parts = nullptr;
-  bool earcon = true;          ///< the acknowledgement chirp, where there is a sound output
+  bool earcon = true;  ///< the acknowledgement chirp, where there is a sound output
 };
 
 class VoiceInput {

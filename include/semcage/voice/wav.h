@@ -26,11 +26,11 @@ struct Pcm {
 
 /// What the file held before conversion, for messages and tests.
 struct WavInfo {
-  int format = 0;           ///< 1 PCM, 3 float (after resolving WAVE_FORMAT_EXTENSIBLE)
+  int format = 0;  ///< 1 PCM, 3 float (after resolving WAVE_FORMAT_EXTENSIBLE)
   int channels = 0;
   int sample_rate = 0;
   int bits_per_sample = 0;
-  std::size_t frames = 0;   ///< samples per channel
+  std::size_t frames = 0;  ///< samples per channel
 };
 
 /// Reads a WAV as mono at the file's own rate. Throws InputError(source, ...) naming what is

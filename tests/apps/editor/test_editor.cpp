@@ -26,7 +26,8 @@ Sessions two_sessions(const std::string& name) {
   s.paths = {sample + "/critter.off", sample + "/critter_cage.off", sample + "/critter.triant", ""};
   s.green = s.dir + "/green.semcage";
   s.mvc = s.dir + "/mvc.semcage";
-  for (const auto& [path, type] : {std::pair{s.green, io::CoordinateType::Green}, {s.mvc, io::CoordinateType::MeanValue}}) {
+  for (const auto& [path, type] :
+       {std::pair{s.green, io::CoordinateType::Green}, {s.mvc, io::CoordinateType::MeanValue}}) {
     io::LoadOptions o;
     o.coordinates = type;
     const io::Project p = io::load_project(s.paths, o);
@@ -211,7 +212,8 @@ TEST(EditorRecovery, AnAutosaveIsRestoredWithItsCoordinatesOrKept) {
     EXPECT_TRUE(e.unsaved()) << "restored, not saved";
     e.close_cleanly();
   }
-  EXPECT_FALSE(std::filesystem::exists(autosave)) << "the restored autosave is this run's own, removed at a clean close";
+  EXPECT_FALSE(std::filesystem::exists(autosave))
+      << "the restored autosave is this run's own, removed at a clean close";
 
   crash();
   {

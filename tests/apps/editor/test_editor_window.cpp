@@ -44,7 +44,8 @@ std::string window_sound_args(const std::string&) { return ""; }
 TEST(EditorWindow, HoverSelectDragSaveUnderXvfb) {
   SEMCAGE_REQUIRE_SEED();
   ASSERT_TRUE(have("Xvfb") && have("xdotool")) << "Xvfb and xdotool are needed (scripts/setup.sh installs them)";
-  const std::string dir = (std::filesystem::temp_directory_path() / ("semcage-window-" + std::to_string(getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("semcage-window-" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(dir);
   const std::string mesh = test::seed_path("hand.obj"), cage = test::seed_path("hand_cage.obj"),
                     ann = test::seed_path("hand.triant"), out = dir + "/out.obj";
@@ -65,7 +66,8 @@ TEST(EditorWindow, HoverSelectDragSaveUnderXvfb) {
   centroid /= static_cast<double>(index->vertices.size());
   double best = 1e300;
   for (const int f : index->triangles) {
-    const Eigen::Vector3d c = (p.mesh.V.row(p.mesh.F(f, 0)) + p.mesh.V.row(p.mesh.F(f, 1)) + p.mesh.V.row(p.mesh.F(f, 2))).transpose() / 3;
+    const Eigen::Vector3d c =
+        (p.mesh.V.row(p.mesh.F(f, 0)) + p.mesh.V.row(p.mesh.F(f, 1)) + p.mesh.V.row(p.mesh.F(f, 2))).transpose() / 3;
     if ((c - centroid).norm() > best) continue;
     if (view::occluded(cam.eye(), c, 1e-6, p.mesh.V, p.mesh.F)) continue;
     const Eigen::Vector4d clip = cam.projection(double(W) / H) * cam.view() * c.homogeneous();
@@ -90,22 +92,24 @@ TEST(EditorWindow, HoverSelectDragSaveUnderXvfb) {
   const int x = static_cast<int>(std::lround(target.x())), y = static_cast<int>(std::lround(target.y()));
 
   const std::string script = dir + "/drive.sh";
-  std::ofstream(script) << "set -e\n"
-                        << SEMCAGE_EDITOR << " '" << mesh << "' '" << cage << "' -a '" << ann << "' -o '" << out
-                        << "' --width " << W << " --height " << H << " --autosave-dir '" << dir << "' &\n"
-                        << "pid=$!\n"
-                        << "for i in $(seq 100); do xdotool search --name '^semcage$' >/dev/null 2>&1 && break; sleep 0.2; done\n"
-                        << "sleep 1\n"
-                        << "xdotool mousemove " << x << " " << y << "; sleep 0.5\n"
-                        << "xdotool mousemove " << x + 1 << " " << y << "; sleep 0.5\n"
-                        << "xdotool key s; sleep 0.5\n"
-                        << "xdotool mousedown 1; sleep 0.3\n"
-                        << "for i in $(seq 1 10); do xdotool mousemove $((" << x + 1 << "+i*8)) " << y << "; sleep 0.05; done\n"
-                        << "sleep 0.3; xdotool mouseup 1; sleep 0.5\n"
-                        << "xdotool key ctrl+s; sleep 1\n"
-                        << "xdotool key Escape\n"
-                        << "wait $pid\n";
-  ASSERT_EQ(sh("timeout 120 " + test::with_xvfb(std::to_string(W) + "x" + std::to_string(H) + "x24") + "bash " + script + " > " + dir + "/log.txt 2>&1"),
+  std::ofstream(script)
+      << "set -e\n"
+      << SEMCAGE_EDITOR << " '" << mesh << "' '" << cage << "' -a '" << ann << "' -o '" << out << "' --width " << W
+      << " --height " << H << " --autosave-dir '" << dir << "' &\n"
+      << "pid=$!\n"
+      << "for i in $(seq 100); do xdotool search --name '^semcage$' >/dev/null 2>&1 && break; sleep 0.2; done\n"
+      << "sleep 1\n"
+      << "xdotool mousemove " << x << " " << y << "; sleep 0.5\n"
+      << "xdotool mousemove " << x + 1 << " " << y << "; sleep 0.5\n"
+      << "xdotool key s; sleep 0.5\n"
+      << "xdotool mousedown 1; sleep 0.3\n"
+      << "for i in $(seq 1 10); do xdotool mousemove $((" << x + 1 << "+i*8)) " << y << "; sleep 0.05; done\n"
+      << "sleep 0.3; xdotool mouseup 1; sleep 0.5\n"
+      << "xdotool key ctrl+s; sleep 1\n"
+      << "xdotool key Escape\n"
+      << "wait $pid\n";
+  ASSERT_EQ(sh("timeout 120 " + test::with_xvfb(std::to_string(W) + "x" + std::to_string(H) + "x24") + "bash " +
+               script + " > " + dir + "/log.txt 2>&1"),
             0)
       << std::ifstream(dir + "/log.txt").rdbuf();
 
@@ -142,13 +146,15 @@ TEST(EditorWindow, HoverSelectDragSaveUnderXvfb) {
 // --capture writes the window as drawn, panels included, and closes it.
 TEST(EditorWindow, TheWindowIsCapturedWithItsPanels) {
   ASSERT_TRUE(have("Xvfb")) << "Xvfb is needed (scripts/setup.sh installs it)";
-  const std::string dir = (std::filesystem::temp_directory_path() / ("semcage-capture-" + std::to_string(getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("semcage-capture-" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(dir);
   const std::string sample = SEMCAGE_SAMPLE_DIR, png = dir + "/w.png";
-  ASSERT_EQ(sh("timeout 60 " + test::with_xvfb("1024x600x24") + std::string(SEMCAGE_EDITOR) + " '" + sample +
-               "/critter.off' '" + sample + "/critter_cage.off' -a '" + sample + "/critter.triant' --autosave-dir '" +
-               dir + "' --width 1024 --height 600 --capture " + png + " --capture-after 0.5 > " + dir + "/log.txt 2>&1"),
-            0)
+  ASSERT_EQ(
+      sh("timeout 60 " + test::with_xvfb("1024x600x24") + std::string(SEMCAGE_EDITOR) + " '" + sample +
+         "/critter.off' '" + sample + "/critter_cage.off' -a '" + sample + "/critter.triant' --autosave-dir '" + dir +
+         "' --width 1024 --height 600 --capture " + png + " --capture-after 0.5 > " + dir + "/log.txt 2>&1"),
+      0)
       << std::ifstream(dir + "/log.txt").rdbuf();
   std::ifstream in(png, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -167,23 +173,24 @@ TEST(EditorWindow, TheWindowIsCapturedWithItsPanels) {
 
 TEST(EditorWindow, ReplayedHandsEditTheModelUnderXvfb) {
   ASSERT_TRUE(have("Xvfb") && have("xdotool")) << "Xvfb and xdotool are needed (scripts/setup.sh installs them)";
-  const std::string dir = (std::filesystem::temp_directory_path() / ("semcage-hands-" + std::to_string(getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("semcage-hands-" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(dir);
   const std::string sample = SEMCAGE_SAMPLE_DIR, mesh = sample + "/critter.off", cage = sample + "/critter_cage.off",
                     ann = sample + "/critter.triant", out = dir + "/out.obj", hands = dir + "/demo.hands";
   ASSERT_EQ(sh(std::string(SEMCAGE_CLI) + " gestures demo -o " + hands + " > /dev/null 2>&1"), 0);
   // The stream plays at twice its speed (about 4.6 s); the window saves once it is over.
   const std::string script = dir + "/drive.sh";
-  std::ofstream(script) << "set -e\n"
-                        << SEMCAGE_EDITOR << " '" << mesh << "' '" << cage << "' -a '" << ann << "' -o '" << out
-                        << "' --hands '" << hands << "' --hands-speed 2 --autosave-dir '" << dir << "'" << window_sound_args(dir)
-                        << " &\n"
-                        << "pid=$!\n"
-                        << "for i in $(seq 100); do xdotool search --name '^semcage$' >/dev/null 2>&1 && break; sleep 0.2; done\n"
-                        << "sleep 9\n"
-                        << "xdotool key ctrl+s; sleep 1\n"
-                        << "xdotool key Escape\n"
-                        << "wait $pid\n";
+  std::ofstream(script)
+      << "set -e\n"
+      << SEMCAGE_EDITOR << " '" << mesh << "' '" << cage << "' -a '" << ann << "' -o '" << out << "' --hands '" << hands
+      << "' --hands-speed 2 --autosave-dir '" << dir << "'" << window_sound_args(dir) << " &\n"
+      << "pid=$!\n"
+      << "for i in $(seq 100); do xdotool search --name '^semcage$' >/dev/null 2>&1 && break; sleep 0.2; done\n"
+      << "sleep 9\n"
+      << "xdotool key ctrl+s; sleep 1\n"
+      << "xdotool key Escape\n"
+      << "wait $pid\n";
   ASSERT_EQ(sh("timeout 120 " + test::with_xvfb("1280x720x24") + "bash " + script + " > " + dir + "/log.txt 2>&1"), 0)
       << std::ifstream(dir + "/log.txt").rdbuf();
 
@@ -217,7 +224,8 @@ TEST(EditorWindow, ReplayedHandsEditTheModelUnderXvfb) {
 // is the one of its inputs loaded with those coordinates and edited the same way, and not the
 // one mean value coordinates give; asking for other coordinates is refused, saying which.
 TEST(EditorSession, ASessionAloneReopensWithItsInputsAndCoordinates) {
-  const std::string dir = (std::filesystem::temp_directory_path() / ("semcage-reopen-" + std::to_string(getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("semcage-reopen-" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(dir);
   const std::string sample = SEMCAGE_SAMPLE_DIR, session = dir + "/s.semcage", script = dir + "/edit.script";
   const io::ProjectPaths paths{sample + "/critter.off", sample + "/critter_cage.off", sample + "/critter.triant", ""};
@@ -230,11 +238,11 @@ TEST(EditorSession, ASessionAloneReopensWithItsInputsAndCoordinates) {
     io::run_script(*s, p, script);
     io::write_session(session, io::capture_session(*s, p));
   }
-  const std::string editor = std::string(SEMCAGE_EDITOR) + " ", inputs = "'" + paths.mesh + "' '" + paths.cage + "' -a '" +
-                                                                          paths.annotations + "' ";
+  const std::string editor = std::string(SEMCAGE_EDITOR) + " ",
+                    inputs = "'" + paths.mesh + "' '" + paths.cage + "' -a '" + paths.annotations + "' ";
   const auto png = [&](const std::string& args, const std::string& name) {
-    const int rc = sh(editor + args + " --width 320 --height 240 --screenshot " + dir + "/" + name + ".png 2> " + dir + "/" +
-                      name + ".txt");
+    const int rc = sh(editor + args + " --width 320 --height 240 --screenshot " + dir + "/" + name + ".png 2> " + dir +
+                      "/" + name + ".txt");
     std::stringstream out;
     out << std::ifstream(dir + "/" + name + ".txt").rdbuf();
     std::stringstream image;
@@ -262,7 +270,8 @@ TEST(EditorSession, ASessionAloneReopensWithItsInputsAndCoordinates) {
 // A mesh without a cage: --auto-cage makes one (the Cage panel's button runs the same code) and
 // the editor goes on with it.
 TEST(EditorCage, AMeshWithoutACageGetsOneThatEnclosesIt) {
-  const std::string dir = (std::filesystem::temp_directory_path() / ("semcage-autocage-" + std::to_string(getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("semcage-autocage-" + std::to_string(getpid()))).string();
   std::filesystem::remove_all(dir);
   const std::string sample = SEMCAGE_SAMPLE_DIR;
   ASSERT_EQ(sh(std::string(SEMCAGE_EDITOR) + " '" + sample + "/critter.off' -a '" + sample +
@@ -285,7 +294,8 @@ TEST(EditorCage, AMeshWithoutACageGetsOneThatEnclosesIt) {
 #if SEMCAGE_HAVE_VOICE
 // The demo session's three gestures, each acknowledged by the chime (chimes.h), headless.
 TEST(EditorHands, EveryGestureIsAcknowledgedByTheChime) {
-  const std::string dir = (std::filesystem::temp_directory_path() / ("semcage-chime-" + std::to_string(getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("semcage-chime-" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(dir);
   const std::string sample = SEMCAGE_SAMPLE_DIR, hands = dir + "/demo.hands", wav = dir + "/chimes.wav";
   ASSERT_EQ(sh(std::string(SEMCAGE_CLI) + " gestures demo -o " + hands + " > /dev/null 2>&1"), 0);
@@ -306,14 +316,16 @@ TEST(EditorHands, EveryGestureIsAcknowledgedByTheChime) {
 // repository. "level two" has no sibilant, which espeak renders too faintly (docs/voice.md).
 std::string spoken(const std::string& dir, const std::string& text) {
   const std::string raw = dir + "/raw.wav", wav = dir + "/" + std::to_string(std::hash<std::string>{}(text)) + ".wav";
-  if (sh("espeak-ng -w " + raw + " '" + text + "' && sox -R " + raw + " -r 16000 -c 1 " + wav + " pad 0.5 1.5") != 0) return "";
+  if (sh("espeak-ng -w " + raw + " '" + text + "' && sox -R " + raw + " -r 16000 -c 1 " + wav + " pad 0.5 1.5") != 0)
+    return "";
   return wav;
 }
 
 TEST(EditorVoice, ARecordingsCommandsRunHeadlessAndInTheWindow) {
   ASSERT_TRUE(have("espeak-ng") && have("sox")) << "espeak-ng and sox are needed (scripts/setup.sh installs them)";
   ASSERT_TRUE(have("Xvfb") && have("xdotool")) << "Xvfb and xdotool are needed";
-  const std::string dir = (std::filesystem::temp_directory_path() / ("semcage-voice-" + std::to_string(getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("semcage-voice-" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(dir);
   const std::string sample = SEMCAGE_SAMPLE_DIR, inputs = "'" + sample + "/critter.off' '" + sample +
                                                           "/critter_cage.off' -a '" + sample + "/critter.triant'";
@@ -331,15 +343,16 @@ TEST(EditorVoice, ARecordingsCommandsRunHeadlessAndInTheWindow) {
 
   // The window: the recording plays in real time; the saved session is at level 2.
   const std::string out = dir + "/out.obj", script = dir + "/drive.sh";
-  std::ofstream(script) << "set -e\n"
-                        << SEMCAGE_EDITOR << " " << inputs << " -o '" << out << "' --voice-wav " << wav
-                        << " --autosave-dir '" << dir << "' &\n"
-                        << "pid=$!\n"
-                        << "for i in $(seq 100); do xdotool search --name '^semcage$' >/dev/null 2>&1 && break; sleep 0.2; done\n"
-                        << "sleep 5\n"
-                        << "xdotool key ctrl+s; sleep 1\n"
-                        << "xdotool key Escape\n"
-                        << "wait $pid\n";
+  std::ofstream(script)
+      << "set -e\n"
+      << SEMCAGE_EDITOR << " " << inputs << " -o '" << out << "' --voice-wav " << wav << " --autosave-dir '" << dir
+      << "' &\n"
+      << "pid=$!\n"
+      << "for i in $(seq 100); do xdotool search --name '^semcage$' >/dev/null 2>&1 && break; sleep 0.2; done\n"
+      << "sleep 5\n"
+      << "xdotool key ctrl+s; sleep 1\n"
+      << "xdotool key Escape\n"
+      << "wait $pid\n";
   ASSERT_EQ(sh("timeout 120 " + test::with_xvfb("1280x720x24") + "bash " + script + " > " + dir + "/log.txt 2>&1"), 0)
       << std::ifstream(dir + "/log.txt").rdbuf();
   const auto session = nlohmann::json::parse(std::ifstream(out + ".semcage"));
@@ -367,16 +380,17 @@ TEST(EditorVoice, TheWindowsEnrolmentAdaptsTheCommandsThatFollow) {
   const std::string sample = SEMCAGE_SAMPLE_DIR, inputs = "'" + sample + "/critter.off' '" + sample +
                                                           "/critter_cage.off' -a '" + sample + "/critter.triant'";
   const std::string out = dir + "/out.obj", script = dir + "/drive.sh", enrolment = state + "/voice-enrolment";
-  std::ofstream(script) << "set -e\n"
-                        << SEMCAGE_EDITOR << " " << inputs << " -o '" << out << "' --autosave-dir '" << state
-                        << "' --voice-wav " << wav << " --voice-enrol --voice-enrol-wav " << reading << " &\n"
-                        << "pid=$!\n"
-                        << "for i in $(seq 100); do xdotool search --name '^semcage$' >/dev/null 2>&1 && break; sleep 0.2; done\n"
-                        << "for i in $(seq 240); do [ -f '" << enrolment << "/means' ] && break; sleep 0.5; done\n"
-                        << "sleep 6\n"  // the command's recording, in real time, with the enrolment
-                        << "xdotool key ctrl+s; sleep 1\n"
-                        << "xdotool key Escape\n"
-                        << "wait $pid\n";
+  std::ofstream(script)
+      << "set -e\n"
+      << SEMCAGE_EDITOR << " " << inputs << " -o '" << out << "' --autosave-dir '" << state << "' --voice-wav " << wav
+      << " --voice-enrol --voice-enrol-wav " << reading << " &\n"
+      << "pid=$!\n"
+      << "for i in $(seq 100); do xdotool search --name '^semcage$' >/dev/null 2>&1 && break; sleep 0.2; done\n"
+      << "for i in $(seq 240); do [ -f '" << enrolment << "/means' ] && break; sleep 0.5; done\n"
+      << "sleep 6\n"  // the command's recording, in real time, with the enrolment
+      << "xdotool key ctrl+s; sleep 1\n"
+      << "xdotool key Escape\n"
+      << "wait $pid\n";
   ASSERT_EQ(sh("timeout 240 " + test::with_xvfb("1280x720x24") + "bash " + script + " > " + dir + "/log.txt 2>&1"), 0)
       << std::ifstream(dir + "/log.txt").rdbuf();
   ASSERT_TRUE(std::filesystem::exists(enrolment + "/means")) << std::ifstream(dir + "/log.txt").rdbuf();
@@ -394,8 +408,8 @@ TEST(EditorVoice, TheWindowsEnrolmentAdaptsTheCommandsThatFollow) {
   EXPECT_NE(log.str().find("voice: with the enrolment in " + enrolment), std::string::npos) << log.str();
   EXPECT_NE(log.str().find("voice: level 2"), std::string::npos) << log.str();
   // Headless, there is no panel to read from: one message naming the way that works.
-  ASSERT_NE(sh(std::string(SEMCAGE_EDITOR) + " " + inputs + " --autosave-dir '" + state + "' --voice-enrol --screenshot " +
-               dir + "/e.png 2> " + dir + "/enrol.txt"),
+  ASSERT_NE(sh(std::string(SEMCAGE_EDITOR) + " " + inputs + " --autosave-dir '" + state +
+               "' --voice-enrol --screenshot " + dir + "/e.png 2> " + dir + "/enrol.txt"),
             0);
   std::stringstream enrol_log;
   enrol_log << std::ifstream(dir + "/enrol.txt").rdbuf();
