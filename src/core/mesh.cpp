@@ -1,8 +1,23 @@
 #include "semcage/core/mesh.h"
 
 #include <Eigen/Geometry>
+#include <stdexcept>
 
 namespace semcage {
+
+std::string face_index_error(std::int64_t index, std::int64_t num_vertices, int base) {
+  if (index >= base && index - base < num_vertices) return {};
+  const std::string range =
+      num_vertices == 0 ? "no vertices" : std::to_string(base) + ".." + std::to_string(base + num_vertices - 1);
+  return "face index " + std::to_string(index) + " out of range (" + range + ")";
+}
+
+void check_face_indices(const Mesh& mesh, std::string_view what) {
+  for (Eigen::Index f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (std::string e = face_index_error(mesh.F(f, k), mesh.num_vertices()); !e.empty())
+        throw std::invalid_argument(std::string(what) + " face " + std::to_string(f) + ": " + e);
+}
 
 double bounding_box_diagonal(const MatrixX3d& P) {
   if (P.rows() == 0) return 0.0;
