@@ -54,11 +54,11 @@
 #include <new>
 #include <numbers>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
-#include "semcage/core/error.h"
 #include "semcage/core/memory.h"
 #include "core/parallel.h"
 #include "core/simd_lanes.h"
@@ -84,15 +84,6 @@ constexpr double kOnFace = 1e-14;
 // finite. So near the cage the kernels give the scalar path's result.
 constexpr double kNearVertex = 1e-4;
 constexpr double kNearEdge = 1e-3;
-
-void check_faces(const Mesh& cage) {
-  const Eigen::Index nc = cage.num_vertices();
-  for (Eigen::Index f = 0; f < cage.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k)
-      if (cage.F(f, k) < 0 || cage.F(f, k) >= nc)
-        throw InputError("cage", "face " + std::to_string(f) + " has vertex index " + std::to_string(cage.F(f, k)) +
-                                     " out of range (cage has " + std::to_string(nc) + " vertices)");
-}
 
 struct EdgeRecord {
   int a, b;             ///< cage vertices, a to b
@@ -387,6 +378,46 @@ double gc_tri_int(const Eigen::Vector3d& p, const Eigen::Vector3d& v1, const Eig
   return -std::abs(I[0] - I[1] - sqrt_c * beta) / kFourPi;
 }
 
+// The caller's preconditions of the deformation functions: valid faces, and the deformed cage's vertices (#C by 3)
+// those of the rest cage; std::invalid_argument "function: ..." otherwise.
+void check_deformed_cage(const char* function, const Mesh& rest_cage, const MatrixX3d& deformed_cage_V) {
+  check_face_indices(rest_cage, "cage");
+  if (deformed_cage_V.rows() != rest_cage.num_vertices())
+    throw std::invalid_argument(std::string(function) + ": deformed cage has " +
+                                std::to_string(deformed_cage_V.rows()) + " vertices, the rest cage " +
+                                std::to_string(rest_cage.num_vertices()));
+}
+
+// green_stretch_factors without the checks.
+Eigen::VectorXd stretch_factors(const Mesh& rest_cage, const MatrixX3d& deformed_cage_V) {
+  Eigen::VectorXd s(rest_cage.num_faces());
+  for (Eigen::Index j = 0; j < rest_cage.num_faces(); ++j) {
+    const int i0 = rest_cage.F(j, 0), i1 = rest_cage.F(j, 1), i2 = rest_cage.F(j, 2);
+    const Eigen::Vector3d u = rest_cage.V.row(i1) - rest_cage.V.row(i0), v = rest_cage.V.row(i2) - rest_cage.V.row(i0);
+    const Eigen::Vector3d u2 = deformed_cage_V.row(i1) - deformed_cage_V.row(i0),
+                          v2 = deformed_cage_V.row(i2) - deformed_cage_V.row(i0);
+    const double area = 0.5 * u.cross(v).norm();
+    const double q =
+        u2.squaredNorm() * v.squaredNorm() - 2.0 * u2.dot(v2) * u.dot(v) + v2.squaredNorm() * u.squaredNorm();
+    s(j) = area > 0.0 ? std::sqrt(std::max(q, 0.0)) / (std::sqrt(8.0) * area) : 0.0;
+  }
+  return s;
+}
+
+// green_face_terms without the checks.
+MatrixX3d face_terms(const Mesh& rest_cage, const MatrixX3d& deformed_cage_V) {
+  const Eigen::VectorXd s = stretch_factors(rest_cage, deformed_cage_V);
+  MatrixX3d sN(rest_cage.num_faces(), 3);
+  for (Eigen::Index j = 0; j < rest_cage.num_faces(); ++j) {
+    const Eigen::Vector3d a = deformed_cage_V.row(rest_cage.F(j, 0)), b = deformed_cage_V.row(rest_cage.F(j, 1)),
+                          c = deformed_cage_V.row(rest_cage.F(j, 2));
+    const Eigen::Vector3d cross = (b - a).cross(c - a);
+    const double norm = cross.norm();
+    sN.row(j) = norm > 0.0 ? Eigen::RowVector3d(s(j) * cross.transpose() / norm) : Eigen::RowVector3d::Zero();
+  }
+  return sN;
+}
+
 }  // namespace
 
 bool green_kernel_available(GreenKernel kernel) { return cpu_has(kernel); }
@@ -421,7 +452,7 @@ GreenCoordinates green_coordinates(const MatrixX3d& P, const Mesh& cage, unsigne
 }
 
 GreenCoordinates green_coordinates(const MatrixX3d& P, const Mesh& cage, const GreenOptions& options) {
-  check_faces(cage);
+  check_face_indices(cage, "cage");
   const Eigen::Index np = P.rows(), nc = cage.num_vertices(), nf = cage.num_faces();
   GreenCoordinates g;
   if (np == 0 || nf == 0) {
@@ -470,7 +501,7 @@ GreenCoordinates green_coordinates(const MatrixX3d& P, const Mesh& cage, const G
 }
 
 GreenCoordinates green_coordinates_reference(const MatrixX3d& P, const Mesh& cage) {
-  check_faces(cage);
+  check_face_indices(cage, "cage");
   const Eigen::Index np = P.rows(), nc = cage.num_vertices(), nf = cage.num_faces();
   GreenCoordinates g;
   g.phi.setZero(np, nc);
@@ -513,47 +544,25 @@ GreenCoordinates green_coordinates_reference(const MatrixX3d& P, const Mesh& cag
 }
 
 Eigen::VectorXd green_stretch_factors(const Mesh& rest_cage, const MatrixX3d& deformed_cage_V) {
-  check_faces(rest_cage);
-  if (deformed_cage_V.rows() != rest_cage.num_vertices())
-    throw InputError("deformed cage", "has " + std::to_string(deformed_cage_V.rows()) + " vertices, the rest cage " +
-                                          std::to_string(rest_cage.num_vertices()));
-  Eigen::VectorXd s(rest_cage.num_faces());
-  for (Eigen::Index j = 0; j < rest_cage.num_faces(); ++j) {
-    const int i0 = rest_cage.F(j, 0), i1 = rest_cage.F(j, 1), i2 = rest_cage.F(j, 2);
-    const Eigen::Vector3d u = rest_cage.V.row(i1) - rest_cage.V.row(i0), v = rest_cage.V.row(i2) - rest_cage.V.row(i0);
-    const Eigen::Vector3d u2 = deformed_cage_V.row(i1) - deformed_cage_V.row(i0),
-                          v2 = deformed_cage_V.row(i2) - deformed_cage_V.row(i0);
-    const double area = 0.5 * u.cross(v).norm();
-    const double q =
-        u2.squaredNorm() * v.squaredNorm() - 2.0 * u2.dot(v2) * u.dot(v) + v2.squaredNorm() * u.squaredNorm();
-    s(j) = area > 0.0 ? std::sqrt(std::max(q, 0.0)) / (std::sqrt(8.0) * area) : 0.0;
-  }
-  return s;
+  check_deformed_cage("green_stretch_factors", rest_cage, deformed_cage_V);
+  return stretch_factors(rest_cage, deformed_cage_V);
 }
 
 MatrixX3d green_deform(const GreenCoordinates& g, const Mesh& rest_cage, const MatrixX3d& deformed_cage_V) {
   if (g.phi.cols() != rest_cage.num_vertices() || g.psi.cols() != rest_cage.num_faces() || g.phi.rows() != g.psi.rows())
-    throw InputError("green coordinates", "are " + std::to_string(g.phi.rows()) + " by " +
-                                              std::to_string(g.phi.cols()) + " and " + std::to_string(g.psi.rows()) +
-                                              " by " + std::to_string(g.psi.cols()) + ", the cage has " +
-                                              std::to_string(rest_cage.num_vertices()) + " vertices and " +
-                                              std::to_string(rest_cage.num_faces()) + " faces");
+    throw std::invalid_argument(
+        "green_deform: green coordinates are " + std::to_string(g.phi.rows()) + " by " + std::to_string(g.phi.cols()) +
+        " and " + std::to_string(g.psi.rows()) + " by " + std::to_string(g.psi.cols()) + ", the cage has " +
+        std::to_string(rest_cage.num_vertices()) + " vertices and " + std::to_string(rest_cage.num_faces()) + " faces");
+  check_deformed_cage("green_deform", rest_cage, deformed_cage_V);
   MatrixX3d V = g.phi * deformed_cage_V;
-  V.noalias() += g.psi * green_face_terms(rest_cage, deformed_cage_V);
+  V.noalias() += g.psi * face_terms(rest_cage, deformed_cage_V);
   return V;
 }
 
 MatrixX3d green_face_terms(const Mesh& rest_cage, const MatrixX3d& deformed_cage_V) {
-  const Eigen::VectorXd s = green_stretch_factors(rest_cage, deformed_cage_V);
-  MatrixX3d sN(rest_cage.num_faces(), 3);
-  for (Eigen::Index j = 0; j < rest_cage.num_faces(); ++j) {
-    const Eigen::Vector3d a = deformed_cage_V.row(rest_cage.F(j, 0)), b = deformed_cage_V.row(rest_cage.F(j, 1)),
-                          c = deformed_cage_V.row(rest_cage.F(j, 2));
-    const Eigen::Vector3d cross = (b - a).cross(c - a);
-    const double norm = cross.norm();
-    sN.row(j) = norm > 0.0 ? Eigen::RowVector3d(s(j) * cross.transpose() / norm) : Eigen::RowVector3d::Zero();
-  }
-  return sN;
+  check_deformed_cage("green_face_terms", rest_cage, deformed_cage_V);
+  return face_terms(rest_cage, deformed_cage_V);
 }
 
 }  // namespace semcage

@@ -49,11 +49,11 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "semcage/core/cage_check.h"
-#include "semcage/core/error.h"
 #include "semcage/core/memory.h"
 #include "core/parallel.h"
 
@@ -129,41 +129,45 @@ struct Grid {
   Eigen::Vector3d origin;
   double h = 0.0;
   int n[3] = {0, 0, 0};
+  std::int64_t stride[3] = {1, 0, 0};  ///< index steps between neighbours along x, y, z
   std::int64_t size() const { return std::int64_t{n[0]} * n[1] * n[2]; }
   std::int64_t index(int i, int j, int k) const { return i + std::int64_t{n[0]} * (j + std::int64_t{n[1]} * k); }
   Eigen::Vector3d position(int i, int j, int k) const { return origin + h * Eigen::Vector3d(i, j, k); }
+  Eigen::Vector3d node_position(std::int64_t id) const {
+    return position(static_cast<int>(id % n[0]), static_cast<int>((id / n[0]) % n[1]),
+                    static_cast<int>(id / stride[2]));
+  }
 };
 
 std::string grid_name(const Grid& g) {
   return std::to_string(g.n[0]) + " x " + std::to_string(g.n[1]) + " x " + std::to_string(g.n[2]) + " nodes";
 }
 
-}  // namespace
+// A caller's mistake: std::invalid_argument, "harmonic_coordinates: what is wrong".
+[[noreturn]] void refuse(const std::string& detail) {
+  throw std::invalid_argument(std::string(kWhere) + ": " + detail);
+}
 
-Eigen::MatrixXd harmonic_coordinates(const MatrixX3d& P, const Mesh& cage, const HarmonicOptions& options,
-                                     HarmonicReport* report) {
-  using Clock = std::chrono::steady_clock;
+// The caller's preconditions: a cage with vertices, faces, valid face indices and finite coordinates; a resolution
+// >= 4.
+void check_arguments(const Mesh& cage, const HarmonicOptions& options) {
   const Eigen::Index nc = cage.num_vertices();
   const int nf = static_cast<int>(cage.num_faces());
   if (nc == 0 || nf == 0)
-    throw InputError(kWhere,
-                     "the cage is empty (" + std::to_string(nc) + " vertices, " + std::to_string(nf) + " faces)");
-  for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k)
-      if (cage.F(f, k) < 0 || cage.F(f, k) >= nc)
-        throw InputError(kWhere, "cage face " + std::to_string(f) + " has vertex index " +
-                                     std::to_string(cage.F(f, k)) + " out of range (cage has " + std::to_string(nc) +
-                                     " vertices)");
-  if (options.resolution < 4)
-    throw InputError(kWhere, "grid resolution " + std::to_string(options.resolution) + " is below 4 cells");
-  if (!cage.V.allFinite()) throw InputError(kWhere, "the cage has a non-finite vertex coordinate");
+    refuse("the cage is empty (" + std::to_string(nc) + " vertices, " + std::to_string(nf) + " faces)");
+  check_face_indices(cage, "cage");
+  if (options.resolution < 4) refuse("grid resolution " + std::to_string(options.resolution) + " is below 4 cells");
+  if (!cage.V.allFinite()) refuse("the cage has a non-finite vertex coordinate");
+}
 
-  // ---- Grid over the bounding box, kMargin cells on every side.
+// The grid over the cage's bounding box, kMargin cells on every side; refuses one that would not fit in memory or
+// that 32-bit indices cannot address.
+Grid make_grid(const Mesh& cage, int resolution) {
   const Eigen::Vector3d lo = cage.V.colwise().minCoeff().transpose(), hi = cage.V.colwise().maxCoeff().transpose();
   const double longest = (hi - lo).maxCoeff();
-  if (!(longest > 0.0)) throw InputError(kWhere, "the cage's bounding box has zero size");
+  if (!(longest > 0.0)) refuse("the cage's bounding box has zero size");
   Grid g;
-  g.h = longest / options.resolution;
+  g.h = longest / resolution;
   g.origin = lo - kMargin * g.h * Eigen::Vector3d::Ones();
   double nodes = 1.0;
   for (int a = 0; a < 3; ++a) {
@@ -171,19 +175,35 @@ Eigen::MatrixXd harmonic_coordinates(const MatrixX3d& P, const Mesh& cage, const
     nodes *= cells + 1.0;
     g.n[a] = static_cast<int>(std::min(cells + 1.0, 2e9));
   }
+  g.stride[1] = g.n[0];
+  g.stride[2] = std::int64_t{g.n[0]} * g.n[1];
   const std::string name = grid_name(g);
   // Per node: kind, closest face, unknown index (int32), squared distance (double).
-  require_memory(nodes * 17.0,
-                 "harmonic coordinates grid at resolution " + std::to_string(options.resolution) + ", " + name, kWhere);
+  require_memory(nodes * 17.0, "harmonic coordinates grid at resolution " + std::to_string(resolution) + ", " + name,
+                 kWhere);
   if (nodes >= static_cast<double>(std::numeric_limits<int>::max()))
-    throw InputError(kWhere, "harmonic coordinates grid, " + name + ", has more nodes than 32-bit indices address");
-  const std::int64_t nn = g.size();
-  const unsigned threads = thread_count(options.threads);
+    refuse("harmonic coordinates grid, " + name + ", has more nodes than 32-bit indices address");
+  return g;
+}
 
-  // ---- 1. Band: distances to the cage for nodes within r_out, rasterised per triangle.
-  const double r_in = 0.5 * std::sqrt(3.0) * g.h, r_out = std::sqrt(3.0) * g.h;
-  std::vector<double> dist2(static_cast<std::size_t>(nn), std::numeric_limits<double>::infinity());
-  std::vector<int> face(static_cast<std::size_t>(nn), -1);
+// Step 1's result: per node, the squared distance to the cage and the closest face for nodes within r_out of it
+// (elsewhere infinity and -1).
+struct Band {
+  double r_in = 0.0, r_out = 0.0;
+  std::vector<double> dist2;
+  std::vector<int> face;
+};
+
+// Step 1: distances to the cage for nodes within r_out, rasterised per triangle, in z slabs on several threads.
+Band rasterise_band(const Mesh& cage, const Grid& g, unsigned threads) {
+  const int nf = static_cast<int>(cage.num_faces());
+  const std::int64_t nn = g.size();
+  const double r_out = std::sqrt(3.0) * g.h;
+  Band band{0.5 * std::sqrt(3.0) * g.h, r_out,
+            std::vector<double>(static_cast<std::size_t>(nn), std::numeric_limits<double>::infinity()),
+            std::vector<int>(static_cast<std::size_t>(nn), -1)};
+  std::vector<double>& dist2 = band.dist2;
+  std::vector<int>& face = band.face;
   auto node_range = [&](double a, double b, int axis, int* first, int* last) {
     *first = std::max(0, static_cast<int>(std::ceil((a - g.origin(axis)) / g.h)));
     *last = std::min(g.n[axis] - 1, static_cast<int>(std::floor((b - g.origin(axis)) / g.h)));
@@ -217,192 +237,283 @@ Eigen::MatrixXd harmonic_coordinates(const MatrixX3d& P, const Mesh& cage, const
         }
       },
       threads, 2);
+  return band;
+}
 
-  // ---- 2. Kinds: band by distance; the rest by connected region and one winding number each.
-  std::vector<Node> kind(static_cast<std::size_t>(nn), Node::exterior);
-  std::vector<int> region(static_cast<std::size_t>(nn), -1);  // later: index of the unknown
-  std::vector<std::int64_t> representative;
-  {
-    std::vector<std::int64_t> queue;
-    const double r_in2 = r_in * r_in;
-    for (std::int64_t id = 0; id < nn; ++id)
-      if (dist2[id] <= r_in2) kind[id] = Node::band;
-    const std::int64_t stride[3] = {1, g.n[0], std::int64_t{g.n[0]} * g.n[1]};
-    // A region that reaches the grid's border is outside whatever its winding number (which an
-    // open or hostile cage can push to 1/2 even there): so no unknown lies on the border, and
-    // every unknown has its six neighbours in the grid.
-    std::vector<char> on_border;
-    for (std::int64_t seed = 0; seed < nn; ++seed) {
-      if (kind[seed] == Node::band || region[seed] >= 0) continue;
-      const int r = static_cast<int>(representative.size());
-      representative.push_back(seed);
-      on_border.push_back(0);
-      region[seed] = r;
-      queue.assign(1, seed);
-      while (!queue.empty()) {
-        const std::int64_t id = queue.back();
-        queue.pop_back();
-        const int ijk[3] = {static_cast<int>(id % g.n[0]), static_cast<int>((id / g.n[0]) % g.n[1]),
-                            static_cast<int>(id / stride[2])};
-        for (int axis = 0; axis < 3; ++axis)
-          for (int s = -1; s <= 1; s += 2) {
-            const int q = ijk[axis] + s;
-            if (q < 0 || q >= g.n[axis]) {
-              on_border.back() = 1;
-              continue;
-            }
-            const std::int64_t nb = id + s * stride[axis];
-            if (kind[nb] == Node::band || region[nb] >= 0) continue;
-            region[nb] = r;
-            queue.push_back(nb);
+// The connected regions (6-neighbourhood) of the nodes that are not band nodes.
+struct Regions {
+  std::vector<int> region;                   ///< per node: its region, -1 for band nodes
+  std::vector<std::int64_t> representative;  ///< per region: its first node in grid order
+  std::vector<char> on_border;               ///< per region: whether it reaches the grid's border
+};
+
+// Step 2's flood fill: the regions of the non-band nodes, by depth-first search from each unlabelled node.
+Regions label_regions(const Grid& g, const std::vector<Node>& kind) {
+  const std::int64_t nn = g.size();
+  Regions out;
+  out.region.assign(static_cast<std::size_t>(nn), -1);
+  std::vector<int>& region = out.region;
+  std::vector<std::int64_t> queue;
+  for (std::int64_t seed = 0; seed < nn; ++seed) {
+    if (kind[seed] == Node::band || region[seed] >= 0) continue;
+    const int r = static_cast<int>(out.representative.size());
+    out.representative.push_back(seed);
+    out.on_border.push_back(0);
+    region[seed] = r;
+    queue.assign(1, seed);
+    while (!queue.empty()) {
+      const std::int64_t id = queue.back();
+      queue.pop_back();
+      const int ijk[3] = {static_cast<int>(id % g.n[0]), static_cast<int>((id / g.n[0]) % g.n[1]),
+                          static_cast<int>(id / g.stride[2])};
+      for (int axis = 0; axis < 3; ++axis)
+        for (int s = -1; s <= 1; s += 2) {
+          const int q = ijk[axis] + s;
+          if (q < 0 || q >= g.n[axis]) {
+            out.on_border.back() = 1;
+            continue;
           }
-      }
-    }
-    MatrixX3d rep(static_cast<Eigen::Index>(representative.size()), 3);
-    for (std::size_t r = 0; r < representative.size(); ++r) {
-      const std::int64_t id = representative[r];
-      rep.row(static_cast<Eigen::Index>(r)) =
-          g.position(static_cast<int>(id % g.n[0]), static_cast<int>((id / g.n[0]) % g.n[1]),
-                     static_cast<int>(id / stride[2]))
-              .transpose();
-    }
-    const Eigen::VectorXd wn = winding_numbers(rep, cage, threads);
-    // An inside-out cage has winding -1 inside: classify by magnitude.
-    const double r_out2 = r_out * r_out;
-    for (std::int64_t id = 0; id < nn; ++id) {
-      if (kind[id] == Node::band) continue;
-      if (!on_border[region[id]] && std::abs(wn(region[id])) >= 0.5)
-        kind[id] = Node::inside;
-      else if (dist2[id] <= r_out2)
-        kind[id] = Node::shell;
+          const std::int64_t nb = id + s * g.stride[axis];
+          if (kind[nb] == Node::band || region[nb] >= 0) continue;
+          region[nb] = r;
+          queue.push_back(nb);
+        }
     }
   }
+  return out;
+}
 
-  // ---- 3. Unknowns, matrix and right-hand sides.
-  std::vector<std::int64_t> unknown_node;
-  std::size_t band_count = 0;
+// Step 2: the kind of every node: band by distance; the rest by connected region and one winding number each.
+std::vector<Node> classify_nodes(const Grid& g, const Band& band, const Mesh& cage, unsigned threads) {
+  const std::int64_t nn = g.size();
+  std::vector<Node> kind(static_cast<std::size_t>(nn), Node::exterior);
+  const double r_in2 = band.r_in * band.r_in;
+  for (std::int64_t id = 0; id < nn; ++id)
+    if (band.dist2[id] <= r_in2) kind[id] = Node::band;
+  // A region that reaches the grid's border is outside whatever its winding number (which an
+  // open or hostile cage can push to 1/2 even there): so no unknown lies on the border, and
+  // every unknown has its six neighbours in the grid.
+  const Regions regions = label_regions(g, kind);
+  MatrixX3d rep(static_cast<Eigen::Index>(regions.representative.size()), 3);
+  for (std::size_t r = 0; r < regions.representative.size(); ++r)
+    rep.row(static_cast<Eigen::Index>(r)) = g.node_position(regions.representative[r]).transpose();
+  const Eigen::VectorXd wn = winding_numbers(rep, cage, threads);
+  // An inside-out cage has winding -1 inside: classify by magnitude.
+  const double r_out2 = band.r_out * band.r_out;
+  for (std::int64_t id = 0; id < nn; ++id) {
+    if (kind[id] == Node::band) continue;
+    const int r = regions.region[id];
+    if (!regions.on_border[r] && std::abs(wn(r)) >= 0.5)
+      kind[id] = Node::inside;
+    else if (band.dist2[id] <= r_out2)
+      kind[id] = Node::shell;
+  }
+  return kind;
+}
+
+// Step 3's unknowns: the inside nodes, numbered in grid order.
+struct Unknowns {
+  std::vector<std::int64_t> node;  ///< per unknown: its grid node
+  std::vector<int> index;          ///< per grid node: its unknown's index, -1 for other nodes
+  std::size_t band_count = 0;      ///< how many band (Dirichlet) nodes there are
+  Eigen::Index count() const { return static_cast<Eigen::Index>(node.size()); }
+};
+
+Unknowns number_unknowns(const std::vector<Node>& kind) {
+  Unknowns out;
+  const auto nn = static_cast<std::int64_t>(kind.size());
   for (std::int64_t id = 0; id < nn; ++id) {
     if (kind[id] == Node::inside)
-      unknown_node.push_back(id);
+      out.node.push_back(id);
     else if (kind[id] == Node::band)
-      ++band_count;
+      ++out.band_count;
   }
-  std::fill(region.begin(), region.end(), -1);  // from here on: the unknown's index (grid order)
-  for (std::size_t u = 0; u < unknown_node.size(); ++u) region[unknown_node[u]] = static_cast<int>(u);
-  const Eigen::Index nu = static_cast<Eigen::Index>(unknown_node.size());
-  {
-    // B, X and the transposed X for evaluation are nu by #C; A and its incomplete factor hold
-    // at most 7 and 4 nonzeros a row (12 bytes each); the result is #P by #C.
-    const double u = static_cast<double>(nu);
-    const double bytes = 3.0 * dense_weight_bytes(u, static_cast<double>(nc)) + 12.0 * 11.0 * u +
-                         dense_weight_bytes(static_cast<double>(P.rows()), static_cast<double>(nc));
-    require_memory(bytes,
-                   "harmonic coordinates solve, " + std::to_string(nu) + " unknowns of a " + name + " grid x " +
-                       std::to_string(nc) + " cage vertices",
-                   kWhere);
-  }
+  out.index.assign(kind.size(), -1);
+  for (std::size_t u = 0; u < out.node.size(); ++u) out.index[out.node[u]] = static_cast<int>(u);
+  return out;
+}
 
+// Refuses a Laplace solve of nu unknowns for #C cage vertices and #P points that would not fit in memory.
+void require_solve_memory(Eigen::Index nu, Eigen::Index nc, Eigen::Index np, const std::string& name) {
+  // B, X and the transposed X for evaluation are nu by #C; A and its incomplete factor hold
+  // at most 7 and 4 nonzeros a row (12 bytes each); the result is #P by #C.
+  const double u = static_cast<double>(nu);
+  const double bytes = 3.0 * dense_weight_bytes(u, static_cast<double>(nc)) + 12.0 * 11.0 * u +
+                       dense_weight_bytes(static_cast<double>(np), static_cast<double>(nc));
+  require_memory(bytes,
+                 "harmonic coordinates solve, " + std::to_string(nu) + " unknowns of a " + name + " grid x " +
+                     std::to_string(nc) + " cage vertices",
+                 kWhere);
+}
+
+// The cage's boundary function at node id's closest point on the cage: that triangle f and the barycentric
+// coordinates of the point in it (the band's face where it has one, else the closest of all).
+void boundary_value(const Grid& g, const Mesh& cage, const Band& band, std::int64_t id, int* f, double bary[3]) {
+  const Eigen::Vector3d x = g.node_position(id);
+  if (band.face[id] >= 0) {
+    *f = band.face[id];
+    closest_point_triangle(x, corner(cage, *f, 0), corner(cage, *f, 1), corner(cage, *f, 2), bary);
+  } else {
+    *f = closest_face(x, cage, bary);
+  }
+}
+
+// Step 3's linear system: A (nu by nu, the 7-point stencil, symmetric) and B (nu by #C, the band's values).
+struct LaplaceSystem {
+  Eigen::SparseMatrix<double> A;
+  Eigen::MatrixXd B;
+};
+
+LaplaceSystem assemble_laplace(const Grid& g, const Mesh& cage, const Band& band, const std::vector<Node>& kind,
+                               const Unknowns& unknowns) {
+  const Eigen::Index nu = unknowns.count(), nc = cage.num_vertices();
+  const std::vector<int>& index = unknowns.index;
   // A neighbour of an unknown is an unknown or a band node on a closed cage; on anything else
   // (an open cage, rounding) it is still given its closest-point value, so the system stays
   // well posed.
-  const std::int64_t stride[3] = {1, g.n[0], std::int64_t{g.n[0]} * g.n[1]};
-  auto node_position = [&](std::int64_t id) {
-    return g.position(static_cast<int>(id % g.n[0]), static_cast<int>((id / g.n[0]) % g.n[1]),
-                      static_cast<int>(id / stride[2]));
-  };
-  auto boundary_value = [&](std::int64_t id, int* f, double bary[3]) {
-    const Eigen::Vector3d x = node_position(id);
-    if (face[id] >= 0) {
-      *f = face[id];
-      closest_point_triangle(x, corner(cage, *f, 0), corner(cage, *f, 1), corner(cage, *f, 2), bary);
-    } else {
-      *f = closest_face(x, cage, bary);
-    }
-  };
   std::vector<Eigen::Triplet<double>> triplets;
   triplets.reserve(static_cast<std::size_t>(nu) * 7);
-  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(nu, nc);
+  LaplaceSystem system{Eigen::SparseMatrix<double>(nu, nu), Eigen::MatrixXd::Zero(nu, nc)};
+  Eigen::MatrixXd& B = system.B;
   for (Eigen::Index u = 0; u < nu; ++u) {
-    const std::int64_t id = unknown_node[static_cast<std::size_t>(u)];
+    const std::int64_t id = unknowns.node[static_cast<std::size_t>(u)];
     triplets.emplace_back(static_cast<int>(u), static_cast<int>(u), 6.0);
     for (int axis = 0; axis < 3; ++axis)
       for (int s = -1; s <= 1; s += 2) {
-        const std::int64_t nb = id + s * stride[axis];  // unknowns are never on the border
+        const std::int64_t nb = id + s * g.stride[axis];  // unknowns are never on the border
         if (kind[nb] == Node::inside) {
-          if (region[nb] < u) continue;  // each pair once, both halves (A * p reads the full matrix)
-          triplets.emplace_back(static_cast<int>(region[nb]), static_cast<int>(u), -1.0);
-          triplets.emplace_back(static_cast<int>(u), static_cast<int>(region[nb]), -1.0);
+          if (index[nb] < u) continue;  // each pair once, both halves (A * p reads the full matrix)
+          triplets.emplace_back(static_cast<int>(index[nb]), static_cast<int>(u), -1.0);
+          triplets.emplace_back(static_cast<int>(u), static_cast<int>(index[nb]), -1.0);
         } else {
           int f;
           double bary[3];
-          boundary_value(nb, &f, bary);
+          boundary_value(g, cage, band, nb, &f, bary);
           for (int k = 0; k < 3; ++k) B(u, cage.F(f, k)) += bary[k];
         }
       }
   }
-  Eigen::SparseMatrix<double> A(nu, nu);
-  A.setFromTriplets(triplets.begin(), triplets.end());
-  triplets = {};
+  system.A.setFromTriplets(triplets.begin(), triplets.end());
+  return system;
+}
 
-  // ---- Solve: one incomplete factorisation, column blocks in parallel, PCG per column.
-  const auto t0 = Clock::now();
-  Eigen::MatrixXd X(nu, nc);
+using Preconditioner = Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::NaturalOrdering<int>>;
+
+// One thread's vectors for pcg_column, nu entries each.
+struct PcgScratch {
+  Eigen::VectorXd r, z, p, Ap, x;
+  explicit PcgScratch(Eigen::Index nu) : r(nu), z(nu), p(nu), Ap(nu), x(nu) {}
+};
+
+// Column c of A X = B by conjugate gradients preconditioned by ic, from 0 until |r|_inf <= tolerance |b|_inf or
+// max_iterations: the solution in s.x, |r|_inf / |b|_inf in *residual; returns the iterations.
+int pcg_column(const Eigen::SparseMatrix<double>& A, const Preconditioner& ic, const Eigen::MatrixXd& B,
+               std::ptrdiff_t c, double tolerance, int max_iterations, PcgScratch& s, double* residual) {
+  Eigen::VectorXd &r = s.r, &z = s.z, &p = s.p, &Ap = s.Ap, &x = s.x;
+  const double b_norm = B.col(c).cwiseAbs().maxCoeff();
+  const double target = tolerance * b_norm;
+  x.setZero();
+  r = B.col(c);
+  int it = 0;
+  double r_norm = b_norm;
+  if (r_norm > target) {
+    z = ic.solve(r);
+    p = z;
+    double rz = r.dot(z);
+    while (it < max_iterations) {
+      Ap.noalias() = A * p;
+      const double pAp = p.dot(Ap);
+      if (!(pAp > 0.0)) break;  // converged to rounding
+      const double alpha = rz / pAp;
+      x += alpha * p;
+      r -= alpha * Ap;
+      ++it;
+      r_norm = r.cwiseAbs().maxCoeff();
+      if (r_norm <= target) break;
+      z = ic.solve(r);
+      const double rz_next = r.dot(z);
+      p = z + (rz_next / rz) * p;
+      rz = rz_next;
+    }
+  }
+  *residual = b_norm > 0.0 ? r_norm / b_norm : 0.0;
+  return it;
+}
+
+// Step 3's solution X (nu by #C), with the slowest column's iterations, the largest relative residual and the time.
+struct Solution {
+  Eigen::MatrixXd X;
   int iterations = 0;
   double max_residual = 0.0;
+  double seconds = 0.0;
+};
+
+// Step 3's solve: one incomplete factorisation, column blocks in parallel, PCG per column.
+Solution solve_laplace(const LaplaceSystem& system, double tolerance, unsigned threads, const std::string& name) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const Eigen::SparseMatrix<double>& A = system.A;
+  const Eigen::MatrixXd& B = system.B;
+  const Eigen::Index nu = A.rows(), nc = B.cols();
+  Solution out;
+  out.X.resize(nu, nc);
   if (nu > 0) {
-    Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::NaturalOrdering<int>> ic(A);
+    Preconditioner ic(A);
     if (ic.info() != Eigen::Success)
-      throw InputError(kWhere, "the Laplace matrix of the " + name + " grid could not be factorised");
+      throw std::runtime_error(std::string(kWhere) + ": the Laplace matrix of the " + name +
+                               " grid could not be factorised");
     std::vector<double> residual(static_cast<std::size_t>(nc), 0.0);
     std::vector<int> column_iterations(static_cast<std::size_t>(nc), 0);
     const int max_iterations = static_cast<int>(std::min<Eigen::Index>(nu, 100000));
     parallel_for_blocks(
         nc,
         [&](std::ptrdiff_t c0, std::ptrdiff_t c1) {
-          Eigen::VectorXd r(nu), z(nu), p(nu), Ap(nu), x(nu);
+          PcgScratch scratch(nu);
           for (std::ptrdiff_t c = c0; c < c1; ++c) {
-            const double b_norm = B.col(c).cwiseAbs().maxCoeff();
-            const double target = options.tolerance * b_norm;
-            x.setZero();
-            r = B.col(c);
-            int it = 0;
-            double r_norm = b_norm;
-            if (r_norm > target) {
-              z = ic.solve(r);
-              p = z;
-              double rz = r.dot(z);
-              while (it < max_iterations) {
-                Ap.noalias() = A * p;
-                const double pAp = p.dot(Ap);
-                if (!(pAp > 0.0)) break;  // converged to rounding
-                const double alpha = rz / pAp;
-                x += alpha * p;
-                r -= alpha * Ap;
-                ++it;
-                r_norm = r.cwiseAbs().maxCoeff();
-                if (r_norm <= target) break;
-                z = ic.solve(r);
-                const double rz_next = r.dot(z);
-                p = z + (rz_next / rz) * p;
-                rz = rz_next;
-              }
-            }
-            X.col(c) = x;
-            column_iterations[static_cast<std::size_t>(c)] = it;
-            residual[static_cast<std::size_t>(c)] = b_norm > 0.0 ? r_norm / b_norm : 0.0;
+            const auto k = static_cast<std::size_t>(c);
+            column_iterations[k] = pcg_column(A, ic, B, c, tolerance, max_iterations, scratch, &residual[k]);
+            out.X.col(c) = scratch.x;
           }
         },
         threads, 1);
-    iterations = *std::max_element(column_iterations.begin(), column_iterations.end());
-    max_residual = *std::max_element(residual.begin(), residual.end());
+    out.iterations = *std::max_element(column_iterations.begin(), column_iterations.end());
+    out.max_residual = *std::max_element(residual.begin(), residual.end());
   }
-  const double solve_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  B.resize(0, 0);
-  A = Eigen::SparseMatrix<double>();
+  out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return out;
+}
 
-  // ---- 4. Trilinear interpolation (node values contiguous per node: X transposed).
-  const Eigen::MatrixXd Xt = X.transpose();
-  X.resize(0, 0);
+// The eight nodes of the grid cell holding x (ids) and their trilinear weights (tw); false when x is not finite,
+// outside the grid, or one of the eight has no value (an exterior node).
+bool cell_stencil(const Eigen::Vector3d& x, const Grid& g, const std::vector<Node>& kind, std::int64_t ids[8],
+                  double tw[8]) {
+  const Eigen::Vector3d s = (x - g.origin) / g.h;
+  int cell[3];
+  bool interpolate = x.allFinite();
+  for (int a = 0; a < 3 && interpolate; ++a) {
+    if (!(s(a) >= 0.0 && s(a) <= g.n[a] - 1))
+      interpolate = false;
+    else
+      cell[a] = std::min(static_cast<int>(s(a)), g.n[a] - 2);
+  }
+  if (interpolate) {
+    const Eigen::Vector3d t(s(0) - cell[0], s(1) - cell[1], s(2) - cell[2]);
+    for (int q = 0; q < 8 && interpolate; ++q) {
+      const int di = q & 1, dj = (q >> 1) & 1, dk = (q >> 2) & 1;
+      ids[q] = g.index(cell[0] + di, cell[1] + dj, cell[2] + dk);
+      tw[q] = (di ? t(0) : 1.0 - t(0)) * (dj ? t(1) : 1.0 - t(1)) * (dk ? t(2) : 1.0 - t(2));
+      interpolate = kind[ids[q]] != Node::exterior;
+    }
+  }
+  return interpolate;
+}
+
+// Step 4: the #P by #C weights by trilinear interpolation of the node values (Xt, #C by nu: node values contiguous
+// per node); a point whose cell is not fully valued gets the boundary function at its closest point on the cage.
+Eigen::MatrixXd interpolate_weights(const MatrixX3d& P, const Mesh& cage, const Grid& g, const Band& band,
+                                    const std::vector<Node>& kind, const Unknowns& unknowns, const Eigen::MatrixXd& Xt,
+                                    unsigned threads) {
+  const Eigen::Index nc = cage.num_vertices();
   Eigen::MatrixXd W(P.rows(), nc);
   parallel_for_blocks(
       P.rows(),
@@ -411,35 +522,17 @@ Eigen::MatrixXd harmonic_coordinates(const MatrixX3d& P, const Mesh& cage, const
         for (std::ptrdiff_t p = p0; p < p1; ++p) {
           const Eigen::Vector3d x = P.row(p).transpose();
           w.setZero();
-          const Eigen::Vector3d s = (x - g.origin) / g.h;
-          int cell[3];
-          bool interpolate = x.allFinite();
-          for (int a = 0; a < 3 && interpolate; ++a) {
-            if (!(s(a) >= 0.0 && s(a) <= g.n[a] - 1))
-              interpolate = false;
-            else
-              cell[a] = std::min(static_cast<int>(s(a)), g.n[a] - 2);
-          }
           std::int64_t ids[8];
           double tw[8];
-          if (interpolate) {
-            const Eigen::Vector3d t(s(0) - cell[0], s(1) - cell[1], s(2) - cell[2]);
-            for (int q = 0; q < 8 && interpolate; ++q) {
-              const int di = q & 1, dj = (q >> 1) & 1, dk = (q >> 2) & 1;
-              ids[q] = g.index(cell[0] + di, cell[1] + dj, cell[2] + dk);
-              tw[q] = (di ? t(0) : 1.0 - t(0)) * (dj ? t(1) : 1.0 - t(1)) * (dk ? t(2) : 1.0 - t(2));
-              interpolate = kind[ids[q]] != Node::exterior;
-            }
-          }
-          if (interpolate) {
+          if (cell_stencil(x, g, kind, ids, tw)) {
             for (int q = 0; q < 8; ++q) {
               if (tw[q] == 0.0) continue;
               if (kind[ids[q]] == Node::inside) {
-                w += tw[q] * Xt.col(region[ids[q]]);
+                w += tw[q] * Xt.col(unknowns.index[ids[q]]);
               } else {
                 int f;
                 double bary[3];
-                boundary_value(ids[q], &f, bary);
+                boundary_value(g, cage, band, ids[q], &f, bary);
                 for (int k = 0; k < 3; ++k) w(cage.F(f, k)) += tw[q] * bary[k];
               }
             }
@@ -454,14 +547,37 @@ Eigen::MatrixXd harmonic_coordinates(const MatrixX3d& P, const Mesh& cage, const
         }
       },
       threads, 256);
+  return W;
+}
+
+}  // namespace
+
+Eigen::MatrixXd harmonic_coordinates(const MatrixX3d& P, const Mesh& cage, const HarmonicOptions& options,
+                                     HarmonicReport* report) {
+  check_arguments(cage, options);
+  const Grid g = make_grid(cage, options.resolution);
+  const std::string name = grid_name(g);
+  const unsigned threads = thread_count(options.threads);
+
+  const Band band = rasterise_band(cage, g, threads);                     // 1. band
+  const std::vector<Node> kind = classify_nodes(g, band, cage, threads);  // 2. inside / outside
+  const Unknowns unknowns = number_unknowns(kind);                        // 3. Laplace
+  require_solve_memory(unknowns.count(), cage.num_vertices(), P.rows(), name);
+  LaplaceSystem system = assemble_laplace(g, cage, band, kind, unknowns);
+  Solution solution = solve_laplace(system, options.tolerance, threads, name);
+  system = LaplaceSystem();  // freed before the interpolation
+
+  const Eigen::MatrixXd Xt = solution.X.transpose();  // 4. interpolation, node values contiguous per node
+  solution.X.resize(0, 0);
+  Eigen::MatrixXd W = interpolate_weights(P, cage, g, band, kind, unknowns, Xt, threads);
 
   if (report) {
     report->nx = g.n[0], report->ny = g.n[1], report->nz = g.n[2];
-    report->interior_cells = static_cast<std::size_t>(nu);
-    report->boundary_cells = band_count;
-    report->iterations = iterations;
-    report->solve_seconds = solve_seconds;
-    report->max_residual = max_residual;
+    report->interior_cells = static_cast<std::size_t>(unknowns.count());
+    report->boundary_cells = unknowns.band_count;
+    report->iterations = solution.iterations;
+    report->solve_seconds = solution.seconds;
+    report->max_residual = solution.max_residual;
   }
   return W;
 }

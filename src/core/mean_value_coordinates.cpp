@@ -121,10 +121,9 @@ Eigen::Vector3d vertex_direction(const Mesh& cage, Eigen::Index j, const Eigen::
   return (cage.V.row(j).transpose() - x) / d;
 }
 
-}  // namespace
-
-bool mean_value_coordinates_point(const Eigen::Vector3d& x, const Mesh& cage, double snap, double epsilon, double* w,
-                                  Eigen::Vector3d* u, double* d) {
+// mean_value_coordinates_point without the check of the cage's faces, for the paths that check them once per call.
+bool point_weights(const Eigen::Vector3d& x, const Mesh& cage, double snap, double epsilon, double* w,
+                   Eigen::Vector3d* u, double* d) {
   const Eigen::Index nc = cage.num_vertices();
 
   Eigen::Index nearest = 0;
@@ -170,6 +169,14 @@ bool mean_value_coordinates_point(const Eigen::Vector3d& x, const Mesh& cage, do
     return false;
   }
   return true;
+}
+
+}  // namespace
+
+bool mean_value_coordinates_point(const Eigen::Vector3d& x, const Mesh& cage, double snap, double epsilon, double* w,
+                                  Eigen::Vector3d* u, double* d) {
+  check_face_indices(cage, "cage");
+  return point_weights(x, cage, snap, epsilon, w, u, d);
 }
 
 namespace {
@@ -435,8 +442,8 @@ void reference_lanes(const Setup& s, Scratch& scratch, const MatrixX3d& P, Weigh
   for (; reference != 0; reference &= reference - 1) {
     const int l = std::countr_zero(reference);
     const Eigen::Index row = static_cast<Eigen::Index>(i + l);
-    mean_value_coordinates_point(P.row(row).transpose(), *s.cage, s.snap, s.epsilon, scratch.ref_w.data(),
-                                 scratch.ref_u.data(), scratch.ref_d.data());
+    point_weights(P.row(row).transpose(), *s.cage, s.snap, s.epsilon, scratch.ref_w.data(), scratch.ref_u.data(),
+                  scratch.ref_d.data());
     for (Eigen::Index j = 0; j < s.nc; ++j) W(row, j) = scratch.ref_w[static_cast<std::size_t>(j)];
   }
 }
@@ -480,6 +487,7 @@ const char* mvc_kernel_name(MvcKernel kernel) {
 }
 
 Weights mean_value_coordinates(const MatrixX3d& P, const Mesh& cage, const MvcOptions& options) {
+  check_face_indices(cage, "cage");
   const Eigen::Index np = P.rows(), nc = cage.num_vertices();
   Weights W(np, nc);
   advise_huge_pages(W.data(), static_cast<std::size_t>(W.size()) * sizeof(double));
@@ -498,8 +506,7 @@ Weights mean_value_coordinates(const MatrixX3d& P, const Mesh& cage, const MvcOp
           std::vector<double> d(static_cast<std::size_t>(nc)), w(static_cast<std::size_t>(nc));
           Progress progress{&options, &done, caller, np};
           for (std::ptrdiff_t i = begin; i < end; ++i) {
-            mean_value_coordinates_point(P.row(i).transpose(), cage, snap, options.epsilon, w.data(), u.data(),
-                                         d.data());
+            point_weights(P.row(i).transpose(), cage, snap, options.epsilon, w.data(), u.data(), d.data());
             for (Eigen::Index j = 0; j < nc; ++j) W(i, j) = w[static_cast<std::size_t>(j)];
             progress.add(1);
           }

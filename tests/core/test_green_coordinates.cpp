@@ -6,10 +6,10 @@
 #include <iostream>
 #include <limits>
 #include <random>
+#include <stdexcept>
 #include <string>
 
 #include "semcage/core/cage_check.h"
-#include "semcage/core/error.h"
 #include "semcage/core/mean_value_coordinates.h"
 #include "semcage/io/mesh_io.h"
 #include "test_support.h"
@@ -375,11 +375,20 @@ TEST(GreenCoordinates, BadInputIsReported) {
   Mesh cage = test::box();
   const MatrixX3d P = MatrixX3d::Zero(1, 3);
   const GreenCoordinates g = green_coordinates(P, cage);
-  EXPECT_THROW(green_deform(g, cage, cage.V.topRows(7)), InputError);
+  try {
+    green_deform(g, cage, cage.V.topRows(7));
+    ADD_FAILURE() << "a 7-vertex deformed cage for an 8-vertex rest cage was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "green_deform: deformed cage has 7 vertices, the rest cage 8");
+  }
+  EXPECT_THROW(green_face_terms(cage, cage.V.topRows(7)), std::invalid_argument);
+  EXPECT_THROW(green_stretch_factors(cage, cage.V.topRows(7)), std::invalid_argument);
   Mesh other = test::icosahedron();
-  EXPECT_THROW(green_deform(g, other, other.V), InputError);
+  EXPECT_THROW(green_deform(g, other, other.V), std::invalid_argument);
   cage.F(3, 1) = 8;
-  EXPECT_THROW(green_coordinates(P, cage), InputError);
+  EXPECT_THROW(green_coordinates(P, cage), std::invalid_argument);
+  EXPECT_THROW(green_coordinates_reference(P, cage), std::invalid_argument);
+  EXPECT_THROW(green_face_terms(cage, cage.V), std::invalid_argument);
   const GreenCoordinates empty = green_coordinates(MatrixX3d(0, 3), test::box());
   EXPECT_EQ(empty.phi.rows(), 0);
   EXPECT_EQ(green_deform(empty, test::box(), test::box().V).rows(), 0);

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <limits>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -204,24 +205,26 @@ TEST(HarmonicCoordinates, SeedHand) {
 TEST(HarmonicCoordinates, RejectsBadInput) {
   const Mesh cage = test::box();
   const MatrixX3d P = MatrixX3d::Zero(1, 3);
-  EXPECT_THROW(harmonic_coordinates(P, cage, {.resolution = 3}), InputError);
-  EXPECT_THROW(harmonic_coordinates(P, cage, {.resolution = -10}), InputError);
+  EXPECT_THROW(harmonic_coordinates(P, cage, {.resolution = 3}), std::invalid_argument);
+  EXPECT_THROW(harmonic_coordinates(P, cage, {.resolution = -10}), std::invalid_argument);
   try {
     harmonic_coordinates(P, cage, {.resolution = 1000000});
     ADD_FAILURE() << "a 10^18-node grid was accepted";
-  } catch (const InputError& e) {
+  } catch (const InputError& e) {  // require_memory: more than the machine has
+    EXPECT_NE(std::string(e.what()).find("1000005 x 1000005 x 1000005 nodes"), std::string::npos) << e.what();
+  } catch (const std::invalid_argument& e) {  // where the available memory is unknown: past 32-bit indices
     EXPECT_NE(std::string(e.what()).find("1000005 x 1000005 x 1000005 nodes"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(harmonic_coordinates(P, Mesh{}, {}), InputError);
+  EXPECT_THROW(harmonic_coordinates(P, Mesh{}, {}), std::invalid_argument);
   Mesh no_faces = cage;
   no_faces.F.resize(0, 3);
-  EXPECT_THROW(harmonic_coordinates(P, no_faces, {}), InputError);
+  EXPECT_THROW(harmonic_coordinates(P, no_faces, {}), std::invalid_argument);
   Mesh bad_index = cage;
   bad_index.F(3, 1) = 8;
   try {
     harmonic_coordinates(P, bad_index, {});
     ADD_FAILURE() << "face index 8 of an 8-vertex cage was accepted";
-  } catch (const InputError& e) {
+  } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
   }
 }

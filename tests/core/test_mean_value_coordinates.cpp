@@ -4,7 +4,9 @@
 #include <atomic>
 #include <limits>
 #include <random>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "test_support.h"
 
@@ -438,6 +440,26 @@ TEST(MeanValueCoordinates, NonFinitePointsGetTheScalarPathsAnswer) {
     for (Eigen::Index i : {3, 9, 10}) EXPECT_EQ(W.row(i), ref.row(i)) << mvc_kernel_name(kernel) << ", row " << i;
     EXPECT_LT((W - ref).cwiseAbs().maxCoeff(), 1e-12) << mvc_kernel_name(kernel);
   }
+}
+
+TEST(MeanValueCoordinates, FaceIndicesOutOfRangeAreRefused) {
+  // A caller's mistake, found once per call before any face is read.
+  Mesh cage = test::box();
+  cage.F(3, 1) = 8;
+  const MatrixX3d P = MatrixX3d::Zero(2, 3);
+  for (MvcKernel kernel : kernels()) {
+    try {
+      mvc(P, cage, kernel);
+      ADD_FAILURE() << mvc_kernel_name(kernel) << ": face index 8 of an 8-vertex cage was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()), "cage face 3: face index 8 out of range (0..7)") << mvc_kernel_name(kernel);
+    }
+  }
+  cage.F(3, 1) = -1;
+  std::vector<Eigen::Vector3d> u(8);
+  std::vector<double> d(8), w(8);
+  EXPECT_THROW(mean_value_coordinates_point(Eigen::Vector3d::Zero(), cage, 1e-10, 1e-10, w.data(), u.data(), d.data()),
+               std::invalid_argument);
 }
 
 TEST(MeanValueCoordinates, KernelsReportProgress) {

@@ -34,9 +34,14 @@ struct HarmonicReport {
   double max_residual = 0.0;       ///< max over columns of |A x - b|_inf / |b|_inf after the solve
 };
 
-/// Harmonic coordinates of the points P (#P by 3) with respect to the closed, outward-facing
-/// triangle cage (cage.V #C by 3, cage.F #F by 3). Returns #P by #C weights (column-major), so
-/// that the deformed points are W * C' for deformed cage positions C' (#C by 3).
+/// Harmonic coordinates of points with respect to a closed, outward-facing triangle cage.
+///   P        #P by 3 points (anywhere: see "Outside the cage" below)
+///   cage     cage.V #C by 3 vertex positions, cage.F #F by 3 vertex indices into cage.V
+///            (counter-clockwise seen from outside)
+///   options  grid resolution (>= 4), solver tolerance, threads
+///   report   if not null, receives the grid size, unknowns, iterations, residual and solve time
+/// Returns W, #P by #C weights (column-major), so that the deformed points are W * C' for
+/// deformed cage positions C' (#C by 3).
 ///
 /// Method (the paper's §4): a grid of cubic cells of side h = (longest bounding box side) /
 /// resolution over the cage's bounding box, grown by two cells on every side. Grid nodes within
@@ -66,9 +71,16 @@ struct HarmonicReport {
 /// Cost: the grid has about resolution^3 * (box volume / longest side^3) nodes; memory and
 /// time grow with that count times #C (measured on 2 threads: the critter sample's 42-vertex
 /// cage at resolution 64, 60k unknowns, 2.7 s; the seed hand's 70-vertex cage at 128, 71k
-/// unknowns, about 8 s; PCG needs O(resolution) iterations). Throws InputError for an empty cage, a face index out of
-/// range, a resolution below 4, or a grid that would not fit in the available memory (the message
-/// names the grid size and what it needs).
+/// unknowns, about 8 s; PCG needs O(resolution) iterations).
+///
+/// Throws std::invalid_argument for a caller's mistake: an empty cage, a non-finite cage
+/// coordinate, a cage whose bounding box has zero size, a resolution below 4, or a grid too large
+/// for 32-bit node indices ("harmonic_coordinates: grid resolution 3 is below 4 cells"); a face
+/// index out of range as check_face_indices does ("cage face 3: face index 8 out of range
+/// (0..7)"). Throws InputError (from require_memory, "harmonic_coordinates: ...") when the grid or
+/// the solve would not fit in the available memory (the message names the grid size and what it
+/// needs), and std::runtime_error should the Laplace matrix's incomplete factorisation fail (it is
+/// SPD, so this is not expected).
 Eigen::MatrixXd harmonic_coordinates(const MatrixX3d& P, const Mesh& cage, const HarmonicOptions& options = {},
                                      HarmonicReport* report = nullptr);
 

@@ -27,12 +27,13 @@ enum class MvcKernel {
 };
 
 /// Whether this CPU (and this build) runs `kernel`; automatic, reference and portable always do.
+/// Throws nothing.
 bool mvc_kernel_available(MvcKernel kernel);
 
-/// The kernel that `automatic` resolves to on this CPU.
+/// The kernel that `automatic` resolves to on this CPU (avx512, avx2 or portable). Throws nothing.
 MvcKernel mvc_best_kernel();
 
-/// "automatic", "reference", "portable", "avx2" or "avx512".
+/// "automatic", "reference", "portable", "avx2" or "avx512" (a static string). Throws nothing.
 const char* mvc_kernel_name(MvcKernel kernel);
 
 struct MvcOptions {
@@ -46,9 +47,12 @@ struct MvcOptions {
   MvcKernel kernel = MvcKernel::automatic;
 };
 
-/// Mean value coordinates of the points P (#P by 3) with respect to the closed triangle cage
-/// (cage.V #C by 3, cage.F #CF by 3). Returns #P by #C weights with every row summing to 1 and
-/// reproducing its point: W * cage.V = P (to rounding).
+/// Mean value coordinates of points with respect to a closed triangle cage.
+///   P        #P by 3 points (anywhere in space)
+///   cage     cage.V #C by 3 vertex positions, cage.F #F by 3 vertex indices into cage.V
+///   options  threads, the on-the-cage tolerance, a progress callback, the kernel
+/// Returns W, #P by #C weights (column-major) with every row summing to 1 and reproducing its
+/// point: W * cage.V = P (to rounding).
 ///
 /// Robust everywhere in space: a point on a cage vertex gets the Lagrange weight (1 there, 0
 /// elsewhere); a point on a face or edge gets that face's linear (barycentric) weights; points
@@ -60,13 +64,24 @@ struct MvcOptions {
 /// (point, triangle) pair that is close to degenerate -- the point near the triangle's plane or
 /// near one of its edges -- and every point near a cage vertex or on a triangle go to the robust
 /// scalar path, so the result near the cage is that of mean_value_coordinates_point.
+///
+/// Throws std::invalid_argument (check_face_indices, "cage face 3: face index 8 out of range
+/// (0..7)") when a face index is out of range, checked once per call before any point.
 Weights mean_value_coordinates(const MatrixX3d& P, const Mesh& cage, const MvcOptions& options = {});
 
-/// The weights of one point, written into w (size #C). Scratch `u` and `d` must hold #C entries
-/// (no allocation here, for per-frame use). `snap` is the absolute distance under which x counts
-/// as a cage vertex (options.epsilon times the cage diagonal); `epsilon` is the angular tolerance.
+/// The weights of one point, on the robust scalar path.
+///   x        the point
+///   cage     cage.V #C by 3 vertex positions, cage.F #F by 3 vertex indices into cage.V
+///   snap     the absolute distance under which x counts as a cage vertex or on a face
+///            (options.epsilon times the cage diagonal)
+///   epsilon  the angular tolerance (options.epsilon)
+///   w        out: #C weights, summing to 1
+///   u, d     scratch of #C entries each (no allocation here, for per-frame use)
 /// Returns false when the point's weights could not be normalised (a degenerate cage), in which
 /// case w holds the weights of the nearest cage vertex.
+/// Throws std::invalid_argument (check_face_indices) when a face index is out of range: an O(#F)
+/// check on every call, the order of the call's own work; mean_value_coordinates checks once for
+/// all its points.
 bool mean_value_coordinates_point(const Eigen::Vector3d& x, const Mesh& cage, double snap, double epsilon, double* w,
                                   Eigen::Vector3d* u, double* d);
 
