@@ -467,6 +467,10 @@ long tighten(SM& tm, Guard& guard, const Tree& tree, int iterations) {
   return total;
 }
 
+// make_cage is given a Mesh, not a file: its InputErrors name this placeholder, and a caller that
+// read the mesh from a file rethrows them with its path (as `semcage cage` does).
+constexpr const char* kMeshName = "<mesh>";
+
 struct Input {
   std::vector<Point> points;                      // every mesh vertex
   std::vector<std::array<std::size_t, 3>> faces;  // faces with area
@@ -477,7 +481,7 @@ struct Input {
 };
 
 Input prepare(const Mesh& mesh, std::vector<std::string>& notes) {
-  const std::string where = "<mesh>";
+  const std::string where = kMeshName;
   if (mesh.num_faces() == 0)
     throw InputError(where, "the mesh has no faces (" + std::to_string(mesh.num_vertices()) +
                                 " vertices): a cage is wrapped around triangles");
@@ -606,17 +610,85 @@ std::pair<double, double> cage_to_mesh_distance(const Mesh& cage, const Tree& tr
 
 }  // namespace
 
+namespace {
+
+// The alpha wrap of the mesh at the current alpha and offset (fractions of the diagonal), with
+// enough vertices to simplify from: alpha is refined (at most three times) when it is too coarse.
+SM wrap_mesh(const Input& in, const AutoCageOptions& options, double& alpha_rel, double& offset_rel) {
+  SM wrap;
+  for (int refine = 0;; ++refine) {
+    wrap.clear();
+    CGAL::alpha_wrap_3(in.points, in.faces, alpha_rel * in.diag, offset_rel * in.diag, wrap);
+    if (static_cast<long>(wrap.number_of_vertices()) >= 2L * options.target_vertices || refine == 3 ||
+        options.alpha > 0)
+      break;
+    alpha_rel /= 1.6;
+    offset_rel = std::min(offset_rel, alpha_rel / 2.0);
+  }
+  return wrap;
+}
+
+// Collapses the wrap's edges towards the target vertex count, every collapse guarded (mesh
+// vertices stay inside, no self-intersection), then tightens it towards the mesh.
+void simplify_guarded(SM& wrap, const PointGrid& grid, const Tree& tree, const AutoCageOptions& options,
+                      double offset_rel, double diag, std::vector<std::string>& notes) {
+  const long wrap_vertices = static_cast<long>(wrap.number_of_vertices());
+  const int target = options.target_vertices;
+  const double cell = 2.0 * mean_edge_length(wrap);
+  Guard guard(wrap, grid, 0.5 * offset_rel * diag, 2e-10 * diag * diag, cell);
+  guard.target = target;
+  if (wrap_vertices > target) {
+    GH gh(wrap);
+    GuardedPlacement placement{&gh, &guard};
+    SMS::edge_collapse(
+        wrap, VertexStop{&guard},
+        CGAL::parameters::get_cost(gh.get_cost()).get_placement(placement).visitor(GuardVisitor(&guard)));
+  } else {
+    notes.push_back("the wrap has only " + std::to_string(wrap_vertices) + " vertices (fewer than the " +
+                    std::to_string(target) + " asked for): it is the cage; a smaller alpha gives more");
+  }
+  if (options.tighten_iterations > 0) tighten(wrap, guard, tree, options.tighten_iterations);
+}
+
+// Why a simplified wrap cannot be the cage: `failure` for the final error, `note` for the notes
+// (after "attempt N: "); both empty when it can, and then `cage` and `min_winding` are filled.
+struct Verdict {
+  std::string failure, note;
+};
+
+Verdict judge_cage(SM& wrap, const Input& in, int threads, Mesh& cage, double& min_winding) {
+  if (CGAL::Polygon_mesh_processing::does_self_intersect(wrap))
+    return {"the simplified cage intersects itself", "the cage intersects itself; retrying with twice the offset"};
+  cage = to_mesh(wrap);
+  const CageReport report = check_cage(cage);
+  if (!report.ok() || !(report.signed_volume > 0)) {
+    std::string failure = "the cage fails check_cage";
+    for (const auto& p : report.problems()) failure += "; " + p;
+    return {failure, failure + "; retrying"};
+  }
+  const EnclosureReport enc = check_enclosure(in.enclosed_matrix, cage, threads);
+  min_winding = enc.winding.size() ? enc.winding.minCoeff() : 1.0;
+  if (!enc.outside.empty()) {
+    const std::string failure =
+        std::to_string(enc.outside.size()) + " mesh vertices outside (min winding " + fmt(min_winding) + ")";
+    return {failure, failure + "; retrying"};
+  }
+  return {};
+}
+
+}  // namespace
+
 AutoCageResult make_cage(const Mesh& mesh, const AutoCageOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   AutoCageResult res;
   const int target = options.target_vertices;
   if (target < 4)
-    throw InputError("<mesh>", "a cage of " + std::to_string(target) +
-                                   " vertices was asked for: a closed triangle cage needs at least 4 (a tetrahedron)");
+    throw InputError(kMeshName, "a cage of " + std::to_string(target) +
+                                    " vertices was asked for: a closed triangle cage needs at least 4 (a tetrahedron)");
   Input in = prepare(mesh, res.notes);
   const double diag = in.diag;
   res.diagonal = diag;
-  if (!(diag > 0)) throw InputError("<mesh>", "every vertex is at the same place: there is no extent to wrap");
+  if (!(diag > 0)) throw InputError(kMeshName, "every vertex is at the same place: there is no extent to wrap");
 
   double alpha_rel =
       options.alpha > 0 ? options.alpha : std::clamp(0.5 / std::sqrt(double(target)), 1.0 / 60.0, 1.0 / 12.0);
@@ -634,15 +706,7 @@ AutoCageResult make_cage(const Mesh& mesh, const AutoCageOptions& options) {
   const int attempts = std::max(1, options.max_attempts);
   for (int attempt = 0; attempt < attempts; ++attempt) {
     res.attempts = attempt + 1;
-    SM wrap;
-    // Enough wrap vertices to simplify from: refine alpha when the wrap is too coarse.
-    for (int refine = 0;; ++refine) {
-      wrap.clear();
-      CGAL::alpha_wrap_3(in.points, in.faces, alpha_rel * diag, offset_rel * diag, wrap);
-      if (static_cast<long>(wrap.number_of_vertices()) >= 2L * target || refine == 3 || options.alpha > 0) break;
-      alpha_rel /= 1.6;
-      offset_rel = std::min(offset_rel, alpha_rel / 2.0);
-    }
+    SM wrap = wrap_mesh(in, options, alpha_rel, offset_rel);
     res.alpha = alpha_rel * diag;
     res.offset = offset_rel * diag;
     if (wrap.is_empty() || !CGAL::is_closed(wrap)) {
@@ -651,23 +715,7 @@ AutoCageResult make_cage(const Mesh& mesh, const AutoCageOptions& options) {
       continue;
     }
     const long wrap_vertices = static_cast<long>(wrap.number_of_vertices());
-
-    {
-      const double cell = 2.0 * mean_edge_length(wrap);
-      Guard guard(wrap, grid, 0.5 * offset_rel * diag, 2e-10 * diag * diag, cell);
-      guard.target = target;
-      if (wrap_vertices > target) {
-        GH gh(wrap);
-        GuardedPlacement placement{&gh, &guard};
-        SMS::edge_collapse(
-            wrap, VertexStop{&guard},
-            CGAL::parameters::get_cost(gh.get_cost()).get_placement(placement).visitor(GuardVisitor(&guard)));
-      } else {
-        res.notes.push_back("the wrap has only " + std::to_string(wrap_vertices) + " vertices (fewer than the " +
-                            std::to_string(target) + " asked for): it is the cage; a smaller alpha gives more");
-      }
-      if (options.tighten_iterations > 0) tighten(wrap, guard, tree, options.tighten_iterations);
-    }
+    simplify_guarded(wrap, grid, tree, options, offset_rel, diag, res.notes);
     const int reached = static_cast<int>(wrap.number_of_vertices());
     if (best_reached < 0 || reached < best_reached) best_reached = reached;
     if (reached > target && reached > static_cast<int>(std::floor(target * (1.0 + options.vertex_tolerance))) &&
@@ -680,27 +728,11 @@ AutoCageResult make_cage(const Mesh& mesh, const AutoCageOptions& options) {
       offset_rel *= 2.0;
       continue;
     }
-    if (CGAL::Polygon_mesh_processing::does_self_intersect(wrap)) {
-      last_failure = "the simplified cage intersects itself";
-      res.notes.push_back("attempt " + std::to_string(attempt + 1) +
-                          ": the cage intersects itself; retrying with twice the offset");
-      offset_rel *= 2.0;
-      continue;
-    }
-    Mesh cage = to_mesh(wrap);
-    const CageReport report = check_cage(cage);
-    if (!report.ok() || !(report.signed_volume > 0)) {
-      last_failure = "the cage fails check_cage";
-      for (const auto& p : report.problems()) last_failure += "; " + p;
-      res.notes.push_back("attempt " + std::to_string(attempt + 1) + ": " + last_failure + "; retrying");
-      offset_rel *= 2.0;
-      continue;
-    }
-    const EnclosureReport enc = check_enclosure(in.enclosed_matrix, cage, options.threads);
-    const double min_w = enc.winding.size() ? enc.winding.minCoeff() : 1.0;
-    if (!enc.outside.empty()) {
-      last_failure = std::to_string(enc.outside.size()) + " mesh vertices outside (min winding " + fmt(min_w) + ")";
-      res.notes.push_back("attempt " + std::to_string(attempt + 1) + ": " + last_failure + "; retrying");
+    Mesh cage;
+    double min_w = 1.0;
+    if (const Verdict v = judge_cage(wrap, in, options.threads, cage, min_w); !v.failure.empty()) {
+      last_failure = v.failure;
+      res.notes.push_back("attempt " + std::to_string(attempt + 1) + ": " + v.note);
       offset_rel *= 2.0;
       continue;
     }
@@ -721,7 +753,7 @@ AutoCageResult make_cage(const Mesh& mesh, const AutoCageOptions& options) {
     return res;
   }
   if (last_failure.rfind("the simplification stopped", 0) == 0)
-    throw InputError("<mesh>",
+    throw InputError(kMeshName,
                      "a cage of " + std::to_string(target) + " vertices cannot enclose this mesh: " +
                          std::to_string(attempts) + " wraps (offsets up to " + fmt(offset_rel / 2.0) +
                          " of the diagonal) could not be coarsened below " + std::to_string(best_reached) +

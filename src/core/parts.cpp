@@ -220,17 +220,26 @@ Rgb palette_color(int part_index) {
   return {byte(r), byte(g), byte(b)};
 }
 
-PartHierarchy build_part_hierarchy(const std::vector<Annotation>& annotations, const Mesh& mesh,
-                                   const std::string& mesh_name, const std::string& source,
-                                   const HierarchyOptions& options) {
-  const int n = static_cast<int>(annotations.size());
-  const Eigen::Index nf = mesh.num_faces();
-  PartHierarchy h;
+namespace {
 
-  // Triangle sets and their areas. Range checking comes first: everything below indexes faces.
-  const Eigen::VectorXd face_area = face_areas(mesh);
-  std::vector<std::vector<int>> sets(n);
-  std::vector<double> area(n, 0.0);
+// ---- build_part_hierarchy, step by step ----
+
+// Each annotation's distinct triangles (sorted) and their total area.
+struct TriangleSets {
+  std::vector<std::vector<int>> sets;  ///< one entry per annotation: sorted, unique face indices
+  std::vector<double> area;            ///< one entry per annotation: the area of those faces
+};
+
+// Triangle sets and their areas. Range checking comes first: everything after it indexes faces.
+// `face_area` has one entry per face. Throws InputError(source, ...) for a triangle id outside
+// [0, #F); notes repeated triangles.
+TriangleSets triangle_sets(const std::vector<Annotation>& annotations, const Eigen::VectorXd& face_area,
+                           const std::string& source, std::vector<std::string>& notes) {
+  const int n = static_cast<int>(annotations.size());
+  const Eigen::Index nf = face_area.size();
+  TriangleSets ts;
+  ts.sets.resize(n);
+  ts.area.assign(n, 0.0);
   for (int i = 0; i < n; ++i) {
     for (const int t : annotations[i].triangles) {
       if (t < 0 || t >= nf)
@@ -238,139 +247,204 @@ PartHierarchy build_part_hierarchy(const std::vector<Annotation>& annotations, c
                                      " is out of range (the mesh has " + std::to_string(nf) + " faces, 0 to " +
                                      std::to_string(nf - 1) + ")");
     }
-    std::vector<int>& s = sets[i];
+    std::vector<int>& s = ts.sets[i];
     s = annotations[i].triangles;
     std::sort(s.begin(), s.end());
     s.erase(std::unique(s.begin(), s.end()), s.end());
     if (s.size() < annotations[i].triangles.size())
-      h.notes.push_back(describe(annotations, i) + " lists " +
-                        std::to_string(annotations[i].triangles.size() - s.size()) +
-                        " triangle(s) more than once; each counts once");
-    for (const int t : s) area[i] += face_area(t);
+      notes.push_back(describe(annotations, i) + " lists " +
+                      std::to_string(annotations[i].triangles.size() - s.size()) +
+                      " triangle(s) more than once; each counts once");
+    for (const int t : s) ts.area[i] += face_area(t);
   }
+  return ts;
+}
 
-  // Ids must be unique whichever mode is used: they are what `father` refers to.
+// Annotation index of each id. Ids must be unique whichever mode is used: they are what
+// `father` refers to. Throws InputError(source, ...) naming both annotations of a duplicate id.
+std::unordered_map<int, int> index_ids(const std::vector<Annotation>& annotations, const std::string& source) {
   std::unordered_map<int, int> index_of_id;
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < static_cast<int>(annotations.size()); ++i) {
     if (!annotations[i].id) continue;
     const auto [it, inserted] = index_of_id.emplace(*annotations[i].id, i);
     if (!inserted)
       throw InputError(source, describe(annotations, i) + ": duplicate id " + std::to_string(*annotations[i].id) +
                                    " (also " + describe(annotations, it->second) + ")");
   }
+  return index_of_id;
+}
 
-  auto has_father = [&](int i) { return annotations[i].father.has_value() && *annotations[i].father != -1; };
-  int root = -1;  // annotation index of the root, -1 when created
-  for (int i = 0; i < n && root < 0; ++i)
-    if (!has_father(i) && static_cast<Eigen::Index>(sets[i].size()) == nf) root = i;
+// The annotation names a father (absent and -1 both mean none).
+bool has_father(const Annotation& a) { return a.father.has_value() && *a.father != -1; }
 
-  // parent[i]: annotation index of i's parent; -1 means the root part.
+// Annotation index of the root: the first without a father covering all `nf` faces; -1 for none.
+int find_root(const std::vector<Annotation>& annotations, const TriangleSets& ts, Eigen::Index nf) {
+  const int n = static_cast<int>(annotations.size());
+  for (int i = 0; i < n; ++i)
+    if (!has_father(annotations[i]) && static_cast<Eigen::Index>(ts.sets[i].size()) == nf) return i;
+  return -1;
+}
+
+// Parents from father links: parent[i] is the annotation index of i's parent, -1 for the root
+// part. Throws InputError(source, ...) for a father id that no annotation has, and for cycles.
+std::vector<int> parents_from_fathers(const std::vector<Annotation>& annotations,
+                                      const std::unordered_map<int, int>& index_of_id, int root,
+                                      const std::string& source) {
+  const int n = static_cast<int>(annotations.size());
   std::vector<int> parent(n, -1);
+  for (int i = 0; i < n; ++i) {
+    if (i == root || !has_father(annotations[i])) continue;
+    const int f = *annotations[i].father;
+    const auto it = index_of_id.find(f);
+    if (it == index_of_id.end())
+      throw InputError(source,
+                       describe(annotations, i) + ": father " + std::to_string(f) + " is not the id of any annotation");
+    parent[i] = it->second == root ? -1 : it->second;
+  }
+  // Cycles: walk up from each annotation; meeting the current walk again closes a cycle.
+  std::vector<char> state(n, 0);  // 0 unvisited, 1 on the current walk, 2 done
+  for (int i = 0; i < n; ++i) {
+    std::vector<int> walk;
+    int cur = i;
+    while (cur >= 0 && state[cur] == 0) {
+      state[cur] = 1;
+      walk.push_back(cur);
+      cur = parent[cur];
+    }
+    if (cur >= 0 && state[cur] == 1) {
+      std::string msg = "father links form a cycle: ";
+      const auto start = std::find(walk.begin(), walk.end(), cur);
+      for (auto it = start; it != walk.end(); ++it)
+        msg += describe(annotations, *it) + " id " + std::to_string(*annotations[*it].id) + " -> ";
+      msg += describe(annotations, cur);
+      throw InputError(source, msg);
+    }
+    for (const int w : walk) state[w] = 2;
+  }
+  return parent;
+}
+
+// Notes children (by father links) lying less than `fraction` of their area inside their father.
+void note_loose_children(const std::vector<Annotation>& annotations, const TriangleSets& ts,
+                         const Eigen::VectorXd& face_area, const std::vector<int>& parent, int root, double fraction,
+                         std::vector<std::string>& notes) {
+  for (int i = 0; i < static_cast<int>(annotations.size()); ++i) {
+    const int p = parent[i];
+    if (p < 0 || i == root || ts.sets[i].empty()) continue;
+    double inside = 0.0;
+    for (const int t : ts.sets[i])
+      if (std::binary_search(ts.sets[p].begin(), ts.sets[p].end(), t)) inside += face_area(t);
+    if (ts.area[i] > 0.0 && inside < fraction * ts.area[i]) {
+      notes.push_back(describe(annotations, i) + " lies only " +
+                      std::to_string(static_cast<int>(std::floor(100.0 * inside / ts.area[i]))) +
+                      "% inside its father " + describe(annotations, p) + " (wrong triangle numbering?)");
+    }
+  }
+}
+
+// Which annotations cover each face, as compressed rows: those of face f are
+// cover[offset[f] .. offset[f+1]), in annotation order.
+struct FaceCover {
+  std::vector<std::size_t> offset;  ///< #F + 1 entries
+  std::vector<int> cover;           ///< annotation indices
+};
+
+FaceCover face_cover(const TriangleSets& ts, Eigen::Index nf) {
+  const int n = static_cast<int>(ts.sets.size());
+  FaceCover fc;
+  fc.offset.assign(static_cast<std::size_t>(nf) + 1, 0);
+  for (int i = 0; i < n; ++i)
+    for (const int t : ts.sets[i]) ++fc.offset[static_cast<std::size_t>(t) + 1];
+  for (std::size_t f = 0; f < static_cast<std::size_t>(nf); ++f) fc.offset[f + 1] += fc.offset[f];
+  fc.cover.resize(fc.offset.back());
+  std::vector<std::size_t> fill(fc.offset.begin(), fc.offset.end() - 1);
+  for (int i = 0; i < n; ++i)
+    for (const int t : ts.sets[i]) fc.cover[fill[t]++] = i;
+  return fc;
+}
+
+// Parents by containment: A goes under the smallest larger B holding >= `fraction` of A's area
+// (of its triangle count when A has zero area); parent[a] is -1 for the root part.
+std::vector<int> parents_by_containment(const TriangleSets& ts, const Eigen::VectorXd& face_area, int root,
+                                        double fraction) {
+  const int n = static_cast<int>(ts.sets.size());
+  const std::vector<std::vector<int>>& sets = ts.sets;
+  const std::vector<double>& area = ts.area;
+  const FaceCover fc = face_cover(ts, face_area.size());
+  const std::vector<std::size_t>& offset = fc.offset;
+  const std::vector<int>& cover = fc.cover;
+  // Strict total order on annotations, so containment can only point "up".
+  auto larger = [&](int b, int a) {
+    if (area[b] != area[a]) return area[b] > area[a];
+    if (sets[b].size() != sets[a].size()) return sets[b].size() > sets[a].size();
+    return b < a;
+  };
+  std::vector<int> parent(n, -1);
+  std::vector<double> shared_area(n, 0.0);
+  std::vector<std::size_t> shared_count(n, 0);
+  std::vector<int> touched;
+  for (int a = 0; a < n; ++a) {
+    if (a == root || sets[a].empty()) continue;
+    for (const int t : sets[a]) {
+      for (std::size_t k = offset[t]; k < offset[t + 1]; ++k) {
+        const int b = cover[k];
+        if (b == a) continue;
+        if (shared_count[b] == 0) touched.push_back(b);
+        shared_area[b] += face_area(t);
+        ++shared_count[b];
+      }
+    }
+    int best = -1;
+    for (const int b : touched) {
+      if (!larger(b, a)) continue;
+      const bool inside = area[a] > 0.0
+                              ? shared_area[b] >= fraction * area[a]
+                              : static_cast<double>(shared_count[b]) >= fraction * static_cast<double>(sets[a].size());
+      if (inside && (best < 0 || larger(best, b))) best = b;
+    }
+    parent[a] = best == root ? -1 : best;
+    for (const int b : touched) shared_area[b] = 0.0, shared_count[b] = 0;
+    touched.clear();
+  }
+  return parent;
+}
+
+// Parents by father links when every annotation has an id and some non-root one names a
+// father; otherwise by containment, with a note saying which and why. parent[i] is the
+// annotation index of i's parent, -1 for the root part. Throws as parents_from_fathers.
+std::vector<int> annotation_parents(const std::vector<Annotation>& annotations, const TriangleSets& ts,
+                                    const Eigen::VectorXd& face_area, int root, const std::string& source,
+                                    const HierarchyOptions& options, std::vector<std::string>& notes) {
+  const int n = static_cast<int>(annotations.size());
+  // Ids must be unique whichever mode is used: they are what `father` refers to.
+  const std::unordered_map<int, int> index_of_id = index_ids(annotations, source);
   int missing_id = -1;
   bool any_father = false;
   for (int i = 0; i < n; ++i) {
     if (!annotations[i].id && missing_id < 0) missing_id = i;
-    if (i != root && has_father(i)) any_father = true;
+    if (i != root && has_father(annotations[i])) any_father = true;
   }
-  const bool use_fathers = any_father && missing_id < 0;
-
-  if (use_fathers) {
-    for (int i = 0; i < n; ++i) {
-      if (i == root || !has_father(i)) continue;
-      const int f = *annotations[i].father;
-      const auto it = index_of_id.find(f);
-      if (it == index_of_id.end())
-        throw InputError(
-            source, describe(annotations, i) + ": father " + std::to_string(f) + " is not the id of any annotation");
-      parent[i] = it->second == root ? -1 : it->second;
-    }
-    // Cycles: walk up from each annotation; meeting the current walk again closes a cycle.
-    std::vector<char> state(n, 0);  // 0 unvisited, 1 on the current walk, 2 done
-    for (int i = 0; i < n; ++i) {
-      std::vector<int> walk;
-      int cur = i;
-      while (cur >= 0 && state[cur] == 0) {
-        state[cur] = 1;
-        walk.push_back(cur);
-        cur = parent[cur];
-      }
-      if (cur >= 0 && state[cur] == 1) {
-        std::string msg = "father links form a cycle: ";
-        const auto start = std::find(walk.begin(), walk.end(), cur);
-        for (auto it = start; it != walk.end(); ++it)
-          msg += describe(annotations, *it) + " id " + std::to_string(*annotations[*it].id) + " -> ";
-        msg += describe(annotations, cur);
-        throw InputError(source, msg);
-      }
-      for (const int w : walk) state[w] = 2;
-    }
-    for (int i = 0; i < n; ++i) {
-      const int p = parent[i];
-      if (p < 0 || i == root || sets[i].empty()) continue;
-      double inside = 0.0;
-      for (const int t : sets[i])
-        if (std::binary_search(sets[p].begin(), sets[p].end(), t)) inside += face_area(t);
-      if (area[i] > 0.0 && inside < options.containment_fraction * area[i]) {
-        h.notes.push_back(describe(annotations, i) + " lies only " +
-                          std::to_string(static_cast<int>(std::floor(100.0 * inside / area[i]))) +
-                          "% inside its father " + describe(annotations, p) + " (wrong triangle numbering?)");
-      }
-    }
-  } else {
-    if (any_father)
-      h.notes.push_back("father links ignored: " + describe(annotations, missing_id) +
-                        " has no id; parents inferred by containment");
-    else if (n > 1 || (n == 1 && root < 0))
-      h.notes.push_back(
-          "no father links: parents inferred by containment (a part goes under the "
-          "smallest larger part holding >= " +
-          std::to_string(static_cast<int>(std::lround(100.0 * options.containment_fraction))) + "% of its area)");
-    // Which annotations cover each face, as compressed rows.
-    std::vector<std::size_t> offset(static_cast<std::size_t>(nf) + 1, 0);
-    for (int i = 0; i < n; ++i)
-      for (const int t : sets[i]) ++offset[static_cast<std::size_t>(t) + 1];
-    for (std::size_t f = 0; f < static_cast<std::size_t>(nf); ++f) offset[f + 1] += offset[f];
-    std::vector<int> cover(offset.back());
-    {
-      std::vector<std::size_t> fill(offset.begin(), offset.end() - 1);
-      for (int i = 0; i < n; ++i)
-        for (const int t : sets[i]) cover[fill[t]++] = i;
-    }
-    // Strict total order on annotations, so containment can only point "up".
-    auto larger = [&](int b, int a) {
-      if (area[b] != area[a]) return area[b] > area[a];
-      if (sets[b].size() != sets[a].size()) return sets[b].size() > sets[a].size();
-      return b < a;
-    };
-    std::vector<double> shared_area(n, 0.0);
-    std::vector<std::size_t> shared_count(n, 0);
-    std::vector<int> touched;
-    for (int a = 0; a < n; ++a) {
-      if (a == root || sets[a].empty()) continue;
-      for (const int t : sets[a]) {
-        for (std::size_t k = offset[t]; k < offset[t + 1]; ++k) {
-          const int b = cover[k];
-          if (b == a) continue;
-          if (shared_count[b] == 0) touched.push_back(b);
-          shared_area[b] += face_area(t);
-          ++shared_count[b];
-        }
-      }
-      int best = -1;
-      for (const int b : touched) {
-        if (!larger(b, a)) continue;
-        const bool inside = area[a] > 0.0 ? shared_area[b] >= options.containment_fraction * area[a]
-                                          : static_cast<double>(shared_count[b]) >=
-                                                options.containment_fraction * static_cast<double>(sets[a].size());
-        if (inside && (best < 0 || larger(best, b))) best = b;
-      }
-      parent[a] = best == root ? -1 : best;
-      for (const int b : touched) shared_area[b] = 0.0, shared_count[b] = 0;
-      touched.clear();
-    }
+  if (any_father && missing_id < 0) {
+    std::vector<int> parent = parents_from_fathers(annotations, index_of_id, root, source);
+    note_loose_children(annotations, ts, face_area, parent, root, options.containment_fraction, notes);
+    return parent;
   }
+  if (any_father)
+    notes.push_back("father links ignored: " + describe(annotations, missing_id) +
+                    " has no id; parents inferred by containment");
+  else if (n > 1 || (n == 1 && root < 0))
+    notes.push_back(
+        "no father links: parents inferred by containment (a part goes under the "
+        "smallest larger part holding >= " +
+        std::to_string(static_cast<int>(std::lround(100.0 * options.containment_fraction))) + "% of its area)");
+  return parents_by_containment(ts, face_area, root, options.containment_fraction);
+}
 
-  // Parts: root first, then the other annotations in file order.
+// Parts: root first, then the other annotations in file order; fills h.parts (tag, annotation,
+// triangles, colour, parent, children) and h.annotation_part. Moves the sets out of `ts`.
+void make_parts(const std::vector<Annotation>& annotations, TriangleSets& ts, const std::vector<int>& parent, int root,
+                const std::string& mesh_name, Eigen::Index nf, PartHierarchy& h) {
+  const int n = static_cast<int>(annotations.size());
   h.annotation_part.assign(n, -1);
   Part root_part;
   if (root >= 0) {
@@ -393,38 +467,63 @@ PartHierarchy build_part_hierarchy(const std::vector<Annotation>& annotations, c
     Part& p = h.parts[h.annotation_part[i]];
     p.tag = annotations[i].tag;
     p.annotation = i;
-    p.triangles = std::move(sets[i]);
+    p.triangles = std::move(ts.sets[i]);
     p.color = annotations[i].color ? *annotations[i].color : palette_color(h.annotation_part[i]);
     if (i != root) p.parent = parent[i] < 0 ? 0 : h.annotation_part[parent[i]];
   }
   for (std::size_t k = 1; k < h.parts.size(); ++k)
     h.parts[h.parts[k].parent].children.push_back(static_cast<int>(k));  // in part order
+}
 
-  // Depths and paths, breadth first from the root (parents may come later in the file).
-  h.parts[0].path = h.parts[0].tag;
+// Depths and paths, breadth first from the root (parents may come later in the file).
+void assign_levels_and_paths(std::vector<Part>& parts) {
+  parts[0].path = parts[0].tag;
   std::vector<int> queue{0};
   for (std::size_t q = 0; q < queue.size(); ++q) {
-    const Part& p = h.parts[queue[q]];
+    const Part& p = parts[queue[q]];
     for (const int c : p.children) {
-      h.parts[c].level = p.level + 1;
-      h.parts[c].path = p.path + "/" + h.parts[c].tag;
+      parts[c].level = p.level + 1;
+      parts[c].path = p.path + "/" + parts[c].tag;
       queue.push_back(c);
     }
   }
-  for (int i = 0; i < n; ++i) {
+}
+
+// Notes each annotation whose file "level" differs from its depth in the hierarchy.
+void note_level_mismatches(const std::vector<Annotation>& annotations, PartHierarchy& h) {
+  for (int i = 0; i < static_cast<int>(annotations.size()); ++i) {
     const Part& p = h.parts[h.annotation_part[i]];
     if (annotations[i].level && *annotations[i].level != p.level)
       h.notes.push_back(describe(annotations, i) + ": level " + std::to_string(*annotations[i].level) +
                         " in the file, depth " + std::to_string(p.level) + " in the hierarchy (the depth is used)");
   }
+}
 
-  for (Part& p : h.parts) {
+// Part::vertices: the sorted, unique vertices of each part's faces.
+void collect_vertices(const Mesh& mesh, std::vector<Part>& parts) {
+  for (Part& p : parts) {
     p.vertices.reserve(3 * p.triangles.size());
     for (const int t : p.triangles)
       for (int k = 0; k < 3; ++k) p.vertices.push_back(mesh.F(t, k));
     std::sort(p.vertices.begin(), p.vertices.end());
     p.vertices.erase(std::unique(p.vertices.begin(), p.vertices.end()), p.vertices.end());
   }
+}
+
+}  // namespace
+
+PartHierarchy build_part_hierarchy(const std::vector<Annotation>& annotations, const Mesh& mesh,
+                                   const std::string& mesh_name, const std::string& source,
+                                   const HierarchyOptions& options) {
+  PartHierarchy h;
+  const Eigen::VectorXd face_area = face_areas(mesh);  // one entry per face
+  TriangleSets ts = triangle_sets(annotations, face_area, source, h.notes);
+  const int root = find_root(annotations, ts, mesh.num_faces());  // annotation index, -1 when created
+  const std::vector<int> parent = annotation_parents(annotations, ts, face_area, root, source, options, h.notes);
+  make_parts(annotations, ts, parent, root, mesh_name, mesh.num_faces(), h);
+  assign_levels_and_paths(h.parts);
+  note_level_mismatches(annotations, h);
+  collect_vertices(mesh, h.parts);
   return h;
 }
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace semcage::gestures {
 namespace {
@@ -21,6 +22,59 @@ double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 bool finite(const Eigen::Vector3d& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
 
 constexpr std::size_t at(HandJoint j) { return static_cast<std::size_t>(j); }
+
+// The filtered joints as the feature steps read them: a position is meaningful where ok().
+struct Joints {
+  const std::array<Eigen::Vector3d, kJointCount>& x;  ///< m, world, XR order
+  const std::array<bool, kJointCount>& usable;        ///< one entry per joint
+  bool ok(HandJoint j) const { return usable[at(j)]; }
+  const Eigen::Vector3d& X(HandJoint j) const { return x[at(j)]; }
+};
+
+// Palm normal: from positions where they are usable (the palm frame's across and forward
+// axes), else from the frame's palm orientation (-Y); nullopt when neither gives one.
+std::optional<Eigen::Vector3d> palm_normal(const Joints& J, const HandFrame& frame, const Eigen::Vector3d& across,
+                                           bool across_known, bool right) {
+  if (across_known && J.ok(HandJoint::Wrist) && J.ok(HandJoint::MiddleProximal)) {
+    const Eigen::Vector3d forward = J.X(HandJoint::MiddleProximal) - J.X(HandJoint::Wrist);
+    const Eigen::Vector3d n = right ? across.cross(forward) : forward.cross(across);
+    if (n.norm() > 1e-9) return n.normalized();
+  }
+  const JointLocation& P = frame[HandJoint::Palm];
+  const double qn = P.orientation.norm();
+  if (frame.active && P.orientation_valid() && std::isfinite(qn) && qn > 0.5 && qn < 1.5) {
+    const Eigen::Vector3d normal = P.orientation.normalized() * Eigen::Vector3d(0, -1, 0);
+    if (finite(normal)) return normal;
+  }
+  return std::nullopt;
+}
+
+// A finger's flexion over its full flexion (hand_features.h), not yet clamped to [0, 1]; its
+// joints must all be usable. `across` (unit, little to index knuckle) is used when known.
+double finger_flexion(const Joints& J, Finger finger, const Eigen::Vector3d& across, bool across_known, bool right) {
+  auto X = [&](int k) -> const Eigen::Vector3d& { return J.X(finger_joint(finger, k)); };
+  if (finger == Finger::Thumb) {
+    const Eigen::Vector3d m = X(1) - X(0);
+    const Eigen::Vector3d b1 = X(2) - X(1);
+    const Eigen::Vector3d b2 = X(3) - X(2);
+    return (angle_between(m, b1) + angle_between(b1, b2)) / kThumbFullFlexion;
+  }
+  const Eigen::Vector3d m = X(1) - X(0);
+  Eigen::Vector3d b1 = X(2) - X(1);
+  const Eigen::Vector3d b2 = X(3) - X(2);
+  const Eigen::Vector3d b3 = X(4) - X(3);
+  // MCP: remove the sideways spread (the component along the palm's across axis), and
+  // count only flexion towards the palm, not a finger bent back on a desk.
+  double mcp;
+  if (across_known) {
+    const Eigen::Vector3d b1p = b1 - b1.dot(across) * across;
+    const Eigen::Vector3d axis = right ? across : Eigen::Vector3d(-across);  // flexion axis
+    mcp = std::max(0.0, std::atan2(m.cross(b1p).dot(axis), m.dot(b1p)));
+  } else {
+    mcp = angle_between(m, b1);
+  }
+  return (mcp + angle_between(b1, b2) + angle_between(b2, b3)) / kFingerFullFlexion;
+}
 
 }  // namespace
 
@@ -87,6 +141,17 @@ const HandFeatures& HandTracker::update(const HandFrame& frame, double t) {
     last_t_ = t;
     return f_;
   }
+  const Eigen::Vector3d anchor = choose_anchor(frame, palm_sane, t);
+  continue_track(anchor, t);
+  filter_joints(frame, anchor, t);
+  compute_features(frame, t);
+  last_t_ = t;
+  return f_;
+}
+
+Eigen::Vector3d HandTracker::choose_anchor(const HandFrame& frame, bool palm_sane, double t) {
+  const JointLocation& P = frame[HandJoint::Palm];
+  const JointLocation& Wr = frame[HandJoint::Wrist];
   const Eigen::Vector3d from_wrist = Wr.position + palm_from_wrist_;
   Eigen::Vector3d anchor = palm_sane ? P.position : from_wrist;
   if (palm_sane && frame.active && sane(Wr)) {
@@ -107,7 +172,10 @@ const HandFeatures& HandTracker::update(const HandFrame& frame, double t) {
       if ((from_wrist - expected).norm() < (P.position - expected).norm()) anchor = from_wrist;
     }
   }
+  return anchor;
+}
 
+void HandTracker::continue_track(const Eigen::Vector3d& anchor, double t) {
   // A new track after a long loss (or a long gap between frames), or a jump on reacquisition.
   if (ever_present_) {
     const double gap = t - last_present_t_;
@@ -126,7 +194,10 @@ const HandFeatures& HandTracker::update(const HandFrame& frame, double t) {
   last_present_t_ = t;
   f_.present = true;
   f_.lost_for = 0.0;
+}
 
+void HandTracker::filter_joints(const HandFrame& frame, const Eigen::Vector3d& anchor, double t) {
+  const JointLocation& P = frame[HandJoint::Palm];
   // The hand's motion and its shape are filtered apart: the palm (anchor) and its orientation
   // in the world, every joint in the palm's frame. A fast or turning hand then lags as one rigid
   // piece: joints whose filters restarted after a dropout do not lag less than their neighbours,
@@ -162,83 +233,44 @@ const HandFeatures& HandTracker::update(const HandFrame& frame, double t) {
     }
     if (F.initialised()) x_[j] = anchor_hat + to_world * F.value();
   }
-  compute_features(frame, t);
-  last_t_ = t;
-  return f_;
 }
 
 void HandTracker::compute_features(const HandFrame& frame, double t) {
-  auto ok = [&](HandJoint j) { return usable_[at(j)]; };
-  auto X = [&](HandJoint j) -> const Eigen::Vector3d& { return x_[at(j)]; };
+  const Joints J{x_, usable_};
   const bool right = side_ == Side::Right;
 
   // The palm frame from positions: forward (wrist to middle knuckle) and across (little knuckle
   // to index knuckle). For a right hand across x forward points out of the back of the hand.
   Eigen::Vector3d across = Eigen::Vector3d::Zero();
-  const bool across_known = ok(HandJoint::IndexProximal) && ok(HandJoint::LittleProximal);
-  if (across_known) across = (X(HandJoint::IndexProximal) - X(HandJoint::LittleProximal)).normalized();
+  const bool across_known = J.ok(HandJoint::IndexProximal) && J.ok(HandJoint::LittleProximal);
+  if (across_known) across = (J.X(HandJoint::IndexProximal) - J.X(HandJoint::LittleProximal)).normalized();
 
-  // Palm position: the filtered anchor (the palm joint, or the wrist carried to it); its
-  // orientation: the filtered palm orientation.
-  const bool palm_known = anchor_.initialised();
-  const Eigen::Vector3d palm = anchor_.value();
+  // The palm's orientation: the filtered palm orientation.
   f_.orientation_known = rotation_.initialised();
   f_.palm_orientation = rotation_.value();
 
-  // Palm normal: from positions where they are usable, else from the palm orientation (-Y).
-  bool normal_known = false;
-  Eigen::Vector3d normal = f_.palm_normal;
-  if (across_known && ok(HandJoint::Wrist) && ok(HandJoint::MiddleProximal)) {
-    const Eigen::Vector3d forward = X(HandJoint::MiddleProximal) - X(HandJoint::Wrist);
-    const Eigen::Vector3d n = right ? across.cross(forward) : forward.cross(across);
-    if (n.norm() > 1e-9) {
-      normal = n.normalized();
-      normal_known = true;
-    }
-  }
-  if (!normal_known) {
-    const JointLocation& P = frame[HandJoint::Palm];
-    const double qn = P.orientation.norm();
-    if (frame.active && P.orientation_valid() && std::isfinite(qn) && qn > 0.5 && qn < 1.5) {
-      normal = P.orientation.normalized() * Eigen::Vector3d(0, -1, 0);
-      normal_known = finite(normal);
-      if (!normal_known) normal = f_.palm_normal;
-    }
-  }
+  const std::optional<Eigen::Vector3d> normal = palm_normal(J, frame, across, across_known, right);
+  update_fingers(across, across_known);
+  update_hand_shape();
+  update_pinch(t);
+  update_direction();
+  f_.index_tip_known = J.ok(HandJoint::IndexTip);
+  if (f_.index_tip_known) f_.index_tip = J.X(HandJoint::IndexTip);
+  update_palm(t, normal);
+}
 
-  // Fingers.
+void HandTracker::update_fingers(const Eigen::Vector3d& across, bool across_known) {
+  const Joints J{x_, usable_};
+  const bool right = side_ == Side::Right;
   for (int fi = 0; fi < kFingerCount; ++fi) {
     const Finger finger = static_cast<Finger>(fi);
     FingerState& s = f_.fingers[static_cast<std::size_t>(fi)];
     const int n = finger_joint_count(finger);
     bool known = true;
-    for (int k = 0; k < n; ++k) known = known && ok(finger_joint(finger, k));
+    for (int k = 0; k < n; ++k) known = known && J.ok(finger_joint(finger, k));
     s.known = known;
     if (!known) continue;
-    double flexion = 0.0;
-    if (finger == Finger::Thumb) {
-      const Eigen::Vector3d m = X(finger_joint(finger, 1)) - X(finger_joint(finger, 0));
-      const Eigen::Vector3d b1 = X(finger_joint(finger, 2)) - X(finger_joint(finger, 1));
-      const Eigen::Vector3d b2 = X(finger_joint(finger, 3)) - X(finger_joint(finger, 2));
-      flexion = (angle_between(m, b1) + angle_between(b1, b2)) / kThumbFullFlexion;
-    } else {
-      const Eigen::Vector3d m = X(finger_joint(finger, 1)) - X(finger_joint(finger, 0));
-      Eigen::Vector3d b1 = X(finger_joint(finger, 2)) - X(finger_joint(finger, 1));
-      const Eigen::Vector3d b2 = X(finger_joint(finger, 3)) - X(finger_joint(finger, 2));
-      const Eigen::Vector3d b3 = X(finger_joint(finger, 4)) - X(finger_joint(finger, 3));
-      // MCP: remove the sideways spread (the component along the palm's across axis), and
-      // count only flexion towards the palm, not a finger bent back on a desk.
-      double mcp;
-      if (across_known) {
-        const Eigen::Vector3d b1p = b1 - b1.dot(across) * across;
-        const Eigen::Vector3d axis = right ? across : Eigen::Vector3d(-across);  // flexion axis
-        mcp = std::max(0.0, std::atan2(m.cross(b1p).dot(axis), m.dot(b1p)));
-      } else {
-        mcp = angle_between(m, b1);
-      }
-      flexion = (mcp + angle_between(b1, b2) + angle_between(b2, b3)) / kFingerFullFlexion;
-    }
-    s.curl = std::clamp(flexion, 0.0, 1.0);
+    s.curl = std::clamp(finger_flexion(J, finger, across, across_known, right), 0.0, 1.0);
     if (finger == Finger::Thumb) {
       s.curled = o_.thumb_curled.above(s.curled, s.curl);
       s.extended = !s.curled;
@@ -247,6 +279,9 @@ void HandTracker::compute_features(const HandFrame& frame, double t) {
       s.curled = o_.finger_curled.above(s.curled, s.curl);
     }
   }
+}
+
+void HandTracker::update_hand_shape() {
   const auto& F = f_.fingers;
   f_.grab_known = F[1].known && F[2].known && F[3].known && F[4].known;
   if (f_.grab_known) {
@@ -260,13 +295,17 @@ void HandTracker::compute_features(const HandFrame& frame, double t) {
   f_.open_firm = f_.open && F[1].curl <= ext && F[2].curl <= ext && F[3].curl <= ext && F[4].curl <= ext &&
                  F[0].curl < o_.thumb_curled.leave;
   f_.pointing_firm = f_.pointing && F[1].curl <= ext && F[2].curl >= cur && F[3].curl >= cur && F[4].curl >= cur;
+}
 
+void HandTracker::update_pinch(double t) {
+  const Joints J{x_, usable_};
+  const auto& F = f_.fingers;
   // Pinch: only after the hand has been seen open (a hand that arrives pinched, holding a pen,
   // says nothing), and not in a fist.
-  f_.pinch_known = ok(HandJoint::ThumbTip) && ok(HandJoint::IndexTip);
+  f_.pinch_known = J.ok(HandJoint::ThumbTip) && J.ok(HandJoint::IndexTip);
   if (f_.pinch_known) {
-    f_.pinch_distance = (X(HandJoint::ThumbTip) - X(HandJoint::IndexTip)).norm();
-    f_.pinch_point = 0.5 * (X(HandJoint::ThumbTip) + X(HandJoint::IndexTip));
+    f_.pinch_distance = (J.X(HandJoint::ThumbTip) - J.X(HandJoint::IndexTip)).norm();
+    f_.pinch_point = 0.5 * (J.X(HandJoint::ThumbTip) + J.X(HandJoint::IndexTip));
     if (f_.pinching) {
       f_.pinching = o_.pinch.below(true, f_.pinch_distance);
     } else if (pinch_armed_) {
@@ -278,19 +317,24 @@ void HandTracker::compute_features(const HandFrame& frame, double t) {
     if (!f_.pinching) pinch_armed_ = pinch_armed_ || f_.pinch_distance >= o_.pinch.leave;
     if (f_.pinching) pinch_armed_ = false;
   }
+}
 
-  f_.direction_known = ok(HandJoint::Wrist) && ok(HandJoint::MiddleProximal);
+void HandTracker::update_direction() {
+  const Joints J{x_, usable_};
+  f_.direction_known = J.ok(HandJoint::Wrist) && J.ok(HandJoint::MiddleProximal);
   if (f_.direction_known) {
-    const Eigen::Vector3d d = X(HandJoint::MiddleProximal) - X(HandJoint::Wrist);
+    const Eigen::Vector3d d = J.X(HandJoint::MiddleProximal) - J.X(HandJoint::Wrist);
     if (d.norm() > 1e-9) {
       f_.direction = d.normalized();
       f_.raised = o_.hand_raised.above(f_.raised, f_.direction.dot(o_.up.normalized()));
     }
   }
+}
 
-  f_.index_tip_known = ok(HandJoint::IndexTip);
-  if (f_.index_tip_known) f_.index_tip = X(HandJoint::IndexTip);
-
+void HandTracker::update_palm(double t, const std::optional<Eigen::Vector3d>& normal) {
+  // Palm position: the filtered anchor (the palm joint, or the wrist carried to it).
+  const bool palm_known = anchor_.initialised();
+  const Eigen::Vector3d palm = anchor_.value();
   // Palm, its velocity (difference of filtered positions, low-passed) and states.
   f_.palm_known = palm_known;
   if (palm_known) {
@@ -307,9 +351,9 @@ void HandTracker::compute_features(const HandFrame& frame, double t) {
     f_.palm_position = palm;
     f_.still = o_.still.below(f_.still, f_.palm_velocity.norm());
   }
-  if (normal_known) {
-    f_.palm_normal = normal;
-    f_.palm_down = o_.palm_down.above(f_.palm_down, normal.dot(-o_.up.normalized()));
+  if (normal) {
+    f_.palm_normal = *normal;
+    f_.palm_down = o_.palm_down.above(f_.palm_down, normal->dot(-o_.up.normalized()));
   }
 }
 

@@ -16,6 +16,8 @@
 #include <fstream>
 #include <iomanip>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "semcage/core/error.h"
 
@@ -304,31 +306,34 @@ void check_adaptation(const std::string& dir, const std::string& model_dir_in) {
                                " weights, expected senones x 3 streams x 128 codewords, all of them in the file");
 }
 
-EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utterances, const std::string& out_dir,
-                                    const std::string& model_dir_in) {
-  const std::string model_dir = model_dir_in.empty() ? default_model_dir() : model_dir_in;
-  const fs::path lang = fs::path(model_dir) / "en-us", hmm = lang / "en-us", dict_path = lang / "cmudict-en-us.dict";
-  for (const fs::path& p :
-       {hmm / "mdef", hmm / "means", hmm / "variances", hmm / "sendump", hmm / "feat.params", dict_path})
-    if (!fs::exists(p)) throw VoiceError("enrolment: no " + p.string() + " (apt-get install pocketsphinx-en-us)");
-  const std::string bw = trainer_dir() + "/bw", map = trainer_dir() + "/map_adapt";
-  for (const std::string& t : {bw, map})
-    if (::access(t.c_str(), X_OK) != 0)
-      throw VoiceError("enrolment needs " + t +
-                       " (apt-get install sphinxtrain; SEMCAGE_SPHINXTRAIN_DIR points elsewhere)");
+namespace {
 
+// The stock model's files and the trainer's programs that an enrolment needs.
+struct EnrolmentTools {
+  fs::path hmm, dict;
+  std::string bw, map;
+};
+
+EnrolmentTools find_enrolment_tools(const std::string& model_dir) {
+  const fs::path lang = fs::path(model_dir) / "en-us";
+  EnrolmentTools t{lang / "en-us", lang / "cmudict-en-us.dict", trainer_dir() + "/bw", trainer_dir() + "/map_adapt"};
+  for (const fs::path& p :
+       {t.hmm / "mdef", t.hmm / "means", t.hmm / "variances", t.hmm / "sendump", t.hmm / "feat.params", t.dict})
+    if (!fs::exists(p)) throw VoiceError("enrolment: no " + p.string() + " (apt-get install pocketsphinx-en-us)");
+  for (const std::string& tool : {t.bw, t.map})
+    if (::access(tool.c_str(), X_OK) != 0)
+      throw VoiceError("enrolment needs " + tool +
+                       " (apt-get install sphinxtrain; SEMCAGE_SPHINXTRAIN_DIR points elsewhere)");
+  return t;
+}
+
+// Writes the usable utterances as WAVs with their control and transcription files into `dir`;
+// the others are listed in the report as skipped. Throws InputError when too little remains.
+EnrolmentReport write_training_set(const std::vector<EnrolmentUtterance>& utterances, const PronouncingDictionary& dict,
+                                   const fs::path& dir) {
   EnrolmentReport report;
-  PronouncingDictionary dict;
-  try {
-    dict = PronouncingDictionary::load(dict_path.string());
-  } catch (const InputError& e) {
-    throw VoiceError(e.what());
-  }
-  ScratchDir dir;
-  const fs::path wav = dir.path / "wav", feats = dir.path / "feats";
-  fs::create_directories(wav);
-  fs::create_directories(feats);
-  std::ofstream ctl(dir.path / "ctl"), trans(dir.path / "transcription");
+  const fs::path wav = dir / "wav";
+  std::ofstream ctl(dir / "ctl"), trans(dir / "transcription");
   for (std::size_t k = 0; k < utterances.size(); ++k) {
     const auto& u = utterances[k];
     std::istringstream words(u.text);
@@ -350,8 +355,6 @@ EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utter
     ++report.utterances;
     report.seconds += u.samples.size() / double(kSampleRate);
   }
-  ctl.close();
-  trans.close();
   if (report.utterances < 10 || report.seconds < 15.0) {
     std::ostringstream msg;
     msg << "enrolment needs at least 10 sentences and 15 s of speech; " << report.utterances << " sentences, "
@@ -359,88 +362,105 @@ EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utter
     for (const auto& s : report.skipped) msg << "; skipped " << s;
     throw InputError("<enrolment>", msg.str());
   }
+  return report;
+}
 
-  const std::string d = dir.path.string();
+// Features, then Baum-Welch statistics of the stock model on the user's sentences (bw), then the
+// MAP update of the Gaussians and mixture weights into `fresh` (map_adapt). `d` is the scratch
+// directory that write_training_set filled; each tool's log stays there.
+void train_adaptation(const EnrolmentTools& t, const std::string& d, const fs::path& fresh) {
+  const std::string wav = d + "/wav", feats = d + "/feats", hmm = t.hmm.string();
+  run_tool({"sphinx_fe", "-argfile", hmm + "/feat.params", "-samprate", std::to_string(kSampleRate), "-c", d + "/ctl",
+            "-di", wav, "-do", feats, "-ei", "wav", "-eo", "mfc", "-mswav", "yes"},
+           d + "/fe.log", "sphinxbase-utils");
+  run_tool({"pocketsphinx_mdef_convert", "-text", hmm + "/mdef", d + "/mdef.txt"}, d + "/mdef.log", "pocketsphinx");
+  try {
+    write_mixture_weights(hmm + "/sendump", d + "/mixture_weights");
+  } catch (const InputError& e) {
+    throw VoiceError(std::string("enrolment: ") + e.what());
+  }
+  fs::create_directories(d + "/acc");
+  using Options = std::vector<std::pair<std::string, std::string>>;
+  const Options bw = {{"-hmmdir", hmm},
+                      {"-moddeffn", d + "/mdef.txt"},
+                      {"-ts2cbfn", ".ptm."},
+                      {"-feat", "1s_c_d_dd"},
+                      {"-svspec", "0-12/13-25/26-38"},
+                      {"-cmn", "batch"},
+                      {"-agc", "none"},
+                      {"-dictfn", t.dict.string()},
+                      {"-fdictfn", hmm + "/noisedict"},
+                      {"-ctlfn", d + "/ctl"},
+                      {"-lsnfn", d + "/transcription"},
+                      {"-accumdir", d + "/acc"},
+                      {"-mixwfn", d + "/mixture_weights"},
+                      {"-cepdir", feats},
+                      {"-cepext", "mfc"}};
+  // Transitions are kept as trained: a few sentences say little about durations.
+  const Options map = {{"-moddeffn", d + "/mdef.txt"},
+                       {"-ts2cbfn", ".ptm."},
+                       {"-meanfn", hmm + "/means"},
+                       {"-varfn", hmm + "/variances"},
+                       {"-mixwfn", d + "/mixture_weights"},
+                       {"-tmatfn", hmm + "/transition_matrices"},
+                       {"-accumdir", d + "/acc"},
+                       {"-mapmeanfn", (fresh / "means").string()},
+                       {"-mapvarfn", (fresh / "variances").string()},
+                       {"-mapmixwfn", (fresh / "mixture_weights").string()},
+                       {"-maptmatfn", d + "/transition_matrices"}};
+  auto command = [](const std::string& tool, const Options& options) {
+    std::vector<std::string> argv{tool};
+    for (const auto& [option, value] : options) argv.insert(argv.end(), {option, value});
+    return argv;
+  };
+  run_tool(command(t.bw, bw), d + "/bw.log", "sphinxtrain");
+  run_tool(command(t.map, map), d + "/map_adapt.log", "sphinxtrain");
+}
+
+// The new enrolment at `fresh` replaces the one at `out` (kept as .old until the swap is done),
+// so that a failed enrolment leaves the user's previous one as it was.
+void install_enrolment(const fs::path& fresh, const fs::path& out) {
+  std::error_code ec;
+  const fs::path old = out.string() + ".old";
+  fs::remove_all(old, ec);
+  if (fs::exists(out, ec)) fs::rename(out, old, ec);
+  if (!ec) fs::rename(fresh, out, ec);
+  if (ec)
+    throw VoiceError("enrolment: cannot put the new enrolment at " + out.string() + ": " + ec.message() +
+                     " (it is in " + fresh.string() + ")");
+  fs::remove_all(old, ec);
+}
+
+}  // namespace
+
+EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utterances, const std::string& out_dir,
+                                    const std::string& model_dir_in) {
+  const std::string model_dir = model_dir_in.empty() ? default_model_dir() : model_dir_in;
+  const EnrolmentTools tools = find_enrolment_tools(model_dir);
+  PronouncingDictionary dict;
+  try {
+    dict = PronouncingDictionary::load(tools.dict.string());
+  } catch (const InputError& e) {
+    throw VoiceError(e.what());
+  }
+  ScratchDir dir;
+  fs::create_directories(dir.path / "wav");
+  fs::create_directories(dir.path / "feats");
+  const EnrolmentReport report = write_training_set(utterances, dict, dir.path);
+
   // The new model is made beside the old one and swapped in whole.
-  const fs::path out = out_dir, fresh = out.string() + ".part", old = out.string() + ".old";
+  const fs::path out = out_dir, fresh = out.string() + ".part";
   std::error_code ec;
   fs::remove_all(fresh, ec);
   fs::create_directories(fresh, ec);
   if (ec) throw VoiceError("enrolment: cannot make " + fresh.string() + ": " + ec.message());
   try {  // on failure the scratch directory stays: the error names a log in it
-    run_tool({"sphinx_fe", "-argfile", (hmm / "feat.params").string(), "-samprate", std::to_string(kSampleRate), "-c",
-              d + "/ctl", "-di", wav.string(), "-do", feats.string(), "-ei", "wav", "-eo", "mfc", "-mswav", "yes"},
-             d + "/fe.log", "sphinxbase-utils");
-    run_tool({"pocketsphinx_mdef_convert", "-text", (hmm / "mdef").string(), d + "/mdef.txt"}, d + "/mdef.log",
-             "pocketsphinx");
-    try {
-      write_mixture_weights((hmm / "sendump").string(), d + "/mixture_weights");
-    } catch (const InputError& e) {
-      throw VoiceError(std::string("enrolment: ") + e.what());
-    }
-    fs::create_directories(dir.path / "acc");
-    run_tool({bw,
-              "-hmmdir",
-              hmm.string(),
-              "-moddeffn",
-              d + "/mdef.txt",
-              "-ts2cbfn",
-              ".ptm.",
-              "-feat",
-              "1s_c_d_dd",
-              "-svspec",
-              "0-12/13-25/26-38",
-              "-cmn",
-              "batch",
-              "-agc",
-              "none",
-              "-dictfn",
-              dict_path.string(),
-              "-fdictfn",
-              (hmm / "noisedict").string(),
-              "-ctlfn",
-              d + "/ctl",
-              "-lsnfn",
-              d + "/transcription",
-              "-accumdir",
-              d + "/acc",
-              "-mixwfn",
-              d + "/mixture_weights",
-              "-cepdir",
-              feats.string(),
-              "-cepext",
-              "mfc"},
-             d + "/bw.log", "sphinxtrain");
-    // Transitions are kept as trained: a few sentences say little about durations.
-    run_tool({map,
-              "-moddeffn",
-              d + "/mdef.txt",
-              "-ts2cbfn",
-              ".ptm.",
-              "-meanfn",
-              (hmm / "means").string(),
-              "-varfn",
-              (hmm / "variances").string(),
-              "-mixwfn",
-              d + "/mixture_weights",
-              "-tmatfn",
-              (hmm / "transition_matrices").string(),
-              "-accumdir",
-              d + "/acc",
-              "-mapmeanfn",
-              (fresh / "means").string(),
-              "-mapvarfn",
-              (fresh / "variances").string(),
-              "-mapmixwfn",
-              (fresh / "mixture_weights").string(),
-              "-maptmatfn",
-              d + "/transition_matrices"},
-             d + "/map_adapt.log", "sphinxtrain");
+    train_adaptation(tools, dir.path.string(), fresh);
     for (const char* f : {"mdef", "feat.params", "noisedict", "transition_matrices"}) {
-      fs::copy_file(hmm / f, fresh / f, fs::copy_options::overwrite_existing, ec);
+      fs::copy_file(tools.hmm / f, fresh / f, fs::copy_options::overwrite_existing, ec);
       if (ec) throw VoiceError("enrolment: cannot write " + (fresh / f).string() + ": " + ec.message());
     }
-    std::ofstream(fresh / "README") << "semcage voice enrolment: the en-us model of " << hmm.string()
+    std::ofstream(fresh / "README") << "semcage voice enrolment: the en-us model of " << tools.hmm.string()
                                     << " adapted (MAP) to " << report.utterances << " sentences, " << report.seconds
                                     << " s of speech. Load it with --adaptation / --voice-adaptation.\n";
     check_adaptation(fresh.string(), model_dir);
@@ -449,14 +469,7 @@ EnrolmentReport estimate_adaptation(const std::vector<EnrolmentUtterance>& utter
     fs::remove_all(fresh, ec);
     throw;
   }
-  // Replaced only now: a failed enrolment leaves the user's previous one as it was.
-  fs::remove_all(old, ec);
-  if (fs::exists(out, ec)) fs::rename(out, old, ec);
-  if (!ec) fs::rename(fresh, out, ec);
-  if (ec)
-    throw VoiceError("enrolment: cannot put the new enrolment at " + out.string() + ": " + ec.message() +
-                     " (it is in " + fresh.string() + ")");
-  fs::remove_all(old, ec);
+  install_enrolment(fresh, out);
   return report;
 }
 

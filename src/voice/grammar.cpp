@@ -238,6 +238,28 @@ struct Builder {
     }
     add(std::move(words), c);
   }
+
+  /// Adds "select part <words>" and "discard part <words>" meaning the part `reference` (a
+  /// find_parts reference), for the verbs the dictionary has; a phrase that already means
+  /// another part keeps that meaning, with a note.
+  void add_part(const std::vector<std::string>& words, const std::string& reference) {
+    for (const auto kind : {CommandKind::Select, CommandKind::Discard}) {
+      Command c;
+      c.kind = kind;
+      c.target = Target::Part;
+      c.part = reference;
+      std::vector<std::string> w{kind == CommandKind::Select ? "select" : "discard", "part"};
+      w.insert(w.end(), words.begin(), words.end());
+      if (!dict.contains(w[0])) continue;
+      const std::string text = join(w);
+      if (const Phrase* prev = g.find(text); prev && prev->command.part != reference) {
+        g.notes.push_back("'" + text + "' could mean '" + prev->command.part + "' or '" + reference + "'; it means '" +
+                          prev->command.part + "'");
+        continue;
+      }
+      add(std::move(w), c);
+    }
+  }
 };
 
 Command make(CommandKind k) {
@@ -246,13 +268,9 @@ Command make(CommandKind k) {
   return c;
 }
 
-}  // namespace
-
-Grammar build_grammar(const PronouncingDictionary& dictionary, const PartHierarchy* parts,
-                      const GrammarOptions& options) {
-  Grammar g;
-  Builder b{dictionary, g};
-
+// The fixed vocabulary of issue 4 (select, level n, hide cage, undo, ...), each phrase whose
+// words the dictionary has.
+void add_fixed_phrases(Builder& b, const GrammarOptions& options) {
   Command sel = make(CommandKind::Select), dis = make(CommandKind::Discard);
   sel.target = dis.target = Target::Hovered;
   b.fixed("select", sel);
@@ -285,53 +303,84 @@ Grammar build_grammar(const PronouncingDictionary& dictionary, const PartHierarc
   save.path = options.save_path;
   b.fixed("save", save);
   b.fixed("stop", make(CommandKind::Stop));
+}
 
-  if (!parts || !options.include_parts) return g;
-  const bool can_say_part = dictionary.contains("part");
-  if (!can_say_part) {
-    g.notes.push_back("'part' is not in the dictionary: no part names");
-    return g;
-  }
+// The spoken form of every part, and which parts share one.
+struct SpokenParts {
+  std::vector<std::vector<std::string>> spoken;       ///< one entry per part: its words
+  std::vector<bool> ok;                               ///< one entry per part: every word can be said
+  std::map<std::string, std::vector<int>> by_spoken;  ///< spoken text -> speakable parts, in part order
+};
 
-  // Spoken form of every part, and which parts share one.
-  const auto& P = parts->parts;
-  std::vector<std::vector<std::string>> spoken(P.size());
-  std::vector<bool> ok(P.size(), false);
-  std::map<std::string, std::vector<int>> by_spoken;
+// Spoken forms of the parts; a part that cannot be said goes into g.unspeakable.
+SpokenParts spoken_parts(Builder& b, const std::vector<Part>& P) {
+  SpokenParts sp;
+  sp.spoken.resize(P.size());
+  sp.ok.assign(P.size(), false);
   for (std::size_t i = 0; i < P.size(); ++i) {
-    spoken[i] = speakable_words(P[i].tag);
+    sp.spoken[i] = speakable_words(P[i].tag);
     UnspeakableName u{static_cast<int>(i), P[i].tag, {}};
-    if (spoken[i].empty()) {
-      g.unspeakable.push_back(u);
+    if (sp.spoken[i].empty()) {
+      b.g.unspeakable.push_back(u);
       continue;
     }
-    if (!b.speakable(spoken[i], &u.missing_words, P[i].tag)) {
-      g.unspeakable.push_back(std::move(u));
+    if (!b.speakable(sp.spoken[i], &u.missing_words, P[i].tag)) {
+      b.g.unspeakable.push_back(std::move(u));
       continue;
     }
-    ok[i] = true;
-    by_spoken[join(spoken[i])].push_back(static_cast<int>(i));
+    sp.ok[i] = true;
+    sp.by_spoken[join(sp.spoken[i])].push_back(static_cast<int>(i));
   }
+  return sp;
+}
 
-  auto add_part = [&](const std::vector<std::string>& words, const std::string& reference) {
-    for (const auto kind : {CommandKind::Select, CommandKind::Discard}) {
-      Command c = make(kind);
-      c.target = Target::Part;
-      c.part = reference;
-      std::vector<std::string> w{kind == CommandKind::Select ? "select" : "discard", "part"};
-      w.insert(w.end(), words.begin(), words.end());
-      if (!dictionary.contains(w[0])) continue;
-      const std::string text = join(w);
-      if (const Phrase* prev = g.find(text); prev && prev->command.part != reference) {
-        g.notes.push_back("'" + text + "' could mean '" + prev->command.part + "' or '" + reference + "'; it means '" +
-                          prev->command.part + "'");
-        continue;
-      }
-      b.add(std::move(w), c);
-    }
-  };
+// Duplicates: "nail one" ... for `members` (parts sharing one tag), in part order (find_parts'
+// Tag[k]).
+void add_numbered_duplicates(Builder& b, const PartHierarchy& parts, const SpokenParts& sp,
+                             const std::vector<int>& members) {
+  const Part& first = parts.parts[static_cast<std::size_t>(members[0])];
+  for (std::size_t k = 0; k < members.size(); ++k) {
+    auto w = sp.spoken[static_cast<std::size_t>(members[k])];
+    for (const auto& n : number_words(std::to_string(k + 1))) w.push_back(n);
+    // "Ear[2]" names the second Ear unless a part is tagged "Ear[2]" itself (the literal tag
+    // wins in find_parts): then the index does.
+    const std::string numbered = first.tag + "[" + std::to_string(k + 1) + "]";
+    b.add_part(
+        w, find_parts(parts, numbered) == std::vector<int>{members[k]} ? numbered : "#" + std::to_string(members[k]));
+  }
+}
 
-  for (const auto& [text, members] : by_spoken) {
+// Duplicates: "<parent> <tag>" for those of `members` whose parent's spoken name tells them apart.
+void add_parent_qualified(Builder& b, const std::vector<Part>& P, const SpokenParts& sp,
+                          const std::vector<int>& members) {
+  std::map<std::string, std::vector<int>> by_parent;
+  for (const int m : members) {
+    const int parent = P[static_cast<std::size_t>(m)].parent;
+    if (parent < 0 || !sp.ok[static_cast<std::size_t>(parent)]) continue;
+    auto w = sp.spoken[static_cast<std::size_t>(parent)];
+    const auto& own = sp.spoken[static_cast<std::size_t>(m)];
+    w.insert(w.end(), own.begin(), own.end());
+    by_parent[join(w)].push_back(m);
+  }
+  for (const auto& [ptext, ms] : by_parent) {
+    if (ms.size() != 1) continue;
+    const int m = ms[0];
+    auto w = sp.spoken[static_cast<std::size_t>(P[static_cast<std::size_t>(m)].parent)];
+    const auto& own = sp.spoken[static_cast<std::size_t>(m)];
+    w.insert(w.end(), own.begin(), own.end());
+    // A path reaches exactly this part unless two parts share the same path.
+    const auto same_path = std::count_if(
+        P.begin(), P.end(), [&](const Part& q) { return lower(q.path) == lower(P[static_cast<std::size_t>(m)].path); });
+    b.add_part(w, same_path == 1 ? P[static_cast<std::size_t>(m)].path : "#" + std::to_string(m));
+  }
+}
+
+// The part phrases: each spoken name once (the first of parts that sound the same, with a note),
+// and, when options ask, the numbered and parent-qualified names of duplicate tags.
+void add_part_phrases(Builder& b, const PartHierarchy& parts, const GrammarOptions& options) {
+  const auto& P = parts.parts;
+  const SpokenParts sp = spoken_parts(b, P);
+  for (const auto& [text, members] : sp.by_spoken) {
     const Part& first = P[static_cast<std::size_t>(members[0])];
     // A reference find_parts resolves to exactly these parts: the tag, unless the tag itself
     // reads as "#index" (then the index), or different tags sound the same.
@@ -344,44 +393,33 @@ Grammar build_grammar(const PronouncingDictionary& dictionary, const PartHierarc
     if (tags.size() > 1) {
       std::string list;
       for (const int m : members) list += (list.empty() ? "'" : ", '") + P[static_cast<std::size_t>(m)].tag + "'";
-      g.notes.push_back("parts " + list + " sound the same ('" + text + "'); '" + text + "' means '" + first.tag + "'");
+      b.g.notes.push_back("parts " + list + " sound the same ('" + text + "'); '" + text + "' means '" + first.tag +
+                          "'");
     }
-    add_part(spoken[static_cast<std::size_t>(members[0])], reference_of(members[0]));
+    b.add_part(sp.spoken[static_cast<std::size_t>(members[0])], reference_of(members[0]));
     if (members.size() < 2 || tags.size() > 1 || !options.disambiguate_duplicates) continue;
 
     // Duplicates: "nail one" ... in part order (find_parts' Tag[k]), and "<parent> <tag>"
     // where the parent's spoken name tells them apart.
-    for (std::size_t k = 0; k < members.size(); ++k) {
-      auto w = spoken[static_cast<std::size_t>(members[k])];
-      for (const auto& n : number_words(std::to_string(k + 1))) w.push_back(n);
-      // "Ear[2]" names the second Ear unless a part is tagged "Ear[2]" itself (the literal tag
-      // wins in find_parts): then the index does.
-      const std::string numbered = first.tag + "[" + std::to_string(k + 1) + "]";
-      add_part(w, find_parts(*parts, numbered) == std::vector<int>{members[k]} ? numbered
-                                                                               : "#" + std::to_string(members[k]));
-    }
-    std::map<std::string, std::vector<int>> by_parent;
-    for (const int m : members) {
-      const int parent = P[static_cast<std::size_t>(m)].parent;
-      if (parent < 0 || !ok[static_cast<std::size_t>(parent)]) continue;
-      auto w = spoken[static_cast<std::size_t>(parent)];
-      const auto& own = spoken[static_cast<std::size_t>(m)];
-      w.insert(w.end(), own.begin(), own.end());
-      by_parent[join(w)].push_back(m);
-    }
-    for (const auto& [ptext, ms] : by_parent) {
-      if (ms.size() != 1) continue;
-      const int m = ms[0];
-      auto w = spoken[static_cast<std::size_t>(P[static_cast<std::size_t>(m)].parent)];
-      const auto& own = spoken[static_cast<std::size_t>(m)];
-      w.insert(w.end(), own.begin(), own.end());
-      // A path reaches exactly this part unless two parts share the same path.
-      const auto same_path = std::count_if(P.begin(), P.end(), [&](const Part& q) {
-        return lower(q.path) == lower(P[static_cast<std::size_t>(m)].path);
-      });
-      add_part(w, same_path == 1 ? P[static_cast<std::size_t>(m)].path : "#" + std::to_string(m));
-    }
+    add_numbered_duplicates(b, parts, sp, members);
+    add_parent_qualified(b, P, sp, members);
   }
+}
+
+}  // namespace
+
+Grammar build_grammar(const PronouncingDictionary& dictionary, const PartHierarchy* parts,
+                      const GrammarOptions& options) {
+  Grammar g;
+  Builder b{dictionary, g};
+  add_fixed_phrases(b, options);
+  if (!parts || !options.include_parts) return g;
+  const bool can_say_part = dictionary.contains("part");
+  if (!can_say_part) {
+    g.notes.push_back("'part' is not in the dictionary: no part names");
+    return g;
+  }
+  add_part_phrases(b, *parts, options);
   return g;
 }
 

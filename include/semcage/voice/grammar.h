@@ -31,14 +31,23 @@ namespace semcage::voice {
 /// Words are stored lower case; alternates keep their order.
 class PronouncingDictionary {
 public:
-  /// Throws InputError naming the file (and line) when it cannot be read or a line is malformed.
+  /// Reads the dictionary file at `path`. Throws InputError(path, ...) when it cannot be
+  /// opened, and as parse for a malformed line.
   static PronouncingDictionary load(const std::string& path);
+  /// Reads a dictionary from `in`; `source` names it in errors. Empty lines and lines starting
+  /// with '#' or ';' are skipped, as is a trailing "# comment". Throws InputError(source, line,
+  /// ...) for a word with no pronunciation.
   static PronouncingDictionary parse(std::istream& in, const std::string& source = "<dict>");
 
+  /// Whether `word` (lower case: words are stored so) has a pronunciation.
   bool contains(const std::string& word) const { return words_.count(word) > 0; }
-  /// Pronunciations of `word` (phones separated by single spaces); empty when absent.
+  /// Pronunciations of `word` (lower case; phones separated by single spaces), in file order;
+  /// empty when absent.
   const std::vector<std::string>& pronunciations(const std::string& word) const;
+  /// Adds `phones` (single spaces, not checked) as another pronunciation of `word` (any case,
+  /// stored lower case).
   void add(const std::string& word, const std::string& phones);
+  /// Number of distinct words.
   std::size_t size() const { return words_.size(); }
 
 private:
@@ -48,37 +57,40 @@ private:
 /// One sentence of the language and what it means.
 struct Phrase {
   std::vector<std::string> words;  ///< lower case, each in the dictionary (or in extra_words)
-  Command command;
-  std::string text() const;  ///< words joined by single spaces
+  Command command;                 ///< what saying it means
+  std::string text() const;        ///< words joined by single spaces
 };
 
 /// A part name that could not be made speakable, and why.
 struct UnspeakableName {
-  int part = -1;  ///< index into PartHierarchy::parts
-  std::string tag;
+  int part = -1;                           ///< index into PartHierarchy::parts
+  std::string tag;                         ///< the part's tag, as in the annotations
   std::vector<std::string> missing_words;  ///< words absent from the dictionary
 };
 
+/// Options of build_grammar.
 struct GrammarOptions {
   /// parse_command needs a file for `save`; the spoken "save" writes here. Front ends set it to
   /// their output (the editor's -o).
   std::string save_path = "edited.obj";
-  bool include_parts = true;
+  bool include_parts = true;        ///< "select part <name>" for the parts, when given them
   bool include_select_all = false;  ///< "select all" / "discard all" (not in issue 4's list)
   /// Duplicate tags (five "Nail"s) also get "nail one" ... ("Nail[1]") and, where it is unique,
   /// "<parent> <tag>" ("index finger nail" -> the path "Hand/Index finger/Nail").
   bool disambiguate_duplicates = true;
 };
 
+/// The spoken language: its phrases, what could not be said, and how to look a phrase up.
 struct Grammar {
-  std::vector<Phrase> phrases;
-  std::vector<UnspeakableName> unspeakable;
+  std::vector<Phrase> phrases;               ///< fixed vocabulary first, then part names; texts unique
+  std::vector<UnspeakableName> unspeakable;  ///< parts left out, in part order
   /// What was guessed or merged: compound splits, spelled acronyms, names that sound the same.
   std::vector<std::string> notes;
   /// Pronunciations the decoder must be given that the dictionary lacks (guessed words).
   std::map<std::string, std::string> extra_words;
 
-  /// The phrase whose words are `spoken` (single spaces, lower case), or nullptr.
+  /// The phrase whose words are `spoken` (single spaces, lower case), or nullptr. The pointer
+  /// is into phrases: valid while they are not changed.
   const Phrase* find(const std::string& spoken) const;
   /// Every distinct word, sorted.
   std::vector<std::string> vocabulary() const;
@@ -91,19 +103,29 @@ struct Grammar {
 /// Builds the language from the fixed vocabulary and, when given, the parts' names. Words of
 /// the fixed vocabulary that the dictionary lacks are reported in notes and their phrases left
 /// out (a tiny test dictionary may lack some).
+///
+/// Inputs:
+///   dictionary  the pronouncing dictionary every word must be in (or be guessed from)
+///   parts       the part hierarchy whose tags become names; nullptr for none (not kept)
+///   options     save path, which phrase families to include
+/// Returns the grammar; part names are left out (with a note) when the dictionary lacks "part".
+/// Throws nothing: what cannot be said is reported in the result.
 Grammar build_grammar(const PronouncingDictionary& dictionary, const PartHierarchy* parts = nullptr,
                       const GrammarOptions& options = {});
 
 /// "Index finger" -> {"index", "finger"}; "LeftFoot_2" -> {"left", "foot", "two"};
 /// "Flower[2]" -> {"flower", "two"}; "bob's" -> {"bob's"}; "&" -> "and". Empty for a name
-/// with no letters or digits.
+/// with no letters or digits. `name` is any UTF-8 text; non-ASCII bytes stay inside their word.
+/// Throws nothing.
 std::vector<std::string> speakable_words(const std::string& name);
 
-/// 0..99 as words ("twenty one" is {"twenty", "one"}); larger numbers digit by digit.
+/// 0..99 as words ("twenty one" is {"twenty", "one"}); larger numbers digit by digit. `digits`
+/// must hold only '0'..'9' (not checked); leading zeros are dropped; empty gives empty.
 std::vector<std::string> number_words(const std::string& digits);
 
 /// The parse_command text for a recognised phrase ("select part index finger" ->
-/// `select part "Index finger"`), or nullopt when the phrase is not in the grammar.
+/// `select part "Index finger"`), or nullopt when the phrase is not in the grammar. `spoken` is
+/// lower case, words separated by single spaces, as Grammar::find takes it. Throws nothing.
 std::optional<std::string> command_text(const Grammar& grammar, const std::string& spoken);
 
 }  // namespace semcage::voice
