@@ -12,8 +12,10 @@
 #include <limits>
 #include <optional>
 #include <stdexcept>
+#include <string>
 #include <string_view>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "semcage/core/error.h"
@@ -23,6 +25,20 @@ namespace semcage::io {
 namespace {
 
 constexpr std::int64_t kMaxIndexable = std::numeric_limits<int>::max();
+
+// face_index_error for a 0-based corner (OFF, PLY) of a mesh declaring `num_vertices`, of which
+// int indices reach no further than kMaxIndexable; "" when the corner is valid.
+std::string corner_error(std::int64_t index, std::int64_t num_vertices) {
+  return face_index_error(index, std::min(num_vertices, kMaxIndexable + 1));
+}
+
+// face_index_error for an OBJ index counting back from the `defined` vertices so far (-1 the
+// last), with that count: "face index -4 out of range (-3..-1): 3 vertices defined so far".
+std::string relative_index_error(std::int64_t index, std::int64_t defined) {
+  const std::int64_t reach = std::min(defined, kMaxIndexable);
+  return face_index_error(index, reach, static_cast<int>(-reach)) + ": " + std::to_string(defined) +
+         " vertices defined so far";
+}
 
 // Splits off the next space/tab separated token without allocating; empty when none is left.
 std::string_view next_token(std::string_view& s) {
@@ -122,14 +138,10 @@ Mesh read_obj_text(std::string_view text, const std::string& name, MeshReadInfo*
         const std::int64_t i = *idx;
         if (i == 0) throw InputError(name, cur.line_number(), "face index 0 is invalid (OBJ indices start at 1)");
         if (i < 0) {
-          if (defined + i < 0)
-            throw InputError(name, cur.line_number(),
-                             "face index " + std::to_string(i) + " out of range (" + std::to_string(defined) +
-                                 " vertices defined so far)");
+          if (defined + i < 0) throw InputError(name, cur.line_number(), relative_index_error(i, defined));
           corners.push_back(static_cast<int>(defined + i));
         } else {
-          if (i > kMaxIndexable)
-            throw InputError(name, cur.line_number(), "face index " + std::to_string(i) + " out of range");
+          if (i > kMaxIndexable) throw InputError(name, cur.line_number(), face_index_error(i, kMaxIndexable, 1));
           if (i > defined) forward.push_back({cur.line_number(), i});
           corners.push_back(static_cast<int>(i - 1));
         }
@@ -145,12 +157,8 @@ Mesh read_obj_text(std::string_view text, const std::string& name, MeshReadInfo*
 
   const auto total = static_cast<std::int64_t>(coords.size() / 3);
   if (total > kMaxIndexable) throw InputError(name, "too many vertices (" + std::to_string(total) + ")");
-  for (const ForwardRef& r : forward) {
-    if (r.index > total)
-      throw InputError(name, r.line,
-                       "face index " + std::to_string(r.index) + " out of range (1.." + std::to_string(total) +
-                           " vertices defined)");
-  }
+  for (const ForwardRef& r : forward)
+    if (std::string e = face_index_error(r.index, total, 1); !e.empty()) throw InputError(name, r.line, e);
   return make_mesh(coords, tris);
 }
 
@@ -176,36 +184,42 @@ bool is_off_keyword(std::string_view t) {
   return true;
 }
 
-Mesh read_off_text(std::string_view text, const std::string& name, MeshReadInfo* info) {
-  LineCursor cur(text);
-  std::string_view line;
-
+// The lines of an OFF file, read past those with nothing on them once comments are removed.
+struct OffLines {
+  explicit OffLines(std::string_view text) : cur(text) {}
   // Next line with something on it after comments are removed.
-  auto next_content = [&](std::string_view& out) {
+  bool next_content(std::string_view& out) {
     while (cur.next(line)) {
       out = trim(strip_comment(line));
       if (!out.empty()) return true;
     }
     return false;
-  };
+  }
+  LineCursor cur;
+  std::string_view line;
+};
 
+// The header ("OFF" with its prefixes, or none) and the counts: #V and #F, checked against the
+// bytes left.
+std::pair<std::int64_t, std::int64_t> read_off_counts(OffLines& in, const std::string& name) {
   std::string_view content;
-  if (!next_content(content)) throw InputError(name, cur.line_number(), "empty OFF file");
+  if (!in.next_content(content)) throw InputError(name, in.cur.line_number(), "empty OFF file");
   {
     std::string_view probe = content;
     const std::string_view first = next_token(probe);
     if (is_off_keyword(first)) {
       const std::string_view after = trim(probe);
-      if (after.starts_with("BINARY")) throw InputError(name, cur.line_number(), "binary OFF is not supported");
+      if (after.starts_with("BINARY")) throw InputError(name, in.cur.line_number(), "binary OFF is not supported");
       if (after.empty()) {
-        if (!next_content(content)) throw InputError(name, cur.line_number(), "missing counts after OFF header");
+        if (!in.next_content(content)) throw InputError(name, in.cur.line_number(), "missing counts after OFF header");
       } else {
         content = after;
       }
     } else if (first.ends_with("OFF")) {
-      throw InputError(name, cur.line_number(), "unsupported OFF variant " + quote(first) + " (only 3D OFF is read)");
+      throw InputError(name, in.cur.line_number(),
+                       "unsupported OFF variant " + quote(first) + " (only 3D OFF is read)");
     } else if (!parse_int(first)) {
-      throw InputError(name, cur.line_number(), "expected 'OFF' header or counts, got " + quote(first));
+      throw InputError(name, in.cur.line_number(), "expected 'OFF' header or counts, got " + quote(first));
     }
   }
 
@@ -214,73 +228,90 @@ Mesh read_off_text(std::string_view text, const std::string& name, MeshReadInfo*
   for (std::string_view tok = next_token(content); !tok.empty(); tok = next_token(content)) {
     const auto v = parse_int(tok);
     if (!v || *v < 0 || ncounts == 3)
-      throw InputError(name, cur.line_number(), "bad counts: expected 'vertices faces [edges]', got " + quote(tok));
+      throw InputError(name, in.cur.line_number(), "bad counts: expected 'vertices faces [edges]', got " + quote(tok));
     counts[ncounts++] = *v;
   }
-  if (ncounts < 2) throw InputError(name, cur.line_number(), "bad counts: expected 'vertices faces [edges]'");
+  if (ncounts < 2) throw InputError(name, in.cur.line_number(), "bad counts: expected 'vertices faces [edges]'");
   const std::int64_t nv = counts[0];
   const std::int64_t nf = counts[1];
 
   // Smallest possible records: "0 0 0\n" and "3 0 1 2\n"; the last line may lack its newline.
   // Checked before reserving so a hostile header cannot make us allocate.
-  const auto left = static_cast<std::int64_t>(cur.remaining_bytes());
+  const auto left = static_cast<std::int64_t>(in.cur.remaining_bytes());
   if (nv > (left + 1) / 6 || nv > kMaxIndexable)
-    throw InputError(name, cur.line_number(),
+    throw InputError(name, in.cur.line_number(),
                      "vertex count " + std::to_string(nv) + " exceeds what the file can hold (" + std::to_string(left) +
                          " bytes left)");
   if (nf > (left + 1 - nv * 6) / 8)
-    throw InputError(name, cur.line_number(),
+    throw InputError(name, in.cur.line_number(),
                      "face count " + std::to_string(nf) + " exceeds what the file can hold (" + std::to_string(left) +
                          " bytes left)");
+  return {nv, nf};
+}
 
+// The #V vertex lines, x y z first (what follows is ignored): #V x 3 coordinates, row by row.
+std::vector<double> read_off_vertices(OffLines& in, std::int64_t nv, const std::string& name) {
   std::vector<double> coords;
   coords.reserve(static_cast<std::size_t>(nv) * 3);
+  std::string_view content;
   for (std::int64_t i = 0; i < nv; ++i) {
-    if (!next_content(content))
-      throw InputError(name, cur.line_number(),
+    if (!in.next_content(content))
+      throw InputError(name, in.cur.line_number(),
                        "unexpected end of file: read " + std::to_string(i) + " of " + std::to_string(nv) + " vertices");
     for (int k = 0; k < 3; ++k) {
       const std::string_view tok = next_token(content);
       if (tok.empty())
-        throw InputError(name, cur.line_number(),
+        throw InputError(name, in.cur.line_number(),
                          "vertex " + std::to_string(i) + " has " + std::to_string(k) + " coordinates (need 3)");
       const auto x = parse_double(tok);
       if (!x)
-        throw InputError(name, cur.line_number(),
+        throw InputError(name, in.cur.line_number(),
                          "bad vertex coordinate " + quote(tok) + " (expected a finite number)");
       coords.push_back(*x);
     }
   }
+  return coords;
+}
 
+// The #F face lines, "n i_0 ... i_n-1" (a colour may follow), fan-triangulated: the corners of
+// the triangles, three by three.
+std::vector<int> read_off_faces(OffLines& in, std::int64_t nv, std::int64_t nf, const std::string& name,
+                                MeshReadInfo* info) {
   std::vector<int> tris;
   tris.reserve(static_cast<std::size_t>(nf) * 3);
   std::vector<int> corners;
+  std::string_view content;
   for (std::int64_t f = 0; f < nf; ++f) {
-    if (!next_content(content))
-      throw InputError(name, cur.line_number(),
+    if (!in.next_content(content))
+      throw InputError(name, in.cur.line_number(),
                        "unexpected end of file: read " + std::to_string(f) + " of " + std::to_string(nf) + " faces");
     const std::string_view ntok = next_token(content);
     const auto n = parse_int(ntok);
-    if (!n) throw InputError(name, cur.line_number(), "bad face corner count " + quote(ntok));
+    if (!n) throw InputError(name, in.cur.line_number(), "bad face corner count " + quote(ntok));
     if (*n < 3)
-      throw InputError(name, cur.line_number(), "face with " + std::to_string(*n) + " corners (need at least 3)");
+      throw InputError(name, in.cur.line_number(), "face with " + std::to_string(*n) + " corners (need at least 3)");
     corners.clear();
     for (std::int64_t k = 0; k < *n; ++k) {
       const std::string_view tok = next_token(content);
       if (tok.empty())
-        throw InputError(name, cur.line_number(),
+        throw InputError(name, in.cur.line_number(),
                          "face announces " + std::to_string(*n) + " corners but has " + std::to_string(k));
       const auto idx = parse_int(tok);
-      if (!idx) throw InputError(name, cur.line_number(), "bad face index " + quote(tok));
-      if (*idx < 0 || *idx >= nv)
-        throw InputError(name, cur.line_number(),
-                         "face index " + std::to_string(*idx) + " out of range (0.." + std::to_string(nv - 1) + ", " +
-                             std::to_string(nv) + " vertices)");
+      if (!idx) throw InputError(name, in.cur.line_number(), "bad face index " + quote(tok));
+      if (std::string e = corner_error(*idx, nv); !e.empty()) throw InputError(name, in.cur.line_number(), e);
       corners.push_back(static_cast<int>(*idx));
     }
     // Anything left on the line is a face colour.
     fan_triangulate(corners, tris, info);
   }
+  return tris;
+}
+
+Mesh read_off_text(std::string_view text, const std::string& name, MeshReadInfo* info) {
+  OffLines in(text);
+  const auto [nv, nf] = read_off_counts(in, name);
+  const std::vector<double> coords = read_off_vertices(in, nv, name);
+  const std::vector<int> tris = read_off_faces(in, nv, nf, name, info);
   return make_mesh(coords, tris);
 }
 
@@ -488,11 +519,8 @@ public:
         for (std::int64_t k = 0; k < c.i; ++k) {
           const std::size_t iat = pos_;
           const Scalar idx = decode(take(item, e, r), prop.type, swap_);
-          if (idx.i < 0 || idx.i >= out.num_vertices || idx.i > kMaxIndexable)
-            throw InputError(name_, "byte " + std::to_string(iat) + ": face " + std::to_string(r) + " index " +
-                                        std::to_string(idx.i) + " out of range (0.." +
-                                        std::to_string(out.num_vertices - 1) + ", " + std::to_string(out.num_vertices) +
-                                        " vertices)");
+          if (std::string e = corner_error(idx.i, out.num_vertices); !e.empty())
+            throw InputError(name_, "byte " + std::to_string(iat) + ": face " + std::to_string(r) + ": " + e);
           out.corners.push_back(static_cast<int>(idx.i));
         }
         fan_triangulate(out.corners, out.tris, info);
@@ -572,11 +600,7 @@ public:
           const std::string_view tok = token(e, r);
           const auto idx = parse_int(tok);
           if (!idx) throw InputError(name_, line_, "bad face index " + quote(tok));
-          if (*idx < 0 || *idx >= out.num_vertices || *idx > kMaxIndexable)
-            throw InputError(name_, line_,
-                             "face index " + std::to_string(*idx) + " out of range (0.." +
-                                 std::to_string(out.num_vertices - 1) + ", " + std::to_string(out.num_vertices) +
-                                 " vertices)");
+          if (std::string e = corner_error(*idx, out.num_vertices); !e.empty()) throw InputError(name_, line_, e);
           out.corners.push_back(static_cast<int>(*idx));
         }
         fan_triangulate(out.corners, out.tris, info);

@@ -144,9 +144,16 @@ void write_coord(std::ostream& out, const WeightsData& weights) {
 
 namespace {
 
-WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, const Mesh& rest_cage,
-                                 const std::string& name) {
-  ByteReader r(data, name);
+// What a .scw header says, once checked against the rest mesh and cage.
+struct ScwHeader {
+  std::string coordinate_name;
+  std::uint64_t nv = 0, nc = 0;
+  std::uint32_t storage = 0;  // 0 dense, 1 sparse, 2 dense with face weights, 3 float, 4 float with face weights
+};
+
+// The header up to the storage kind, refused unless it was written for exactly this rest mesh and
+// cage; `r` is left at the weights.
+ScwHeader read_scw_header(ByteReader& r, const Mesh& rest_mesh, const Mesh& rest_cage, const std::string& name) {
   if (std::memcmp(r.take(8, "the magic number"), kMagic, 8) != 0)
     throw InputError(name, "not a semcage weights file (bad magic number)");
   const auto version = r.read<std::uint32_t>("the version");
@@ -154,8 +161,8 @@ WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, c
     throw InputError(name, "format version " + std::to_string(version) + " is not supported (this build reads 1 to " +
                                std::to_string(kVersion) + ")");
   const auto name_len = r.read<std::uint32_t>("the name length");
-  WeightsData out;
-  out.coordinate_name.assign(r.take(name_len, "the coordinate name"), name_len);
+  ScwHeader h;
+  h.coordinate_name.assign(r.take(name_len, "the coordinate name"), name_len);
   const auto nv = r.read<std::uint64_t>("#V"), nc = r.read<std::uint64_t>("#C");
   const auto mesh_h = r.read<std::uint64_t>("the mesh hash"), cage_h = r.read<std::uint64_t>("the cage hash");
   if (nv != static_cast<std::uint64_t>(rest_mesh.num_vertices()) ||
@@ -176,56 +183,70 @@ WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, c
   if (storage > 4)
     throw InputError(name, "unknown storage kind " + std::to_string(storage) +
                                " (0 dense, 1 sparse, 2 dense with face weights, 3 float, 4 float with face weights)");
+  h.nv = nv;
+  h.nc = nc;
+  h.storage = storage;
+  return h;
+}
+
+// Sparse weights (storage 1), straight into compressed rows once every row start, column and
+// weight is checked.
+WeightMatrix read_sparse_weights(ByteReader& r, std::uint64_t nv, std::uint64_t nc, const std::string& name) {
   const std::string dims = std::to_string(nv) + " x " + std::to_string(nc);
-  if (storage == 1) {
-    // Sizes match real meshes; nnz is checked against them and against the bytes present
-    // before anything is allocated.
-    const auto nnz = r.read<std::uint64_t>("the number of weights kept");
-    if (nnz > nv * nc) throw InputError(name, std::to_string(nnz) + " weights kept of a " + dims + " matrix");
-    const std::size_t bytes = (nv + 1) * sizeof(std::int64_t) + nnz * (sizeof(std::uint32_t) + sizeof(double));
-    if (r.remaining() != bytes)
-      throw InputError(name, "expected " + std::to_string(bytes) + " bytes of sparse weights, found " +
-                                 std::to_string(r.remaining()));
-    require_memory(
-        static_cast<double>(nnz * (sizeof(std::int64_t) + sizeof(double)) + (nv + 1) * sizeof(std::int64_t) * 2),
-        dims + " sparse weights (" + std::to_string(nnz) + " kept)", name);
-    std::vector<std::int64_t> starts(nv + 1);
-    std::memcpy(starts.data(), r.take(starts.size() * sizeof(std::int64_t), "the row starts"),
-                starts.size() * sizeof(std::int64_t));
-    const char* cols = r.take(nnz * sizeof(std::uint32_t), "the column indices");
-    const char* vals = r.take(nnz * sizeof(double), "the weights");
-    if (starts.front() != 0 || starts.back() != static_cast<std::int64_t>(nnz))
-      throw InputError(name, "row starts run from " + std::to_string(starts.front()) + " to " +
-                                 std::to_string(starts.back()) + ", expected 0 to " + std::to_string(nnz));
-    // Straight into compressed rows: the file's layout is Eigen's, once checked.
-    SparseWeights S(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nc));
-    S.resizeNonZeros(static_cast<Eigen::Index>(nnz));
-    for (std::uint64_t i = 0; i < nv; ++i)  // all of them first: a row must not run past nnz
-      if (starts[i + 1] < starts[i])
-        throw InputError(name, "row " + std::to_string(i) + " ends before it starts (" + std::to_string(starts[i]) +
-                                   " > " + std::to_string(starts[i + 1]) + ")");
-    std::copy(starts.begin(), starts.end(), S.outerIndexPtr());
-    for (std::uint64_t i = 0; i < nv; ++i) {
-      std::int64_t previous = -1;
-      for (std::int64_t k = starts[i]; k < starts[i + 1]; ++k) {
-        std::uint32_t j;
-        double w;
-        std::memcpy(&j, cols + k * sizeof j, sizeof j);
-        std::memcpy(&w, vals + k * sizeof w, sizeof w);
-        if (j >= nc || std::int64_t(j) <= previous)
-          throw InputError(name, "row " + std::to_string(i) + ": column " + std::to_string(j) +
-                                     (j >= nc ? " is out of range (" + std::to_string(nc) + " cage vertices)"
-                                              : " is not after the previous one"));
-        if (!std::isfinite(w))
-          throw InputError(name, "row " + std::to_string(i) + ": weight " + std::to_string(w) + " is not finite");
-        previous = j;
-        S.innerIndexPtr()[k] = j;
-        S.valuePtr()[k] = w;
-      }
+  // Sizes match real meshes; nnz is checked against them and against the bytes present
+  // before anything is allocated.
+  const auto nnz = r.read<std::uint64_t>("the number of weights kept");
+  if (nnz > nv * nc) throw InputError(name, std::to_string(nnz) + " weights kept of a " + dims + " matrix");
+  const std::size_t bytes = (nv + 1) * sizeof(std::int64_t) + nnz * (sizeof(std::uint32_t) + sizeof(double));
+  if (r.remaining() != bytes)
+    throw InputError(
+        name, "expected " + std::to_string(bytes) + " bytes of sparse weights, found " + std::to_string(r.remaining()));
+  require_memory(
+      static_cast<double>(nnz * (sizeof(std::int64_t) + sizeof(double)) + (nv + 1) * sizeof(std::int64_t) * 2),
+      dims + " sparse weights (" + std::to_string(nnz) + " kept)", name);
+  std::vector<std::int64_t> starts(nv + 1);
+  std::memcpy(starts.data(), r.take(starts.size() * sizeof(std::int64_t), "the row starts"),
+              starts.size() * sizeof(std::int64_t));
+  const char* cols = r.take(nnz * sizeof(std::uint32_t), "the column indices");
+  const char* vals = r.take(nnz * sizeof(double), "the weights");
+  if (starts.front() != 0 || starts.back() != static_cast<std::int64_t>(nnz))
+    throw InputError(name, "row starts run from " + std::to_string(starts.front()) + " to " +
+                               std::to_string(starts.back()) + ", expected 0 to " + std::to_string(nnz));
+  // Straight into compressed rows: the file's layout is Eigen's, once checked.
+  SparseWeights S(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nc));
+  S.resizeNonZeros(static_cast<Eigen::Index>(nnz));
+  for (std::uint64_t i = 0; i < nv; ++i)  // all of them first: a row must not run past nnz
+    if (starts[i + 1] < starts[i])
+      throw InputError(name, "row " + std::to_string(i) + " ends before it starts (" + std::to_string(starts[i]) +
+                                 " > " + std::to_string(starts[i + 1]) + ")");
+  std::copy(starts.begin(), starts.end(), S.outerIndexPtr());
+  for (std::uint64_t i = 0; i < nv; ++i) {
+    std::int64_t previous = -1;
+    for (std::int64_t k = starts[i]; k < starts[i + 1]; ++k) {
+      std::uint32_t j;
+      double w;
+      std::memcpy(&j, cols + k * sizeof j, sizeof j);
+      std::memcpy(&w, vals + k * sizeof w, sizeof w);
+      if (j >= nc || std::int64_t(j) <= previous)
+        throw InputError(name, "row " + std::to_string(i) + ": column " + std::to_string(j) +
+                                   (j >= nc ? " is out of range (" + std::to_string(nc) + " cage vertices)"
+                                            : " is not after the previous one"));
+      if (!std::isfinite(w))
+        throw InputError(name, "row " + std::to_string(i) + ": weight " + std::to_string(w) + " is not finite");
+      previous = j;
+      S.innerIndexPtr()[k] = j;
+      S.valuePtr()[k] = w;
     }
-    out.W = WeightMatrix(std::move(S));
-    return out;
   }
+  return WeightMatrix(std::move(S));
+}
+
+// Dense weights (storage 0, 2, 3, 4) in double or float, then Green's face weights where stored.
+void read_dense_weights(ByteReader& r, const ScwHeader& h, const Mesh& rest_cage, const std::string& name,
+                        WeightsData& out) {
+  const std::uint64_t nv = h.nv, nc = h.nc;
+  const std::uint32_t storage = h.storage;
+  const std::string dims = std::to_string(nv) + " x " + std::to_string(nc);
   // Sizes now match real meshes, so nv * nc cannot be hostile; the byte count still must match.
   const bool single = storage >= 3;
   const bool with_faces = storage == 2 || storage == 4;
@@ -260,6 +281,20 @@ WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, c
     std::memcpy(psi.data(), r.take(nv * nf * sizeof(double), "the face weights"), nv * nf * sizeof(double));
     if (!psi.allFinite()) throw InputError(name, "face weights contain NaN or Inf");
     out.face_weights = std::move(psi);
+  }
+}
+
+// A whole .scw file in memory (a stream's contents or a memory map), as read_weights_binary.
+WeightsData parse_weights_binary(std::string_view data, const Mesh& rest_mesh, const Mesh& rest_cage,
+                                 const std::string& name) {
+  ByteReader r(data, name);
+  const ScwHeader h = read_scw_header(r, rest_mesh, rest_cage, name);
+  WeightsData out;
+  out.coordinate_name = h.coordinate_name;
+  if (h.storage == 1) {
+    out.W = read_sparse_weights(r, h.nv, h.nc, name);
+  } else {
+    read_dense_weights(r, h, rest_cage, name, out);
   }
   return out;
 }

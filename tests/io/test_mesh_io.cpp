@@ -183,9 +183,9 @@ TEST(MeshIoObj, NanAndInfAreRejected) {
 
 TEST(MeshIoObj, OutOfRangeIndexNamesLineIndexAndVertexCount) {
   expect_input_error([] { obj("v 0 0 0\nv 1 0 0\nf 1 2 17\nv 0 1 0\n"); },
-                     {"x.obj:3: face index 17 out of range (1..3 vertices defined)"});
+                     {"x.obj:3: face index 17 out of range (1..3)"});
   expect_input_error([] { obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n"); },
-                     {"x.obj:4:", "-4", "3 vertices defined so far"});
+                     {"x.obj:4: face index -4 out of range (-3..-1): 3 vertices defined so far"});
 }
 
 TEST(MeshIoObj, IndexZeroIsAnError) {
@@ -272,7 +272,8 @@ TEST(MeshIoOff, HostileCountsFailBeforeAllocating) {
 }
 
 TEST(MeshIoOff, BadValuesNameTheLine) {
-  expect_input_error([] { off("OFF\n3 1 0\n" + kOffVerts + "3 0 1 3\n"); }, {"x.off:6:", "face index 3 out of range"});
+  expect_input_error([] { off("OFF\n3 1 0\n" + kOffVerts + "3 0 1 3\n"); },
+                     {"x.off:6: face index 3 out of range (0..2)"});
   expect_input_error([] { off("OFF\n3 1 0\n0 0 0\n1 NaN 0\n0 1 0\n3 0 1 2\n"); }, {"x.off:4:", "'NaN'"});
   expect_input_error([] { off("OFF\n3 1 0\n" + kOffVerts + "2 0 1\n"); }, {"x.off:6:", "2 corners"});
   expect_input_error([] { off("OFF\n3 1 0\n" + kOffVerts + "3 0 -1 2\n"); }, {"x.off:6:", "face index -1"});
@@ -453,7 +454,8 @@ TEST(MeshIoPly, BadValuesInAsciiNameTheLine) {
   const std::string head =
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
-  expect_input_error([&] { ply(head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"); }, {"x.ply:13:", "face index 3 out of range"});
+  expect_input_error([&] { ply(head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"); },
+                     {"x.ply:13: face index 3 out of range (0..2)"});
   expect_input_error([&] { ply(head + "0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n"); }, {"x.ply:11:", "'inf'"});
   expect_input_error([&] { ply(head + "0 0 0\n1 0 0\n0 1 0\n2 0 1\n"); }, {"x.ply:13:", "2 corners"});
   expect_input_error([&] { ply(head + "0 0 0\n1 0 0\n0 1 0\n"); }, {"x.ply:", "end of file", "'face'"});
@@ -480,7 +482,8 @@ TEST(MeshIoPly, NonFiniteAndOutOfRangeInBinary) {
   const std::size_t bad_at = s.size();
   put<std::int32_t>(s, 1, false);
   put<std::int32_t>(s, 0, false);
-  expect_input_error([&] { ply(s); }, {"x.ply: byte " + std::to_string(bad_at) + ":", "index 1 out of range"});
+  expect_input_error([&] { ply(s); },
+                     {"x.ply: byte " + std::to_string(bad_at) + ":", "face 0: face index 1 out of range (0..0)"});
 }
 
 // ------------------------------------------------------------------------------------------------

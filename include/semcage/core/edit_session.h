@@ -30,6 +30,7 @@ void transform_points(MatrixX3d& C, const std::vector<int>& selected, const Eige
 /// Scaling by s along a unit axis: I + (s - 1) a a^T.
 Eigen::Matrix3d stretch_matrix(double s, const Eigen::Vector3d& axis);
 
+/// What `hide` and `show` have switched.
 struct ViewState {
   bool cage_visible = true;
   bool control_points_visible = true;
@@ -38,9 +39,10 @@ struct ViewState {
 /// What the front end hovers: a control point, a part, or nothing.
 struct Hover {
   enum class Kind { None, Point, Part } kind = Kind::None;
-  int index = -1;
+  int index = -1;  ///< control point or part index; -1 for None
 };
 
+/// One state of the history: the command that led to it and the cage it left.
 struct HistoryEntry {
   std::string label;     ///< the command's text
   MatrixX3d cage;        ///< cage positions after it
@@ -53,10 +55,11 @@ struct CommandResult {
   bool geometry_changed = false;
 };
 
+/// One model being edited (see the top of this file); front ends drive it with apply() and preview().
 class EditSession {
 public:
   /// `weights` is #V by #C for mesh (V #V by 3) and cage (#C by 3). The threshold starts at the
-  /// authors' automatic value.
+  /// authors' automatic value. Throws std::invalid_argument when the sizes do not fit.
   EditSession(Mesh rest_mesh, Mesh rest_cage, WeightMatrix weights, PartHierarchy parts);
 
   /// Green coordinates (core/green_coordinates.h): `weights` was their vertex part phi, and
@@ -67,11 +70,12 @@ public:
   /// Throws std::invalid_argument when the sizes do not fit. Meant to be called right after
   /// construction (a preview in progress is cancelled).
   void set_face_weights(WeightMatrix psi);
-  bool has_face_weights() const { return !psi_.empty(); }
+  bool has_face_weights() const { return !psi_.empty(); }    ///< set_face_weights was called
   const WeightMatrix& face_weights() const { return psi_; }  ///< empty without Green coordinates
 
   /// Applies one command. Save commands are not the core's business (it does no I/O): they
-  /// throw std::logic_error here; front ends run them (see io/command_runner.h). Throws
+  /// throw std::logic_error here; front ends run them through io::run_command (and the command
+  /// line's scripts through io::run_script), in semcage/io/project.h. Throws
   /// InputError(source, line, ...) for commands that cannot apply: unknown or ambiguous part
   /// (naming the parts that exist or match), index out of range, empty selection, nothing to undo.
   CommandResult apply(const Command& command, const std::string& source = "<command>", std::size_t line = 0);
@@ -88,29 +92,30 @@ public:
   CommandResult commit_preview();
   /// Returns to the state at which the preview began.
   void cancel_preview();
-  bool previewing() const { return previewing_; }
+  bool previewing() const { return previewing_; }  ///< a preview is on
   // While a preview is on, apply() of `undo` cancels it (the edit in progress is what the user
   // takes back); any other command commits it first. go_to() and restore_history() cancel it.
 
   // Views of the state. All matrices are kept current after every command.
   const Mesh& rest_mesh() const { return rest_mesh_; }
   const Mesh& rest_cage() const { return rest_cage_; }
-  const WeightMatrix& weights() const { return W_; }
+  const WeightMatrix& weights() const { return W_; }  ///< #V by #C (phi with Green coordinates)
   const PartHierarchy& parts() const { return parts_; }
   const MatrixX3d& cage_positions() const { return C_; }     ///< #C by 3, current
   const MatrixX3d& deformed_vertices() const { return V_; }  ///< #V by 3, W * C
+  /// Copies: the deformed vertices and the current cage, each with its rest faces.
   Mesh deformed_mesh() const { return {V_, rest_mesh_.F}; }
   Mesh deformed_cage() const { return {C_, rest_cage_.F}; }
   const std::vector<int>& selection() const { return selection_; }  ///< ascending cage indices
-  int level() const { return level_; }
+  int level() const { return level_; }  ///< the level shown: a depth of the part hierarchy (root 0)
   const Thresholds& thresholds() const { return thresholds_; }
-  double automatic_threshold() const { return auto_threshold_; }
+  double automatic_threshold() const { return auto_threshold_; }  ///< the authors' value for these weights
   const ViewState& view() const { return view_; }
-  /// Control points of a part at its current threshold, ascending.
+  /// Control points of a part (in [0, #parts)) at its current threshold, ascending.
   std::vector<int> control_points_of(int part) const;
   const Eigen::MatrixXd& influence() const { return influence_; }  ///< #parts by #C
 
-  // History: entries_[0] is the rest state; position() the current one.
+  // History: history()[0] is the rest state; history_position() the current one.
   const std::vector<HistoryEntry>& history() const { return history_; }
   std::size_t history_position() const { return position_; }
   /// The current history entry's id: unchanged by undo then redo, new for every edit (also one
@@ -122,14 +127,16 @@ public:
   /// Replaces the history (entries[0] must be the rest state) and moves to `position`, as when a
   /// saved session is reopened. Throws std::invalid_argument when the sizes do not fit the cage.
   void restore_history(std::vector<HistoryEntry> entries, std::size_t position);
-  /// Moves through the history to `position` (as repeated undo / redo).
+  /// Moves through the history to `position` (as repeated undo / redo). Throws std::invalid_argument
+  /// when there is no such entry.
   void go_to(std::size_t position);
 
+  /// What the front end hovers: the target of `select` and `discard` without an object.
   void set_hover(Hover hover) { hover_ = hover; }
   const Hover& hover() const { return hover_; }
 
   /// Resolves a part reference to one part, preferring a unique match at the current level.
-  /// Throws InputError listing the candidates when it is ambiguous or unknown.
+  /// Throws InputError(source, line, ...) listing the candidates when it is ambiguous or unknown.
   int resolve_part(const std::string& reference, const std::string& source, std::size_t line) const;
 
 private:

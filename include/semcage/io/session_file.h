@@ -34,22 +34,33 @@ struct SessionFile {
   int harmonic_resolution = 0;  ///< harmonic coordinates' grid (cells along the cage's longest side)
 };
 
-/// The state of `session`, made from `project`.
+/// The state of `session`, made from `project` (its paths and the coordinates it computed): level,
+/// thresholds, selection, view and the whole history (cage states #C by 3). Throws nothing but
+/// std::bad_alloc.
 SessionFile capture_session(const EditSession& session, const Project& project);
 /// Applies a saved state to a session freshly made from `project`, loaded from the same inputs.
+///   file    the saved state (read_session)
+///   source  the session file, as messages name it
 /// Throws InputError (naming `source`) when it does not fit: other coordinates, other cage size,
 /// part or control point out of range; the session is left as it was.
 void restore_session(EditSession& session, const Project& project, const SessionFile& file, const std::string& source);
 
 /// The load options that give back what `file` was edited with: its coordinates (and harmonic
-/// grid) where it records them, `options` otherwise.
+/// grid) where it records them, `options` otherwise. Throws nothing.
 LoadOptions session_load_options(const SessionFile& file, LoadOptions options);
 /// What reopening `file` loads, filled in where a front end's command line left it out: the
 /// session's inputs when `paths` names no mesh, its coordinates unless `coordinates_given`.
-/// The one rule the editor and semcage-vr share.
+/// The one rule the editor and semcage-vr share. Changes `paths` and `options` in place; throws
+/// nothing.
 void adopt_session(const SessionFile& file, ProjectPaths& paths, LoadOptions& options, bool coordinates_given);
 
-void write_session(const std::string& path, const SessionFile& file);  ///< atomically (temp + rename)
-SessionFile read_session(const std::string& path);  ///< throws InputError naming the path and what is wrong
+/// Writes `file` to `path` atomically (to path + ".tmp", then renamed). Throws std::runtime_error
+/// naming the temporary file when it cannot be opened or written, std::filesystem::filesystem_error
+/// when the rename fails.
+void write_session(const std::string& path, const SessionFile& file);
+/// Reads the session at `path`. Throws InputError(path) naming what is wrong: a file that cannot
+/// be opened, malformed JSON, another format or version, missing or mistyped fields, unknown
+/// coordinates, a harmonic resolution outside [4, 1024], a history entry that is not x y z triples.
+SessionFile read_session(const std::string& path);
 
 }  // namespace semcage::io

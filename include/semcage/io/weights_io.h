@@ -25,10 +25,9 @@
 // that says which one changed.
 
 #include <istream>
+#include <optional>
 #include <ostream>
 #include <string>
-
-#include <optional>
 
 #include "semcage/core/mean_value_coordinates.h"
 #include "semcage/core/mesh.h"
@@ -46,18 +45,45 @@ struct WeightsData {
   WeightMatrix face_weights;
 };
 
-/// Reads a .coord file. Errors name the line and value: bad numbers, wrong row lengths, missing
-/// rows, sizes the file cannot hold (checked before allocating).
+/// Reads a .coord file.
+///   in    the whole file, read to the end
+///   name  the file as error messages name it (no file is opened)
+/// Returns its name and W (#V by #C, dense double) with #V and #C as the file states them
+/// (load_weights checks them against a mesh and cage). Throws InputError(name, line, ...)
+/// naming the line and value: bad numbers, wrong row lengths, missing rows, data after the last
+/// row, sizes the file cannot hold (checked before allocating); InputError(name) when they
+/// would not fit in memory.
 WeightsData read_coord(std::istream& in, const std::string& name = "<coord>");
+/// Writes `weights.coordinate_name` and W (#V by #C, any storage, written as dense text) as a
+/// .coord file; face weights are not written (.coord cannot hold them). Throws nothing; `out`'s
+/// state reports failure.
 void write_coord(std::ostream& out, const WeightsData& weights);
 
 /// Reads a .scw file, refusing it unless it was computed for exactly this rest mesh and cage.
+///   rest_mesh  the mesh the weights are for (V #V by 3, F #F by 3; hashed)
+///   rest_cage  the cage (V #C by 3, F #F_C by 3; hashed)
+///   name       the file as error messages name it (no file is opened)
+/// Returns W (#V by #C, in the storage the file holds) and, for Green coordinates, the face
+/// weights (#V by #F_C). Throws InputError(name, ...) for a bad magic number or version, sizes or
+/// hashes of another mesh or cage ("stale", saying which), truncated or surplus bytes, bad sparse
+/// rows, NaN or Inf, and weights that would not fit in memory.
 WeightsData read_weights_binary(std::istream& in, const Mesh& rest_mesh, const Mesh& rest_cage,
                                 const std::string& name = "<scw>");
+/// Writes `weights` (W #V by #C for `rest_mesh` and `rest_cage`, optional face weights #V by #F_C)
+/// as a .scw file with the hashes of both. Throws std::invalid_argument for sparse weights with
+/// face weights (a caller's mistake: the format has no such storage); `out`'s state reports
+/// write failure.
 void write_weights_binary(std::ostream& out, const WeightsData& weights, const Mesh& rest_mesh, const Mesh& rest_cage);
 
-/// By extension (.coord or .scw). Both check that the sizes match the mesh and cage.
+/// Reads the weights at `path` by extension (.coord or .scw; .scw memory-mapped) for `rest_mesh`
+/// (#V vertices) and `rest_cage` (#C vertices); both check that the sizes match, .scw also the
+/// hashes. Throws InputError(path[, line]) for an unknown extension, a file that cannot be
+/// opened, a size mismatch, and everything read_coord / read_weights_binary refuse.
 WeightsData load_weights(const std::string& path, const Mesh& rest_mesh, const Mesh& rest_cage);
+/// Writes `weights` to `path` by extension (.coord or .scw, as write_coord /
+/// write_weights_binary). Throws std::runtime_error naming `path` for another extension, face
+/// weights in a .coord, and a file that cannot be opened or written; std::invalid_argument as
+/// write_weights_binary.
 void save_weights(const std::string& path, const WeightsData& weights, const Mesh& rest_mesh, const Mesh& rest_cage);
 
 }  // namespace semcage::io
