@@ -14,6 +14,7 @@ option(SEMCAGE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SEMCAGE_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(SEMCAGE_BUILD_GL "Build the OpenGL renderer, headless screenshots and the desktop editor" ON)
 option(SEMCAGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SEMCAGE_WERROR "Treat every compiler warning as an error (CI's clang-14 build)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -26,6 +27,9 @@ if(SEMCAGE_SANITIZE)
 endif()
 
 add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wall> $<$<COMPILE_LANGUAGE:CXX>:-Wextra> $<$<COMPILE_LANGUAGE:CXX>:-Wpedantic>)
+if(SEMCAGE_WERROR)
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Werror>)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
@@ -76,6 +80,7 @@ add_subdirectory(src/image)
 add_subdirectory(src/voice)  # optional: skipped with a message without PocketSphinx/PortAudio; adds apps/voice and tests/voice
 add_subdirectory(src/gestures)
 add_subdirectory(src/cage)  # optional: automatic cages with CGAL; skipped with a message without it
+add_subdirectory(apps/common)  # the loading options the front ends share (semcage_app_options)
 if(SEMCAGE_BUILD_GL)
   add_subdirectory(src/render_gl)
   add_subdirectory(apps/editor)

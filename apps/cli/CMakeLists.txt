@@ -1,6 +1,6 @@
 find_package(CLI11 REQUIRED)
 add_executable(semcage main.cpp)
-target_link_libraries(semcage PRIVATE semcage_gestures semcage_io semcage_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(semcage PRIVATE semcage_app_options semcage_gestures semcage_io semcage_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(semcage PRIVATE SEMCAGE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/data/sample")
 if(TARGET semcage_cage)  # `semcage cage`: automatic cages (CGAL)
   target_link_libraries(semcage PRIVATE semcage_cage)

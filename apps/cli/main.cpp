@@ -19,6 +19,7 @@
 #include "semcage/gestures/hand_stream.h"
 #include "semcage/io/annotations_io.h"
 #include "semcage/io/project.h"
+#include "common/load_options.h"
 #if SEMCAGE_HAVE_CAGE
 #include "semcage/cage/auto_cage.h"
 #include "semcage/io/mesh_io.h"
@@ -56,11 +57,7 @@ private:
 
 struct Inputs {
   io::ProjectPaths paths;
-  unsigned threads = 0;
-  std::string coordinates = "mvc";
-  int harmonic_resolution = 64;
-  std::string storage;  ///< empty: the weights file's own, or double
-  double sparse_epsilon = 1e-3;
+  io::LoadOptions load;
   /// --coordinates and --grid of every subcommand these inputs belong to (one was given when
   /// any has a result).
   std::vector<const CLI::Option*> coordinate_options;
@@ -71,31 +68,9 @@ struct Inputs {
 };
 
 void add_inputs(CLI::App* cmd, Inputs& in, bool annotations_required) {
-  cmd->add_option("mesh", in.paths.mesh, "triangle mesh (.obj, .off, .ply)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("cage", in.paths.cage, "closed triangle cage (.obj, .off, .ply)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  auto* a =
-      cmd->add_option("-a,--annotations", in.paths.annotations, "part annotations (.triant)")->check(CLI::ExistingFile);
-  if (annotations_required) a->required();
-  cmd->add_option("-w,--weights", in.paths.weights, "weights (.scw or .coord); computed (MVC) when absent")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("-j,--threads", in.threads, "worker threads (0: all cores)");
-  const CLI::Option* coordinates =
-      cmd->add_option("--coordinates", in.coordinates,
-                      "coordinates computed when no weights file is given: mvc (mean value), green (Green, "
-                      "shape-preserving) or harmonic (non-negative, local)")
-          ->check(CLI::IsMember({"mvc", "green", "harmonic"}));
-  const CLI::Option* grid = cmd->add_option("--grid", in.harmonic_resolution,
-                                            "harmonic coordinates: grid cells along the cage's longest side")
-                                ->check(CLI::Range(4, 1024));
-  in.coordinate_options.insert(in.coordinate_options.end(), {coordinates, grid});
-  cmd->add_option("--storage", in.storage,
-                  "how the weights are held: double (exact), float (half the memory) or sparse (|w| >= --epsilon "
-                  "kept, rows renormalised); default: the weights file's own, else double")
-      ->check(CLI::IsMember({"double", "float", "sparse"}));
-  cmd->add_option("--epsilon", in.sparse_epsilon, "--storage sparse: the smallest |w| kept")
-      ->check(CLI::NonNegativeNumber);
+  const auto coordinates = app::add_load_options(*cmd, in.paths, in.load, nullptr, {true, annotations_required});
+  cmd->add_option("-j,--threads", in.load.threads, "worker threads (0: all cores)");
+  in.coordinate_options.insert(in.coordinate_options.end(), coordinates.begin(), coordinates.end());
 }
 
 io::Project load(const Inputs& in) {
@@ -105,12 +80,7 @@ io::Project load(const Inputs& in) {
                      "gives the weights (-w): --coordinates and --grid compute them instead; "
                      "give one or the other");
   ProgressBar bar("mean value coordinates");
-  io::LoadOptions opt;
-  opt.threads = in.threads;
-  opt.coordinates = io::parse_coordinate_type(in.coordinates).value_or(io::CoordinateType::MeanValue);
-  opt.harmonic_resolution = in.harmonic_resolution;
-  if (!in.storage.empty()) opt.storage = parse_weight_storage(in.storage);
-  opt.sparse_epsilon = in.sparse_epsilon;
+  io::LoadOptions opt = in.load;
   opt.progress = [&bar](std::int64_t d, std::int64_t t) { bar(d, t); };
   return io::load_project(in.paths, opt);
 }
@@ -382,137 +352,174 @@ int cmd_cage(const std::string& mesh_path, const std::string& out, const AutoCag
 }
 #endif
 
+/// What the command line asks for: the subcommand given and its options (CLI11 binds them here,
+/// so it stays where it was made).
+struct CommandLine {
+  Inputs in;
+  bool json = false;
+  CLI::App *info = nullptr, *weights = nullptr, *parts = nullptr, *edit = nullptr, *demo = nullptr;
+  CLI::App *replay = nullptr, *hands_demo = nullptr;
+  std::string weights_out;
+  std::optional<double> sparse_epsilon;
+  std::optional<double> tau;
+  std::optional<int> level;
+  std::string script, out_mesh, out_annotations, out_cage;
+  bool verbose = false;
+  std::string sample_dir = SEMCAGE_SAMPLE_DIR, out_dir = "semcage-demo";
+  std::string stream;
+  Inputs hand_in;
+  std::string hands_script, hands_mesh;
+  std::string demo_stream;
+#if SEMCAGE_HAVE_CAGE
+  CLI::App* cage = nullptr;
+  std::string cage_mesh, cage_out;
+  AutoCageOptions cage_opt;
+#endif
+};
+
+// The subcommands that load a project: info, weights, parts, edit.
+void add_project_commands(CLI::App& app, CommandLine& c) {
+  c.info = app.add_subcommand("info", "summary of the inputs and every check: cage, enclosure, weights, parts");
+  add_inputs(c.info, c.in, false);
+  c.info->add_flag("--json", c.json, "machine-readable output");
+
+  c.weights =
+      app.add_subcommand("weights", "compute the coordinates (--coordinates, default mean value) and save them");
+  add_inputs(c.weights, c.in, false);
+  c.weights->add_option("-o,--output", c.weights_out, "output (.scw binary, or .coord text)")->required();
+  c.weights
+      ->add_option("--sparse", c.sparse_epsilon,
+                   "drop weights with |w| below this, renormalise each row, store sparsely (.scw)")
+      ->check(CLI::NonNegativeNumber);
+
+  c.parts = app.add_subcommand("parts", "the part hierarchy with each part's control points");
+  add_inputs(c.parts, c.in, true);
+  c.parts->add_option("-t,--threshold", c.tau, "threshold tau (default: automatic)")->check(CLI::Range(0.0, 1.0));
+  c.parts->add_option("-l,--level", c.level, "only parts at this level");
+  c.parts->add_flag("--json", c.json, "machine-readable output");
+
+  c.edit = app.add_subcommand("edit", "apply an edit script; write the deformed mesh and annotations");
+  add_inputs(c.edit, c.in, false);
+  c.edit->add_option("-s,--script", c.script, "edit script, one command per line")
+      ->required()
+      ->check(CLI::ExistingFile);
+  c.edit->add_option("-o,--output", c.out_mesh, "deformed mesh (.obj, .off, .ply)")->required();
+  c.edit->add_option("--annotations-out", c.out_annotations, "annotations, triangle ids unchanged");
+  c.edit->add_option("--cage-out", c.out_cage, "deformed cage");
+  c.edit->add_flag("-v,--verbose", c.verbose, "print what each command did");
+}
+
+// `semcage demo`, and `semcage gestures replay` / `semcage gestures demo`.
+void add_demo_and_gesture_commands(CLI::App& app, CommandLine& c) {
+  c.demo = app.add_subcommand("demo", "the whole pipeline on the bundled sample");
+  c.demo->add_option("--sample-dir", c.sample_dir, "where the bundled sample is");
+  c.demo->add_option("-o,--output-dir", c.out_dir, "where to write the results");
+
+  auto* hands =
+      app.add_subcommand("gestures", "recorded hand tracking: replay a stream's gestures, or write the demo stream");
+  hands->require_subcommand(1);
+  c.replay = hands->add_subcommand("replay", "the gestures of a hand stream, and with a model the edits they make");
+  c.replay->add_option("stream", c.stream, "hand stream (docs/gestures.md)")->required()->check(CLI::ExistingFile);
+  app::add_input_options(*c.replay, c.hand_in.paths);
+  c.replay->add_option("-s,--script-out", c.hands_script, "the edits as an edit script");
+  c.replay->add_option("-o,--output", c.hands_mesh, "the deformed mesh");
+  c.hands_demo =
+      hands->add_subcommand("demo", "write the scripted demo session (select, drag, rotate) as a hand stream");
+  c.hands_demo->add_option("-o,--output", c.demo_stream, "hand stream to write")->required();
+}
+
+#if SEMCAGE_HAVE_CAGE
+// `semcage cage`.
+void add_cage_command(CLI::App& app, CommandLine& c) {
+  c.cage = app.add_subcommand("cage", "make a coarse closed cage that encloses a mesh (alpha wrap + simplification)");
+  c.cage->add_option("mesh", c.cage_mesh, "triangle mesh (.obj, .off, .ply)")->required()->check(CLI::ExistingFile);
+  c.cage->add_option("-o,--output", c.cage_out, "cage to write (.obj, .off, .ply)")->required();
+  c.cage->add_option("-n,--vertices", c.cage_opt.target_vertices, "vertices of the cage (30 to 1000 is useful)");
+  c.cage->add_option("--alpha", c.cage_opt.alpha, "wrap alpha / bounding-box diagonal (default: from --vertices)");
+  c.cage->add_option("--offset", c.cage_opt.offset, "wrap offset / diagonal (default: alpha / 4)");
+  c.cage->add_option("-j,--threads", c.cage_opt.threads, "worker threads (0: all cores)");
+}
+#endif
+
+/// `semcage gestures demo`: writes the scripted demo session as a hand stream.
+int cmd_hands_demo(const std::string& out) {
+  const auto session = gestures::demo_session();
+  gestures::write_hand_stream(out, session.frames);
+  std::cerr << "wrote " << out << " (" << session.frames.size() << " frames)\n";
+  return 0;
+}
+
+/// `semcage gestures replay`: checks that the model is given whole, or not at all, then replays.
+int cmd_replay(const CommandLine& c) {
+  const io::ProjectPaths& paths = c.hand_in.paths;
+  if (paths.mesh.empty() != paths.cage.empty())
+    throw InputError(c.stream, "replay takes a mesh and a cage, or neither");
+  if (paths.mesh.empty() &&
+      !(c.hands_script.empty() && c.hands_mesh.empty() && paths.annotations.empty() && paths.weights.empty()))
+    throw InputError(c.stream, "-o, -s, -a and -w need a mesh and a cage to edit (replay STREAM MESH CAGE ...)");
+  std::optional<io::Project> project;
+  if (!paths.mesh.empty()) project.emplace(load(c.hand_in));
+  return cmd_gestures_replay(c.stream, project, c.hands_script, c.hands_mesh);
+}
+
+/// `semcage weights`: the project's weights (sparsified with --sparse) written to `out`.
+int cmd_weights(const io::Project& p, const std::string& out, std::optional<double> sparse_epsilon) {
+  io::WeightsData w = p.weights;
+  if (sparse_epsilon) {
+    SparsifyReport r;
+    const MatrixX3d rest = p.weights.W.multiply(p.cage.V);
+    w.W = convert_weights(p.weights.W, WeightStorage::Sparse, *sparse_epsilon, &r, &p.cage.V, &rest);
+    std::cerr << "sparse    |w| >= " << r.epsilon << ": kept " << r.kept << " of " << r.total << " weights ("
+              << 100.0 * r.share_kept() << " %), " << r.dense_rows << " row(s) kept whole\n"
+              << "          reproduction: max |W_s C - W C| " << r.max_error << " (" << r.max_error / r.diagonal
+              << " of the diagonal)\n";
+    if (r.share_kept() > 2.0 / 3.0)
+      std::cerr << "note      keeping more than 2/3 of the weights, sparse storage (12 bytes a weight) is larger "
+                   "than dense (8); a larger --sparse helps\n";
+  }
+  io::check_not_an_input(out, p.paths);
+  io::save_weights(out, w, p.mesh, p.cage);
+  std::cerr << "wrote " << out << " (" << w.W.rows() << " x " << w.W.cols() << ", " << to_string(w.W.storage())
+            << ")\n";
+  return 0;
+}
+
+/// Runs the subcommand given; throws what its steps throw.
+int run(const CommandLine& c) {
+#if SEMCAGE_HAVE_CAGE
+  if (*c.cage) return cmd_cage(c.cage_mesh, c.cage_out, c.cage_opt);
+#endif
+  if (*c.demo) return cmd_demo(c.sample_dir, c.out_dir);
+  if (*c.hands_demo) return cmd_hands_demo(c.demo_stream);
+  if (*c.replay) return cmd_replay(c);
+  const io::Project p = load(c.in);
+  if (*c.info) {
+    if (c.json)
+      std::cout << info_json(p).dump(2) << "\n";
+    else
+      print_info(p);
+    return 0;
+  }
+  if (*c.weights) return cmd_weights(p, c.weights_out, c.sparse_epsilon);
+  if (*c.parts) return cmd_parts(p, c.tau, c.level, c.json);
+  if (*c.edit) return cmd_edit(p, c.script, c.out_mesh, c.out_annotations, c.out_cage, c.verbose);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"semcage: reshape annotated 3D models by their parts through a cage"};
   app.require_subcommand(1);
-  Inputs in;
-  bool json = false;
-
-  auto* info = app.add_subcommand("info", "summary of the inputs and every check: cage, enclosure, weights, parts");
-  add_inputs(info, in, false);
-  info->add_flag("--json", json, "machine-readable output");
-
-  auto* weights =
-      app.add_subcommand("weights", "compute the coordinates (--coordinates, default mean value) and save them");
-  add_inputs(weights, in, false);
-  std::string weights_out;
-  weights->add_option("-o,--output", weights_out, "output (.scw binary, or .coord text)")->required();
-  std::optional<double> sparse_epsilon;
-  weights
-      ->add_option("--sparse", sparse_epsilon,
-                   "drop weights with |w| below this, renormalise each row, store sparsely (.scw)")
-      ->check(CLI::NonNegativeNumber);
-
-  auto* parts = app.add_subcommand("parts", "the part hierarchy with each part's control points");
-  add_inputs(parts, in, true);
-  std::optional<double> tau;
-  std::optional<int> level;
-  parts->add_option("-t,--threshold", tau, "threshold tau (default: automatic)")->check(CLI::Range(0.0, 1.0));
-  parts->add_option("-l,--level", level, "only parts at this level");
-  parts->add_flag("--json", json, "machine-readable output");
-
-  auto* edit = app.add_subcommand("edit", "apply an edit script; write the deformed mesh and annotations");
-  add_inputs(edit, in, false);
-  std::string script, out_mesh, out_annotations, out_cage;
-  bool verbose = false;
-  edit->add_option("-s,--script", script, "edit script, one command per line")->required()->check(CLI::ExistingFile);
-  edit->add_option("-o,--output", out_mesh, "deformed mesh (.obj, .off, .ply)")->required();
-  edit->add_option("--annotations-out", out_annotations, "annotations, triangle ids unchanged");
-  edit->add_option("--cage-out", out_cage, "deformed cage");
-  edit->add_flag("-v,--verbose", verbose, "print what each command did");
-
-  auto* demo = app.add_subcommand("demo", "the whole pipeline on the bundled sample");
-  std::string sample_dir = SEMCAGE_SAMPLE_DIR, out_dir = "semcage-demo";
-  demo->add_option("--sample-dir", sample_dir, "where the bundled sample is");
-  demo->add_option("-o,--output-dir", out_dir, "where to write the results");
-
-  auto* hands =
-      app.add_subcommand("gestures", "recorded hand tracking: replay a stream's gestures, or write the demo stream");
-  hands->require_subcommand(1);
-  auto* replay = hands->add_subcommand("replay", "the gestures of a hand stream, and with a model the edits they make");
-  std::string stream;
-  Inputs hand_in;
-  replay->add_option("stream", stream, "hand stream (docs/gestures.md)")->required()->check(CLI::ExistingFile);
-  replay->add_option("mesh", hand_in.paths.mesh, "triangle mesh")->check(CLI::ExistingFile);
-  replay->add_option("cage", hand_in.paths.cage, "cage")->check(CLI::ExistingFile);
-  replay->add_option("-a,--annotations", hand_in.paths.annotations, "part annotations (.triant)")
-      ->check(CLI::ExistingFile);
-  replay->add_option("-w,--weights", hand_in.paths.weights, "weights (.scw or .coord)")->check(CLI::ExistingFile);
-  std::string hands_script, hands_mesh;
-  replay->add_option("-s,--script-out", hands_script, "the edits as an edit script");
-  replay->add_option("-o,--output", hands_mesh, "the deformed mesh");
-  auto* hands_demo =
-      hands->add_subcommand("demo", "write the scripted demo session (select, drag, rotate) as a hand stream");
-  std::string demo_stream;
-  hands_demo->add_option("-o,--output", demo_stream, "hand stream to write")->required();
-
+  CommandLine c;
+  add_project_commands(app, c);
+  add_demo_and_gesture_commands(app, c);
 #if SEMCAGE_HAVE_CAGE
-  auto* cage =
-      app.add_subcommand("cage", "make a coarse closed cage that encloses a mesh (alpha wrap + simplification)");
-  std::string cage_mesh, cage_out;
-  AutoCageOptions cage_opt;
-  cage->add_option("mesh", cage_mesh, "triangle mesh (.obj, .off, .ply)")->required()->check(CLI::ExistingFile);
-  cage->add_option("-o,--output", cage_out, "cage to write (.obj, .off, .ply)")->required();
-  cage->add_option("-n,--vertices", cage_opt.target_vertices, "vertices of the cage (30 to 1000 is useful)");
-  cage->add_option("--alpha", cage_opt.alpha, "wrap alpha / bounding-box diagonal (default: from --vertices)");
-  cage->add_option("--offset", cage_opt.offset, "wrap offset / diagonal (default: alpha / 4)");
-  cage->add_option("-j,--threads", cage_opt.threads, "worker threads (0: all cores)");
+  add_cage_command(app, c);
 #endif
-
   CLI11_PARSE(app, argc, argv);
   try {
-#if SEMCAGE_HAVE_CAGE
-    if (*cage) return cmd_cage(cage_mesh, cage_out, cage_opt);
-#endif
-    if (*demo) return cmd_demo(sample_dir, out_dir);
-    if (*hands_demo) {
-      const auto session = gestures::demo_session();
-      gestures::write_hand_stream(demo_stream, session.frames);
-      std::cerr << "wrote " << demo_stream << " (" << session.frames.size() << " frames)\n";
-      return 0;
-    }
-    if (*replay) {
-      if (hand_in.paths.mesh.empty() != hand_in.paths.cage.empty())
-        throw InputError(stream, "replay takes a mesh and a cage, or neither");
-      if (hand_in.paths.mesh.empty() && !(hands_script.empty() && hands_mesh.empty() &&
-                                          hand_in.paths.annotations.empty() && hand_in.paths.weights.empty()))
-        throw InputError(stream, "-o, -s, -a and -w need a mesh and a cage to edit (replay STREAM MESH CAGE ...)");
-      std::optional<io::Project> project;
-      if (!hand_in.paths.mesh.empty()) project.emplace(load(hand_in));
-      return cmd_gestures_replay(stream, project, hands_script, hands_mesh);
-    }
-    const io::Project p = load(in);
-    if (*info) {
-      if (json)
-        std::cout << info_json(p).dump(2) << "\n";
-      else
-        print_info(p);
-      return 0;
-    }
-    if (*weights) {
-      io::WeightsData w = p.weights;
-      if (sparse_epsilon) {
-        SparsifyReport r;
-        const MatrixX3d rest = p.weights.W.multiply(p.cage.V);
-        w.W = convert_weights(p.weights.W, WeightStorage::Sparse, *sparse_epsilon, &r, &p.cage.V, &rest);
-        std::cerr << "sparse    |w| >= " << r.epsilon << ": kept " << r.kept << " of " << r.total << " weights ("
-                  << 100.0 * r.share_kept() << " %), " << r.dense_rows << " row(s) kept whole\n"
-                  << "          reproduction: max |W_s C - W C| " << r.max_error << " (" << r.max_error / r.diagonal
-                  << " of the diagonal)\n";
-        if (r.share_kept() > 2.0 / 3.0)
-          std::cerr << "note      keeping more than 2/3 of the weights, sparse storage (12 bytes a weight) is larger "
-                       "than dense (8); a larger --sparse helps\n";
-      }
-      io::check_not_an_input(weights_out, p.paths);
-      io::save_weights(weights_out, w, p.mesh, p.cage);
-      std::cerr << "wrote " << weights_out << " (" << w.W.rows() << " x " << w.W.cols() << ", "
-                << to_string(w.W.storage()) << ")\n";
-      return 0;
-    }
-    if (*parts) return cmd_parts(p, tau, level, json);
-    if (*edit) return cmd_edit(p, script, out_mesh, out_annotations, out_cage, verbose);
+    return run(c);
   } catch (const InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
@@ -520,5 +527,4 @@ int main(int argc, char** argv) {
     std::cerr << "error: " << e.what() << "\n";
     return 3;
   }
-  return 0;
 }

@@ -24,8 +24,8 @@ else()
 endif()
 
 add_executable(semcage-editor main.cpp headless.cpp window.cpp)
-target_link_libraries(semcage-editor PRIVATE semcage_editor_state semcage_render_gl CLI11::CLI11 PkgConfig::GLFW3
-  PkgConfig::IMGUI)
+target_link_libraries(semcage-editor PRIVATE semcage_app_options semcage_editor_state semcage_render_gl CLI11::CLI11
+  PkgConfig::GLFW3 PkgConfig::IMGUI)
 if(TARGET semcage_voice)
   target_link_libraries(semcage-editor PRIVATE semcage_voice)  # the window's Voice panel
 endif()

@@ -50,7 +50,12 @@ std::string generate_cage(const std::string& mesh_path, int vertices, const std:
   const Mesh mesh = io::read_mesh(mesh_path);
   AutoCageOptions o;
   o.target_vertices = vertices;
-  const AutoCageResult r = make_cage(mesh, o);
+  AutoCageResult r;
+  try {
+    r = make_cage(mesh, o);
+  } catch (const InputError& e) {  // make_cage knows no file name: the error is about this mesh
+    throw InputError(mesh_path, e.detail());
+  }
   std::filesystem::create_directories(dir);
   const std::string path =
       dir + "/" + std::filesystem::path(mesh_path).stem().string() + "-cage" + std::to_string(r.vertices) + ".off";

@@ -3,19 +3,33 @@
 
 #include <iostream>
 
+#include "common/load_options.h"
 #include "options.h"
 
-int main(int argc, char** argv) {
-  using namespace semcage;
-  using namespace semcage::editor;
-  Options o;
-  CLI::App app{"semcage-editor: see and edit annotated shapes through their cage"};
-  app.add_option("mesh", o.paths.mesh, "triangle mesh (.obj, .off, .ply)")->check(CLI::ExistingFile);
-  app.add_option("cage", o.paths.cage, "closed triangle cage")->check(CLI::ExistingFile);
-  app.add_option("-a,--annotations", o.paths.annotations, "part annotations (.triant)")->check(CLI::ExistingFile);
-  app.add_option("-w,--weights", o.paths.weights, "weights (.scw, .coord); computed when absent")
-      ->check(CLI::ExistingFile);
+namespace {
+
+using namespace semcage;
+using namespace semcage::editor;
+
+// What to load and what to run on it: the inputs, the coordinates, a session, a script, hands.
+void add_model_options(CLI::App& app, Options& o) {
+  app::add_load_options(app, o.paths, o.load, &o.coordinates_given);
   app.add_option("-s,--script", o.script, "edit script to run after loading")->check(CLI::ExistingFile);
+  app.add_option("-o,--output", o.output, "where Ctrl+S saves the deformed mesh (a session is saved beside it)");
+  app::add_session_option(app, o.session);
+  app.add_option("--autosave-dir", o.autosave_dir,
+                 "where autosaves, made cages and the voice enrolment go (default ~/.local/state/semcage)");
+  app.add_option("--hands", o.hands, "replay a recorded hand stream: its gestures edit the model")
+      ->check(CLI::ExistingFile);
+  app.add_option("--hands-time", o.hands_time, "headless: replay the hands up to this many seconds")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--hands-speed", o.hands_speed, "hand replay speed")->check(CLI::PositiveNumber);
+  app.add_option("--auto-cage", o.auto_cage, "without a cage: make one with this many vertices")
+      ->check(CLI::Range(4, 5000));
+}
+
+// What the picture (headless) or the window shows, and how.
+void add_view_options(CLI::App& app, Options& o) {
   app.add_option("--screenshot", o.screenshot, "render headless (EGL, no window) to this PNG and exit");
   app.add_option("--capture", o.capture,
                  "window: write the window, panels included, to this PNG after --capture-after s, and close");
@@ -33,32 +47,12 @@ int main(int argc, char** argv) {
   app.add_flag("--hide-cage", o.hide_cage, "do not draw the cage");
   app.add_flag("--hide-control-points", o.hide_points, "do not draw the control points");
   app.add_option("--hover-part", o.hover_part, "headless: render as if the pointer were over this part");
-  app.add_option("-o,--output", o.output, "where Ctrl+S saves the deformed mesh (a session is saved beside it)");
-  app.add_option("--session", o.session, "reopen a saved session (.semcage): its inputs unless given, its coordinates")
-      ->check(CLI::ExistingFile);
-  app.add_option("--autosave-dir", o.autosave_dir,
-                 "where autosaves, made cages and the voice enrolment go (default ~/.local/state/semcage)");
-  app.add_option("--hands", o.hands, "replay a recorded hand stream: its gestures edit the model")
-      ->check(CLI::ExistingFile);
-  app.add_option("--hands-time", o.hands_time, "headless: replay the hands up to this many seconds")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--hands-speed", o.hands_speed, "hand replay speed")->check(CLI::PositiveNumber);
-  app.add_option_function<std::string>(
-         "--coordinates",
-         [&](const std::string& c) {
-           o.load.coordinates = *io::parse_coordinate_type(c);
-           o.coordinates_given = true;
-         },
-         "coordinates computed when no weights file is given: mvc, green or harmonic")
-      ->check(CLI::IsMember({"mvc", "green", "harmonic"}));
-  app.add_option("--grid", o.load.harmonic_resolution, "harmonic coordinates: grid cells along the cage's longest side")
-      ->check(CLI::Range(4, 1024));
-  app.add_option_function<std::string>(
-         "--storage", [&](const std::string& s) { o.load.storage = parse_weight_storage(s); },
-         "how the weights are held: double, float (half the memory) or sparse")
-      ->check(CLI::IsMember({"double", "float", "sparse"}));
-  app.add_option("--epsilon", o.load.sparse_epsilon, "--storage sparse: the smallest |w| kept")
-      ->check(CLI::NonNegativeNumber);
+  app.add_option("--msaa", o.msaa, "window multisampling (samples; default 4 on a GPU, 0 with a software renderer)")
+      ->check(CLI::Range(0, 16));
+}
+
+// Sound and voice: the gestures' acknowledgements, voice commands, the voice enrolment.
+void add_sound_options(CLI::App& app, Options& o) {
   app.add_flag("--no-sound", o.no_sound, "no acknowledgement sound when a gesture engages");
   app.add_option("--sound-out", o.sound_out,
                  "write the gestures' acknowledgement sounds to this WAV (at exit; headless: after --hands-time)");
@@ -73,10 +67,16 @@ int main(int argc, char** argv) {
   app.add_option("--voice-enrol-wav", o.voice_enrol_wav,
                  "the enrolment reads this recording of its sentences, not the microphone")
       ->check(CLI::ExistingFile);
-  app.add_option("--auto-cage", o.auto_cage, "without a cage: make one with this many vertices")
-      ->check(CLI::Range(4, 5000));
-  app.add_option("--msaa", o.msaa, "window multisampling (samples; default 4 on a GPU, 0 with a software renderer)")
-      ->check(CLI::Range(0, 16));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"semcage-editor: see and edit annotated shapes through their cage"};
+  add_model_options(app, o);
+  add_view_options(app, o);
+  add_sound_options(app, o);
   CLI11_PARSE(app, argc, argv);
   if (!o.screenshot.empty()) {
     if (o.session.empty() && (o.paths.mesh.empty() || (o.paths.cage.empty() && o.auto_cage == 0))) {

@@ -118,155 +118,174 @@ void enrolment_window(Editor& ed) {
   ImGui::End();
 }
 
-void panels(Editor& ed, Ui& ui, render::SessionRenderer* renderer) {
-  ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(360, 640), ImGuiCond_FirstUseEver);
-  ImGui::Begin("semcage");
-  if (!ed.loaded()) {
-    ImGui::TextWrapped("No model loaded.");
-    for (const auto& e : ed.load_errors) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", e.c_str());
-    const char* labels[] = {"mesh", "cage", "annotations", "weights"};
-    for (int k = 0; k < 4; ++k) ImGui::InputText(labels[k], ui.open_paths[k].data(), ui.open_paths[k].size());
-    if (ImGui::Button("Load"))
-      ed.load({ui.open_paths[0].data(), ui.open_paths[1].data(), ui.open_paths[2].data(), ui.open_paths[3].data()});
-    ImGui::Separator();
-    ImGui::InputText("session", ui.open_session.data(), ui.open_session.size());
-    if (ImGui::Button("Reopen session")) ed.open_session(ui.open_session.data());
-    ImGui::TextDisabled("a .semcage file: its inputs, coordinates and history");
-    ImGui::End();
+// No model loaded: what went wrong, and the inputs or the session to open.
+void open_panel(Editor& ed, Ui& ui) {
+  ImGui::TextWrapped("No model loaded.");
+  for (const auto& e : ed.load_errors) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", e.c_str());
+  const char* labels[] = {"mesh", "cage", "annotations", "weights"};
+  for (int k = 0; k < 4; ++k) ImGui::InputText(labels[k], ui.open_paths[k].data(), ui.open_paths[k].size());
+  if (ImGui::Button("Load"))
+    ed.load({ui.open_paths[0].data(), ui.open_paths[1].data(), ui.open_paths[2].data(), ui.open_paths[3].data()});
+  ImGui::Separator();
+  ImGui::InputText("session", ui.open_session.data(), ui.open_session.size());
+  if (ImGui::Button("Reopen session")) ed.open_session(ui.open_session.data());
+  ImGui::TextDisabled("a .semcage file: its inputs, coordinates and history");
+}
+
+// View: the level, what is drawn, the heat map, framing.
+void view_panel(Editor& ed, Ui& ui, EditSession& s, render::SessionRenderer* renderer) {
+  if (!ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  int level = s.level();
+  if (ImGui::SliderInt("level", &level, 0, s.parts().max_level())) ed.run("level " + std::to_string(level));
+  bool cage = s.view().cage_visible, points = s.view().control_points_visible;
+  if (ImGui::Checkbox("cage", &cage)) ed.run(cage ? "show cage" : "hide cage");
+  ImGui::SameLine();
+  if (ImGui::Checkbox("control points", &points)) ed.run(points ? "show control points" : "hide control points");
+  float size = static_cast<float>(ed.point_size * 100);
+  if (ImGui::SliderFloat("point size (% of diagonal)", &size, 0.2f, 6.f, "%.1f")) ed.point_size = size / 100;
+  if (ImGui::Checkbox("weights heat map of point", &ui.heat_map) && renderer)
+    renderer->set_heat_map(s, ui.heat_map ? ui.heat_point : -1);
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(80);
+  if (ImGui::InputInt("##hp", &ui.heat_point)) {
+    ui.heat_point = std::clamp(ui.heat_point, 0, static_cast<int>(s.rest_cage().num_vertices()) - 1);
+    if (ui.heat_map && renderer) renderer->set_heat_map(s, ui.heat_point);
+  }
+  if (ui.heat_map) ImGui::TextWrapped("red: positive weight, white: 0, blue: negative (MVC in a concave cage)");
+  if (ImGui::Button("Frame all (F)")) ed.camera.frame(s.deformed_vertices());
+}
+
+// Parts: the threshold, the hierarchy, the last clicked part's own threshold.
+void parts_panel(Editor& ed, Ui& ui, EditSession& s) {
+  if (!ImGui::CollapsingHeader("Parts", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  float tau = static_cast<float>(s.thresholds().global);
+  if (ImGui::SliderFloat("threshold", &tau, 0.f, 1.f, "%.4f")) ed.run("threshold " + std::to_string(tau));
+  ImGui::SameLine();
+  if (ImGui::SmallButton("auto")) ed.run("threshold auto");
+  ImGui::BeginChild("tree", ImVec2(0, 220), true);
+  parts_tree(ed, ui, 0);
+  ImGui::EndChild();
+  // The last clicked part's own threshold (live recolouring as it moves).
+  const int p = std::clamp(ui.current_part, 0, static_cast<int>(s.parts().parts.size()) - 1);
+  bool own = s.thresholds().per_part[static_cast<std::size_t>(p)].has_value();
+  if (ImGui::Checkbox(("own threshold for " + s.parts().parts[static_cast<std::size_t>(p)].tag).c_str(), &own))
+    ed.run(own ? "threshold " + std::to_string(s.thresholds().global) + " part #" + std::to_string(p)
+               : "threshold auto part #" + std::to_string(p));
+  if (own) {
+    float part_tau = static_cast<float>(s.thresholds().of(p));
+    if (ImGui::SliderFloat("part threshold", &part_tau, 0.f, 1.f, "%.4f"))
+      ed.run("threshold " + std::to_string(part_tau) + " part #" + std::to_string(p));
+  }
+}
+
+// Selection: the selected control points.
+void selection_panel(Editor& ed, EditSession& s) {
+  if (!ImGui::CollapsingHeader("Selection", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  std::string sel;
+  for (const int j : s.selection()) sel += std::to_string(j) + " ";
+  ImGui::TextWrapped("%zu selected: %s", s.selection().size(), sel.c_str());
+  if (ImGui::Button("discard all")) ed.run("discard all");
+  ImGui::SameLine();
+  if (ImGui::Button("select all")) ed.run("select all");
+}
+
+// History: undo, redo, reset, and every step to go back to.
+void history_panel(Editor& ed, EditSession& s) {
+  if (!ImGui::CollapsingHeader("History", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  if (ImGui::Button("undo")) ed.run("undo");
+  ImGui::SameLine();
+  if (ImGui::Button("redo")) ed.run("redo");
+  ImGui::SameLine();
+  if (ImGui::Button("reset")) ed.run("reset");
+  ImGui::BeginChild("history", ImVec2(0, 120), true);
+  for (std::size_t k = 0; k < s.history().size(); ++k) {
+    ImGui::PushID(static_cast<int>(k));
+    if (ImGui::Selectable(s.history()[k].label.c_str(), k == s.history_position())) s.go_to(k);
+    ImGui::PopID();
+  }
+  ImGui::EndChild();
+}
+
+// Hands (a replayed hand stream): play, speed, the gesture recognised.
+void hands_panel(Editor& ed) {
+  gestures::HandReplay* h = ed.hands();
+  if (!h || !ImGui::CollapsingHeader("Hands", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  ImGui::TextWrapped("%s", h->source().c_str());
+  if (ImGui::Button(h->playing ? "pause" : "play")) h->playing = !h->playing;
+  ImGui::SameLine();
+  if (ImGui::Button("restart")) h->restart();
+  ImGui::SameLine();
+  ImGui::Checkbox("loop", &h->loop);
+  ImGui::SameLine();
+  ImGui::Checkbox("gaze hovers", &h->driver().gaze_hover);
+  float speed = static_cast<float>(h->speed);
+  if (ImGui::SliderFloat("speed", &speed, 0.1f, 4.f, "%.2fx")) h->speed = speed;
+  ImGui::ProgressBar(h->duration() > 0 ? static_cast<float>(h->time() / h->duration()) : 1.f, ImVec2(-1, 0));
+  ImGui::Text("%.2f / %.2f s", h->time(), h->duration());
+  const auto& r = h->driver().recognizer();
+  if (r.active())
+    ImGui::TextColored(ImVec4(0.35f, 0.9f, 0.47f, 1), "gesture: %s",
+                       std::string(gestures::gesture_name(r.active_gesture())).c_str());
+  else
+    ImGui::TextDisabled("no gesture");
+}
+
+// Voice: what the recogniser hears, push-to-talk, the enrolment.
+void voice_panel(Editor& ed) {
+  if (!ImGui::CollapsingHeader("Voice", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  const Editor::EnrolmentStatus e = ed.enrolment_status();
+  const Editor::VoiceStatus v = ed.voice_status();
+  if (e.active) {
+    ImGui::TextWrapped("enrolling: sentence %zu of %zu (voice commands pause meanwhile)", std::min(e.read + 1, e.total),
+                       e.total);
+    if (!e.estimating && ImGui::Button("cancel enrolment")) ed.cancel_enrolment();
     return;
   }
-  EditSession& s = *ed.session();
-  if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) {
-    int level = s.level();
-    if (ImGui::SliderInt("level", &level, 0, s.parts().max_level())) ed.run("level " + std::to_string(level));
-    bool cage = s.view().cage_visible, points = s.view().control_points_visible;
-    if (ImGui::Checkbox("cage", &cage)) ed.run(cage ? "show cage" : "hide cage");
-    ImGui::SameLine();
-    if (ImGui::Checkbox("control points", &points)) ed.run(points ? "show control points" : "hide control points");
-    float size = static_cast<float>(ed.point_size * 100);
-    if (ImGui::SliderFloat("point size (% of diagonal)", &size, 0.2f, 6.f, "%.1f")) ed.point_size = size / 100;
-    if (ImGui::Checkbox("weights heat map of point", &ui.heat_map) && renderer)
-      renderer->set_heat_map(s, ui.heat_map ? ui.heat_point : -1);
-    ImGui::SameLine();
-    ImGui::SetNextItemWidth(80);
-    if (ImGui::InputInt("##hp", &ui.heat_point)) {
-      ui.heat_point = std::clamp(ui.heat_point, 0, static_cast<int>(s.rest_cage().num_vertices()) - 1);
-      if (ui.heat_map && renderer) renderer->set_heat_map(s, ui.heat_point);
-    }
-    if (ui.heat_map) ImGui::TextWrapped("red: positive weight, white: 0, blue: negative (MVC in a concave cage)");
-    if (ImGui::Button("Frame all (F)")) ed.camera.frame(s.deformed_vertices());
+  if (!v.available) {
+    ImGui::TextWrapped("voice %s", v.message.c_str());
+  } else {
+    ImGui::TextWrapped("%s", v.message.c_str());
+    bool ptt = v.push_to_talk;
+    if (ImGui::Checkbox("push-to-talk (hold V)", &ptt)) ed.set_push_to_talk_mode(ptt);
+    level_meter(v.level_db);
+    ImGui::TextColored(v.listening ? ImVec4(0.35f, 0.9f, 0.47f, 1) : ImVec4(0.5f, 0.5f, 0.5f, 1), "%s",
+                       v.listening ? "listening..." : "waiting for speech");
+    ImGui::TextWrapped("last heard: %s", v.last_phrase.empty() ? "-" : v.last_phrase.c_str());
   }
-  if (ImGui::CollapsingHeader("Parts", ImGuiTreeNodeFlags_DefaultOpen)) {
-    float tau = static_cast<float>(s.thresholds().global);
-    if (ImGui::SliderFloat("threshold", &tau, 0.f, 1.f, "%.4f")) ed.run("threshold " + std::to_string(tau));
-    ImGui::SameLine();
-    if (ImGui::SmallButton("auto")) ed.run("threshold auto");
-    ImGui::BeginChild("tree", ImVec2(0, 220), true);
-    parts_tree(ed, ui, 0);
-    ImGui::EndChild();
-    // The last clicked part's own threshold (live recolouring as it moves).
-    const int p = std::clamp(ui.current_part, 0, static_cast<int>(s.parts().parts.size()) - 1);
-    bool own = s.thresholds().per_part[static_cast<std::size_t>(p)].has_value();
-    if (ImGui::Checkbox(("own threshold for " + s.parts().parts[static_cast<std::size_t>(p)].tag).c_str(), &own))
-      ed.run(own ? "threshold " + std::to_string(s.thresholds().global) + " part #" + std::to_string(p)
-                 : "threshold auto part #" + std::to_string(p));
-    if (own) {
-      float part_tau = static_cast<float>(s.thresholds().of(p));
-      if (ImGui::SliderFloat("part threshold", &part_tau, 0.f, 1.f, "%.4f"))
-        ed.run("threshold " + std::to_string(part_tau) + " part #" + std::to_string(p));
-    }
-  }
-  if (ImGui::CollapsingHeader("Selection", ImGuiTreeNodeFlags_DefaultOpen)) {
-    std::string sel;
-    for (const int j : s.selection()) sel += std::to_string(j) + " ";
-    ImGui::TextWrapped("%zu selected: %s", s.selection().size(), sel.c_str());
-    if (ImGui::Button("discard all")) ed.run("discard all");
-    ImGui::SameLine();
-    if (ImGui::Button("select all")) ed.run("select all");
-  }
-  if (ImGui::CollapsingHeader("History", ImGuiTreeNodeFlags_DefaultOpen)) {
-    if (ImGui::Button("undo")) ed.run("undo");
-    ImGui::SameLine();
-    if (ImGui::Button("redo")) ed.run("redo");
-    ImGui::SameLine();
-    if (ImGui::Button("reset")) ed.run("reset");
-    ImGui::BeginChild("history", ImVec2(0, 120), true);
-    for (std::size_t k = 0; k < s.history().size(); ++k) {
-      ImGui::PushID(static_cast<int>(k));
-      if (ImGui::Selectable(s.history()[k].label.c_str(), k == s.history_position())) s.go_to(k);
-      ImGui::PopID();
-    }
-    ImGui::EndChild();
-  }
-  if (gestures::HandReplay* h = ed.hands(); h && ImGui::CollapsingHeader("Hands", ImGuiTreeNodeFlags_DefaultOpen)) {
-    ImGui::TextWrapped("%s", h->source().c_str());
-    if (ImGui::Button(h->playing ? "pause" : "play")) h->playing = !h->playing;
-    ImGui::SameLine();
-    if (ImGui::Button("restart")) h->restart();
-    ImGui::SameLine();
-    ImGui::Checkbox("loop", &h->loop);
-    ImGui::SameLine();
-    ImGui::Checkbox("gaze hovers", &h->driver().gaze_hover);
-    float speed = static_cast<float>(h->speed);
-    if (ImGui::SliderFloat("speed", &speed, 0.1f, 4.f, "%.2fx")) h->speed = speed;
-    ImGui::ProgressBar(h->duration() > 0 ? static_cast<float>(h->time() / h->duration()) : 1.f, ImVec2(-1, 0));
-    ImGui::Text("%.2f / %.2f s", h->time(), h->duration());
-    const auto& r = h->driver().recognizer();
-    if (r.active())
-      ImGui::TextColored(ImVec4(0.35f, 0.9f, 0.47f, 1), "gesture: %s",
-                         std::string(gestures::gesture_name(r.active_gesture())).c_str());
-    else
-      ImGui::TextDisabled("no gesture");
-  }
-  if (ImGui::CollapsingHeader("Voice", ImGuiTreeNodeFlags_DefaultOpen)) {
-    const Editor::EnrolmentStatus e = ed.enrolment_status();
-    const Editor::VoiceStatus v = ed.voice_status();
-    if (e.active) {
-      ImGui::TextWrapped("enrolling: sentence %zu of %zu (voice commands pause meanwhile)",
-                         std::min(e.read + 1, e.total), e.total);
-      if (!e.estimating && ImGui::Button("cancel enrolment")) ed.cancel_enrolment();
-    } else {
-      if (!v.available) {
-        ImGui::TextWrapped("voice %s", v.message.c_str());
-      } else {
-        ImGui::TextWrapped("%s", v.message.c_str());
-        bool ptt = v.push_to_talk;
-        if (ImGui::Checkbox("push-to-talk (hold V)", &ptt)) ed.set_push_to_talk_mode(ptt);
-        level_meter(v.level_db);
-        ImGui::TextColored(v.listening ? ImVec4(0.35f, 0.9f, 0.47f, 1) : ImVec4(0.5f, 0.5f, 0.5f, 1), "%s",
-                           v.listening ? "listening..." : "waiting for speech");
-        ImGui::TextWrapped("last heard: %s", v.last_phrase.empty() ? "-" : v.last_phrase.c_str());
-      }
-      const std::string adaptation = ed.voice_adaptation();
-      ImGui::TextDisabled("%s", adaptation.empty() ? "not enrolled" : ("enrolled: " + adaptation).c_str());
-      if (ImGui::Button(adaptation.empty() ? "enrol my voice" : "enrol again")) ed.start_enrolment();
-      if (ImGui::IsItemHovered())
-        ImGui::SetTooltip(
-            "read 30 sentences (about two minutes) where you will work: the recogniser adapts to your voice and room");
-    }
-  }
-  if (ImGui::CollapsingHeader("Cage")) {
-    ImGui::InputInt("vertices", &ui.cage_vertices, 10, 100);
-    ui.cage_vertices = std::clamp(ui.cage_vertices, 4, 5000);
-    if (ImGui::Button("make a new cage")) ed.make_new_cage(ui.cage_vertices);
-    ImGui::TextDisabled("wraps the mesh (CGAL) and starts a new session with it");
-  }
-  if (ImGui::CollapsingHeader("Save")) {
-    ImGui::InputText("file", ui.save_path.data(), ui.save_path.size());
-    if (ImGui::Button("mesh")) ed.run(std::string("save \"") + ui.save_path.data() + "\"");
-    ImGui::SameLine();
-    if (ImGui::Button("cage")) ed.run(std::string("save cage \"") + ui.save_path.data() + "\"");
-    ImGui::SameLine();
-    if (ImGui::Button("annotations")) ed.run(std::string("save annotations \"") + ui.save_path.data() + "\"");
-    ImGui::SameLine();
-    if (ImGui::Button("weights")) ed.run(std::string("save weights \"") + ui.save_path.data() + "\"");
-    if (ImGui::Button("session")) ed.save_session(ui.save_path.data());
-    ImGui::TextDisabled("autosave: %s", ed.autosave_path().c_str());
-  }
-  ImGui::End();
+  const std::string adaptation = ed.voice_adaptation();
+  ImGui::TextDisabled("%s", adaptation.empty() ? "not enrolled" : ("enrolled: " + adaptation).c_str());
+  if (ImGui::Button(adaptation.empty() ? "enrol my voice" : "enrol again")) ed.start_enrolment();
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(
+        "read 30 sentences (about two minutes) where you will work: the recogniser adapts to your voice and room");
+}
 
-  // The command line and the log.
+// Cage: a new automatic cage of so many vertices.
+void cage_panel(Editor& ed, Ui& ui) {
+  if (!ImGui::CollapsingHeader("Cage")) return;
+  ImGui::InputInt("vertices", &ui.cage_vertices, 10, 100);
+  ui.cage_vertices = std::clamp(ui.cage_vertices, 4, 5000);
+  if (ImGui::Button("make a new cage")) ed.make_new_cage(ui.cage_vertices);
+  ImGui::TextDisabled("wraps the mesh (CGAL) and starts a new session with it");
+}
+
+// Save: the mesh, cage, annotations, weights or session to a file.
+void save_panel(Editor& ed, Ui& ui) {
+  if (!ImGui::CollapsingHeader("Save")) return;
+  ImGui::InputText("file", ui.save_path.data(), ui.save_path.size());
+  if (ImGui::Button("mesh")) ed.run(std::string("save \"") + ui.save_path.data() + "\"");
+  ImGui::SameLine();
+  if (ImGui::Button("cage")) ed.run(std::string("save cage \"") + ui.save_path.data() + "\"");
+  ImGui::SameLine();
+  if (ImGui::Button("annotations")) ed.run(std::string("save annotations \"") + ui.save_path.data() + "\"");
+  ImGui::SameLine();
+  if (ImGui::Button("weights")) ed.run(std::string("save weights \"") + ui.save_path.data() + "\"");
+  if (ImGui::Button("session")) ed.save_session(ui.save_path.data());
+  ImGui::TextDisabled("autosave: %s", ed.autosave_path().c_str());
+}
+
+// The command line and the log.
+void command_window(Editor& ed, Ui& ui) {
   const ImGuiViewport* vp = ImGui::GetMainViewport();
   ImGui::SetNextWindowPos(ImVec2(vp->Size.x - 8, vp->Size.y - 8), ImGuiCond_Always, ImVec2(1, 1));
   ImGui::SetNextWindowSize(ImVec2(std::min(640.f, vp->Size.x - 390), 190), ImGuiCond_Always);
@@ -287,46 +306,76 @@ void panels(Editor& ed, Ui& ui, render::SessionRenderer* renderer) {
     ImGui::SetKeyboardFocusHere(-1);
   }
   ImGui::End();
+}
 
+// An autosave of these inputs from a run that did not close: restore it or discard it.
+void recover_popup(Editor& ed) {
   if (ed.recovery_available()) ImGui::OpenPopup("Recover");
-  if (ImGui::BeginPopupModal("Recover", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-    ImGui::Text("An autosave of these inputs exists:\n%s", ed.autosave_path().c_str());
-    if (ImGui::Button("Restore")) {
-      ed.recover();
-      ImGui::CloseCurrentPopup();
-    }
-    ImGui::SameLine();
-    if (ImGui::Button("Discard")) {
-      ed.discard_recovery();
-      ImGui::CloseCurrentPopup();
-    }
-    ImGui::EndPopup();
+  if (!ImGui::BeginPopupModal("Recover", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  ImGui::Text("An autosave of these inputs exists:\n%s", ed.autosave_path().c_str());
+  if (ImGui::Button("Restore")) {
+    ed.recover();
+    ImGui::CloseCurrentPopup();
   }
-  enrolment_window(ed);
+  ImGui::SameLine();
+  if (ImGui::Button("Discard")) {
+    ed.discard_recovery();
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::EndPopup();
+}
+
+// Closing with unsaved edits: save and quit, quit without saving, or stay.
+void quit_popup(Editor& ed, Ui& ui) {
   if (ui.confirm_quit) ImGui::OpenPopup("Quit");
-  if (ImGui::BeginPopupModal("Quit", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-    ImGui::Text("There are unsaved edits.");
-    if (ImGui::Button("Save and quit")) {
-      if (ed.save_output()) {
-        ui.confirm_quit = false;
-        glfwSetWindowShouldClose(glfwGetCurrentContext(), GLFW_TRUE);
-      }
-      ImGui::CloseCurrentPopup();
-    }
-    ImGui::SameLine();
-    if (ImGui::Button("Quit without saving")) {
+  if (!ImGui::BeginPopupModal("Quit", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  ImGui::Text("There are unsaved edits.");
+  if (ImGui::Button("Save and quit")) {
+    if (ed.save_output()) {
       ui.confirm_quit = false;
-      ed.close_cleanly();
       glfwSetWindowShouldClose(glfwGetCurrentContext(), GLFW_TRUE);
-      ImGui::CloseCurrentPopup();
     }
-    ImGui::SameLine();
-    if (ImGui::Button("Cancel")) {
-      ui.confirm_quit = false;
-      ImGui::CloseCurrentPopup();
-    }
-    ImGui::EndPopup();
+    ImGui::CloseCurrentPopup();
   }
+  ImGui::SameLine();
+  if (ImGui::Button("Quit without saving")) {
+    ui.confirm_quit = false;
+    ed.close_cleanly();
+    glfwSetWindowShouldClose(glfwGetCurrentContext(), GLFW_TRUE);
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Cancel")) {
+    ui.confirm_quit = false;
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::EndPopup();
+}
+
+void panels(Editor& ed, Ui& ui, render::SessionRenderer* renderer) {
+  ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(360, 640), ImGuiCond_FirstUseEver);
+  ImGui::Begin("semcage");
+  if (!ed.loaded()) {
+    open_panel(ed, ui);
+    ImGui::End();
+    return;
+  }
+  EditSession& s = *ed.session();
+  view_panel(ed, ui, s, renderer);
+  parts_panel(ed, ui, s);
+  selection_panel(ed, s);
+  history_panel(ed, s);
+  hands_panel(ed);
+  voice_panel(ed);
+  cage_panel(ed, ui);
+  save_panel(ed, ui);
+  ImGui::End();
+
+  command_window(ed, ui);
+  recover_popup(ed);
+  enrolment_window(ed);
+  quit_popup(ed, ui);
 }
 
 struct Input {
@@ -452,13 +501,12 @@ void on_close(GLFWwindow* w) {
   }
 }
 
-}  // namespace
-
-int run_window(const Options& options) {
+// A window with an OpenGL 3.3 core context, current; nullptr (said why) when there is none.
+GLFWwindow* open_window(const Options& options) {
   glfwSetErrorCallback([](int code, const char* what) { std::cerr << "GLFW error " << code << ": " << what << "\n"; });
   if (!glfwInit()) {
     std::cerr << "error: cannot open a window (no display?); use --screenshot for headless pictures\n";
-    return 4;
+    return nullptr;
   }
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
@@ -467,128 +515,169 @@ int run_window(const Options& options) {
   if (!window) {
     std::cerr << "error: glfwCreateWindow failed (OpenGL 3.3 core needed)\n";
     glfwTerminate();
-    return 4;
+    return nullptr;
   }
   glfwMakeContextCurrent(window);
   glfwSwapInterval(1);
   if (!gladLoadGL(reinterpret_cast<GLADloadfunc>(glfwGetProcAddress))) {
     std::cerr << "error: cannot load OpenGL functions\n";
-    return 4;
+    return nullptr;
   }
+  return window;
+}
+
+// What the command line opens: a session, a mesh with a cage made for it, or the inputs; the
+// Open panel's fields filled in; then the level and the script on the model opened.
+void open_models(Editor& ed, Ui& ui, const Options& options) {
+  copy(ui.save_path, options.output.empty() ? "edited.obj" : options.output);
+  const bool generate = !options.paths.mesh.empty() && options.paths.cage.empty() && options.auto_cage > 0;
+  bool opened = false;
+  if (!options.session.empty()) {
+    ed.open_session(options.session, options.paths);
+    opened = ed.loaded();  // a session that does not fit leaves its inputs loaded, at rest
+  } else if (generate) {
+    ed.make_new_cage(options.auto_cage);
+    opened = ed.loaded();
+  } else if (!options.paths.mesh.empty()) {
+    opened = ed.load(options.paths);
+  }
+  const io::ProjectPaths& shown = ed.project() ? ed.project()->paths : options.paths;
+  copy(ui.open_paths[0], shown.mesh);
+  copy(ui.open_paths[1], shown.cage);
+  copy(ui.open_paths[2], shown.annotations);
+  copy(ui.open_paths[3], shown.weights);
+  copy(ui.open_session, options.session);
+  if (opened) {
+    if (options.level) ed.run("level " + std::to_string(*options.level));
+    if (!options.script.empty()) ed.run_script(options.script);
+  }
+}
+
+// Mouse and keys to the editor, then ImGui's backends.
+void install_input(GLFWwindow* window, Input& input) {
+  glfwSetWindowUserPointer(window, &input);
+  // Installed before ImGui's backend, which chains to them after updating its own state.
+  glfwSetKeyCallback(window, on_key);
+  glfwSetMouseButtonCallback(window, on_button);
+  glfwSetCursorPosCallback(window, on_cursor);
+  glfwSetScrollCallback(window, on_scroll);
+  glfwSetWindowCloseCallback(window, on_close);
+  ImGui_ImplGlfw_InitForOpenGL(window, true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+}
+
+// The renderer follows the editor's session: a new one for each model (or cage) loaded.
+void follow_session(Editor& ed, Ui& ui, std::unique_ptr<render::SessionRenderer>& renderer,
+                    const EditSession*& rendered) {
+  if (!ed.loaded() || ed.session() == rendered) return;
+  renderer = std::make_unique<render::SessionRenderer>(*ed.session());
+  rendered = ed.session();
+  // Another model (or cage): the heat map's point must be one of its control points.
+  ui.heat_point = std::clamp(ui.heat_point, 0, static_cast<int>(ed.session()->rest_cage().num_vertices()) - 1);
+  if (ui.heat_map) renderer->set_heat_map(*ed.session(), ui.heat_point);
+}
+
+// The 3D view into the window's fw x fh framebuffer: the session (multisampled into `msaa` and
+// resolved when samples > 0), or the background alone when no model is loaded.
+void draw_view(Editor& ed, render::SessionRenderer* renderer, int samples,
+               std::unique_ptr<render::OffscreenTarget>& msaa, int fw, int fh) {
+  if (renderer && fw > 0 && fh > 0) {
+    EditSession& s = *ed.session();
+    renderer->sync(s);
+    renderer->set_capsules(ed.hands() ? ed.hands()->capsules() : std::vector<view::Capsule>{});
+    renderer->options.show_cage = s.view().cage_visible;
+    renderer->options.show_control_points = s.view().control_points_visible;
+    renderer->options.point_radius = static_cast<float>(ed.point_size * bounding_box_diagonal(s.rest_mesh().V));
+    // Multisampled into our own target and resolved, or straight into the window.
+    if (samples > 0 && (!msaa || msaa->width() != fw || msaa->height() != fh))
+      msaa = std::make_unique<render::OffscreenTarget>(fw, fh, samples);
+    const render::FrameTarget target = samples > 0 ? msaa->target() : render::FrameTarget{0, 0, 0, fw, fh};
+    renderer->draw(target, render::to_float(ed.camera.view()), render::to_float(ed.camera.projection(double(fw) / fh)));
+    if (samples > 0) msaa->blit_to(0);
+  } else {
+    glViewport(0, 0, fw, fh);
+    glClearColor(0.15f, 0.16f, 0.18f, 1);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  }
+}
+
+// --capture: the window as drawn, to a PNG. False (said why) when it could not be written.
+bool capture_window(const std::string& path, int fw, int fh) {
+  try {
+    write_png(path, read_window(fw, fh));
+    std::cerr << "wrote " << path << " (" << fw << "x" << fh << ", the window)\n";
+    return true;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return false;
+  }
+}
+
+// The editor in the window: the models opened, hands and voice started, frames until the
+// window closes, then what is written at exit. Returns the exit code.
+int run_editor(GLFWwindow* window, const Options& options) {
+  int rc = 0;
+  Editor ed(options);
+  Ui ui;
+  open_models(ed, ui, options);
+  Input input{&ed, &ui};
+  install_input(window, input);
+
+  std::unique_ptr<render::SessionRenderer> renderer;
+  const EditSession* rendered = nullptr;
+  // Multisampling costs llvmpipe more than the rest of the frame (docs/performance.md).
+  const int samples = options.msaa >= 0 ? options.msaa : (render::software_renderer() ? 0 : 4);
+  std::unique_ptr<render::OffscreenTarget> msaa;
+  if (!options.hands.empty()) ed.load_hands(options.hands);  // bound to each model loaded
+  if (options.voice || options.push_to_talk || !options.voice_wav.empty()) ed.start_voice();
+  if (options.voice_enrol) ed.start_enrolment();
+  double last_time = glfwGetTime();
+  const double opened_at = last_time;
+  while (!glfwWindowShouldClose(window)) {
+    glfwPollEvents();
+    const double now = glfwGetTime();
+    ed.advance_hands(std::min(now - last_time, 0.1));  // a stalled frame does not skip gestures
+    ed.poll_voice();
+    last_time = now;
+    follow_session(ed, ui, renderer, rendered);
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    panels(ed, ui, renderer.get());
+    ImGui::Render();
+
+    int fw, fh;
+    glfwGetFramebufferSize(window, &fw, &fh);
+    draw_view(ed, renderer.get(), samples, msaa, fw, fh);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (!options.capture.empty() && now - opened_at >= options.capture_after && fw > 0 && fh > 0) {
+      if (!capture_window(options.capture, fw, fh)) rc = 1;
+      glfwSetWindowShouldClose(window, GLFW_TRUE);
+    }
+    glfwSwapBuffers(window);
+    ed.autosave_if_due();
+  }
+  if (!ed.unsaved()) ed.close_cleanly();
+  if (!ed.write_sound_out()) {
+    std::cerr << ed.log.back().text << "\n";
+    if (rc == 0) rc = 1;
+  }
+  renderer.reset();
+  msaa.reset();
+  return rc;
+}
+
+}  // namespace
+
+int run_window(const Options& options) {
+  GLFWwindow* window = open_window(options);
+  if (!window) return 4;
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
   ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini littering the working directory
   ImGui::StyleColorsDark();
 
-  int rc = 0;
-  {
-    Editor ed(options);
-    Ui ui;
-    copy(ui.save_path, options.output.empty() ? "edited.obj" : options.output);
-    const bool generate = !options.paths.mesh.empty() && options.paths.cage.empty() && options.auto_cage > 0;
-    bool opened = false;
-    if (!options.session.empty()) {
-      ed.open_session(options.session, options.paths);
-      opened = ed.loaded();  // a session that does not fit leaves its inputs loaded, at rest
-    } else if (generate) {
-      ed.make_new_cage(options.auto_cage);
-      opened = ed.loaded();
-    } else if (!options.paths.mesh.empty()) {
-      opened = ed.load(options.paths);
-    }
-    const io::ProjectPaths& shown = ed.project() ? ed.project()->paths : options.paths;
-    copy(ui.open_paths[0], shown.mesh);
-    copy(ui.open_paths[1], shown.cage);
-    copy(ui.open_paths[2], shown.annotations);
-    copy(ui.open_paths[3], shown.weights);
-    copy(ui.open_session, options.session);
-    if (opened) {
-      if (options.level) ed.run("level " + std::to_string(*options.level));
-      if (!options.script.empty()) ed.run_script(options.script);
-    }
-    Input input{&ed, &ui};
-    glfwSetWindowUserPointer(window, &input);
-    // Installed before ImGui's backend, which chains to them after updating its own state.
-    glfwSetKeyCallback(window, on_key);
-    glfwSetMouseButtonCallback(window, on_button);
-    glfwSetCursorPosCallback(window, on_cursor);
-    glfwSetScrollCallback(window, on_scroll);
-    glfwSetWindowCloseCallback(window, on_close);
-    ImGui_ImplGlfw_InitForOpenGL(window, true);
-    ImGui_ImplOpenGL3_Init("#version 330 core");
-
-    std::unique_ptr<render::SessionRenderer> renderer;
-    const EditSession* rendered = nullptr;
-    // Multisampling costs llvmpipe more than the rest of the frame (docs/performance.md).
-    const int samples = options.msaa >= 0 ? options.msaa : (render::software_renderer() ? 0 : 4);
-    std::unique_ptr<render::OffscreenTarget> msaa;
-    if (!options.hands.empty()) ed.load_hands(options.hands);  // bound to each model loaded
-    if (options.voice || options.push_to_talk || !options.voice_wav.empty()) ed.start_voice();
-    if (options.voice_enrol) ed.start_enrolment();
-    double last_time = glfwGetTime();
-    const double opened_at = last_time;
-    while (!glfwWindowShouldClose(window)) {
-      glfwPollEvents();
-      const double now = glfwGetTime();
-      ed.advance_hands(std::min(now - last_time, 0.1));  // a stalled frame does not skip gestures
-      ed.poll_voice();
-      last_time = now;
-      if (ed.loaded() && ed.session() != rendered) {
-        renderer = std::make_unique<render::SessionRenderer>(*ed.session());
-        rendered = ed.session();
-        // Another model (or cage): the heat map's point must be one of its control points.
-        ui.heat_point = std::clamp(ui.heat_point, 0, static_cast<int>(ed.session()->rest_cage().num_vertices()) - 1);
-        if (ui.heat_map) renderer->set_heat_map(*ed.session(), ui.heat_point);
-      }
-      ImGui_ImplOpenGL3_NewFrame();
-      ImGui_ImplGlfw_NewFrame();
-      ImGui::NewFrame();
-      panels(ed, ui, renderer.get());
-      ImGui::Render();
-
-      int fw, fh;
-      glfwGetFramebufferSize(window, &fw, &fh);
-      if (renderer && fw > 0 && fh > 0) {
-        EditSession& s = *ed.session();
-        renderer->sync(s);
-        renderer->set_capsules(ed.hands() ? ed.hands()->capsules() : std::vector<view::Capsule>{});
-        renderer->options.show_cage = s.view().cage_visible;
-        renderer->options.show_control_points = s.view().control_points_visible;
-        renderer->options.point_radius = static_cast<float>(ed.point_size * bounding_box_diagonal(s.rest_mesh().V));
-        // Multisampled into our own target and resolved, or straight into the window.
-        if (samples > 0 && (!msaa || msaa->width() != fw || msaa->height() != fh))
-          msaa = std::make_unique<render::OffscreenTarget>(fw, fh, samples);
-        const render::FrameTarget target = samples > 0 ? msaa->target() : render::FrameTarget{0, 0, 0, fw, fh};
-        renderer->draw(target, render::to_float(ed.camera.view()),
-                       render::to_float(ed.camera.projection(double(fw) / fh)));
-        if (samples > 0) msaa->blit_to(0);
-      } else {
-        glViewport(0, 0, fw, fh);
-        glClearColor(0.15f, 0.16f, 0.18f, 1);
-        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-      }
-      ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-      if (!options.capture.empty() && now - opened_at >= options.capture_after && fw > 0 && fh > 0) {
-        try {
-          write_png(options.capture, read_window(fw, fh));
-          std::cerr << "wrote " << options.capture << " (" << fw << "x" << fh << ", the window)\n";
-        } catch (const std::exception& e) {
-          std::cerr << "error: " << e.what() << "\n";
-          rc = 1;
-        }
-        glfwSetWindowShouldClose(window, GLFW_TRUE);
-      }
-      glfwSwapBuffers(window);
-      ed.autosave_if_due();
-    }
-    if (!ed.unsaved()) ed.close_cleanly();
-    if (!ed.write_sound_out()) {
-      std::cerr << ed.log.back().text << "\n";
-      if (rc == 0) rc = 1;
-    }
-    renderer.reset();
-    msaa.reset();
-  }
+  const int rc = run_editor(window, options);
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext();

@@ -37,7 +37,7 @@ else()
 endif()
 
 add_executable(semcage-vr main.cpp)
-target_link_libraries(semcage-vr PRIVATE semcage_vr CLI11::CLI11)
+target_link_libraries(semcage-vr PRIVATE semcage_app_options semcage_vr CLI11::CLI11)
 install(TARGETS semcage-vr)
 
 add_subdirectory(${PROJECT_SOURCE_DIR}/tools/xr_test_runtime ${PROJECT_BINARY_DIR}/tools/xr_test_runtime)

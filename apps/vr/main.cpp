@@ -12,6 +12,7 @@
 #include <iostream>
 #include <memory>
 
+#include "common/load_options.h"
 #include "semcage/core/error.h"
 #include "semcage/render_gl/gl_check.h"
 #include "scene.h"
@@ -26,38 +27,14 @@
 extern "C" const char* __lsan_default_suppressions() { return "leak:libopenxr_loader.so\nleak:libubsan.so\n"; }
 #endif
 
-int main(int argc, char** argv) {
-  using namespace semcage;
-  CLI::App app{"semcage-vr: reshape annotated 3D models through their cage in VR, with hand tracking (OpenXR)"};
-  vr::SceneOptions so;
-  vr::XrOptions xo;
-  app.add_option("mesh", so.paths.mesh, "triangle mesh (.obj, .off, .ply)")->check(CLI::ExistingFile);
-  app.add_option("cage", so.paths.cage, "cage (closed triangle mesh)")->check(CLI::ExistingFile);
-  std::string session;
-  app.add_option("--session", session,
-                 "reopen a saved session (.semcage, the editor's or -o's): its inputs unless given, its coordinates")
-      ->check(CLI::ExistingFile);
-  app.add_option("-a,--annotations", so.paths.annotations, "part annotations (.triant)")->check(CLI::ExistingFile);
-  app.add_option("-w,--weights", so.paths.weights, "weights (.scw or .coord); default: mean value coordinates")
-      ->check(CLI::ExistingFile);
-  bool coordinates_given = false;
-  app.add_option_function<std::string>(
-         "--coordinates",
-         [&](const std::string& c) {
-           so.load.coordinates = *io::parse_coordinate_type(c);
-           coordinates_given = true;
-         },
-         "coordinates computed when no weights file is given: mvc, green or harmonic")
-      ->check(CLI::IsMember({"mvc", "green", "harmonic"}));
-  app.add_option("--grid", so.load.harmonic_resolution,
-                 "harmonic coordinates: grid cells along the cage's longest side")
-      ->check(CLI::Range(4, 1024));
-  app.add_option_function<std::string>(
-         "--storage", [&](const std::string& s) { so.load.storage = parse_weight_storage(s); },
-         "how the weights are held: double, float (half the memory) or sparse")
-      ->check(CLI::IsMember({"double", "float", "sparse"}));
-  app.add_option("--epsilon", so.load.sparse_epsilon, "--storage sparse: the smallest |w| kept")
-      ->check(CLI::NonNegativeNumber);
+namespace {
+
+using namespace semcage;
+
+// What to load and edit, and what to write at exit.
+void add_scene_options(CLI::App& app, vr::SceneOptions& so, std::string& session, bool& coordinates_given) {
+  app::add_load_options(app, so.paths, so.load, &coordinates_given);
+  app::add_session_option(app, session);
   app.add_option("-o,--output", so.output, "write the deformed mesh here at exit (and on a spoken `save`)");
   app.add_option("-s,--script", so.script, "an edit script to run after loading")->check(CLI::ExistingFile);
   app.add_option("--script-out", so.script_out, "write the session's edits as an edit script at exit");
@@ -66,11 +43,15 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.001, 0.5));
   app.add_option("--record-hands", so.record_hands,
                  "record the tracked head and hands as a hand stream (docs/gestures.md)");
+}
+
+// Sound and voice: the gestures' acknowledgements, voice commands, the voice enrolment.
+void add_sound_options(CLI::App& app, vr::SceneOptions& so) {
   app.add_option("--voice-wav", so.voice_wav,
                  vr::voice_available() ? "voice commands spoken in a WAV file (fed at real-time pace)"
                                        : "voice commands from a WAV file (not in this build: no semcage_voice)");
   app.add_flag(
-      "--no-sound", [&](std::int64_t) { so.sound = false; }, "no acknowledgement sound when a gesture engages");
+      "--no-sound", [&so](std::int64_t) { so.sound = false; }, "no acknowledgement sound when a gesture engages");
   app.add_option("--sound-out", so.sound_out, "write the gestures' acknowledgement sounds to this WAV at exit");
   app.add_flag("--voice", so.voice_microphone, "voice commands from the default microphone");
   app.add_option("--voice-adaptation", so.voice_adaptation, "your voice's enrolment, written by semcage-voice --enrol")
@@ -81,9 +62,12 @@ int main(int argc, char** argv) {
   app.add_option("--voice-enrol-wav", so.voice_enrol_wav, "--voice-enrol from a recording of the sentences")
       ->check(CLI::ExistingFile);
   app.add_flag(
-      "--voice-fast", [&](std::int64_t) { so.voice_realtime = false; },
+      "--voice-fast", [&so](std::int64_t) { so.voice_realtime = false; },
       "feed --voice-wav as fast as it is recognised, not at real-time pace");
-  std::string binding = "auto";
+}
+
+// The OpenXR session: the graphics binding, the space, the mirror window, the frames.
+void add_xr_options(CLI::App& app, vr::XrOptions& xo, std::string& binding) {
   app.add_option("--graphics", binding,
                  "OpenGL binding: egl (XR_MNDX_egl_enable), xlib (GLX window), auto (egl when offered)")
       ->check(CLI::IsMember({"auto", "egl", "xlib"}));
@@ -93,7 +77,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 16));
   app.add_option("--max-frames", xo.max_frames, "ask the runtime to end the session after this many frames");
   app.add_flag("--stats", xo.stats, "print the per-frame CPU time at the end");
-  CLI11_PARSE(app, argc, argv);
+}
+
+// The inputs made whole: a reopened session's taken in, a mesh and a cage present, no output
+// over an input. Returns 0, or the exit status (2) after printing what is wrong.
+int complete_inputs(vr::SceneOptions& so, const std::string& session, bool coordinates_given) {
   if (!session.empty()) {
     try {
       so.reopen = io::read_session(session);
@@ -115,6 +103,49 @@ int main(int argc, char** argv) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
   }
+  return 0;
+}
+
+// Runs the XR session on the scene, and ends it; returns the exit status its end gives (see the top).
+int run_session(const vr::XrOptions& xo, vr::Scene& scene) {
+  int rc = 0;
+  vr::XrProgram program(xo, scene);
+  try {
+    rc = program.run();
+  } catch (const vr::MissingError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    rc = 3;
+  } catch (const vr::XrError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    rc = 1;
+  } catch (const vr::GraphicsError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    rc = 4;
+  } catch (const render::GlError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    rc = 4;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    rc = 1;
+  }
+  if (xo.stats) program.print_stats();
+  return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"semcage-vr: reshape annotated 3D models through their cage in VR, with hand tracking (OpenXR)"};
+  vr::SceneOptions so;
+  vr::XrOptions xo;
+  std::string session;
+  bool coordinates_given = false;
+  std::string binding = "auto";
+  add_scene_options(app, so, session, coordinates_given);
+  add_sound_options(app, so);
+  add_xr_options(app, xo, binding);
+  CLI11_PARSE(app, argc, argv);
+  if (const int rc = complete_inputs(so, session, coordinates_given)) return rc;
   xo.binding = binding == "egl"    ? vr::XrOptions::Binding::Egl
                : binding == "xlib" ? vr::XrOptions::Binding::Xlib
                                    : vr::XrOptions::Binding::Auto;
@@ -128,29 +159,7 @@ int main(int argc, char** argv) {
   }
   if (!scene->start_voice()) return 2;
 
-  int rc = 0;
-  {
-    vr::XrProgram program(xo, *scene);
-    try {
-      rc = program.run();
-    } catch (const vr::MissingError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      rc = 3;
-    } catch (const vr::XrError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      rc = 1;
-    } catch (const vr::GraphicsError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      rc = 4;
-    } catch (const render::GlError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      rc = 4;
-    } catch (const std::exception& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      rc = 1;
-    }
-    if (xo.stats) program.print_stats();
-  }  // the session, the swapchains and the GL context go here
+  int rc = run_session(xo, *scene);  // the session, the swapchains and the GL context are gone here
   // The user's work is kept whatever happened to the session (nothing to write when VR never
   // started and no script edited the model).
   const bool started = rc == 0 || rc == 1 || scene->session().history_position() > 0;

@@ -420,6 +420,12 @@ TEST(Cli, OptionsThatWouldBeIgnoredAreRefused) {
   EXPECT_EQ(green.status, 2) << green.out;
   EXPECT_NE(green.out.find("--coordinates and --grid compute them instead"), std::string::npos) << green.out;
   EXPECT_FALSE(std::filesystem::exists(dir.file("g.scw")));
+  // The same with --grid alone (it asks for harmonic coordinates' resolution).
+  const CliRun grid =
+      run("weights " + m + " " + c + " -w " + dir.file("mvc.scw") + " --grid 24 -o " + dir.file("h.scw"));
+  EXPECT_EQ(grid.status, 2) << grid.out;
+  EXPECT_NE(grid.out.find("--coordinates and --grid compute them instead"), std::string::npos) << grid.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("h.scw")));
   // A replay without a model, asked for a mesh and a script: before, nothing written and 0.
   ASSERT_EQ(run("gestures demo -o " + dir.file("demo.hands")).status, 0);
   const CliRun replay =
