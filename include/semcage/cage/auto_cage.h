@@ -26,6 +26,7 @@
 
 namespace semcage {
 
+/// How make_cage wraps and coarsens; the defaults are safe for any mesh.
 struct AutoCageOptions {
   int target_vertices = 100;  ///< vertices of the cage; 4 at least (30 to 1000 is the useful range)
   /// Alpha of the wrap as a fraction of the bounding-box diagonal; smaller follows the mesh into
@@ -43,6 +44,7 @@ struct AutoCageOptions {
   unsigned threads = 0;  ///< for the winding-number checks (0: all cores)
 };
 
+/// A cage and how well it encloses and fits the mesh.
 struct AutoCageResult {
   Mesh cage;                 ///< #C by 3 vertices, #CF by 3 faces, outward
   int vertices = 0;          ///< #C
@@ -69,12 +71,14 @@ struct AutoCageResult {
 /// Throws InputError (file "<mesh>") for bad input: no faces, face indices out of range,
 /// non-finite coordinates, no face with area, a target below 4, or a target the guards cannot
 /// reach (the message gives the smallest count that was reached). Throws std::runtime_error if a
-/// cage cannot be made for another reason (the message says which check failed).
+/// cage cannot be made for another reason (the message says which check failed). The API knows no
+/// file name: a caller that read the mesh from one rethrows InputError(path, e.detail()), as
+/// `semcage cage` does.
 AutoCageResult make_cage(const Mesh& mesh, const AutoCageOptions& options = {});
 
 /// Pairs of faces of `cage` that intersect (beyond a shared vertex or edge), at most `max_pairs`
 /// (each pair ascending). Empty too when the faces cannot form a manifold surface (check_cage
-/// reports that) or index out of range.
+/// reports that) or index out of range. cage.V is #C by 3, cage.F #CF by 3.
 std::vector<std::array<int, 2>> self_intersections(const Mesh& cage, std::size_t max_pairs = 10);
 
 }  // namespace semcage

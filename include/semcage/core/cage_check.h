@@ -12,6 +12,7 @@ namespace semcage {
 
 using Edge = std::array<int, 2>;  ///< vertex indices, smaller first
 
+/// What check_cage found: each kind of defect and the elements that have it.
 struct CageReport {
   std::vector<Edge> boundary_edges;        ///< used by one face only: the cage is not closed
   std::vector<Edge> nonmanifold_edges;     ///< used by three or more faces
@@ -21,6 +22,7 @@ struct CageReport {
   std::vector<int> unreferenced_vertices;  ///< in no face (harmless to MVC, but suspicious)
   double signed_volume = 0.0;              ///< > 0 when faces point outward
 
+  /// The defects one kind at a time; inside_out: the faces point inward (negative volume).
   bool closed() const { return boundary_edges.empty(); }
   bool manifold() const { return nonmanifold_edges.empty() && nonmanifold_vertices.empty(); }
   bool oriented() const { return misoriented_edges.empty(); }
@@ -31,22 +33,25 @@ struct CageReport {
   std::vector<std::string> problems() const;
 };
 
-/// Topological and geometric checks of a cage (cage.V #C by 3, cage.F #CF by 3).
+/// Topological and geometric checks of a cage (cage.V #C by 3, cage.F #CF by 3). Face indices must be in
+/// [0, #C) (the readers check them); nothing else is assumed, and nothing is thrown.
 CageReport check_cage(const Mesh& cage);
 
 /// Generalized winding number of each point P (#P by 3) with respect to the triangle mesh:
 /// #P vector, ~1 inside a closed outward mesh, ~0 outside (A. Jacobson, L. Kavan,
 /// O. Sorkine-Hornung, "Robust inside-outside segmentation using generalized winding numbers",
-/// SIGGRAPH 2013). Solid angles by A. Van Oosterom and J. Strackee (1983). Multithreaded.
+/// SIGGRAPH 2013). Solid angles by A. Van Oosterom and J. Strackee (1983). Multithreaded (`threads`: 0
+/// for all cores).
 Eigen::VectorXd winding_numbers(const MatrixX3d& P, const Mesh& mesh, unsigned threads = 0);
 
+/// Which points a cage encloses (check_enclosure).
 struct EnclosureReport {
   Eigen::VectorXd winding;   ///< #P generalized winding numbers (sign-corrected for inside-out)
   std::vector<int> outside;  ///< points whose winding number is below 0.5
 };
 
-/// Which points of P the cage leaves outside. Deformation still works for them (MVC extends
-/// outside the cage) but they follow the cage less predictably, so users are told.
+/// Which points of P (#P by 3) the cage (#C by 3, #CF by 3) leaves outside. Deformation still works
+/// for them (MVC extends outside the cage) but they follow the cage less predictably, so users are told.
 EnclosureReport check_enclosure(const MatrixX3d& P, const Mesh& cage, unsigned threads = 0);
 
 }  // namespace semcage

@@ -31,6 +31,7 @@
 
 namespace semcage {
 
+/// What a command does: its verb (the list at the top of this file).
 enum class CommandKind {
   Select,
   Discard,
@@ -51,6 +52,7 @@ enum class CommandKind {
   Stop,
 };
 
+/// What select, discard, scale and stretch act on.
 enum class Target {
   Hovered,    ///< select / discard with no object: what the user looks or points at
   Point,      ///< a control point by index
@@ -60,9 +62,13 @@ enum class Target {
   Model,      ///< scale / stretch the whole model about its centroid
 };
 
+/// What `save` writes: the deformed mesh, the cage, the annotations or the weights.
 enum class SaveWhat { Mesh, Cage, Annotations, Weights };
+/// What `hide` and `show` act on.
 enum class ViewItem { Cage, ControlPoints };
 
+/// One command: `kind` and the fields it uses (each field says which kinds use it); the others
+/// keep their defaults.
 struct Command {
   CommandKind kind = CommandKind::Stop;
   Target target = Target::Model;
@@ -85,14 +91,17 @@ Command parse_command(std::string_view text, const std::string& source = "<comma
 /// The canonical text of a command; parse_command(to_string(c)) == c.
 std::string to_string(const Command& command);
 
+/// One command of a script and the line it came from.
 struct ScriptLine {
   std::size_t line = 0;  ///< 1-based line in the script
   Command command;
 };
 
-/// Parses a whole script (blank lines and '#' comments skipped). Stops at the first bad line.
+/// Parses a whole script (blank lines and '#' comments skipped). Stops at the first bad line: throws
+/// InputError(source, line, ...) for it, as parse_command does.
 std::vector<ScriptLine> parse_script(std::istream& in, const std::string& source = "<script>");
 
+/// Field by field, the fields the kind does not use included.
 bool operator==(const Command& a, const Command& b);
 
 }  // namespace semcage

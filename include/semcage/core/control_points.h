@@ -23,17 +23,19 @@ namespace semcage {
 double automatic_threshold(const WeightMatrix& W);
 
 /// For each part and cage vertex, the largest weight of that cage vertex over the part's
-/// vertices: #parts by #C. Computed once, it answers "control points at tau" for any tau in
-/// O(#C), so a threshold slider can recolour live.
+/// vertices: #parts by #C (W is #V by #C; -inf for a part without vertices). Computed once, it answers
+/// "control points at tau" for any tau in O(#C), so a threshold slider can recolour live.
 Eigen::MatrixXd part_influence(const WeightMatrix& W, const PartHierarchy& hierarchy);
 
-/// Cage vertices j with influence(part, j) > tau, ascending.
+/// Cage vertices j with influence(part, j) > tau, ascending. `influence` from part_influence (#parts
+/// by #C), `part` in [0, #parts).
 std::vector<int> control_points(const Eigen::MatrixXd& influence, int part, double tau);
 
 /// The global threshold and optional per-part overrides.
 struct Thresholds {
   double global = 0.0;
   std::vector<std::optional<double>> per_part;  ///< indexed by part; empty or nullopt: global
+  /// The threshold of `part`: its override when it has one, else the global one.
   double of(int part) const {
     return part >= 0 && static_cast<std::size_t>(part) < per_part.size() && per_part[part] ? *per_part[part] : global;
   }

@@ -17,9 +17,9 @@ public:
       : std::runtime_error(format(file, line, detail)), file_(std::move(file)), line_(line), detail_(detail) {}
   InputError(std::string file, const std::string& detail) : InputError(std::move(file), 0, detail) {}
 
-  const std::string& file() const { return file_; }
-  std::size_t line() const { return line_; }  ///< 1-based; 0 when no line applies
-  const std::string& detail() const { return detail_; }
+  const std::string& file() const { return file_; }      ///< as given ("<input>" in what() when empty)
+  std::size_t line() const { return line_; }             ///< 1-based; 0 when no line applies
+  const std::string& detail() const { return detail_; }  ///< the message without "file:line: "
 
 private:
   static std::string format(const std::string& file, std::size_t line, const std::string& detail) {

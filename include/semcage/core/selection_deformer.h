@@ -21,6 +21,7 @@
 
 namespace semcage {
 
+/// R, P and w of one selection (see the top of this file): prepared once, read by every deform().
 class SelectionDeformer {
 public:
   /// W (#V by #C, any storage), the cage C (#C by 3) before the edit, the selection S (cage indices), and
@@ -30,11 +31,12 @@ public:
   /// The same when S is every control point (the whole model): P = V, w = 1, R = 0, in O(#V).
   void prepare_all(const MatrixX3d& V);
 
-  /// The deformed vertices when every selected point p becomes M p + t. V must be #V by 3.
+  /// The deformed vertices when every selected point p becomes M p + t. V must be #V by 3;
+  /// `threads` as in prepare.
   void deform(const Eigen::Matrix3d& M, const Eigen::Vector3d& t, MatrixX3d& V, unsigned threads = 0) const;
 
-  bool prepared() const { return n_ > 0; }
-  Eigen::Index vertices() const { return n_; }
+  bool prepared() const { return n_ > 0; }      ///< prepare() or prepare_all() was called, for #V > 0
+  Eigen::Index vertices() const { return n_; }  ///< #V prepared for
   /// Bytes deform() reads and writes per call (for bandwidth figures).
   std::size_t bytes_per_deform() const {
     return static_cast<std::size_t>(n_) * (kStride * sizeof(float) + 3 * sizeof(double));

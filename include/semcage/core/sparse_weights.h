@@ -19,6 +19,7 @@ namespace semcage {
 /// Row i: the kept weights of mesh vertex i (column indices increasing).
 using SparseWeights = Eigen::SparseMatrix<double, Eigen::RowMajor, std::int64_t>;
 
+/// What sparsify() kept and what it cost.
 struct SparsifyReport {
   double epsilon = 0.0;
   std::size_t kept = 0, total = 0;  ///< entries kept, entries of the dense matrix
@@ -30,12 +31,13 @@ struct SparsifyReport {
 
 /// Drops the weights with |w| < epsilon from every row and scales what is left so that the row
 /// sums to what it summed to before (1 for every partition of unity). A row whose kept weights
-/// would sum to almost nothing (|sum| < 1e-3 of the row's absolute sum) is kept whole. With
-/// `cage` and `rest_vertices` (W C) the report includes the reproduction error.
+/// would sum to almost nothing (|sum| < 1e-3 of the row's absolute sum) is kept whole. W is #V by #C
+/// and so is the result. With `cage` (#C by 3) and `rest_vertices` (W C, #V by 3) the report
+/// includes the reproduction error. Throws std::invalid_argument unless epsilon is finite and >= 0.
 SparseWeights sparsify(const Weights& W, double epsilon, SparsifyReport* report = nullptr,
                        const MatrixX3d* cage = nullptr, const MatrixX3d* rest_vertices = nullptr);
 
-/// The dense matrix again (zeros where entries were dropped).
+/// The dense matrix again (#V by #C, zeros where entries were dropped).
 Weights densify(const SparseWeights& S);
 
 }  // namespace semcage

@@ -21,25 +21,29 @@
 
 namespace semcage {
 
+/// How a WeightMatrix keeps W.
 enum class WeightStorage { Double, Float, Sparse };
 
 /// "double" / "float" / "sparse".
 const char* to_string(WeightStorage s);
+/// The storage named "double", "float" or "sparse"; nullopt for any other name.
 std::optional<WeightStorage> parse_weight_storage(const std::string& name);
 
 /// Immutable; copies share the matrix.
 class WeightMatrix {
 public:
+  /// Empty: 0 by 0, double storage.
   WeightMatrix();
   /// Implicit, so that computed dense weights are stored as they are.
   WeightMatrix(Weights W);
+  /// Float storage.
   explicit WeightMatrix(Eigen::MatrixXf W);
   /// Takes W's contents (Eigen 3.4's SparseMatrix has no move constructor: a move would copy).
   explicit WeightMatrix(SparseWeights&& W);
 
   WeightStorage storage() const { return d_->storage; }
-  Eigen::Index rows() const;
-  Eigen::Index cols() const;
+  Eigen::Index rows() const;  ///< #V
+  Eigen::Index cols() const;  ///< #C
   bool empty() const { return rows() == 0 || cols() == 0; }
   /// Entries stored (rows x cols when dense) and the bytes they take.
   std::size_t stored() const;
@@ -52,6 +56,8 @@ public:
   /// The dense double matrix, whatever the storage (a copy: #V x #C x 8 bytes).
   Weights to_dense() const;
 
+  /// W(i, j), column j (#V), row i (#C) and the row sums (#V), in double; i in [0, #V), j in
+  /// [0, #C); entries not stored count as 0.
   double operator()(Eigen::Index i, Eigen::Index j) const;
   Eigen::VectorXd col(Eigen::Index j) const;
   Eigen::RowVectorXd row(Eigen::Index i) const;
@@ -62,12 +68,14 @@ public:
   /// max_i W(i, j) for every j.
   Eigen::RowVectorXd column_max() const;
 
-  /// W C (#V by 3), accumulated in double. `threads` as in parallel_for_blocks.
+  /// W C (#V by 3) for C #C by 3, accumulated in double. `threads` as in parallel_for_blocks (0: all
+  /// cores). Throws std::invalid_argument when C does not have #C rows.
   MatrixX3d multiply(const MatrixX3d& C, unsigned threads = 0) const;
-  MatrixX3d operator*(const MatrixX3d& C) const { return multiply(C); }
+  MatrixX3d operator*(const MatrixX3d& C) const { return multiply(C); }  ///< multiply(C) on all cores
 
   /// For the rows [begin, begin + P.rows()): P_i = sum_{j in S} W_ij C_j and w_i = sum_{j in S}
-  /// W_ij; `in_selection` has #C entries, true for the cage vertices of S (which lists them).
+  /// W_ij; `in_selection` has #C entries, true for the cage vertices of S (which lists them). C is #C by
+  /// 3; P (m by 3) gives the row count m and is overwritten, w is resized to m.
   void selection_sums(const std::vector<int>& S, const std::vector<char>& in_selection, const MatrixX3d& C,
                       Eigen::Index begin, Eigen::MatrixX3d& P, Eigen::VectorXd& w) const;
 
@@ -99,11 +107,13 @@ WeightMatrix convert_weights(const WeightMatrix& W, WeightStorage storage, doubl
 /// double matrix (only one block of it).
 class WeightAssembler {
 public:
+  /// A `rows` by `cols` (#V by #C) matrix in `storage`; `epsilon` as in sparsify (sparse only).
   WeightAssembler(Eigen::Index rows, Eigen::Index cols, WeightStorage storage, double epsilon = 1e-3);
   /// The next block's dense weights (block.rows() rows); `cage` and `rest` (its rows of W C) for
-  /// the sparse reproduction error, or null.
+  /// the sparse reproduction error, or null. Throws std::invalid_argument when the block does not have
+  /// #C columns or runs past the last row.
   void append(const Weights& block, const MatrixX3d* cage = nullptr, const MatrixX3d* rest = nullptr);
-  /// The whole matrix; all rows must have been appended.
+  /// The whole matrix; all rows must have been appended (std::logic_error otherwise).
   WeightMatrix finish();
   /// Sparse only: the combined report of every block (diagonal 0: the caller knows the whole
   /// mesh's).

@@ -15,6 +15,7 @@
 
 namespace semcage::gestures {
 
+/// The script's frames, and what they perform.
 struct DemoSession {
   std::vector<TrackingFrame> frames;
   /// What the script performs, for checks: the index tip's displacement during the drag (m,

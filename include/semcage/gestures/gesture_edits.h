@@ -30,9 +30,11 @@ struct ModelPlacement {
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
 
+  /// A model point in the tracking space (metres).
   Eigen::Vector3d to_world(const Eigen::Vector3d& model_point) const {
     return scale * (rotation * model_point) + translation;
   }
+  /// A tracking-space point in model coordinates.
   Eigen::Vector3d to_model(const Eigen::Vector3d& world_point) const {
     return rotation.conjugate() * (world_point - translation) / scale;
   }
@@ -55,6 +57,7 @@ Command to_model_frame(const Command& world, const ModelPlacement& placement);
 /// Applies gesture events to a session.
 class GestureEditDriver {
 public:
+  /// What one event did.
   struct Result {
     bool changed = false;      ///< the session's state changed (redraw)
     bool acknowledge = false;  ///< play the earcon / flash: a gesture engaged or triggered
@@ -80,6 +83,6 @@ struct Bone {
   int from, to;
 };
 inline constexpr int kHandBoneCount = 24;
-extern const Bone kHandBones[kHandBoneCount];
+extern const Bone kHandBones[kHandBoneCount];  ///< in the order above
 
 }  // namespace semcage::gestures

@@ -32,8 +32,10 @@ struct Hysteresis {
   bool below(bool state, double value) const { return state ? value < leave : value <= enter; }
 };
 
+/// Degrees to radians.
 inline double degrees(double d) { return d * std::numbers::pi / 180.0; }
 
+/// The recogniser's thresholds (see the top of this file); each default's reason is given where it is set.
 struct GestureOptions {
   // ---- Input hygiene -------------------------------------------------------------------------
   /// World up (OpenXR LOCAL and STAGE spaces: +Y). Palm-down and vertical swipes are measured
@@ -146,6 +148,7 @@ struct GestureOptions {
 
   // ---- Handling rotation ---------------------------------------------------------------------
   bool enable_rotation = true;
+  /// s the rotation pose must hold before the rotation engages.
   double rotation_dwell = 0.3;
   /// min over both hands of cos(angle between the palm normal and the direction to the other
   /// palm): facing within 40°, no longer beyond 60°.
@@ -212,6 +215,7 @@ struct GestureOptions {
   double stretch_dwell = 0.15;
   /// m between the pinch points to engage (the factor is a ratio of that distance).
   double stretch_min_distance = 0.08;
+  /// The factor is kept in [stretch_min, stretch_max].
   double stretch_min = 0.05;
   double stretch_max = 20.0;
   /// Stretch the selection (true) or the whole model.

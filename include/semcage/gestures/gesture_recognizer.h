@@ -54,12 +54,15 @@
 
 namespace semcage::gestures {
 
+/// The gestures listed at the top of this file.
 enum class GestureKind : int { FingerDrag, Rotation, Scaling, Swipe, Select, Stretch, SceneGrab };
 inline constexpr int kGestureKindCount = 7;
 /// "finger-drag", "rotation", "scaling", "swipe", "select", "stretch", "scene-grab".
 std::string_view gesture_name(GestureKind g);
 
+/// Where an event stands in its gesture (the protocol above).
 enum class GesturePhase : int { Begin, Update, End, Trigger };
+/// Why a gesture ended.
 enum class EndReason : int {
   None,          ///< not an End event
   Released,      ///< the user left the pose (opened the hand, left the view, ...)
@@ -67,6 +70,7 @@ enum class EndReason : int {
   Stopped,       ///< stop() (the `stop` command)
   Reset,         ///< reset()
 };
+/// "none", "released", "tracking lost", "stopped", "reset".
 std::string_view end_reason_name(EndReason r);
 
 /// How a scene grab moves the scene, in the tracking space: x -> pivot + translation + scale *
@@ -76,11 +80,13 @@ struct SceneMotion {
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();  ///< about the up axis only
   double scale = 1.0;
+  /// Where the motion takes the tracking-space point x.
   Eigen::Vector3d apply(const Eigen::Vector3d& x) const {
     return pivot + translation + scale * (rotation * (x - pivot));
   }
 };
 
+/// One event of update(), stop() or reset() (the protocol above).
 struct GestureEvent {
   GestureKind gesture = GestureKind::FingerDrag;
   GesturePhase phase = GesturePhase::Begin;
@@ -109,6 +115,7 @@ public:
   /// At most this many events come out of one call.
   static constexpr std::size_t kMaxEvents = 8;
 
+  /// Starts with both hands unseen and no gesture; `options` are copied.
   explicit GestureRecognizer(const GestureOptions& options = {});
 
   /// The view for the following update(left, right, t) calls (scaling needs it; without a
@@ -127,10 +134,11 @@ public:
   /// Ends the current gesture (reason Reset) and forgets every filter and state.
   std::span<const GestureEvent> reset();
 
-  bool active() const { return active_.on; }
+  bool active() const { return active_.on; }                     ///< a continuous gesture is engaged
   GestureKind active_gesture() const { return active_.kind; }    ///< meaningful when active()
   Side active_hand() const { return active_.hand; }              ///< meaningful when active()
   bool active_two_handed() const { return active_.two_handed; }  ///< meaningful when active()
+  /// Hand s's features and its tracker (filters, hysteresis states) as of the last frame.
   const HandFeatures& hand(Side s) const { return trackers_[static_cast<std::size_t>(s)].features(); }
   const HandTracker& tracker(Side s) const { return trackers_[static_cast<std::size_t>(s)]; }
   const GestureOptions& options() const { return o_; }

@@ -53,6 +53,7 @@ enum class HandJoint : int {
 /// XR_HAND_JOINT_COUNT_EXT.
 inline constexpr int kJointCount = 26;
 
+/// The fingers, thumb first: the order of every per-finger array.
 enum class Finger : int { Thumb = 0, Index = 1, Middle = 2, Ring = 3, Little = 4 };
 inline constexpr int kFingerCount = 5;
 
@@ -66,7 +67,9 @@ constexpr int finger_joint_count(Finger f) { return f == Finger::Thumb ? 4 : 5; 
 constexpr HandJoint finger_joint(Finger f, int k) {
   return static_cast<HandJoint>(f == Finger::Thumb ? 2 + k : 6 + 5 * (static_cast<int>(f) - 1) + k);
 }
+/// The tip joint of finger f.
 constexpr HandJoint finger_tip(Finger f) { return finger_joint(f, finger_joint_count(f) - 1); }
+/// The joint's index in HandFrame::joints.
 constexpr int index_of(HandJoint j) { return static_cast<int>(j); }
 
 /// "palm", "thumb tip", "index intermediate", ... for messages. Out-of-range values give "joint?".
@@ -128,6 +131,7 @@ struct TrackingFrame {
   View view;
   HandFrame left, right;
 
+  /// The hand on side s.
   const HandFrame& hand(Side s) const { return s == Side::Left ? left : right; }
   HandFrame& hand(Side s) { return s == Side::Left ? left : right; }
 };

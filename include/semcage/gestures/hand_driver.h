@@ -15,14 +15,17 @@
 
 namespace semcage::gestures {
 
+/// The per-frame loop above, for one session at a time.
 class HandDriver {
 public:
+  /// `options` for the recogniser. Until placed, model coordinates are the tracking space's.
   explicit HandDriver(const GestureOptions& options = {}) : recognizer_(options) {}
 
   /// Where the model is in the tracking space (see place_in_front).
   void set_placement(const ModelPlacement& p) { placement_ = p; }
   const ModelPlacement& placement() const { return placement_; }
-  /// The model in front of `view` (place_in_front with its defaults) for the session's rest mesh.
+  /// The model in front of `view` (place_in_front with its defaults) for the session's rest mesh (no
+  /// change for an empty mesh).
   void place(const EditSession& session, const View& view);
 
   /// Whether the gaze sets the hover target (default on).
@@ -30,6 +33,7 @@ public:
   /// Control point pick radius for the gaze, model units.
   double pick_radius = 0.0;
 
+  /// What one step did.
   struct Step {
     bool changed = false;      ///< the session changed: redraw, resync
     bool acknowledge = false;  ///< a gesture engaged or triggered: play the earcon
@@ -45,7 +49,7 @@ public:
   /// Forgets filters, states and the preview (a new stream, a new model).
   void reset();
 
-  const GestureRecognizer& recognizer() const { return recognizer_; }
+  const GestureRecognizer& recognizer() const { return recognizer_; }  ///< its state, for overlays and tests
 
 private:
   Step handle(std::span<const GestureEvent> events, EditSession& session);

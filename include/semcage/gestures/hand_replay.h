@@ -16,6 +16,7 @@
 
 namespace semcage::gestures {
 
+/// A recorded stream played into a session (see the top of this file).
 class HandReplay {
 public:
   /// `frames` must be in increasing time (as read_hand_stream gives them).
@@ -32,14 +33,15 @@ public:
   /// Plays up to `t` seconds after the stream's first frame (replaying from the start when t is
   /// earlier than now).
   HandDriver::Step seek(double t);
+  /// Back to the first frame, the driver reset (edits already made stay in the history).
   void restart();
 
-  bool playing = true;
-  double speed = 1.0;
-  bool loop = false;  ///< restart at the end
+  bool playing = true;  ///< advance() plays; false: paused
+  double speed = 1.0;   ///< stream seconds per second
+  bool loop = false;    ///< restart at the end
 
   double time() const { return clock_; }  ///< s since the first frame
-  double duration() const;
+  double duration() const;                ///< s from the first frame to the last
   bool finished() const { return next_ >= frames_.size(); }
   std::size_t frame_count() const { return frames_.size(); }
   const std::string& source() const { return source_; }

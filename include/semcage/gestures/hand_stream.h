@@ -30,6 +30,7 @@ namespace semcage::gestures {
 inline constexpr std::string_view kHandStreamMagic = "semcage-hands";
 inline constexpr int kHandStreamVersion = 1;
 
+/// What the reader accepts: bounds that keep a corrupt or hostile stream cheap to refuse.
 struct HandStreamLimits {
   std::size_t max_line_bytes = std::size_t{1} << 16;  ///< a full frame written exactly is ~7 KB
   /// read_hand_stream only: 37 min at 90 Hz, at most 0.9 GB of frames (a frame is 4.3 KB in
@@ -49,9 +50,9 @@ public:
   /// The next frame into `frame`; false at the end of the stream. Throws InputError.
   bool next(TrackingFrame& frame);
 
-  std::size_t line() const { return line_; }      ///< 1-based line of the last frame read
-  std::size_t frames() const { return frames_; }  ///< frames read so far
-  const std::string& source() const { return source_; }
+  std::size_t line() const { return line_; }             ///< 1-based line of the last frame read
+  std::size_t frames() const { return frames_; }         ///< frames read so far
+  const std::string& source() const { return source_; }  ///< the name used in errors
 
 private:
   bool read_line();  // into line_text_; false at the end
@@ -72,6 +73,7 @@ std::vector<TrackingFrame> read_hand_stream(std::istream& in, const std::string&
 /// The same from a file; an unreadable file is an InputError naming it.
 std::vector<TrackingFrame> read_hand_stream(const std::string& path, const HandStreamLimits& limits = {});
 
+/// How the writer writes numbers.
 struct HandStreamFormat {
   /// Shortest text that reads back to the same double (exact round trip), instead of fixed
   /// decimals.
@@ -87,7 +89,9 @@ struct HandStreamFormat {
 /// or a time not after the previous frame's, is a std::invalid_argument: the stream stays readable.
 class HandStreamWriter {
 public:
+  /// Writes the header line to `out`, which must outlive the writer.
   explicit HandStreamWriter(std::ostream& out, HandStreamFormat format = {});
+  /// One frame's line; throws std::invalid_argument as said above.
   void write(const TrackingFrame& frame);
   /// A '#' comment line (newlines in `text` become spaces).
   void comment(std::string_view text);

@@ -21,6 +21,7 @@
 
 namespace semcage::gestures {
 
+/// The filter's three parameters, as the paper names them.
 struct OneEuroParameters {
   double min_cutoff = 1.5;  ///< Hz: the cutoff at rest (lower: less jitter, more lag when slow)
   double beta = 4.0;        ///< Hz per (m/s): how fast the cutoff rises with speed
@@ -44,7 +45,7 @@ public:
 
   const Eigen::Vector3d& value() const { return x_; }      ///< the current estimate
   const Eigen::Vector3d& velocity() const { return dx_; }  ///< m/s, low-passed at d_cutoff
-  double last_time() const { return t_; }
+  double last_time() const { return t_; }                  ///< s, the last sample's
 
   /// The smoothing factor of a first-order low-pass filter with cutoff fc (Hz) sampled every dt (s).
   static double alpha(double cutoff, double dt);
@@ -67,13 +68,14 @@ public:
   explicit OneEuroRotationFilter(const OneEuroParameters& p) : p_(p) {}
 
   void set_parameters(const OneEuroParameters& p) { p_ = p; }
+  /// Forgets the past: the next sample is passed through unchanged.
   void reset() { initialised_ = false; }
   bool initialised() const { return initialised_; }
 
   /// Filters the unit quaternion q taken at time t (s); q and -q are the same rotation.
   const Eigen::Quaterniond& filter(const Eigen::Quaterniond& q, double t);
-  const Eigen::Quaterniond& value() const { return q_; }
-  double angular_speed() const { return w_.norm(); }  ///< rad/s, low-passed at d_cutoff
+  const Eigen::Quaterniond& value() const { return q_; }  ///< the current estimate
+  double angular_speed() const { return w_.norm(); }      ///< rad/s, low-passed at d_cutoff
 
 private:
   OneEuroParameters p_;

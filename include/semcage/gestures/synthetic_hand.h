@@ -59,6 +59,7 @@ double minimum_jerk(double u);
 /// A hand's motion: key poses joined by minimum-jerk moves and holds.
 class PoseTrack {
 public:
+  /// A track that begins at `start` at time 0.
   explicit PoseTrack(const HandPose& start = HandPose{});
   /// Moves to `target` over `duration` seconds.
   PoseTrack& move_to(const HandPose& target, double duration);
@@ -66,8 +67,8 @@ public:
   PoseTrack& hold(double duration);
   /// The pose at time t (s from the track's start; clamped to its ends).
   HandPose at(double t) const;
-  double duration() const;
-  const HandPose& last() const { return keys_.back().pose; }
+  double duration() const;                                    ///< s, to the last key
+  const HandPose& last() const { return keys_.back().pose; }  ///< the last key's pose
 
 private:
   struct Key {
@@ -81,13 +82,14 @@ private:
 /// draws, so sequences are the same on every platform and standard library.
 class Random {
 public:
+  /// The same seed gives the same draws everywhere.
   explicit Random(std::uint64_t seed = 1);
-  std::uint64_t next();
-  double uniform();                      ///< [0, 1)
-  double uniform(double lo, double hi);  ///< [lo, hi)
-  double normal();                       ///< N(0, 1), Box-Muller
-  bool chance(double p) { return uniform() < p; }
-  Eigen::Vector3d unit_vector();
+  std::uint64_t next();                            ///< 64 random bits
+  double uniform();                                ///< [0, 1)
+  double uniform(double lo, double hi);            ///< [lo, hi)
+  double normal();                                 ///< N(0, 1), Box-Muller
+  bool chance(double p) { return uniform() < p; }  ///< true with probability p
+  Eigen::Vector3d unit_vector();                   ///< uniform on the unit sphere
 
 private:
   std::array<std::uint64_t, 4> s_{};
@@ -111,10 +113,11 @@ struct TrackingNoise {
 /// Applies TrackingNoise to clean frames, one hand at a time, deterministically from a seed.
 class TrackingSimulator {
 public:
+  /// The same noise, seed and frames give the same output.
   TrackingSimulator(const TrackingNoise& noise, std::uint64_t seed);
   /// Perturbs `frame`, the hand `side` of the current frame (call once per hand per frame).
   void apply(HandFrame& frame, Side side);
-  Random& random() { return rng_; }
+  Random& random() { return rng_; }  ///< its generator, for draws in step with it
 
 private:
   TrackingNoise n_;

@@ -7,9 +7,11 @@
 
 namespace semcage {
 
+/// width by height pixels, 3 bytes each.
 struct Image {
   int width = 0, height = 0;
   std::vector<std::uint8_t> rgb;  ///< width * height * 3, row 0 at the top
+  /// The 3 bytes of pixel (x, y), (0, 0) at the top left; x in [0, width), y in [0, height).
   const std::uint8_t* at(int x, int y) const { return rgb.data() + 3 * (static_cast<std::size_t>(y) * width + x); }
 };
 

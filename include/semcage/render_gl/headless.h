@@ -17,7 +17,7 @@ namespace semcage::render {
 class HeadlessContext {
 public:
   HeadlessContext();
-  ~HeadlessContext();
+  ~HeadlessContext();  ///< releases the context and the display
   HeadlessContext(const HeadlessContext&) = delete;
   HeadlessContext& operator=(const HeadlessContext&) = delete;
   std::string renderer_name() const;  ///< GL_RENDERER, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
@@ -34,10 +34,13 @@ bool software_renderer();
 /// An offscreen colour + depth framebuffer, 4x multisampled, resolved on read.
 class OffscreenTarget {
 public:
+  /// `width` by `height` pixels, `samples` per pixel, in the current context. Throws GlError when a
+  /// framebuffer is incomplete.
   OffscreenTarget(int width, int height, int samples = 4);
   ~OffscreenTarget();
   OffscreenTarget(const OffscreenTarget&) = delete;
   OffscreenTarget& operator=(const OffscreenTarget&) = delete;
+  /// Where Renderer::draw draws: the multisampled framebuffer, the whole viewport.
   FrameTarget target() const { return {msaa_fbo_, 0, 0, width_, height_}; }
   Image read() const;  ///< resolves and reads back; row 0 at the top
   /// Resolves into `framebuffer` (0: the window's), whose size must be the target's.

@@ -18,13 +18,16 @@
 
 namespace semcage::render {
 
+/// 8-bit RGB colours, one row per face or vertex.
 using Colors = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 3>;
 
+/// Where a frame is drawn: a framebuffer and the viewport in it, in pixels.
 struct FrameTarget {
   GLuint framebuffer = 0;                   ///< 0: the default framebuffer
   int x = 0, y = 0, width = 0, height = 0;  ///< viewport
 };
 
+/// What draw() shows, and how.
 struct DrawOptions {
   bool show_cage = true;
   bool show_control_points = true;
@@ -38,8 +41,10 @@ struct DrawOptions {
   bool clear = true;
 };
 
+/// The renderer (see the top of this file); it needs its GL context current for its whole life.
 class Renderer {
 public:
+  /// Compiles its shaders and makes its buffers; throws GlError with the log when a shader fails.
   Renderer();
   ~Renderer();
   Renderer(const Renderer&) = delete;
@@ -60,6 +65,7 @@ public:
   /// Capsules (tracked hands), replaced each call; usually every frame.
   void update_capsules(const std::vector<view::Capsule>& capsules);
 
+  /// Draws what was last uploaded into `target`, with `view` (world -> eye) and `projection` (eye -> clip).
   void draw(const FrameTarget& target, const Eigen::Matrix4f& view, const Eigen::Matrix4f& projection,
             const DrawOptions& options) const;
 

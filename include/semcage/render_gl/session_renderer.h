@@ -10,18 +10,23 @@
 
 namespace semcage::render {
 
+/// A Renderer kept in step with one session; like Renderer it needs its GL context current.
 class SessionRenderer {
 public:
+  /// Uploads the session's topology and its whole state; control points are drawn at 2 % of the
+  /// mesh's diagonal.
   explicit SessionRenderer(const EditSession& session);
   /// Uploads what changed. Cheap when nothing did.
   void sync(const EditSession& session);
+  /// Draws with `options`, as Renderer::draw.
   void draw(const FrameTarget& target, const Eigen::Matrix4f& view, const Eigen::Matrix4f& projection) const;
 
-  DrawOptions options;
-  view::AppearanceOptions appearance;
-  /// Show one control point's weights as a heat map instead of the parts (-1: parts).
+  DrawOptions options;                 ///< used by draw()
+  view::AppearanceOptions appearance;  ///< used by sync() when it recolours
+  /// Show one control point's weights as a heat map instead of the parts (-1: parts); `control_point`
+  /// in [-1, #C).
   void set_heat_map(const EditSession& session, int control_point);
-  int heat_map_point() const { return heat_point_; }
+  int heat_map_point() const { return heat_point_; }  ///< -1: parts
   /// Tracked hands to draw with the session (model coordinates), e.g. HandReplay::capsules().
   void set_capsules(const std::vector<view::Capsule>& capsules) { renderer_.update_capsules(capsules); }
 

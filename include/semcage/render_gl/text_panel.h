@@ -17,6 +17,7 @@
 
 namespace semcage::render {
 
+/// One line of the panel, and its colour.
 struct TextLine {
   std::string text;
   Rgb color{235, 235, 235};
@@ -26,9 +27,11 @@ struct TextLine {
 /// `text` broken at spaces into lines of at most `columns` characters (a longer word is cut).
 std::vector<std::string> wrap_text(const std::string& text, int columns);
 
+/// The panel (see the top of this file); it needs its GL context current for its whole life.
 class TextPanel {
 public:
-  /// `columns` characters across (longer lines end in "..."), `rows` lines.
+  /// `columns` characters across (at least 4; longer lines end in "..."), `rows` lines (at least 1).
+  /// Throws GlError when its shader fails.
   explicit TextPanel(int columns = 48, int rows = 2);
   ~TextPanel();
   TextPanel(const TextPanel&) = delete;

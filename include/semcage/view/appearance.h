@@ -17,6 +17,7 @@ struct Capsule {
   Rgb color{200, 200, 200};
 };
 
+/// The colours that do not come from the parts.
 struct AppearanceOptions {
   Rgb unannotated{90, 90, 96};    ///< surface in no part of the current level
   Rgb selected{230, 30, 30};      ///< selected control points
@@ -26,7 +27,8 @@ struct AppearanceOptions {
 };
 
 /// For each face (#F), the part at `level` that contains it, or -1: the last such part in part
-/// order when parts overlap (the authors' viewer draws them in file order, later on top).
+/// order when parts overlap (the authors' viewer draws them in file order, later on top). `level` is
+/// a depth of the hierarchy (root 0), `num_faces` the mesh's #F.
 std::vector<int> face_parts_at_level(const PartHierarchy& parts, int level, Eigen::Index num_faces);
 
 /// Per-face colours (#F by 3) for the session's current level: each face takes the colour of a
@@ -35,8 +37,10 @@ std::vector<int> face_parts_at_level(const PartHierarchy& parts, int level, Eige
 Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 3> face_colors(const EditSession& session,
                                                            const AppearanceOptions& options = {});
 
+/// What a control point is drawn as, besides its colour.
 enum class PointState : std::uint8_t { Normal, Hovered, Selected };
 
+/// How one control point is drawn.
 struct ControlPointLook {
   Rgb color;  ///< resting colour: average of the current level's parts it belongs to
   PointState state = PointState::Normal;
@@ -50,7 +54,7 @@ std::vector<ControlPointLook> control_point_looks(const EditSession& session, co
 
 /// Heat-map colours for one control point's weights over the mesh (#V by 3): white at 0, red up
 /// to the column's largest weight, blue down to its most negative one (each side on its own
-/// scale, so small negative MVC weights still show).
+/// scale, so small negative MVC weights still show). W is #V by #C, `control_point` in [0, #C).
 Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 3> weight_heat_map(const WeightMatrix& W, int control_point);
 
 }  // namespace semcage::view

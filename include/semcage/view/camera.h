@@ -12,6 +12,7 @@
 
 namespace semcage::view {
 
+/// A ray in world space.
 struct Ray {
   Eigen::Vector3d origin;
   Eigen::Vector3d direction;  ///< unit
@@ -26,8 +27,9 @@ struct OrbitCamera {
   double fov_y = 0.8;        ///< vertical field of view, radians
   double near_ratio = 1e-3;  ///< near plane = near_ratio * distance
 
-  Eigen::Vector3d eye() const;
+  Eigen::Vector3d eye() const;   ///< the eye's position, world space
   Eigen::Matrix4d view() const;  ///< world -> eye
+  /// eye -> clip for a viewport `aspect` = width / height; the far plane at 100 x distance.
   Eigen::Matrix4d projection(double aspect) const;
 
   void orbit(double d_yaw, double d_pitch);  ///< pitch is clamped short of the poles
@@ -38,12 +40,14 @@ struct OrbitCamera {
   void frame(const MatrixX3d& P);
 };
 
-/// The ray through pixel (x, y) (origin top-left, in pixels) of a width x height viewport.
+/// The ray through pixel (x, y) (origin top-left, in pixels) of a width x height viewport, for a camera's
+/// `view` (world -> eye) and `projection` (eye -> clip).
 Ray pixel_ray(const Eigen::Matrix4d& view, const Eigen::Matrix4d& projection, double x, double y, double width,
               double height);
 
 /// World-space translation for a drag of (dx, dy) pixels of something at `depth` along the
-/// view axis: in the view plane, or along the view direction when `along_depth`.
+/// view axis: in the view plane, or along the view direction when `along_depth`. `fov_y` in radians,
+/// `height` the viewport's in pixels, `depth` in world units.
 Eigen::Vector3d drag_translation(const Eigen::Matrix4d& view, double fov_y, double height, double depth, double dx,
                                  double dy, bool along_depth);
 
@@ -51,6 +55,7 @@ Eigen::Vector3d drag_translation(const Eigen::Matrix4d& view, double fov_y, doub
 /// in world space. A drag from p0 to p1 is the rotation from a_s = ball(p0) to a_e = ball(p1).
 Eigen::Vector3d trackball_vector(const Eigen::Matrix4d& view, double x, double y, double width, double height);
 
+/// What pick() hit.
 struct Pick {
   enum class Kind { None, Point, Face } kind = Kind::None;
   int index = -1;  ///< control point or face
@@ -67,10 +72,12 @@ Pick pick(const Ray& ray, const MatrixX3d& C, double radius, const MatrixX3d& V,
 /// it hits (the last such part, as drawn), or nothing.
 Hover hover_target(const Ray& ray, const EditSession& session, double radius);
 
-/// Nearest face hit by the ray, or nullopt (Möller-Trumbore, both sides).
+/// Nearest face of (V #V by 3, F #F by 3) hit by the ray, as (face, ray parameter t), or nullopt
+/// (Möller-Trumbore, both sides).
 std::optional<std::pair<int, double>> ray_mesh(const Ray& ray, const MatrixX3d& V, const MatrixX3i& F);
 
-/// Whether the segment from `eye` to `point` is blocked by the mesh (stopping `margin` short).
+/// Whether the segment from `eye` to `point` is blocked by the mesh (V #V by 3, F #F by 3), stopping
+/// `margin` (world units) short.
 bool occluded(const Eigen::Vector3d& eye, const Eigen::Vector3d& point, double margin, const MatrixX3d& V,
               const MatrixX3i& F);
 

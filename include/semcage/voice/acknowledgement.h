@@ -24,6 +24,7 @@ Pcm make_gesture_earcon(const EarconOptions& options = {.first_hz = 1760.0, .dur
 /// Adds `sound` into `track` from `at_s` seconds on (clipped to int16), growing it as needed.
 void mix_into(Pcm& track, const Pcm& sound, double at_s);
 
+/// The gesture chime: played live where there is a sound output, and kept as a timeline.
 class GestureAcknowledgement {
 public:
   /// `live`: play on the default sound output when there is one (never blocks).
@@ -34,7 +35,7 @@ public:
 
   /// A gesture engaged or triggered at `t` seconds (the session's or stream's clock).
   void acknowledge(double t);
-  const std::vector<double>& times() const { return times_; }
+  const std::vector<double>& times() const { return times_; }  ///< every acknowledge() time, in order
   /// Whether the chime is heard, and if not, why ("no sound output device ...").
   bool audible() const { return player_ != nullptr; }
   const std::string& why_silent() const { return why_; }

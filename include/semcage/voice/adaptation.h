@@ -59,6 +59,7 @@ std::vector<EnrolmentUtterance> enrolment_utterances(const Pcm& recording, const
                                                      RecognizerOptions options,
                                                      const std::string& source = "<recording>");
 
+/// What estimate_adaptation used, and what it skipped.
 struct EnrolmentReport {
   int utterances = 0;                ///< used for the estimate
   double seconds = 0.0;              ///< of speech in them

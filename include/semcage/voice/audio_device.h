@@ -29,8 +29,10 @@ struct AudioDevices {
   std::string default_output;
   std::vector<std::string> inputs;  ///< every device with input channels
 };
+/// Asks PortAudio what it reaches; never throws (`ok` and `error` say when it cannot start).
 AudioDevices list_audio_devices();
 
+/// Which microphone, and in what blocks it delivers.
 struct MicrophoneOptions {
   int device = -1;          ///< PortAudio device index; -1 the default input
   std::size_t block = 320;  ///< samples per callback at 16 kHz (20 ms)
@@ -41,14 +43,16 @@ struct MicrophoneOptions {
 class Microphone {
 public:
   using Sink = std::function<void(const std::int16_t* samples, std::size_t n)>;
+  /// Opens the device and starts reading: `sink` gets every block (16 kHz mono) on the reading thread.
   Microphone(Sink sink, MicrophoneOptions options = {});
   ~Microphone();
   Microphone(const Microphone&) = delete;
   Microphone& operator=(const Microphone&) = delete;
 
+  /// Stops reading, joins the thread and closes the device; callable more than once.
   void stop();
   bool running() const { return running_; }
-  int device_rate() const { return device_rate_; }
+  int device_rate() const { return device_rate_; }  ///< Hz the device opened at (resampled to 16 kHz)
   const std::string& device_name() const { return device_name_; }
   /// Set when the reading thread stopped on an error (e.g. the device was unplugged).
   std::string error() const;
@@ -69,12 +73,14 @@ private:
 /// output device, available() is false, why() says so and play() does nothing.
 class SoundPlayer {
 public:
+  /// Opens the default output; never throws (see available()).
   SoundPlayer();
   ~SoundPlayer();
   SoundPlayer(const SoundPlayer&) = delete;
   SoundPlayer& operator=(const SoundPlayer&) = delete;
   bool available() const { return available_; }
   const std::string& why() const { return why_; }
+  /// Queues `sound` for the player's thread and returns at once.
   void play(const Pcm& sound);
 
 private:

@@ -17,6 +17,7 @@ namespace semcage::voice {
 
 class Microphone;
 
+/// Where the audio comes from, and at what pace.
 struct AudioSourceOptions {
   bool microphone = true;  ///< false: `wav_path`
   std::string wav_path;
@@ -25,6 +26,7 @@ struct AudioSourceOptions {
   int device = -1;       ///< microphone: PortAudio device index, -1 the default input
 };
 
+/// One source of 16 kHz mono audio blocks, on a thread of its own.
 class AudioSource {
 public:
   using Sink = std::function<void(const std::int16_t* samples, std::size_t n)>;

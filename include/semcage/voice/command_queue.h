@@ -15,9 +15,11 @@
 
 namespace semcage::voice {
 
+/// A bounded FIFO of T for any number of producer and consumer threads.
 template <class T>
 class BlockingQueue {
 public:
+  /// At most `capacity` items (0 counts as 1).
   explicit BlockingQueue(std::size_t capacity = 256) : capacity_(capacity ? capacity : 1) {}
 
   /// Adds an item; false (and nothing added) once closed. When full, the oldest item goes.
@@ -82,6 +84,7 @@ public:
     space_.notify_all();
   }
 
+  /// Whether close() was called, the items queued now, and how many push() dropped when full.
   bool closed() const {
     std::lock_guard lock(mutex_);
     return closed_;

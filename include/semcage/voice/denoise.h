@@ -18,6 +18,7 @@
 
 namespace semcage::voice {
 
+/// The denoiser's settings; the defaults are the measured ones (docs/voice.md).
 struct DenoiseOptions {
   int frame = 512;         ///< samples per analysis frame (32 ms at 16 kHz), a power of 2
   double smoothing = 0.8;  ///< periodogram smoothing before the minimum
@@ -39,6 +40,7 @@ public:
   void process(const std::int16_t* in, std::size_t n, std::vector<std::int16_t>& out);
   /// Appends what is still held, so that the output is as long as the input plus latency().
   void flush(std::vector<std::int16_t>& out);
+  /// Forgets the noise estimate and the samples held (a new stream).
   void reset();
   /// Output sample i is input sample i - latency() (silence before the first).
   int latency() const { return options_.frame / 2; }

@@ -6,6 +6,7 @@
 
 namespace semcage::voice {
 
+/// The chirp's tones, length and level.
 struct EarconOptions {
   int sample_rate = kSampleRate;
   double first_hz = 880.0;  ///< A5, then up a fifth: a rising interval reads as "yes"

@@ -20,6 +20,7 @@
 
 namespace semcage::voice {
 
+/// Where the sentences are heard and where the enrolment goes.
 struct LiveEnrolmentOptions {
   bool microphone = true;  ///< false: read the sentences from `wav_path`, as fast as it is decoded
   std::string wav_path;
@@ -29,6 +30,7 @@ struct LiveEnrolmentOptions {
   std::vector<std::string> prompts;  ///< empty: enrolment_prompts()
 };
 
+/// One enrolment, from the first sentence read to the adapted model (see the top of this file).
 class LiveEnrolment {
 public:
   /// Starts listening. Never throws: a missing model, microphone or WAV is stage Failed, with
@@ -38,12 +40,14 @@ public:
   LiveEnrolment(const LiveEnrolment&) = delete;
   LiveEnrolment& operator=(const LiveEnrolment&) = delete;
 
+  /// Where the enrolment stands.
   enum class Stage {
     Reading,     ///< waiting for sentence `read` + 1
     Estimating,  ///< all read; the model is being adapted (a few seconds)
     Done,        ///< `out_dir` holds the enrolment
     Failed,      ///< `message` says why; an earlier enrolment in `out_dir` is unchanged
   };
+  /// What a front end's panel shows.
   struct Status {
     Stage stage = Stage::Reading;
     std::size_t read = 0, total = 0;  ///< sentences taken, of how many
@@ -55,6 +59,7 @@ public:
     bool hearing = false;             ///< an utterance is open
     std::string out_dir;
   };
+  /// The state now (a copy taken under a lock: poll it once a frame).
   Status status() const;
 
 private:

@@ -42,11 +42,13 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+/// How speech that is not a command is turned away (see the top of this file).
 enum class Rejection {
   None,         ///< plain grammar: every utterance becomes some command (the issue's baseline)
   GarbageLoop,  ///< grammar in parallel with a phone loop (the default)
 };
 
+/// Every setting of the recogniser; the defaults are the measured ones (docs/voice.md).
 struct RecognizerOptions {
   /// The directory holding en-us/ (Debian: /usr/share/pocketsphinx/model, pkg-config's
   /// `modeldir` of pocketsphinx). Empty: the directory found at build time, or the
@@ -160,6 +162,7 @@ struct Recognition {
 /// The default model directory: $SEMCAGE_POCKETSPHINX_MODELDIR, else the one found at build time.
 std::string default_model_dir();
 
+/// Command recognition on one 16 kHz stream (see the top of this file), fed by one thread.
 class Recognizer {
 public:
   /// Loads the acoustic model and the pronouncing dictionary (the model's cmudict unless one is
@@ -187,7 +190,8 @@ public:
   /// utterance of a stream has none before it and would be heard against the model's training
   /// mean -- measured: lone commands in a fresh stream were rejected for 16 of 24 espeak-ng
   /// voices and speeds ("undo" 23 of 24). So that one is decoded a second time, at its
-  /// endpoint, against its own mean (Recognition::second_pass); the ones after it are not.
+  /// endpoint, against its own mean (Recognition::second_pass); the ones after it are not. Throws
+  /// VoiceError when set_grammar was not called (at the first speech).
   int feed(const std::int16_t* samples, std::size_t n);
   /// Ends the utterance now (the end of a file, a push-to-talk key released): one still open is
   /// decoded at once. More audio may follow.
@@ -203,16 +207,19 @@ public:
   /// cepstral mean are relearnt, an utterance in progress is abandoned.
   void reset_stream();
 
+  /// Called on the feeding thread with every utterance's result, accepted or not (unset: not called).
   std::function<void(const Recognition&)> on_result;
+  /// Accepted commands are pushed to `queue` too (not owned; nullptr: none).
   void attach_queue(CommandQueue* queue) { queue_ = queue; }
 
-  bool in_speech() const { return vad_.in_speech(); }
-  double input_level_db() const { return input_db_; }  ///< dBFS RMS of the last block fed
-  double noise_floor_db() const { return vad_.noise_floor_db(); }
-  std::int64_t samples_fed() const { return fed_; }
+  bool in_speech() const { return vad_.in_speech(); }              ///< an utterance is open
+  double input_level_db() const { return input_db_; }              ///< dBFS RMS of the last block fed
+  double noise_floor_db() const { return vad_.noise_floor_db(); }  ///< the VAD's, dBFS
+  std::int64_t samples_fed() const { return fed_; }                ///< since the stream began
   const RecognizerOptions& options() const { return options_; }
 
-  /// Decodes one whole utterance (no VAD), for tests and replay of pre-cut clips.
+  /// Decodes one whole utterance (no VAD), for tests and replay of pre-cut clips. Throws VoiceError
+  /// when set_grammar was not called.
   Recognition recognize_utterance(const std::int16_t* samples, std::size_t n);
 
 private:

@@ -16,6 +16,7 @@
 
 namespace semcage::voice {
 
+/// The detector's thresholds: frames of 10 ms, levels in dB.
 struct VadOptions {
   int frame_samples = 160;  ///< 10 ms at 16 kHz
   double onset_db = 6.0;    ///< a frame is loud when this far above the noise floor
@@ -55,11 +56,12 @@ public:
   void process(const std::int16_t* samples, std::size_t n, std::vector<VadEvent>& events);
   /// Ends the stream: an open utterance is closed (End) or dropped.
   void flush(std::vector<VadEvent>& events);
+  /// Forgets everything (a new stream): the noise floor, an open utterance, the stream position.
   void reset();
 
-  bool in_speech() const { return state_ == State::Speech; }
-  double noise_floor_db() const { return floor_db_; }
-  double last_frame_db() const { return last_db_; }  ///< the input level meter
+  bool in_speech() const { return state_ == State::Speech; }  ///< an utterance is open
+  double noise_floor_db() const { return floor_db_; }         ///< dBFS, in the detector's band
+  double last_frame_db() const { return last_db_; }           ///< the input level meter
   /// Quiet frames since the open utterance's last loud one (0 while loud, or outside speech).
   int quiet_frames() const { return state_ == State::Speech ? quiet_run_ : 0; }
   /// The open utterance closes after this many quiet frames instead of the hangover its level

@@ -25,6 +25,7 @@ struct PartHierarchy;
 
 namespace semcage::voice {
 
+/// Where voice input listens, and what it loads.
 struct VoiceInputOptions {
   enum class Source {
     Microphone,  ///< the default input device (or `device`), through PortAudio
@@ -48,6 +49,7 @@ struct VoiceInputOptions {
   bool earcon = true;  ///< the acknowledgement chirp, where there is a sound output
 };
 
+/// Voice commands for one front end (see the top of this file).
 class VoiceInput {
 public:
   /// Starts listening. Never throws for a missing piece (no model directory, no microphone, an

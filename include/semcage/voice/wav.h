@@ -38,27 +38,31 @@ struct WavInfo {
 /// zero channels or rate. A data chunk that is cut short (a recording that was interrupted) is
 /// read up to where it ends, and `info->frames` says how much that was.
 Pcm read_wav(std::istream& in, const std::string& source = "<wav>", WavInfo* info = nullptr);
+/// The same from a file; an unreadable file is an InputError naming it.
 Pcm read_wav(const std::string& path, WavInfo* info = nullptr);
 
 /// Reads a WAV and converts it to 16 kHz mono (see resample()).
 Pcm read_wav_16k(const std::string& path, WavInfo* info = nullptr);
 
-/// Raw headerless little-endian int16 mono samples (e.g. `arecord -t raw -f S16_LE -r 16000`).
+/// Raw headerless little-endian int16 mono samples (e.g. `arecord -t raw -f S16_LE -r 16000`), read to the
+/// end of `in`; an odd last byte is dropped.
 Pcm read_raw_s16le(std::istream& in, int sample_rate = kSampleRate);
 
 /// Writes mono 16-bit PCM. Throws std::runtime_error naming the path when it cannot be written.
 void write_wav(const std::string& path, const Pcm& pcm);
-void write_wav(std::ostream& out, const Pcm& pcm);
+void write_wav(std::ostream& out, const Pcm& pcm);  ///< to a stream; `out`'s state tells of failure
 
 /// Band-limited resampling by a windowed sinc (Kaiser window, beta 8, 16 zero crossings on each
 /// side at the lower of the two rates), after J. O. Smith, "Digital Audio Resampling Home Page"
-/// (CCRMA, 2002). Used once per file or per microphone block; quality over speed.
+/// (CCRMA, 2002). Used once per file or per microphone block; quality over speed. Equal rates give
+/// a copy; different ones must both be positive (std::invalid_argument otherwise).
 Pcm resample(const Pcm& in, int target_rate);
 
 /// The same for a stream (the microphone when the device will not open at 16 kHz): keeps the
 /// tail of the previous block so block boundaries make no clicks.
 class StreamResampler {
 public:
+  /// Throws std::invalid_argument unless both rates are positive.
   StreamResampler(int from_rate, int to_rate);
   /// Appends the resampled output of `n` more input samples to `out`.
   void process(const std::int16_t* in, std::size_t n, std::vector<std::int16_t>& out);
