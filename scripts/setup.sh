@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # One-command set-up for a fresh Debian 12 machine.
 #   scripts/setup.sh demo   install the dependencies, build, run `semcage demo` on the bundled sample
-#   scripts/setup.sh test   install the dependencies, build, run every test (also under ASan+UBSan)
-#                           and a short run of each fuzzer
+#   scripts/setup.sh test   install the dependencies, check the format, build with GCC and run every
+#                           test; build again with clang-14 (-Werror, ASan+UBSan, libFuzzer's
+#                           coverage) and run the tests under the sanitizers and each fuzzer a little
+# Each stage prints its time when it ends, so a slow stage shows in every CI log.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-demo}"
 
-packages=(cmake g++ make pkg-config python3 ccache
+packages=(cmake g++ make ninja-build pkg-config python3 ccache clang-format-14
           libeigen3-dev nlohmann-json3-dev libcli11-dev libpng-dev
           libglfw3-dev libimgui-dev python3-glad libegl-dev libegl1-mesa-dev libgl1-mesa-dri
           libgtest-dev libgmock-dev libbenchmark-dev
@@ -32,36 +34,70 @@ install_packages() {
 }
 
 jobs=$(nproc)
+generator=()
+command -v ninja >/dev/null && generator=(-G Ninja)
 build() {  # build DIR [cmake args...]
   local dir="$1"; shift
-  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@" >/dev/null
+  local gen=("${generator[@]}")
+  [ -f "$dir/CMakeCache.txt" ] && gen=()  # a build folder keeps the generator it was made with
+  cmake -S . -B "$dir" "${gen[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@" >/dev/null
   cmake --build "$dir" -j"$jobs"
 }
 
-install_packages
+# stage NAME COMMAND...: runs COMMAND and prints how long it took.
+stage() {
+  local name="$1"; shift
+  local start=$SECONDS
+  echo "== $name"
+  "$@"
+  echo "== $name: done in $((SECONDS - start)) s"
+}
+
+gcc_tests() {
+  build build -DSEMCAGE_BUILD_TESTS=ON -DSEMCAGE_BUILD_BENCH=ON
+}
+run_tests() {  # run_tests DIR [ctest args...]
+  local dir="$1"; shift
+  (cd "$dir" && ctest --output-on-failure -j"$jobs" "$@")
+}
+# One clang-14 build serves the sanitizers, the fuzzers and the second compiler's warnings: the
+# libraries, tests and fuzz targets share -fsanitize=address,undefined (and libFuzzer's coverage,
+# -fsanitize=fuzzer-no-link), and every warning is an error.
+clang_build() {
+  build build-clang -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14 -DSEMCAGE_WERROR=ON \
+    -DSEMCAGE_SANITIZE=ON -DSEMCAGE_BUILD_FUZZ=ON -DSEMCAGE_BUILD_TESTS=ON -DSEMCAGE_BUILD_BENCH=OFF \
+    -DSEMCAGE_BUILD_GL=OFF
+}
+sanitized_tests() {
+  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 run_tests build-clang
+}
+fuzzers() {
+  mkdir -p build-clang/artifacts
+  for f in build-clang/fuzz/fuzz_*; do
+    [ -x "$f" ] || continue
+    local name
+    name=$(basename "$f")
+    mkdir -p "build-clang/corpus/$name"
+    "$f" -max_total_time=20 -timeout=10 -rss_limit_mb=2048 -artifact_prefix="build-clang/artifacts/$name-" \
+      "build-clang/corpus/$name" "fuzz/seeds/${name#fuzz_}" 2>&1 | tail -n 2
+  done
+}
+
+stage "packages" install_packages
 case "$mode" in
   demo)
     build build -DSEMCAGE_BUILD_TESTS=OFF -DSEMCAGE_BUILD_BENCH=OFF
     ./build/apps/cli/semcage demo -o semcage-demo
     ;;
   test)
-    build build -DSEMCAGE_BUILD_TESTS=ON -DSEMCAGE_BUILD_BENCH=ON
-    (cd build && ctest --output-on-failure -j"$jobs")
-    echo "== the same tests under AddressSanitizer + UndefinedBehaviorSanitizer"
-    build build-asan -DSEMCAGE_SANITIZE=ON -DSEMCAGE_BUILD_BENCH=OFF -DSEMCAGE_BUILD_GL=OFF
-    (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-       ctest --output-on-failure -j"$jobs")
-    echo "== fuzzers (libFuzzer, clang-14), 20 s each"
-    build build-fuzz -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14 -DSEMCAGE_BUILD_FUZZ=ON \
-      -DSEMCAGE_BUILD_TESTS=OFF -DSEMCAGE_BUILD_BENCH=OFF -DSEMCAGE_BUILD_GL=OFF
-    mkdir -p build-fuzz/artifacts
-    for f in build-fuzz/fuzz/fuzz_*; do
-      [ -x "$f" ] || continue
-      name=$(basename "$f")
-      mkdir -p "build-fuzz/corpus/$name"
-      "$f" -max_total_time=20 -timeout=10 -rss_limit_mb=2048 -artifact_prefix="build-fuzz/artifacts/$name-" \
-        "build-fuzz/corpus/$name" "fuzz/seeds/${name#fuzz_}" 2>&1 | tail -n 2
-    done
+    total=$SECONDS
+    stage "format (clang-format-14, .clang-format)" scripts/check_format.sh
+    stage "GCC build: libraries, apps, tests, benchmarks" gcc_tests
+    stage "tests" run_tests build
+    stage "clang-14 build: -Werror, AddressSanitizer + UndefinedBehaviorSanitizer, fuzz targets" clang_build
+    stage "the same tests under AddressSanitizer + UndefinedBehaviorSanitizer" sanitized_tests
+    stage "fuzzers (libFuzzer), 20 s each" fuzzers
+    echo "== all stages: $((SECONDS - total)) s"
     ;;
   *)
     echo "usage: $0 demo|test" >&2
