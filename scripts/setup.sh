@@ -53,8 +53,12 @@ stage() {
   echo "== $name: done in $((SECONDS - start)) s"
 }
 
+# The test builds keep line tables only (-g1: file and line in every backtrace and sanitizer
+# report) instead of full debug information: a third less compile time (auto_cage.cpp 69 -> 44 s,
+# test_green_coordinates.cpp 21 -> 14 s with GCC 12), the same code.
+lines_only=(-DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG")
 gcc_tests() {
-  build build -DSEMCAGE_BUILD_TESTS=ON -DSEMCAGE_BUILD_BENCH=ON
+  build build "${lines_only[@]}" -DSEMCAGE_BUILD_TESTS=ON -DSEMCAGE_BUILD_BENCH=ON
 }
 run_tests() {  # run_tests DIR [ctest args...]
   local dir="$1"; shift
@@ -64,23 +68,37 @@ run_tests() {  # run_tests DIR [ctest args...]
 # libraries, tests and fuzz targets share -fsanitize=address,undefined (and libFuzzer's coverage,
 # -fsanitize=fuzzer-no-link), and every warning is an error.
 clang_build() {
-  build build-clang -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14 -DSEMCAGE_WERROR=ON \
+  build build-clang "${lines_only[@]}" -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14 -DSEMCAGE_WERROR=ON \
     -DSEMCAGE_SANITIZE=ON -DSEMCAGE_BUILD_FUZZ=ON -DSEMCAGE_BUILD_TESTS=ON -DSEMCAGE_BUILD_BENCH=OFF \
     -DSEMCAGE_BUILD_GL=OFF
 }
 sanitized_tests() {
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 run_tests build-clang
 }
-fuzzers() {
+fuzz_one() {  # fuzz_one BUILD/fuzz/fuzz_NAME: 20 s of libFuzzer from its seeds, the last lines of its report
+  local f="$1" name status=0
+  name=$(basename "$f")
+  mkdir -p "build-clang/corpus/$name"
+  "$f" -max_total_time=20 -timeout=10 -rss_limit_mb=2048 -artifact_prefix="build-clang/artifacts/$name-" \
+    "build-clang/corpus/$name" "fuzz/seeds/${name#fuzz_}" > "build-clang/artifacts/$name.log" 2>&1 || status=$?
+  echo "$name:"
+  tail -n "$([ $status -eq 0 ] && echo 2 || echo 60)" "build-clang/artifacts/$name.log"
+  return $status
+}
+fuzzers() {  # one fuzzer a core at a time; any failure fails the stage
   mkdir -p build-clang/artifacts
+  local pids=() f failed=0
   for f in build-clang/fuzz/fuzz_*; do
     [ -x "$f" ] || continue
-    local name
-    name=$(basename "$f")
-    mkdir -p "build-clang/corpus/$name"
-    "$f" -max_total_time=20 -timeout=10 -rss_limit_mb=2048 -artifact_prefix="build-clang/artifacts/$name-" \
-      "build-clang/corpus/$name" "fuzz/seeds/${name#fuzz_}" 2>&1 | tail -n 2
+    fuzz_one "$f" &
+    pids+=($!)
+    if [ ${#pids[@]} -ge "$jobs" ]; then
+      wait "${pids[0]}" || failed=1
+      pids=("${pids[@]:1}")
+    fi
   done
+  for p in "${pids[@]}"; do wait "$p" || failed=1; done
+  return $failed
 }
 
 stage "packages" install_packages
