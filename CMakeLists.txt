@@ -64,6 +64,8 @@ add_library(semcage_io
   src/io/hash.cpp
   src/io/project.cpp
   src/io/session_file.cpp
+  src/io/atomic_file.cpp
+  src/io/obj_keeping.cpp
 )
 target_link_libraries(semcage_io PUBLIC semcage_core PRIVATE nlohmann_json::nlohmann_json)
 target_include_directories(semcage_io PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -17,7 +17,7 @@ packages=(cmake g++ make ninja-build pkg-config python3 ccache clang-format-14
           libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us portaudio19-dev espeak-ng sox pocketsphinx-testdata
           sphinxtrain sphinxbase-utils pocketsphinx
           libopenxr-dev libopenxr-loader1
-          libcgal-dev libcgal-demo
+          libcgal-dev libcgal-demo assimp-testmodels
           xvfb xdotool)
 
 install_packages() {

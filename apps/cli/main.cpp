@@ -244,7 +244,7 @@ int cmd_edit(const io::Project& p, const std::string& script, const std::string&
   EditSession& s = *session;
   const std::size_t failed = run_script(s, p, script, verbose);
   // Whatever happened, the edits that did apply are written: the user's work is kept.
-  if (!out_mesh.empty()) io::write_mesh(out_mesh, s.deformed_mesh());
+  if (!out_mesh.empty()) io::write_mesh(out_mesh, s.deformed_mesh(), p.mesh_source);
   if (!out_cage.empty()) io::write_mesh(out_cage, s.deformed_cage());
   if (!out_annotations.empty()) {
     if (!p.annotations) throw InputError(out_annotations, "no annotations were loaded (-a) to write back");
@@ -321,7 +321,7 @@ int cmd_gestures_replay(const std::string& stream, const std::optional<io::Proje
     for (std::size_t k = 1; k <= s.history_position(); ++k) out << s.history()[k].label << "\n";
     if (!out) throw InputError(script_out, "could not be written");
   }
-  if (!out_mesh.empty()) io::write_mesh(out_mesh, s.deformed_mesh());
+  if (!out_mesh.empty()) io::write_mesh(out_mesh, s.deformed_mesh(), p->mesh_source);
   std::cerr << s.history_position() << " edit(s)" << (script_out.empty() ? "" : "; wrote " + script_out)
             << (out_mesh.empty() ? "" : "; wrote " + out_mesh) << "\n";
   return 0;

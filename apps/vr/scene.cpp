@@ -323,7 +323,7 @@ bool Scene::finish() {
   bool ok = true;
   if (!options_.output.empty()) {
     try {
-      io::write_mesh(options_.output, session_->deformed_mesh());
+      io::write_mesh(options_.output, session_->deformed_mesh(), project_.mesh_source);
       std::cerr << "wrote " << options_.output << " (" << session_->history_position() << " edit(s))\n";
       // The working state beside it, for the editor or another run (--session) to go on from.
       io::ProjectPaths absolute = project_.paths;

@@ -1,5 +1,7 @@
 #include "semcage/io/annotations_io.h"
 
+#include "semcage/io/atomic_file.h"
+
 #include <algorithm>
 #include <climits>
 #include <cstdint>
@@ -248,11 +250,7 @@ void write_annotations(std::ostream& out, const AnnotationFile& file, Eigen::Ind
 }
 
 void write_annotations(const std::string& path, const AnnotationFile& file, Eigen::Index num_faces) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw std::runtime_error(path + ": cannot write");
-  write_annotations(out, file, num_faces);
-  out.flush();
-  if (!out) throw std::runtime_error(path + ": write failed");
+  write_file_atomically(path, [&](std::ostream& out) { write_annotations(out, file, num_faces); });
 }
 
 }  // namespace semcage::io

@@ -1,5 +1,7 @@
 #include "semcage/io/mesh_io.h"
 
+#include "semcage/io/atomic_file.h"
+
 #include <algorithm>
 #include <bit>
 #include <cctype>
@@ -792,6 +794,20 @@ Mesh read_ply(std::istream& in, const std::string& name, MeshReadInfo* info) {
   return read_ply_text(text, name, info);
 }
 
+Mesh read_mesh(const std::string& path, MeshReadInfo* info, MeshSource* source) {
+  const MeshFormat format = mesh_format_from_path(path);
+  if (source && format == MeshFormat::Obj) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path, "cannot open file");
+    if (info) *info = MeshReadInfo{};
+    source->format = format;
+    source->text = read_all(in, path);
+    return read_obj_text(source->text, path, info);
+  }
+  if (source) *source = MeshSource{format, {}};
+  return read_mesh(path, info);
+}
+
 Mesh read_mesh(const std::string& path, MeshReadInfo* info) {
   const MeshFormat format = mesh_format_from_path(path);
   std::ifstream in(path, std::ios::binary);
@@ -879,23 +895,27 @@ void write_ply(std::ostream& out, const Mesh& mesh, PlyEncoding encoding) {
   out.write(s.data(), static_cast<std::streamsize>(s.size()));
 }
 
+void write_mesh(const std::string& path, const Mesh& mesh, const MeshSource& source) {
+  if (source.empty() || source.format != MeshFormat::Obj || mesh_format_from_path(path) != MeshFormat::Obj)
+    return write_mesh(path, mesh);
+  write_file_atomically(path, [&](std::ostream& out) { write_obj_keeping(out, mesh, source.text); });
+}
+
 void write_mesh(const std::string& path, const Mesh& mesh) {
   const MeshFormat format = mesh_format_from_path(path);  // InputError is a runtime_error
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error(path + ": cannot open file for writing");
-  switch (format) {
-    case MeshFormat::Obj:
-      write_obj(out, mesh);
-      break;
-    case MeshFormat::Off:
-      write_off(out, mesh);
-      break;
-    case MeshFormat::Ply:
-      write_ply(out, mesh, PlyEncoding::BinaryLittleEndian);
-      break;
-  }
-  out.close();
-  if (!out) throw std::runtime_error(path + ": write failed");
+  write_file_atomically(path, [&](std::ostream& out) {
+    switch (format) {
+      case MeshFormat::Obj:
+        write_obj(out, mesh);
+        break;
+      case MeshFormat::Off:
+        write_off(out, mesh);
+        break;
+      case MeshFormat::Ply:
+        write_ply(out, mesh, PlyEncoding::BinaryLittleEndian);
+        break;
+    }
+  });
 }
 
 }  // namespace semcage::io

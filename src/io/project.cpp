@@ -23,7 +23,7 @@ namespace {
 // The mesh and the cage, and what reading them noted; throws InputError for a cage too small to be one.
 void read_mesh_and_cage(Project& p) {
   const ProjectPaths& paths = p.paths;
-  p.mesh = read_mesh(paths.mesh, &p.mesh_info);
+  p.mesh = read_mesh(paths.mesh, &p.mesh_info, &p.mesh_source);
   p.cage = read_mesh(paths.cage, &p.cage_info);
   if (p.mesh_info.polygons_triangulated > 0)
     p.notes.push_back(paths.mesh + ": " + std::to_string(p.mesh_info.polygons_triangulated) +
@@ -344,7 +344,7 @@ CommandResult save(EditSession& session, const Project& project, const Command& 
                    std::size_t line) {
   switch (c.save) {
     case SaveWhat::Mesh:
-      write_mesh(c.path, session.deformed_mesh());
+      write_mesh(c.path, session.deformed_mesh(), project.mesh_source);
       return {"saved the deformed mesh to " + c.path, false};
     case SaveWhat::Cage:
       write_mesh(c.path, session.deformed_cage());

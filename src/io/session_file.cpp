@@ -1,5 +1,7 @@
 #include "semcage/io/session_file.h"
 
+#include "semcage/io/atomic_file.h"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -117,14 +119,7 @@ void write_session(const std::string& path, const SessionFile& f) {
     history.push_back({{"label", e.label}, {"cage", flat}});
   }
   j["history"] = history;
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error(tmp + ": cannot open for writing");
-    out << j.dump(1) << "\n";
-    if (!out.flush()) throw std::runtime_error(tmp + ": write failed");
-  }
-  std::filesystem::rename(tmp, path);  // a crash mid-write never leaves a half file at `path`
+  write_file_atomically(path, [&](std::ostream& out) { out << j.dump(1) << "\n"; });
 }
 
 SessionFile read_session(const std::string& path) {

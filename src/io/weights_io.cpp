@@ -1,5 +1,7 @@
 #include "semcage/io/weights_io.h"
 
+#include "semcage/io/atomic_file.h"
+
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -415,14 +417,12 @@ void save_weights(const std::string& path, const WeightsData& weights, const Mes
   if (ext == ".coord" && !weights.face_weights.empty())
     throw std::runtime_error(path + ": " + weights.coordinate_name +
                              " have face weights, which .coord cannot hold; use .scw");
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw std::runtime_error(path + ": cannot open for writing");
-  if (ext == ".scw")
-    write_weights_binary(out, weights, rest_mesh, rest_cage);
-  else
-    write_coord(out, weights);
-  out.flush();
-  if (!out) throw std::runtime_error(path + ": write failed");
+  write_file_atomically(path, [&](std::ostream& out) {
+    if (ext == ".scw")
+      write_weights_binary(out, weights, rest_mesh, rest_cage);
+    else
+      write_coord(out, weights);
+  });
 }
 
 }  // namespace semcage::io

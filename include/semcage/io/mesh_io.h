@@ -5,8 +5,9 @@
 // F.row(f) (annotations and weights refer to these indices). A polygon with n > 3 corners is
 // fan-triangulated around its first corner into n - 2 triangles, in place, so the faces after it
 // shift; files meant for annotations should therefore be triangle meshes already (info reports
-// how many polygons were split). Only positions and face corners are read; texture coordinates,
-// normals, colours and other PLY properties are skipped.
+// how many polygons were split). Only positions and face corners become the Mesh; an OBJ's other
+// lines (texture coordinates, normals, materials, groups, colours) are kept in a MeshSource so
+// that write_mesh can write the asset back whole. PLY and OFF attributes are not kept yet.
 //
 // Errors are InputError naming the file and line (or byte offset for binary PLY): bad numbers,
 // NaN/Inf coordinates, out-of-range or zero indices, faces with fewer than 3 corners, truncated
@@ -17,6 +18,7 @@
 #include <istream>
 #include <ostream>
 #include <string>
+#include <string_view>
 
 #include "semcage/core/mesh.h"
 
@@ -26,6 +28,15 @@ enum class MeshFormat { Obj, Off, Ply };
 
 struct MeshReadInfo {
   std::size_t polygons_triangulated = 0;  ///< input faces with more than 3 corners
+};
+
+/// What a mesh file holds beyond its triangles, kept to write the user's asset back whole after
+/// an edit: for an OBJ, the file's text (every line but positions and normals is written back as
+/// it was); empty for the formats whose attributes are not kept yet (PLY, OFF).
+struct MeshSource {
+  MeshFormat format = MeshFormat::Obj;
+  std::string text;  ///< the whole OBJ file as read; empty: nothing kept
+  bool empty() const { return text.empty(); }
 };
 
 /// The format of `path` from its extension (.obj, .off, .ply; case-insensitive).
@@ -39,6 +50,9 @@ MeshFormat mesh_format_from_path(const std::string& path);
 /// Throws InputError(path[, line]) for an unknown extension, a file that cannot be opened, and
 /// everything the stream readers below refuse.
 Mesh read_mesh(const std::string& path, MeshReadInfo* info = nullptr);
+/// read_mesh, also filling `source` (not null) with what write_mesh needs to keep the file's
+/// other attributes.
+Mesh read_mesh(const std::string& path, MeshReadInfo* info, MeshSource* source);
 
 /// Reads an OBJ, OFF or PLY mesh from a stream (binary PLY needs a binary stream).
 ///   in    the whole file's bytes, read to the end
@@ -60,6 +74,18 @@ enum class PlyEncoding { Ascii, BinaryLittleEndian };
 /// InputError(path) for an unknown extension, std::runtime_error naming the path when the file
 /// cannot be opened or written. The stream writers throw nothing; `out`'s state reports failure.
 void write_mesh(const std::string& path, const Mesh& mesh);
+/// write_mesh for a mesh read with `source` (mesh.V: its positions, deformed or not; the same #V):
+/// an OBJ written over an OBJ source is the source asset with the new positions, its normals
+/// moved with the surface (write_obj_keeping); any other pair is written as write_mesh does.
+void write_mesh(const std::string& path, const Mesh& mesh, const MeshSource& source);
+/// The OBJ `source` (the text of the file `deformed` was read from) with deformed.V (#V by 3) as
+/// its positions: every other line as it was -- vt, mtllib/usemtl, g/o/s, vertex colours after
+/// the coordinates, comments, polygons and their corners, order and line ends -- and each vn
+/// moved by the deformation gradient (J^-T) of the triangles it shades, averaged by deformed
+/// area, so authored and split normals follow the surface and a rigid motion rotates them
+/// exactly. Positions and normals that did not move are written digit for digit as they were.
+/// Throws nothing.
+void write_obj_keeping(std::ostream& out, const Mesh& deformed, std::string_view source);
 void write_obj(std::ostream& out, const Mesh& mesh);
 void write_off(std::ostream& out, const Mesh& mesh);
 /// `encoding`: ascii or binary little endian (vertices as double, faces as uchar count, int32 indices).

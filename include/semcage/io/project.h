@@ -34,6 +34,7 @@ struct Project {
   ProjectPaths paths;
   Mesh mesh, cage;
   MeshReadInfo mesh_info, cage_info;
+  MeshSource mesh_source;  ///< the mesh file's other attributes, for writing the edited asset whole
   std::optional<AnnotationFile> annotations;
   PartHierarchy parts;
   WeightsData weights;
