@@ -483,3 +483,62 @@ TEST(Cli, DemoRunsOnTheBundledSample) {
 }
 
 }  // namespace semcage
+
+namespace semcage {
+
+// A textured asset made by others (assimp-testmodels' spider: 302 texture coordinates, 747
+// normals, materials in spider.mtl, groups, smoothing groups), edited through the command line:
+// the saved OBJ has every line but the positions and normals as it was, and its positions are
+// those of the edited mesh.
+TEST(Cli, AnEditedTexturedObjKeepsItsTextureCoordinatesMaterialsAndGroups) {
+  const std::string spider = "/usr/share/assimp/models/OBJ/spider.obj";
+  if (!std::filesystem::exists(spider))
+    GTEST_SKIP() << spider << " is missing: apt-get install assimp-testmodels (scripts/setup.sh test does)";
+  TempDir dir;
+  // A box cage around the spider, 10 % larger than its bounding box.
+  const Mesh mesh = io::read_mesh(spider);
+  const Eigen::Vector3d lo = mesh.V.colwise().minCoeff(), hi = mesh.V.colwise().maxCoeff();
+  const Eigen::Vector3d c = 0.5 * (lo + hi), h = 0.55 * (hi - lo);
+  Mesh cage;
+  cage.V.resize(8, 3);
+  for (int k = 0; k < 8; ++k)
+    cage.V.row(k) << c.x() + (k & 1 ? h.x() : -h.x()), c.y() + (k & 2 ? h.y() : -h.y()),
+        c.z() + (k & 4 ? h.z() : -h.z());
+  cage.F.resize(12, 3);
+  cage.F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5;
+  io::write_mesh(dir.file("cage.off"), cage);
+  const std::string out = dir.file("out.obj");
+  const CliRun r = run("edit " + spider + " " + dir.file("cage.off") + " -s " +
+                       dir.file("e.script", "select point 7\ntranslate 0 5 0\n") + " -o " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+
+  auto lines_but_positions = [](const std::string& path, std::size_t* positions) {
+    std::ifstream in(path);
+    std::vector<std::string> kept;
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("v ", 0) == 0 || line.rfind("vn ", 0) == 0)
+        ++*positions;
+      else
+        kept.push_back(line);
+    }
+    return kept;
+  };
+  std::size_t before = 0, after = 0;
+  const std::vector<std::string> original = lines_but_positions(spider, &before),
+                                 saved = lines_but_positions(out, &after);
+  EXPECT_EQ(saved, original);
+  EXPECT_EQ(after, before);
+  EXPECT_GT(std::count(saved.begin(), saved.end(), std::string("mtllib spider.mtl")), 0);
+
+  // The positions are the edit's: the same as the plain mesh the CLI writes as OFF.
+  ASSERT_EQ(
+      run("edit " + spider + " " + dir.file("cage.off") + " -s " + dir.file("e.script") + " -o " + dir.file("out.off"))
+          .status,
+      0);
+  const Mesh saved_mesh = io::read_mesh(out), plain = io::read_mesh(dir.file("out.off"));
+  EXPECT_EQ(saved_mesh.V, plain.V);
+  EXPECT_EQ(saved_mesh.F, mesh.F);
+  EXPECT_GT((saved_mesh.V - mesh.V).norm(), 1.0) << "the edit moved the spider";
+}
+
+}  // namespace semcage
