@@ -85,6 +85,7 @@ void fan_triangulate(const std::vector<int>& corners, std::vector<int>& tris, Me
 // OBJ
 
 Mesh read_obj_text(std::string_view text, const std::string& name, MeshReadInfo* info) {
+  require_text(text, name);
   // OBJ lets a face name a vertex defined further down the file. Positive indices are therefore
   // resolved against the final vertex count; the (rare) ones beyond the count at their line are
   // remembered with the line so the error, if any, still points at the face. Negative indices
@@ -310,6 +311,7 @@ std::vector<int> read_off_faces(OffLines& in, std::int64_t nv, std::int64_t nf, 
 }
 
 Mesh read_off_text(std::string_view text, const std::string& name, MeshReadInfo* info) {
+  require_text(text, name);
   OffLines in(text);
   const auto [nv, nf] = read_off_counts(in, name);
   const std::vector<double> coords = read_off_vertices(in, nv, name);
@@ -642,6 +644,7 @@ private:
 };
 
 Mesh read_ply_text(std::string_view text, const std::string& name, MeshReadInfo* info) {
+  require_text(text, name, /*binary_allowed=*/true);  // the body of a binary PLY is binary
   LineCursor cur(text);
   std::string_view line;
   if (!cur.next(line) || trim(line) != "ply") throw InputError(name, 1, "not a PLY file (first line must be 'ply')");

@@ -24,6 +24,9 @@ namespace {
 void read_mesh_and_cage(Project& p) {
   const ProjectPaths& paths = p.paths;
   p.mesh = read_mesh(paths.mesh, &p.mesh_info, &p.mesh_source);
+  if (p.mesh.num_faces() == 0)
+    throw InputError(paths.mesh, "no triangles (" + std::to_string(p.mesh.num_vertices()) +
+                                     " vertices, 0 faces): there is no surface to deform");
   p.cage = read_mesh(paths.cage, &p.cage_info);
   if (p.mesh_info.polygons_triangulated > 0)
     p.notes.push_back(paths.mesh + ": " + std::to_string(p.mesh_info.polygons_triangulated) +

@@ -1,5 +1,6 @@
 #include "io/text_reader.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <iterator>
@@ -14,6 +15,25 @@ std::string read_all(std::istream& in, const std::string& name) {
   std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) throw InputError(name, "read error");
   return s;
+}
+
+void require_text(std::string_view text, const std::string& name, bool binary_allowed) {
+  const auto starts = [&](std::string_view bom) { return text.substr(0, bom.size()) == bom; };
+  using namespace std::string_view_literals;
+  const char* encoding = starts("\x00\x00\xFE\xFF"sv)   ? "UTF-32 (big endian)"
+                         : starts("\xFF\xFE\x00\x00"sv) ? "UTF-32 (little endian)"
+                         : starts("\xFE\xFF"sv)         ? "UTF-16 (big endian)"
+                         : starts("\xFF\xFE"sv)         ? "UTF-16 (little endian)"
+                                                        : nullptr;
+  if (encoding)
+    throw InputError(name, std::string(encoding) + " text, by its byte order mark: semcage reads UTF-8 (or ASCII); " +
+                               "save the file as UTF-8");
+  if (binary_allowed) return;
+  const std::size_t nul = text.find('\0');
+  if (nul == std::string_view::npos) return;
+  const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n');
+  throw InputError(name, static_cast<std::size_t>(line),
+                   "binary data (a NUL byte at offset " + std::to_string(nul) + "): not a text file");
 }
 
 bool LineCursor::next(std::string_view& line) {

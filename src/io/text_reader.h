@@ -17,6 +17,11 @@ namespace semcage::io {
 /// Reads the rest of `in` into a string. Throws InputError(name) when the stream fails.
 std::string read_all(std::istream& in, const std::string& name);
 
+/// Refuses what cannot be a text format's file, naming it: UTF-16 or UTF-32 text (by its byte order
+/// mark: "save it as UTF-8"), and, unless `binary_allowed`, a NUL byte (binary data; the line
+/// is named). Text readers call it before reading lines, which would make such a file an empty mesh.
+void require_text(std::string_view text, const std::string& name, bool binary_allowed = false);
+
 /// Iterates over the lines of a buffer, stripping "\r\n" / "\n". line_number() is 1-based and
 /// refers to the line last returned by next().
 class LineCursor {

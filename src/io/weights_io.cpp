@@ -77,6 +77,7 @@ private:
 
 WeightsData read_coord(std::istream& in, const std::string& name) {
   const std::string text = read_all(in, name);
+  require_text(text, name);
   LineCursor lines(text);
   std::string_view line;
   WeightsData out;

@@ -20,6 +20,7 @@
 #include <string>
 #include <string_view>
 
+#include "semcage/core/error.h"
 #include "semcage/core/mesh.h"
 
 namespace semcage::io {

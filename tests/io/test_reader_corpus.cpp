@@ -1,0 +1,99 @@
+// Every file of Debian's assimp-testmodels (about 700: meshes of many formats, textures, and a
+// folder of malformed files made to break readers) fed to each of semcage's mesh readers as
+// hostile input: each one loads, or is refused with an InputError naming the file -- no other
+// exception, no crash (CI runs this under AddressSanitizer and UndefinedBehaviorSanitizer), no
+// hang, bounded memory.
+
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "semcage/io/mesh_io.h"
+#include "semcage/io/weights_io.h"
+
+namespace fs = std::filesystem;
+using namespace semcage;
+
+namespace {
+
+const std::string kPackage = "/usr/share/assimp";
+
+#define SEMCAGE_REQUIRE_ASSIMP_MODELS()                 \
+  if (!fs::exists(kPackage + "/models/OBJ/spider.obj")) \
+  GTEST_SKIP() << kPackage << " is missing: apt-get install assimp-testmodels (scripts/setup.sh test does)"
+
+std::string refusal(const std::string& path, int reader) {
+  std::ifstream in(path, std::ios::binary);
+  try {
+    switch (reader) {
+      case 0:
+        io::read_obj(in, path);
+        break;
+      case 1:
+        io::read_off(in, path);
+        break;
+      case 2:
+        io::read_ply(in, path);
+        break;
+      default:
+        io::read_coord(in, path);
+    }
+    return {};
+  } catch (const InputError& e) {
+    return e.what();
+  }
+}
+
+}  // namespace
+
+TEST(ReaderCorpus, EveryFileOfAssimpsTestModelsLoadsOrIsRefusedNamingIt) {
+  SEMCAGE_REQUIRE_ASSIMP_MODELS();
+  std::size_t files = 0, refused = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(kPackage)) {
+    if (!entry.is_regular_file()) continue;
+    ++files;
+    const std::string path = entry.path().string();
+    for (int reader = 0; reader < 4; ++reader) {
+      SCOPED_TRACE(path + " as " +
+                   std::string(reader == 0   ? "OBJ"
+                               : reader == 1 ? "OFF"
+                               : reader == 2 ? "PLY"
+                                             : ".coord"));
+      std::string message;
+      EXPECT_NO_FATAL_FAILURE(message = refusal(path, reader));
+      if (message.empty()) continue;
+      ++refused;
+      EXPECT_EQ(message.rfind(path + ":", 0), 0u) << "the message names the file: " << message;
+    }
+  }
+  EXPECT_GT(files, 500u);  // 595 in Debian 12's package
+  EXPECT_GT(refused, files) << "most files are no mesh of a given format";
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  EXPECT_LT(usage.ru_maxrss, 512L * 1024) << "KiB at the peak: a hostile header made a reader allocate";
+}
+
+// What the package's malformed files are refused for: each message says what is wrong.
+TEST(ReaderCorpus, TheMalformedFilesAreRefusedForWhatIsWrong) {
+  SEMCAGE_REQUIRE_ASSIMP_MODELS();
+  const std::string m = kPackage + "/models/";
+  const auto read = [](const std::string& path) {
+    try {
+      io::read_mesh(path);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(read(m + "OBJ/box_UTF16BE.obj").find("UTF-16 (big endian) text"), std::string::npos)
+      << "was an empty mesh, silently";
+  EXPECT_NE(read(m + "invalid/OutOfMemory.off").find("vertex count 353535235358 exceeds what the file can hold"),
+            std::string::npos);
+  EXPECT_NE(read(m + "invalid/malformed.obj").find(":28: face index 0 is invalid"), std::string::npos);
+  EXPECT_NE(read(m + "invalid/empty.ply").find("not a PLY file"), std::string::npos);
+  EXPECT_NE(read(m + "invalid/empty.off").find("empty OFF file"), std::string::npos);
+  EXPECT_NE(read(m + "OBJ/number_formats.obj").find("bad vertex coordinate '3.1+e2'"), std::string::npos);
+}
