@@ -67,10 +67,10 @@ ObjStructure read_structure(std::string_view text) {
   for (std::string_view line; cur.next(line);) {
     const std::vector<std::string_view> t = split_whitespace(line.substr(0, line.find('#')));
     if (t.empty()) continue;
-    if ((t[0] == "v" || t[0] == "vn") && t.size() >= 4) {
+    if (t[0] == "v" || t[0] == "vn") {  // every vn counts for the corners' indices, even a bad one (NaN)
       Eigen::Vector3d x = Eigen::Vector3d::Constant(std::nan(""));
-      for (int k = 0; k < 3; ++k)
-        if (const auto d = parse_double(t[static_cast<std::size_t>(k) + 1])) x[k] = *d;
+      for (std::size_t k = 0; k < 3 && k + 1 < t.size(); ++k)
+        if (const auto d = parse_double(t[k + 1])) x[static_cast<Eigen::Index>(k)] = *d;
       (t[0] == "v" ? s.rest : s.normals).push_back(x);
     } else if (t[0] == "f") {
       std::vector<Corner>& face = s.faces.emplace_back();
@@ -180,9 +180,9 @@ void write_obj_keeping(std::ostream& out, const Mesh& deformed, std::string_view
         append_vector_line(s, "v", x, line, eol);
         continue;
       }
-    } else if (key == "vn" && has_xyz && vn < normals.size()) {
+    } else if (key == "vn" && vn < normals.size()) {
       const Eigen::Vector3d n = normals[vn++];
-      if (n.allFinite()) {
+      if (has_xyz && n.allFinite()) {
         append_vector_line(s, "vn", n, line, eol);
         continue;
       }
