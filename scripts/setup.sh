@@ -113,6 +113,8 @@ case "$mode" in
     stage "GCC build: libraries, apps, tests, benchmarks" gcc_tests
     stage "tests" run_tests build
     stage "clang-14 build: -Werror, AddressSanitizer + UndefinedBehaviorSanitizer, fuzz targets" clang_build
+    stage "clang-14 -Werror over what that build leaves out (OpenGL, editor, VR, benchmarks; front end only)" \
+      scripts/clang_syntax_check.py build build-clang
     stage "the same tests under AddressSanitizer + UndefinedBehaviorSanitizer" sanitized_tests
     stage "fuzzers (libFuzzer), 20 s each" fuzzers
     echo "== all stages: $((SECONDS - total)) s"
