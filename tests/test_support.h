@@ -44,6 +44,17 @@ inline std::string seed_path(const std::string& file) { return std::string(SEMCA
                       " (the authors' models are read from ../shared/data/seed)"; \
   } while (0)
 
+/// Debian's assimp-testmodels: meshes of many formats made by others, and malformed files.
+inline const std::string kAssimpModels = "/usr/share/assimp/models";
+
+/// Skips the current test, with the reason, when assimp-testmodels is not installed.
+#define SEMCAGE_REQUIRE_ASSIMP_MODELS()                                                              \
+  do {                                                                                               \
+    if (!std::filesystem::exists(::semcage::test::kAssimpModels + "/OBJ/spider.obj"))                \
+      GTEST_SKIP() << ::semcage::test::kAssimpModels                                                 \
+                   << " is missing: apt-get install assimp-testmodels (scripts/setup.sh test does)"; \
+  } while (0)
+
 /// An axis-aligned box [lo, hi]^3 as 12 outward-facing triangles (8 vertices).
 inline Mesh box(double lo = -1.0, double hi = 1.0) {
   Mesh m;

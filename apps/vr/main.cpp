@@ -8,6 +8,7 @@
 // tracking is missing; 4 when no OpenGL context could be made.
 
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 
 #include <iostream>
 #include <memory>
@@ -135,6 +136,9 @@ int run_session(const vr::XrOptions& xo, vr::Scene& scene) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The OpenXR loader writes its own errors to stderr (five lines when no runtime is installed)
+  // before semcage says what is missing and what to do; XR_LOADER_DEBUG=error brings them back.
+  ::setenv("XR_LOADER_DEBUG", "none", 0);
   CLI::App app{"semcage-vr: reshape annotated 3D models through their cage in VR, with hand tracking (OpenXR)"};
   vr::SceneOptions so;
   vr::XrOptions xo;

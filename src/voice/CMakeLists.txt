@@ -70,7 +70,7 @@ add_library(semcage_voice
 )
 target_include_directories(semcage_voice PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(semcage_voice PRIVATE ${SEMCAGE_PORTAUDIO_INCLUDE_DIR})
-target_link_libraries(semcage_voice PUBLIC semcage_core Threads::Threads
+target_link_libraries(semcage_voice PUBLIC semcage_core Threads::Threads ${CMAKE_DL_LIBS}
                       PRIVATE semcage::pocketsphinx ${SEMCAGE_PORTAUDIO_LIBRARY})
 if(SEMCAGE_ASOUND_LIBRARY)
   target_link_libraries(semcage_voice PRIVATE ${SEMCAGE_ASOUND_LIBRARY})

@@ -3,8 +3,10 @@
 
 #include "semcage/voice/audio_device.h"
 
+#include <dlfcn.h>
 #include <portaudio.h>
 
+#include <cstdlib>
 #include <mutex>
 
 #include "semcage/voice/command_queue.h"
@@ -34,6 +36,23 @@ namespace {
 void quiet_alsa(const char*, int, const char*, int, const char*, ...) {}
 #endif
 
+// PortAudio's JACK host probes for a JACK server at every start; without one, libjack prints five
+// lines to stderr ("Cannot connect to server socket", "jack server is not running or cannot be
+// started", ...) before anything semcage says, which users read as failures. libjack is loaded
+// with PortAudio (not linked by semcage): its message callbacks are set through dlsym when it is
+// there, and no server is started on its behalf.
+void quiet_jack(const char*) {}
+
+void quieten_jack() {
+  ::setenv("JACK_NO_START_SERVER", "1", 0);
+  void* jack = ::dlopen("libjack.so.0", RTLD_NOW | RTLD_NOLOAD);
+  if (!jack) return;
+  using SetFunction = void (*)(void (*)(const char*));
+  for (const char* setter : {"jack_set_error_function", "jack_set_info_function"})
+    if (void* f = ::dlsym(jack, setter)) reinterpret_cast<SetFunction>(f)(&quiet_jack);
+  ::dlclose(jack);
+}
+
 /// One Pa_Initialize per user, matched by Pa_Terminate (PortAudio counts them itself).
 class PortAudioSession {
 public:
@@ -42,6 +61,8 @@ public:
     static std::once_flag once;
     std::call_once(once, [] { snd_lib_error_set_handler(&quiet_alsa); });
 #endif
+    static std::once_flag jack_once;
+    std::call_once(jack_once, quieten_jack);
     err_ = Pa_Initialize();
   }
   ~PortAudioSession() {

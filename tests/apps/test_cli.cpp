@@ -491,9 +491,8 @@ namespace semcage {
 // the saved OBJ has every line but the positions and normals as it was, and its positions are
 // those of the edited mesh.
 TEST(Cli, AnEditedTexturedObjKeepsItsTextureCoordinatesMaterialsAndGroups) {
-  const std::string spider = "/usr/share/assimp/models/OBJ/spider.obj";
-  if (!std::filesystem::exists(spider))
-    GTEST_SKIP() << spider << " is missing: apt-get install assimp-testmodels (scripts/setup.sh test does)";
+  SEMCAGE_REQUIRE_ASSIMP_MODELS();
+  const std::string spider = test::kAssimpModels + "/OBJ/spider.obj";
   TempDir dir;
   // A box cage around the spider, 10 % larger than its bounding box.
   const Mesh mesh = io::read_mesh(spider);

@@ -14,17 +14,14 @@
 
 #include "io/text_reader.h"
 #include "semcage/io/mesh_io.h"
+#include "test_support.h"
 
 namespace fs = std::filesystem;
 using namespace semcage;
 
 namespace {
 
-const std::string kModels = "/usr/share/assimp/models/OBJ";
-
-#define SEMCAGE_REQUIRE_ASSIMP_MODELS()     \
-  if (!fs::exists(kModels + "/spider.obj")) \
-  GTEST_SKIP() << kModels << " is missing: apt-get install assimp-testmodels (scripts/setup.sh test does)"
+const std::string kModels = test::kAssimpModels + "/OBJ";
 
 struct Obj {
   std::vector<Eigen::Vector3d> v, vn;

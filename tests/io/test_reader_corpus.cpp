@@ -13,17 +13,14 @@
 
 #include "semcage/io/mesh_io.h"
 #include "semcage/io/weights_io.h"
+#include "test_support.h"
 
 namespace fs = std::filesystem;
 using namespace semcage;
 
 namespace {
 
-const std::string kPackage = "/usr/share/assimp";
-
-#define SEMCAGE_REQUIRE_ASSIMP_MODELS()                 \
-  if (!fs::exists(kPackage + "/models/OBJ/spider.obj")) \
-  GTEST_SKIP() << kPackage << " is missing: apt-get install assimp-testmodels (scripts/setup.sh test does)"
+const std::string kPackage = "/usr/share/assimp";  // its models/ and the rest of the package
 
 std::string refusal(const std::string& path, int reader) {
   std::ifstream in(path, std::ios::binary);

@@ -435,5 +435,24 @@ TEST(VoiceRecognizer, NoModelDirectoryIsAClearError) {
   }
 }
 
+// Starting the audio library says nothing of its own: without a JACK server, PortAudio's JACK
+// probe made libjack print five lines ("Cannot connect to server socket", "jack server is not
+// running or cannot be started", ...) before anything semcage said.
+TEST(VoiceAudio, StartingTheAudioLibraryPrintsOnlyWhatSemcageSays) {
+  FILE* p = popen((std::string(SEMCAGE_VOICE_CLI) + " --list-devices 2>&1").c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[4096];
+  for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+  ASSERT_EQ(pclose(p), 0) << out;
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);)
+    EXPECT_TRUE(line.rfind("default input:", 0) == 0 || line.rfind("default output:", 0) == 0 ||
+                line.rfind("  ", 0) == 0 || line.rfind("input ", 0) == 0 || line.rfind("output ", 0) == 0)
+        << "not semcage's: " << line;
+  EXPECT_EQ(out.find("jack"), std::string::npos) << out;
+  EXPECT_EQ(out.find("Jack"), std::string::npos) << out;
+}
+
 }  // namespace
 }  // namespace semcage::voice

@@ -303,6 +303,9 @@ TEST(VrApp, WithoutARuntimeItSaysSoAndExitsNonZero) {
   EXPECT_NE(r.out.find("no OpenXR runtime"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("semcage-editor"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(out)) << "nothing ran, nothing to save";
+  // Only semcage speaks: neither the OpenXR loader's own error lines nor libjack's probing.
+  EXPECT_EQ(r.out.find("OpenXR-Loader"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("jack"), std::string::npos) << r.out;
 }
 
 // -o over the mesh would replace the rest shape: a session reopened from it would then apply its
