@@ -22,6 +22,11 @@ std::string read_all(std::istream& in, const std::string& name);
 /// is named). Text readers call it before reading lines, which would make such a file an empty mesh.
 void require_text(std::string_view text, const std::string& name, bool binary_allowed = false);
 
+/// The offset of the first byte that breaks UTF-8 (a stray continuation byte, a truncated or
+/// overlong sequence, a surrogate, a code point past U+10FFFF, or the bytes 0xC0, 0xC1, 0xF5-0xFF),
+/// or nullopt when `text` is well-formed UTF-8.
+std::optional<std::size_t> invalid_utf8_offset(std::string_view text);
+
 /// Iterates over the lines of a buffer, stripping "\r\n" / "\n". line_number() is 1-based and
 /// refers to the line last returned by next().
 class LineCursor {

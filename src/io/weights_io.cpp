@@ -86,6 +86,12 @@ WeightsData read_coord(std::istream& in, const std::string& name) {
   // file, it would be skipped when read back: the name must not depend on it).
   std::string_view coordinate_name = trim(line);
   while (coordinate_name.substr(0, 3) == "\xEF\xBB\xBF") coordinate_name = trim(coordinate_name.substr(3));
+  // The name is UTF-8 text (as in .scw): a stray byte such as 0xFE would be written first in the
+  // file and read back as a UTF-16 byte order mark.
+  if (const auto bad = invalid_utf8_offset(coordinate_name))
+    throw InputError(name, 1,
+                     "the coordinate name " + quote(coordinate_name) + " is not UTF-8 text (byte " +
+                         std::to_string(*bad + 1) + "); save the file as UTF-8");
   out.coordinate_name = std::string(coordinate_name);
   if (!lines.next(line)) throw InputError(name, 2, "missing 'nModelVerts nCageVerts'");
   const auto sizes = split_whitespace(line);
@@ -166,6 +172,10 @@ ScwHeader read_scw_header(ByteReader& r, const Mesh& rest_mesh, const Mesh& rest
   const auto name_len = r.read<std::uint32_t>("the name length");
   ScwHeader h;
   h.coordinate_name.assign(r.take(name_len, "the coordinate name"), name_len);
+  // The name is one line of UTF-8 text, so that it can also head a .coord file.
+  const auto bad = invalid_utf8_offset(h.coordinate_name);
+  if (bad || h.coordinate_name.find_first_of(std::string_view("\r\n\0", 3)) != std::string::npos)
+    throw InputError(name, "the coordinate name " + quote(h.coordinate_name) + " is not one line of UTF-8 text");
   const auto nv = r.read<std::uint64_t>("#V"), nc = r.read<std::uint64_t>("#C");
   const auto mesh_h = r.read<std::uint64_t>("the mesh hash"), cage_h = r.read<std::uint64_t>("the cage hash");
   if (nv != static_cast<std::uint64_t>(rest_mesh.num_vertices()) ||

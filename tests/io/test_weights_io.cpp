@@ -11,6 +11,7 @@
 #include "semcage/core/error.h"
 #include "semcage/core/green_coordinates.h"
 #include "io/hash.h"
+#include "io/text_reader.h"
 #include "test_support.h"
 
 namespace semcage::io {
@@ -98,6 +99,50 @@ TEST(WeightsIo, CoordNameAfterAByteOrderMarkReadsTheSameAgain) {
     write_coord(out, w);
     EXPECT_EQ(read_coord(out, "again.coord").coordinate_name, w.coordinate_name);
   }
+}
+
+// The coordinate name is UTF-8 text. A stray byte that is no UTF-8 was kept, written first in the
+// file, and read back as a UTF-16 byte order mark (the fuzzer's input: blanks, 0xFE 0xFF, blanks).
+TEST(WeightsIo, ACoordinateNameThatIsNotUtf8IsRefusedOnLineOne) {
+  std::istringstream in(std::string("\t\t\xFE\xFF\t\t\n1 1\r1 "));
+  const std::string error = error_of([&] { read_coord(in, "w.coord"); });
+  EXPECT_NE(error.find("w.coord:1:"), std::string::npos) << error;
+  EXPECT_NE(error.find("not UTF-8"), std::string::npos) << error;
+  // A name in another script is UTF-8 all the same, and reads the same again.
+  std::istringstream french("Coordonn\xC3\xA9\x65s \xE2\x80\x94 \xF0\x9F\x96\x90\n1 1\n1\n");
+  const WeightsData w = read_coord(french, "fr.coord");
+  std::stringstream out;
+  write_coord(out, w);
+  EXPECT_EQ(read_coord(out, "again.coord").coordinate_name, w.coordinate_name);
+}
+
+TEST(WeightsIo, ABinaryCoordinateNameMustBeOneLineOfUtf8) {
+  const Mesh mesh = mesh_inside(), cage = test::box();
+  for (const std::string& bad : {std::string("two\nlines"), std::string("\xFE\xFF"), std::string("a\0b", 3)}) {
+    WeightsData w = some_weights();
+    w.coordinate_name = bad;
+    std::stringstream s;
+    write_weights_binary(s, w, mesh, cage);
+    const std::string error = error_of([&] { read_weights_binary(s, mesh, cage, "w.scw"); });
+    EXPECT_NE(error.find("not one line of UTF-8"), std::string::npos) << error;
+  }
+}
+
+// Cases from Markus Kuhn's UTF-8 decoder stress test (and Unicode 15, table 3-7).
+TEST(TextReader, InvalidUtf8IsFoundAtItsFirstBadByte) {
+  using namespace std::string_literals;
+  EXPECT_EQ(invalid_utf8_offset("plain ASCII"), std::nullopt);
+  EXPECT_EQ(invalid_utf8_offset("\xCE\xBA\xE1\xBD\xB9\xCF\x83\xCE\xBC\xCE\xB5"), std::nullopt);  // kosme
+  EXPECT_EQ(invalid_utf8_offset("\xF4\x8F\xBF\xBF"), std::nullopt);                                 // U+10FFFF
+  EXPECT_EQ(invalid_utf8_offset("\xEF\xBF\xBD"), std::nullopt);                                      // U+FFFD
+  EXPECT_EQ(invalid_utf8_offset("ab\x80"), 2u);              // lone continuation byte
+  EXPECT_EQ(invalid_utf8_offset("\xC0\xAF"), 0u);            // overlong '/'
+  EXPECT_EQ(invalid_utf8_offset("\xE0\x80\xAF"), 0u);        // overlong '/', 3 bytes
+  EXPECT_EQ(invalid_utf8_offset("\xED\xA0\x80"), 0u);        // surrogate U+D800
+  EXPECT_EQ(invalid_utf8_offset("\xF4\x90\x80\x80"), 0u);    // U+110000
+  EXPECT_EQ(invalid_utf8_offset("x\xE2\x82"), 1u);           // truncated at the end
+  EXPECT_EQ(invalid_utf8_offset("\xE2\x28\xA1"), 0u);        // bad second byte
+  EXPECT_EQ(invalid_utf8_offset("\xFE\xFF"), 0u);
 }
 
 // Binary files keep every byte: the text readers skip a UTF-8 byte order mark, the .scw reader
