@@ -133,15 +133,15 @@ TEST(TextReader, InvalidUtf8IsFoundAtItsFirstBadByte) {
   using namespace std::string_literals;
   EXPECT_EQ(invalid_utf8_offset("plain ASCII"), std::nullopt);
   EXPECT_EQ(invalid_utf8_offset("\xCE\xBA\xE1\xBD\xB9\xCF\x83\xCE\xBC\xCE\xB5"), std::nullopt);  // kosme
-  EXPECT_EQ(invalid_utf8_offset("\xF4\x8F\xBF\xBF"), std::nullopt);                                 // U+10FFFF
-  EXPECT_EQ(invalid_utf8_offset("\xEF\xBF\xBD"), std::nullopt);                                      // U+FFFD
-  EXPECT_EQ(invalid_utf8_offset("ab\x80"), 2u);              // lone continuation byte
-  EXPECT_EQ(invalid_utf8_offset("\xC0\xAF"), 0u);            // overlong '/'
-  EXPECT_EQ(invalid_utf8_offset("\xE0\x80\xAF"), 0u);        // overlong '/', 3 bytes
-  EXPECT_EQ(invalid_utf8_offset("\xED\xA0\x80"), 0u);        // surrogate U+D800
-  EXPECT_EQ(invalid_utf8_offset("\xF4\x90\x80\x80"), 0u);    // U+110000
-  EXPECT_EQ(invalid_utf8_offset("x\xE2\x82"), 1u);           // truncated at the end
-  EXPECT_EQ(invalid_utf8_offset("\xE2\x28\xA1"), 0u);        // bad second byte
+  EXPECT_EQ(invalid_utf8_offset("\xF4\x8F\xBF\xBF"), std::nullopt);                              // U+10FFFF
+  EXPECT_EQ(invalid_utf8_offset("\xEF\xBF\xBD"), std::nullopt);                                  // U+FFFD
+  EXPECT_EQ(invalid_utf8_offset("ab\x80"), 2u);            // lone continuation byte
+  EXPECT_EQ(invalid_utf8_offset("\xC0\xAF"), 0u);          // overlong '/'
+  EXPECT_EQ(invalid_utf8_offset("\xE0\x80\xAF"), 0u);      // overlong '/', 3 bytes
+  EXPECT_EQ(invalid_utf8_offset("\xED\xA0\x80"), 0u);      // surrogate U+D800
+  EXPECT_EQ(invalid_utf8_offset("\xF4\x90\x80\x80"), 0u);  // U+110000
+  EXPECT_EQ(invalid_utf8_offset("x\xE2\x82"), 1u);         // truncated at the end
+  EXPECT_EQ(invalid_utf8_offset("\xE2\x28\xA1"), 0u);      // bad second byte
   EXPECT_EQ(invalid_utf8_offset("\xFE\xFF"), 0u);
 }
 
