@@ -25,10 +25,12 @@ foreach(lib semcage_core semcage_io semcage_gestures)
   target_link_options(${lib} INTERFACE -fsanitize=address,undefined)
 endforeach()
 
-set(SEMCAGE_FUZZERS fuzz_mesh_io fuzz_obj_keeping fuzz_weights_io fuzz_command fuzz_annotations_io fuzz_hand_stream)
+set(SEMCAGE_FUZZERS fuzz_mesh_io fuzz_gltf fuzz_obj_keeping fuzz_weights_io fuzz_command fuzz_annotations_io fuzz_hand_stream)
 foreach(fuzzer ${SEMCAGE_FUZZERS})
   add_executable(${fuzzer} ${fuzzer}.cpp)
   target_compile_options(${fuzzer} PRIVATE ${SEMCAGE_FUZZ_SANITIZE} -fsanitize=fuzzer)
   target_link_options(${fuzzer} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(${fuzzer} PRIVATE semcage_gestures semcage_io semcage_core)
 endforeach()
+# The glTF parser itself is Debian's libtinygltf (not instrumented); the fuzzer drives semcage's
+# flattening and writing through it.

@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 mode="${1:-demo}"
 
 packages=(cmake g++ make ninja-build pkg-config python3 ccache clang-format-14
-          libeigen3-dev nlohmann-json3-dev libcli11-dev libpng-dev
+          libeigen3-dev nlohmann-json3-dev libcli11-dev libpng-dev libtinygltf-dev
           libglfw3-dev libimgui-dev python3-glad libegl-dev libegl1-mesa-dev libgl1-mesa-dri
           libgtest-dev libgmock-dev libbenchmark-dev
           clang-14 libclang-rt-14-dev
@@ -101,6 +101,19 @@ fuzzers() {  # one fuzzer a core at a time; any failure fails the stage
   return $failed
 }
 
+# The Khronos glTF validator (npm package gltf-validator, pinned in tools/gltf-validator), which the
+# tests run on every glTF they write. Node.js and npm are on machines of this kind; Debian's
+# packages are the fallback.
+install_validator() {
+  [ -f tools/gltf-validator/node_modules/gltf-validator/package.json ] && return 0
+  if ! command -v npm > /dev/null; then
+    local sudo=""
+    [ "$(id -u)" -ne 0 ] && sudo="sudo"
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends nodejs npm
+  fi
+  (cd tools/gltf-validator && npm ci --no-audit --no-fund --loglevel=error)
+}
+
 stage "packages" install_packages
 case "$mode" in
   demo)
@@ -109,6 +122,7 @@ case "$mode" in
     ;;
   test)
     total=$SECONDS
+    stage "glTF validator (npm)" install_validator
     stage "format (clang-format-14, .clang-format)" scripts/check_format.sh
     stage "GCC build: libraries, apps, tests, benchmarks" gcc_tests
     stage "tests" run_tests build

@@ -13,7 +13,8 @@ function(semcage_test_program name)
     SEMCAGE_SEED_DIR="${SEMCAGE_SEED_DIR}"
     SEMCAGE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/data/sample"
     SEMCAGE_CLI="$<TARGET_FILE:semcage>"
-    SEMCAGE_WITH_XVFB="${PROJECT_SOURCE_DIR}/tests/with-xvfb")
+    SEMCAGE_WITH_XVFB="${PROJECT_SOURCE_DIR}/tests/with-xvfb"
+    SEMCAGE_GLTF_VALIDATOR="${PROJECT_SOURCE_DIR}/tools/gltf-validator/validate.js")
   add_dependencies(${name} semcage)
   # A skipped test is reported as skipped, never as passed. XDG_STATE_HOME: the programs under
   # test keep their state (autosaves, the voice enrolment) in the build tree, never the user's.
@@ -26,7 +27,7 @@ endfunction()
 file(GLOB_RECURSE SEMCAGE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER SEMCAGE_TEST_SOURCES EXCLUDE REGEX "/(render_gl|apps/editor|voice|cage)/")
 add_executable(semcage_tests ${SEMCAGE_TEST_SOURCES})
-target_link_libraries(semcage_tests PRIVATE semcage_gestures semcage_view semcage_io semcage_core)
+target_link_libraries(semcage_tests PRIVATE semcage_gestures semcage_view semcage_io semcage_core TinyGLTF::TinyGLTF)
 semcage_test_program(semcage_tests)
 if(TARGET semcage_cage)
   add_subdirectory(cage)  # automatic cages (CGAL): a program of its own so semcage_tests builds without CGAL

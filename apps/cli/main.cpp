@@ -244,7 +244,7 @@ int cmd_edit(const io::Project& p, const std::string& script, const std::string&
   EditSession& s = *session;
   const std::size_t failed = run_script(s, p, script, verbose);
   // Whatever happened, the edits that did apply are written: the user's work is kept.
-  if (!out_mesh.empty()) io::write_mesh(out_mesh, s.deformed_mesh(), p.mesh_source);
+  if (!out_mesh.empty()) io::save_mesh(out_mesh, s, p);
   if (!out_cage.empty()) io::write_mesh(out_cage, s.deformed_cage());
   if (!out_annotations.empty()) {
     if (!p.annotations) throw InputError(out_annotations, "no annotations were loaded (-a) to write back");
@@ -321,7 +321,7 @@ int cmd_gestures_replay(const std::string& stream, const std::optional<io::Proje
     for (std::size_t k = 1; k <= s.history_position(); ++k) out << s.history()[k].label << "\n";
     if (!out) throw InputError(script_out, "could not be written");
   }
-  if (!out_mesh.empty()) io::write_mesh(out_mesh, s.deformed_mesh(), p->mesh_source);
+  if (!out_mesh.empty()) io::save_mesh(out_mesh, s, *p);
   std::cerr << s.history_position() << " edit(s)" << (script_out.empty() ? "" : "; wrote " + script_out)
             << (out_mesh.empty() ? "" : "; wrote " + out_mesh) << "\n";
   return 0;
@@ -393,7 +393,7 @@ void add_project_commands(CLI::App& app, CommandLine& c) {
       ->check(CLI::NonNegativeNumber);
 
   c.parts = app.add_subcommand("parts", "the part hierarchy with each part's control points");
-  add_inputs(c.parts, c.in, true);
+  add_inputs(c.parts, c.in, false);  // a glTF may carry its parts
   c.parts->add_option("-t,--threshold", c.tau, "threshold tau (default: automatic)")->check(CLI::Range(0.0, 1.0));
   c.parts->add_option("-l,--level", c.level, "only parts at this level");
   c.parts->add_flag("--json", c.json, "machine-readable output");
@@ -501,7 +501,11 @@ int run(const CommandLine& c) {
     return 0;
   }
   if (*c.weights) return cmd_weights(p, c.weights_out, c.sparse_epsilon);
-  if (*c.parts) return cmd_parts(p, c.tau, c.level, c.json);
+  if (*c.parts) {
+    if (!p.annotations)
+      throw InputError(p.paths.mesh, "has no parts of its own: give the annotations (-a FILE.triant)");
+    return cmd_parts(p, c.tau, c.level, c.json);
+  }
   if (*c.edit) return cmd_edit(p, c.script, c.out_mesh, c.out_annotations, c.out_cage, c.verbose);
   return 0;
 }

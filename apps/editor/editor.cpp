@@ -406,7 +406,9 @@ bool Editor::run(const std::string& text) {
     }
     const CommandResult r = io::run_command(*session_, *project_, c, "command");
     say(r.message);
-    if (c.kind == CommandKind::Save && c.save == SaveWhat::Mesh) saved_state_ = session_->state_id();
+    if (c.kind == CommandKind::Save &&
+        (c.save == SaveWhat::Mesh || c.save == SaveWhat::Morph || c.save == SaveWhat::MeshAndCage))
+      saved_state_ = session_->state_id();
     return true;
   } catch (const std::exception& e) {
     say(std::string("error: ") + e.what(), true);

@@ -323,7 +323,7 @@ bool Scene::finish() {
   bool ok = true;
   if (!options_.output.empty()) {
     try {
-      io::write_mesh(options_.output, session_->deformed_mesh(), project_.mesh_source);
+      io::save_mesh(options_.output, *session_, project_);
       std::cerr << "wrote " << options_.output << " (" << session_->history_position() << " edit(s))\n";
       // The working state beside it, for the editor or another run (--session) to go on from.
       io::ProjectPaths absolute = project_.paths;

@@ -225,8 +225,15 @@ Command parse(Parser& p) {
       c.save = SaveWhat::Annotations;
     else if (p.accept("weights"))
       c.save = SaveWhat::Weights;
-    else if (p.accept("mesh"))
+    else if (p.accept("morph"))
+      c.save = SaveWhat::Morph;
+    else if (p.accept("mesh")) {
       c.save = SaveWhat::Mesh;
+      if (p.accept("and")) {
+        if (!p.accept("cage")) p.fail("expected 'save mesh and cage FILE'");
+        c.save = SaveWhat::MeshAndCage;
+      }
+    }
     c.path = p.rest("a file name");
   } else if (verb == "hide" || verb == "show") {
     c.kind = verb == "hide" ? CommandKind::Hide : CommandKind::Show;
@@ -328,7 +335,7 @@ std::string to_string(const Command& c) {
     case CommandKind::Reset:
       return "reset";
     case CommandKind::Save: {
-      static const char* what[] = {"", "cage ", "annotations ", "weights "};
+      static const char* what[] = {"", "cage ", "annotations ", "weights ", "morph ", "mesh and cage "};
       return "save " + std::string(what[static_cast<int>(c.save)]) + quoted(c.path);
     }
     case CommandKind::Show:

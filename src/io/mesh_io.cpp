@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "semcage/core/error.h"
+#include "io/gltf_io.h"
 #include "io/text_reader.h"
 
 namespace semcage::io {
@@ -775,8 +776,10 @@ MeshFormat mesh_format_from_path(const std::string& path) {
   if (ext == ".obj") return MeshFormat::Obj;
   if (ext == ".off") return MeshFormat::Off;
   if (ext == ".ply") return MeshFormat::Ply;
+  if (ext == ".gltf") return MeshFormat::Gltf;
+  if (ext == ".glb") return MeshFormat::Glb;
   throw InputError(path, "unknown mesh format " + quote(ext.empty() ? std::string("(none)") : ext) +
-                             " (supported: .obj, .off, .ply)");
+                             " (supported: .obj, .off, .ply, .gltf, .glb)");
 }
 
 Mesh read_obj(std::istream& in, const std::string& name, MeshReadInfo* info) {
@@ -799,6 +802,10 @@ Mesh read_ply(std::istream& in, const std::string& name, MeshReadInfo* info) {
 
 Mesh read_mesh(const std::string& path, MeshReadInfo* info, MeshSource* source) {
   const MeshFormat format = mesh_format_from_path(path);
+  if (format == MeshFormat::Gltf || format == MeshFormat::Glb) {
+    MeshSource ignored;
+    return read_gltf_file(path, info, source ? source : &ignored);
+  }
   if (source && format == MeshFormat::Obj) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(path, "cannot open file");
@@ -807,7 +814,10 @@ Mesh read_mesh(const std::string& path, MeshReadInfo* info, MeshSource* source) 
     source->text = read_all(in, path);
     return read_obj_text(source->text, path, info);
   }
-  if (source) *source = MeshSource{format, {}};
+  if (source) {
+    *source = MeshSource{};
+    source->format = format;
+  }
   return read_mesh(path, info);
 }
 
@@ -822,8 +832,11 @@ Mesh read_mesh(const std::string& path, MeshReadInfo* info) {
       return read_off(in, path, info);
     case MeshFormat::Ply:
       return read_ply(in, path, info);
+    case MeshFormat::Gltf:
+    case MeshFormat::Glb:
+      break;
   }
-  throw InputError(path, "unknown mesh format");
+  return read_mesh(path, info, nullptr);
 }
 
 void write_obj(std::ostream& out, const Mesh& mesh) {
@@ -899,13 +912,19 @@ void write_ply(std::ostream& out, const Mesh& mesh, PlyEncoding encoding) {
 }
 
 void write_mesh(const std::string& path, const Mesh& mesh, const MeshSource& source) {
-  if (source.empty() || source.format != MeshFormat::Obj || mesh_format_from_path(path) != MeshFormat::Obj)
-    return write_mesh(path, mesh);
+  write_mesh(path, mesh, source, MeshWriteOptions{source.parts ? &*source.parts : nullptr});
+}
+
+void write_mesh(const std::string& path, const Mesh& mesh, const MeshSource& source, const MeshWriteOptions& options) {
+  const MeshFormat format = mesh_format_from_path(path);  // InputError is a runtime_error
+  if (format == MeshFormat::Gltf || format == MeshFormat::Glb) return write_gltf_file(path, mesh, source, options);
+  if (source.empty() || source.format != MeshFormat::Obj || format != MeshFormat::Obj) return write_mesh(path, mesh);
   write_file_atomically(path, [&](std::ostream& out) { write_obj_keeping(out, mesh, source.text); });
 }
 
 void write_mesh(const std::string& path, const Mesh& mesh) {
   const MeshFormat format = mesh_format_from_path(path);  // InputError is a runtime_error
+  if (format == MeshFormat::Gltf || format == MeshFormat::Glb) return write_gltf_file(path, mesh, MeshSource{}, {});
   write_file_atomically(path, [&](std::ostream& out) {
     switch (format) {
       case MeshFormat::Obj:
@@ -917,6 +936,9 @@ void write_mesh(const std::string& path, const Mesh& mesh) {
       case MeshFormat::Ply:
         write_ply(out, mesh, PlyEncoding::BinaryLittleEndian);
         break;
+      case MeshFormat::Gltf:
+      case MeshFormat::Glb:
+        break;  // written above
     }
   });
 }

@@ -10,8 +10,6 @@
 // by a smooth fan moves with the fan, split normals stay split, a rigid motion rotates them
 // exactly. Recomputing them from the surface would lose whatever the artist set by hand.
 
-#include <Eigen/Geometry>
-#include <Eigen/LU>
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -21,6 +19,7 @@
 #include <string_view>
 #include <vector>
 
+#include "io/deformation_gradient.h"
 #include "io/text_reader.h"
 #include "semcage/io/mesh_io.h"
 
@@ -82,27 +81,8 @@ ObjStructure read_structure(std::string_view text) {
   return s;
 }
 
-// How a triangle's deformation moves normals: with E = [b - a, c - a, unit normal] at rest and
-// E' the same deformed, the triangle's deformation gradient is J = E' E^-1 and a normal (a
-// covector) moves by J^-T = E'^-T E^T. A rigid motion gives its rotation exactly; a stretch
-// tilts a face's own normal to the stretched face's normal. Empty for a degenerate triangle.
-std::optional<Eigen::Matrix3d> normal_transform(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                                const Eigen::Vector3d& c, const Eigen::Vector3d& a2,
-                                                const Eigen::Vector3d& b2, const Eigen::Vector3d& c2) {
-  const Eigen::Vector3d n = (b - a).cross(c - a), n2 = (b2 - a2).cross(c2 - a2);
-  if (!(n.norm() > 0) || !(n2.norm() > 0)) return std::nullopt;
-  Eigen::Matrix3d E, E2;
-  E << b - a, c - a, n.normalized();
-  E2 << b2 - a2, c2 - a2, n2.normalized();
-  Eigen::Matrix3d inverse;
-  bool invertible = false;
-  E2.transpose().computeInverseWithCheck(inverse, invertible);
-  if (!invertible) return std::nullopt;
-  return Eigen::Matrix3d(inverse * E.transpose());
-}
-
 // The deformed normals: each authored normal moved by the deformation gradient of every
-// triangle it shades (see normal_transform), averaged by the deformed triangles' areas.
+// triangle it shades (io/deformation_gradient.h), averaged by the deformed triangles' areas.
 // Entries are NaN for normals none of whose faces moved: those lines are kept as written.
 std::vector<Eigen::Vector3d> deformed_normals(const ObjStructure& s, const MatrixX3d& V) {
   const auto nv = static_cast<std::int64_t>(s.rest.size());

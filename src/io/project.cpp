@@ -24,6 +24,7 @@ namespace {
 void read_mesh_and_cage(Project& p) {
   const ProjectPaths& paths = p.paths;
   p.mesh = read_mesh(paths.mesh, &p.mesh_info, &p.mesh_source);
+  for (const std::string& note : p.mesh_info.notes) p.notes.push_back(note);
   if (p.mesh.num_faces() == 0)
     throw InputError(paths.mesh, "no triangles (" + std::to_string(p.mesh.num_vertices()) +
                                      " vertices, 0 faces): there is no surface to deform");
@@ -68,6 +69,10 @@ void read_annotations_and_parts(Project& p) {
                         "% as written); they are written back the same way");
     }
     annotations = p.annotations->annotations;
+  } else if (p.mesh_source.parts) {
+    p.annotations = p.mesh_source.parts;
+    annotations = p.annotations->annotations;
+    p.notes.push_back(paths.mesh + ": " + std::to_string(annotations.size()) + " parts read from the file's extras");
   }
   p.parts = build_part_hierarchy(annotations, p.mesh, file_stem(paths.mesh),
                                  paths.annotations.empty() ? paths.mesh : paths.annotations);
@@ -324,6 +329,18 @@ void check_not_an_input(const std::string& path, const ProjectPaths& inputs, con
     }
 }
 
+void save_mesh(const std::string& path, const EditSession& session, const Project& project, SaveWhat what) {
+  const MeshFormat format = mesh_format_from_path(path);
+  if (what != SaveWhat::Mesh && format != MeshFormat::Gltf && format != MeshFormat::Glb)
+    throw InputError(path, "a morph target or a cage node needs a glTF file (.gltf or .glb)");
+  MeshWriteOptions options;
+  options.parts = project.annotations ? &*project.annotations : nullptr;
+  options.gltf_export = what == SaveWhat::Morph ? GltfExport::MorphTarget : GltfExport::Deformed;
+  const Mesh cage = session.deformed_cage();
+  if (what == SaveWhat::MeshAndCage) options.cage = &cage;
+  write_mesh(path, session.deformed_mesh(), project.mesh_source, options);
+}
+
 namespace {
 CommandResult save(EditSession& session, const Project& project, const Command& c, const std::string& source,
                    std::size_t line);
@@ -347,8 +364,14 @@ CommandResult save(EditSession& session, const Project& project, const Command& 
                    std::size_t line) {
   switch (c.save) {
     case SaveWhat::Mesh:
-      write_mesh(c.path, session.deformed_mesh(), project.mesh_source);
-      return {"saved the deformed mesh to " + c.path, false};
+    case SaveWhat::Morph:
+    case SaveWhat::MeshAndCage:
+      save_mesh(c.path, session, project, c.save);
+      return {std::string(c.save == SaveWhat::Morph         ? "saved the edit as a morph target to "
+                          : c.save == SaveWhat::MeshAndCage ? "saved the deformed mesh and cage to "
+                                                            : "saved the deformed mesh to ") +
+                  c.path,
+              false};
     case SaveWhat::Cage:
       write_mesh(c.path, session.deformed_cage());
       return {"saved the deformed cage to " + c.path, false};

@@ -540,4 +540,41 @@ TEST(Cli, AnEditedTexturedObjKeepsItsTextureCoordinatesMaterialsAndGroups) {
   EXPECT_GT((saved_mesh.V - mesh.V).norm(), 1.0) << "the edit moved the spider";
 }
 
+// A glTF asset edited from the command line with parts from a .triant: the deformed asset, the
+// edit as a morph target and the asset with its cage all pass the Khronos validator, and the
+// parts come back from the written file's extras without the .triant.
+TEST(Cli, AGltfAssetIsEditedAndSavedWithItsParts) {
+  SEMCAGE_REQUIRE_ASSIMP_MODELS();
+  const std::string box = test::kAssimpModels + "/glTF2/BoxTextured-glTF/BoxTextured.gltf";
+  TempDir dir;
+  const Mesh mesh = io::read_mesh(box);
+  Mesh cage = test::box(-1.0, 1.0);
+  cage.V *= 1.5 * mesh.V.cwiseAbs().maxCoeff();
+  io::write_mesh(dir.file("cage.off"), cage);
+  const std::string triant = dir.file(
+      "box.triant", R"({"annotations":[{"id":0,"father":-1,"tag":"Box","triangles":[0,1,2,3,4,5,6,7,8,9,10,11]},)"
+                    R"({"id":1,"father":0,"tag":"Top","triangles":[4,5]}]})");
+  const std::string out = dir.file("out.gltf"), morph = dir.file("morph.glb"), with_cage = dir.file("with_cage.glb");
+  const std::string script = dir.file("e.script", "select point 7\ntranslate 0 0.3 0\nsave morph " + morph +
+                                                      "\nsave mesh and cage " + with_cage + "\n");
+  const CliRun r = run("edit " + box + " " + dir.file("cage.off") + " -a " + triant + " -s " + script + " -o " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string validate = "node " SEMCAGE_GLTF_VALIDATOR " " + out + " " + morph + " " + with_cage + " 2>&1";
+  EXPECT_EQ(std::system(validate.c_str()), 0) << "the glTF validator found errors";
+  const CliRun parts = run("parts --json " + out + " " + dir.file("cage.off"));
+  ASSERT_EQ(parts.status, 0) << parts.out;
+  const auto j = nlohmann::json::parse(parts.out.substr(parts.out.find('{')));
+  ASSERT_EQ(j["parts"].size(), 2u);
+  EXPECT_EQ(j["parts"][1]["tag"], "Top");
+  const Mesh edited = io::read_mesh(out), rest_again = io::read_mesh(morph), caged = io::read_mesh(with_cage);
+  EXPECT_GT((edited.V - mesh.V).norm(), 0.1) << "the edit moved the box";
+  EXPECT_LT((rest_again.V - mesh.V).cwiseAbs().maxCoeff(), 1e-6) << "a morph export keeps the rest positions";
+  EXPECT_EQ(caged.V, edited.V) << "the cage node is not part of the mesh";
+  const CliRun unsupported =
+      run("edit " + box + " " + dir.file("cage.off") + " -s " +
+          dir.file("m.script", "save morph " + dir.file("m.obj") + "\n") + " -o " + dir.file("m.gltf"));
+  EXPECT_NE(unsupported.status, 0);
+  EXPECT_NE(unsupported.out.find("needs a glTF file"), std::string::npos) << unsupported.out;
+}
+
 }  // namespace semcage

@@ -121,7 +121,8 @@ TEST(ObjKeeping, AStretchTiltsFaceNormalsToTheStretchedFaces) {
       "mtllib wedge.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvt 1 0\nvt 0 1\n"
       "vn 0 0 -1\nvn 0.5773502691896258 0.5773502691896258 0.5773502691896258\n"
       "usemtl a\ns off\nf 1/1/1 3/3/1 2/2/1\nf 2/1/2 3/2/2 4/3/2\n";
-  io::MeshSource source{io::MeshFormat::Obj, text};
+  io::MeshSource source;
+  source.text = text;
   std::istringstream in(text);
   const Mesh rest = io::read_obj(in, "wedge.obj");
   Mesh stretched = rest;
@@ -141,7 +142,8 @@ TEST(ObjKeeping, AStretchTiltsFaceNormalsToTheStretchedFaces) {
 // Vertex colours after the coordinates stay; CRLF line ends stay CRLF.
 TEST(ObjKeeping, VertexColoursAndLineEndsAreKept) {
   const std::string text = "v 0 0 0 1 0 0\r\nv 1 0 0 0 1 0\r\nv 0 1 0 0 0 1 # blue\r\nf 1 2 3\r\n";
-  io::MeshSource source{io::MeshFormat::Obj, text};
+  io::MeshSource source;
+  source.text = text;
   std::istringstream in(text);
   Mesh m = io::read_obj(in, "c.obj");
   m.V.col(2).array() += 0.5;

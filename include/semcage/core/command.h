@@ -16,6 +16,8 @@
 //   stretch s ax ay az [selection] scale by s along an axis (the model, or the selection)
 //   undo | redo | reset
 //   save out.obj | save cage c.obj | save annotations a.triant | save weights w.scw
+//   save morph out.glb             glTF: the rest asset with the edit as one more morph target
+//   save mesh and cage out.glb     glTF: the deformed asset with the cage as a node
 //   hide cage | show cage | hide control points | show control points
 //   stop                           end the current gesture or listening
 //
@@ -62,8 +64,9 @@ enum class Target {
   Model,      ///< scale / stretch the whole model about its centroid
 };
 
-/// What `save` writes: the deformed mesh, the cage, the annotations or the weights.
-enum class SaveWhat { Mesh, Cage, Annotations, Weights };
+/// What `save` writes: the deformed mesh, the cage, the annotations or the weights; for glTF also
+/// the rest mesh with the edit as a morph target, or the deformed mesh with the cage as a node.
+enum class SaveWhat { Mesh, Cage, Annotations, Weights, Morph, MeshAndCage };
 /// What `hide` and `show` act on.
 enum class ViewItem { Cage, ControlPoints };
 

@@ -1,5 +1,6 @@
 #pragma once
-// Triangle mesh readers and writers: OBJ, OFF, PLY (ascii, binary little and big endian).
+// Triangle mesh readers and writers: OBJ, OFF, PLY (ascii, binary little and big endian), and
+// glTF 2.0 (.gltf with .bin files or data URIs, and .glb; see "glTF" below).
 //
 // Order is preserved exactly: the i-th vertex and the f-th face of the file are V.row(i) and
 // F.row(f) (annotations and weights refer to these indices). A polygon with n > 3 corners is
@@ -13,34 +14,67 @@
 // NaN/Inf coordinates, out-of-range or zero indices, faces with fewer than 3 corners, truncated
 // files, and element counts that the file's size cannot hold (so a hostile header cannot make the
 // reader allocate gigabytes).
+//
+// glTF: the mesh is the whole default scene in world space, one vertex per element of each
+// POSITION accessor placed by a node (nodes depth first from the scene's roots, children in order;
+// a mesh's primitives in order; primitives of one node sharing an accessor share its vertices),
+// triangles in that order (strips and fans split into triangles; points and lines are kept in the
+// file but are not part of the mesh). Skinned meshes are taken in their bind pose (the mesh's own
+// space, as the glTF specification says of their nodes' transforms). Everything else in the file
+// -- materials, textures, images, samplers, other attributes, animations, extras and extensions --
+// is kept in the MeshSource and written back; semantic parts are stored in the file's top-level
+// extras (docs/formats.md) and read back from there.
 
 #include <cstddef>
 #include <istream>
+#include <memory>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "semcage/core/error.h"
 #include "semcage/core/mesh.h"
+#include "semcage/core/parts.h"
 
 namespace semcage::io {
 
-enum class MeshFormat { Obj, Off, Ply };
+enum class MeshFormat { Obj, Off, Ply, Gltf, Glb };
 
 struct MeshReadInfo {
   std::size_t polygons_triangulated = 0;  ///< input faces with more than 3 corners
+  std::vector<std::string> notes;         ///< what reading left out or assumed (glTF), for the user
 };
+
+struct GltfAsset;  ///< a glTF file as read (src/io/gltf_io.cpp)
 
 /// What a mesh file holds beyond its triangles, kept to write the user's asset back whole after
 /// an edit: for an OBJ, the file's text (every line but positions and normals is written back as
-/// it was); empty for the formats whose attributes are not kept yet (PLY, OFF).
+/// it was); for glTF, the whole parsed file; empty for the formats whose attributes are not kept
+/// yet (PLY, OFF).
 struct MeshSource {
   MeshFormat format = MeshFormat::Obj;
-  std::string text;  ///< the whole OBJ file as read; empty: nothing kept
-  bool empty() const { return text.empty(); }
+  std::string text;                       ///< the whole OBJ file as read; empty: nothing kept
+  std::shared_ptr<const GltfAsset> gltf;  ///< the glTF file as read
+  std::optional<AnnotationFile> parts;    ///< the parts a glTF file carries in its extras
+  bool empty() const { return text.empty() && !gltf; }
 };
 
-/// The format of `path` from its extension (.obj, .off, .ply; case-insensitive).
+/// How a glTF is saved after an edit.
+enum class GltfExport {
+  Deformed,     ///< the deformed asset: new positions, normals and tangents
+  MorphTarget,  ///< the rest asset with the edit as one more morph target per primitive (weight 1)
+};
+
+/// What write_mesh adds to the formats that can carry it (glTF).
+struct MeshWriteOptions {
+  const AnnotationFile* parts = nullptr;  ///< written into the file's extras (triangles in mesh order)
+  GltfExport gltf_export = GltfExport::Deformed;
+  const Mesh* cage = nullptr;  ///< also written, as a node named "semcage_cage" (world space)
+};
+
+/// The format of `path` from its extension (.obj, .off, .ply, .gltf, .glb; case-insensitive).
 /// Throws InputError(path) for any other extension (or none), naming the ones supported.
 MeshFormat mesh_format_from_path(const std::string& path);
 
@@ -54,6 +88,16 @@ Mesh read_mesh(const std::string& path, MeshReadInfo* info = nullptr);
 /// read_mesh, also filling `source` (not null) with what write_mesh needs to keep the file's
 /// other attributes.
 Mesh read_mesh(const std::string& path, MeshReadInfo* info, MeshSource* source);
+
+/// Reads a glTF from memory, as read_mesh reads a .gltf (binary: a .glb) file.
+///   bytes     the file's bytes
+///   base_dir  where its relative URIs (.bin files, images) are found; empty: none may be used
+///   name      the file as error messages name it
+/// Throws InputError(name) for what the glTF parser refuses and for bad geometry: accessors that
+/// overrun their buffers, indices past their positions, non-finite positions, node cycles,
+/// compression extensions this build cannot decode.
+Mesh read_gltf(std::string_view bytes, bool binary, const std::string& base_dir, const std::string& name,
+               MeshReadInfo* info, MeshSource* source);
 
 /// Reads an OBJ, OFF or PLY mesh from a stream (binary PLY needs a binary stream).
 ///   in    the whole file's bytes, read to the end
@@ -79,6 +123,13 @@ void write_mesh(const std::string& path, const Mesh& mesh);
 /// an OBJ written over an OBJ source is the source asset with the new positions, its normals
 /// moved with the surface (write_obj_keeping); any other pair is written as write_mesh does.
 void write_mesh(const std::string& path, const Mesh& mesh, const MeshSource& source);
+/// write_mesh with what a glTF can also carry: a glTF written over a glTF source is that asset with
+/// the edit (options.gltf_export) -- normals and tangents moved by the deformation gradient as for
+/// OBJ, accessors' min/max recomputed, a mesh placed by several nodes split so each keeps its own
+/// shape, everything else as read; over any other source, a new glTF of the triangles. Files are
+/// replaced atomically, .bin files (named after the output) first; external images are copied
+/// beside the output when it goes to another folder. Throws std::runtime_error naming the file.
+void write_mesh(const std::string& path, const Mesh& mesh, const MeshSource& source, const MeshWriteOptions& options);
 /// The OBJ `source` (the text of the file `deformed` was read from) with deformed.V (#V by 3) as
 /// its positions: every other line as it was -- vt, mtllib/usemtl, g/o/s, vertex colours after
 /// the coordinates, comments, polygons and their corners, order and line ends -- and each vn

@@ -93,6 +93,13 @@ std::string file_stem(const std::string& path);
 void check_not_an_input(const std::string& path, const ProjectPaths& inputs, const std::string& source = "",
                         std::size_t line = 0);
 
+/// Writes the session's deformed mesh to `path` (what: Mesh; Morph: the rest glTF with the edit as
+/// a morph target; MeshAndCage: the deformed glTF with the cage as a node), keeping the mesh file's
+/// other attributes (MeshSource) and, in a glTF, the project's parts. Throws InputError(path) for
+/// a morph target or cage node asked of another format, std::runtime_error for a failed write.
+void save_mesh(const std::string& path, const EditSession& session, const Project& project,
+               SaveWhat what = SaveWhat::Mesh);
+
 /// Runs one command on the session; save commands write files from the session's state (mesh
 /// and cage by extension, annotations with their triangle ids unchanged, weights), never over
 /// an input.
