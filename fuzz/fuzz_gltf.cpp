@@ -36,7 +36,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   check(mesh);
-  if (mesh.V.rows() > 100000) return 0;  // large but valid: reading was the test
+  if (mesh.V.rows() > 100000) return 0;                                // large but valid: reading was the test
+  if (mesh.V.size() && mesh.V.cwiseAbs().maxCoeff() > 1e30) return 0;  // the edit below would leave float range
   semcage::Mesh edited = mesh;
   edited.V = ((mesh.V * 1.25).array() + 0.5).matrix();
   static const std::string dir =

@@ -394,8 +394,10 @@ std::optional<AnnotationFile> read_parts(const Model& m, Eigen::Index num_faces,
       }
       a.color = rgb;
     }
+    // No triangles may be written as [] or (tinygltf writes an empty array so) null, or left out.
     const tinygltf::Value& ranges = p.Get("triangles");
-    if (!ranges.IsArray()) throw InputError(name, where + ".triangles: expected an array of [first, count]");
+    if (ranges.Type() != tinygltf::NULL_TYPE && !ranges.IsArray())
+      throw InputError(name, where + ".triangles: expected an array of [first, count]");
     for (int r = 0; r < static_cast<int>(ranges.ArrayLen()); ++r) {
       const tinygltf::Value& fc = ranges.Get(r);
       const bool ok = fc.IsArray() && fc.ArrayLen() == 2 && fc.Get(0).IsInt() && fc.Get(1).IsInt();
@@ -546,38 +548,62 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // Writing
 
-// Appends `values` (count x type's components floats) to buffer 0 as a new accessor; min and max
-// are filled when `bounds` (POSITION accessors must have them).
-int append_accessor(Model& m, const std::vector<float>& values, int type, int target, bool bounds) {
+// Appends `size` bytes to buffer 0 as a new buffer view; returns its index.
+int append_view(Model& m, const void* bytes, std::size_t size, int target) {
   if (m.buffers.empty()) m.buffers.emplace_back();
   std::vector<unsigned char>& data = m.buffers[0].data;
   while (data.size() % 4) data.push_back(0);
   tinygltf::BufferView view;
   view.buffer = 0;
   view.byteOffset = data.size();
-  view.byteLength = values.size() * sizeof(float);
+  view.byteLength = size;
   view.target = target;
-  const auto* bytes = reinterpret_cast<const unsigned char*>(values.data());
-  data.insert(data.end(), bytes, bytes + view.byteLength);
+  if (size)
+    data.insert(data.end(), static_cast<const unsigned char*>(bytes), static_cast<const unsigned char*>(bytes) + size);
   m.bufferViews.push_back(view);
+  return static_cast<int>(m.bufferViews.size()) - 1;
+}
+
+// Appends `values` (count x type's components floats) to buffer 0 as a new accessor; min and max
+// are filled when `bounds` (POSITION accessors must have them).
+int append_accessor(Model& m, const std::vector<float>& values, int type, int target, bool bounds) {
   Accessor a;
-  a.bufferView = static_cast<int>(m.bufferViews.size()) - 1;
+  a.bufferView = append_view(m, values.data(), values.size() * sizeof(float), target);
   a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
   a.type = type;
-  const int nc = component_count(type);
-  a.count = values.size() / static_cast<std::size_t>(nc);
+  const auto nc = static_cast<std::size_t>(component_count(type));
+  a.count = values.size() / nc;
   if (bounds && a.count > 0) {
-    a.minValues.assign(static_cast<std::size_t>(nc), std::numeric_limits<double>::infinity());
-    a.maxValues.assign(static_cast<std::size_t>(nc), -std::numeric_limits<double>::infinity());
+    a.minValues.assign(nc, std::numeric_limits<double>::infinity());
+    a.maxValues.assign(nc, -std::numeric_limits<double>::infinity());
     for (std::size_t i = 0; i < values.size(); ++i) {
-      auto& lo = a.minValues[i % static_cast<std::size_t>(nc)];
-      auto& hi = a.maxValues[i % static_cast<std::size_t>(nc)];
-      lo = std::min(lo, static_cast<double>(values[i]));
-      hi = std::max(hi, static_cast<double>(values[i]));
+      a.minValues[i % nc] = std::min(a.minValues[i % nc], static_cast<double>(values[i]));
+      a.maxValues[i % nc] = std::max(a.maxValues[i % nc], static_cast<double>(values[i]));
     }
   }
   m.accessors.push_back(a);
   return static_cast<int>(m.accessors.size()) - 1;
+}
+
+// A triangle primitive of `mesh` (positions and 32-bit indices) appended to the file.
+tinygltf::Primitive append_triangles(Model& m, const Mesh& mesh) {
+  std::vector<float> x;
+  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i)
+    for (int k = 0; k < 3; ++k) x.push_back(static_cast<float>(mesh.V(i, k)));
+  std::vector<std::uint32_t> idx;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) idx.push_back(static_cast<std::uint32_t>(mesh.F(f, k)));
+  tinygltf::Primitive p;
+  p.mode = TINYGLTF_MODE_TRIANGLES;
+  p.attributes["POSITION"] = append_accessor(m, x, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
+  Accessor indices;
+  indices.bufferView = append_view(m, idx.data(), idx.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  indices.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+  indices.type = TINYGLTF_TYPE_SCALAR;
+  indices.count = idx.size();
+  m.accessors.push_back(indices);
+  p.indices = static_cast<int>(m.accessors.size()) - 1;
+  return p;
 }
 
 // Every reference to each accessor, from anything in the file.
@@ -600,6 +626,37 @@ std::vector<int> accessor_references(const Model& m) {
       add(sa.output);
     }
   return refs;
+}
+
+// Whether accessor `index` can be overwritten without touching another's bytes: its view overlaps
+// no other view of its buffer, and the other accessors of its view are interleaved beside it (same
+// stride, other bytes of each element). A file whose views alias (the fuzzer made one: indices
+// read from the positions' bytes) gets a new accessor instead.
+bool owns_its_bytes(const Model& m, int index) {
+  const Accessor& a = m.accessors[static_cast<std::size_t>(index)];
+  const tinygltf::BufferView& v = m.bufferViews[static_cast<std::size_t>(a.bufferView)];
+  for (std::size_t i = 0; i < m.bufferViews.size(); ++i) {
+    const tinygltf::BufferView& w = m.bufferViews[i];
+    if (static_cast<int>(i) == a.bufferView || w.buffer != v.buffer) continue;
+    if (w.byteOffset < v.byteOffset + v.byteLength && v.byteOffset < w.byteOffset + w.byteLength) return false;
+  }
+  for (const auto& image : m.images)
+    if (image.bufferView == a.bufferView) return false;
+  const std::size_t element = static_cast<std::size_t>(component_count(a.type) * component_size(a.componentType));
+  const std::size_t stride = v.byteStride ? v.byteStride : element;
+  for (std::size_t i = 0; i < m.accessors.size(); ++i) {
+    const Accessor& b = m.accessors[i];
+    if (static_cast<int>(i) == index) continue;
+    const bool shares = b.bufferView == a.bufferView ||
+                        (b.sparse.isSparse &&
+                         (b.sparse.indices.bufferView == a.bufferView || b.sparse.values.bufferView == a.bufferView));
+    if (!shares) continue;
+    if (b.bufferView != a.bufferView || b.sparse.isSparse || !v.byteStride) return false;
+    const std::size_t other = static_cast<std::size_t>(component_count(b.type) * component_size(b.componentType));
+    const std::size_t x = a.byteOffset % stride, y = b.byteOffset % stride;
+    if (x + element > stride || y + other > stride || (x < y + other && y < x + element)) return false;
+  }
+  return true;
 }
 
 struct BlockGeometry {
@@ -661,6 +718,16 @@ struct GltfWriter {
     refs = accessor_references(m);
   }
 
+  // glTF stores positions as 32-bit floats: an edit that leaves their range cannot be saved.
+  void require_float_range(const BlockGeometry& g) const {
+    constexpr double kMax = std::numeric_limits<float>::max();
+    for (std::size_t i = 0; i < g.deformed.size(); ++i)
+      if (!(g.deformed[i].cwiseAbs().maxCoeff() <= kMax) ||
+          !((g.deformed[i] - g.rest[i]).cwiseAbs().maxCoeff() <= kMax))
+        fail("a vertex (" + std::to_string(i) +
+             " of its accessor) moves beyond the range of 32-bit floats, which glTF stores positions in");
+  }
+
   BlockGeometry geometry(const GltfBlock& b, const std::vector<std::vector<int>>& faces_of_block,
                          std::size_t bi) const {
     BlockGeometry g;
@@ -691,9 +758,10 @@ struct GltfWriter {
     }
     Accessor& a = m.accessors[static_cast<std::size_t>(old)];
     const bool bounds = attr == "POSITION" || !a.minValues.empty();
-    const bool in_place =
-        mesh_users[static_cast<std::size_t>(mesh)] == 1 && refs[static_cast<std::size_t>(old)] == own &&
-        a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT && !a.sparse.isSparse && a.bufferView >= 0 && !a.normalized;
+    const bool in_place = mesh_users[static_cast<std::size_t>(mesh)] == 1 &&
+                          refs[static_cast<std::size_t>(old)] == own &&
+                          a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT && !a.sparse.isSparse && a.bufferView >= 0 &&
+                          !a.normalized && owns_its_bytes(m, old);
     if (!in_place) {
       const int fresh = append_accessor(m, values, type, TINYGLTF_TARGET_ARRAY_BUFFER, bounds);
       for (const int pi : b.primitives) {
@@ -900,21 +968,8 @@ struct GltfWriter {
   }
 
   void write_cage() {
-    if (!options.cage) return;
-    const Mesh& c = *options.cage;
-    std::vector<float> x;
-    for (Eigen::Index i = 0; i < c.V.rows(); ++i)
-      for (int k = 0; k < 3; ++k) x.push_back(static_cast<float>(c.V(i, k)));
-    tinygltf::Primitive p;
-    p.mode = TINYGLTF_MODE_TRIANGLES;
-    p.attributes["POSITION"] = append_accessor(m, x, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
-    std::vector<std::uint32_t> idx;
-    for (Eigen::Index f = 0; f < c.F.rows(); ++f)
-      for (int k = 0; k < 3; ++k) idx.push_back(static_cast<std::uint32_t>(c.F(f, k)));
-    std::vector<float> as_floats(idx.size());
-    std::memcpy(as_floats.data(), idx.data(), idx.size() * 4);  // the same bytes, appended as they are
-    p.indices = append_accessor(m, as_floats, TINYGLTF_TYPE_SCALAR, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, false);
-    m.accessors.back().componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    if (!options.cage || options.cage->F.rows() == 0) return;
+    const tinygltf::Primitive p = append_triangles(m, *options.cage);
     tinygltf::Mesh mesh;
     mesh.name = "semcage_cage";
     mesh.primitives.push_back(p);
@@ -923,8 +978,11 @@ struct GltfWriter {
     node.name = "semcage_cage";
     node.extras = tinygltf::Value(tinygltf::Value::Object{{kPartsKey, tinygltf::Value(std::string("cage"))}});
     node.mesh = static_cast<int>(m.meshes.size()) - 1;
+    if (m.scenes.empty()) {  // the scene that was implied (every root) becomes explicit, with the cage
+      m.scenes.emplace_back().nodes = scene_roots(m, path);
+      m.defaultScene = 0;
+    }
     m.nodes.push_back(node);
-    if (m.scenes.empty()) m.scenes.emplace_back();
     m.scenes[static_cast<std::size_t>(std::max(m.defaultScene, 0))].nodes.push_back(static_cast<int>(m.nodes.size()) -
                                                                                     1);
   }
@@ -944,6 +1002,7 @@ struct GltfWriter {
     }
     for (std::size_t bi = 0; bi < asset.blocks.size(); ++bi) {
       const BlockGeometry g = geometry(asset.blocks[bi], faces_of_block, bi);
+      require_float_range(g);
       if (options.gltf_export == GltfExport::MorphTarget)
         add_target(asset.blocks[bi], g);
       else
@@ -961,28 +1020,18 @@ std::shared_ptr<GltfAsset> asset_of(const Mesh& mesh) {
   Model& m = asset->model;
   m.asset.version = "2.0";
   m.asset.generator = "semcage";
-  std::vector<float> x;
-  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i)
-    for (int k = 0; k < 3; ++k) x.push_back(static_cast<float>(mesh.V(i, k)));
-  tinygltf::Primitive p;
-  p.mode = TINYGLTF_MODE_TRIANGLES;
-  p.attributes["POSITION"] = append_accessor(m, x, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
-  std::vector<std::uint32_t> idx;
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) idx.push_back(static_cast<std::uint32_t>(mesh.F(f, k)));
-  std::vector<float> bytes(idx.size());
-  std::memcpy(bytes.data(), idx.data(), idx.size() * 4);
-  p.indices = append_accessor(m, bytes, TINYGLTF_TYPE_SCALAR, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, false);
-  m.accessors.back().componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+  asset->rest.V = mesh.V.cast<float>().cast<double>();
+  asset->rest.F = mesh.F;
+  m.scenes.emplace_back();
+  m.defaultScene = 0;
+  if (mesh.F.rows() == 0) return asset;  // an empty scene: glTF has no empty accessors
+  const tinygltf::Primitive p = append_triangles(m, mesh);
   m.meshes.emplace_back().primitives.push_back(p);
   tinygltf::Node node;
   node.mesh = 0;
   m.nodes.push_back(node);
-  m.scenes.emplace_back().nodes.push_back(0);
-  m.defaultScene = 0;
+  m.scenes[0].nodes.push_back(0);
   asset->blocks.push_back(GltfBlock{0, 0, Eigen::Matrix4d::Identity(), 0, mesh.V.rows(), {0}});
-  asset->rest.V = mesh.V.cast<float>().cast<double>();
-  asset->rest.F = mesh.F;
   return asset;
 }
 
@@ -1036,7 +1085,8 @@ void merge_buffers(Model& m) {
     merged.data.insert(merged.data.end(), b.data.begin(), b.data.end());
   }
   for (auto& v : m.bufferViews) {
-    v.byteOffset += offset.at(static_cast<std::size_t>(v.buffer));
+    if (v.buffer < 0 || v.buffer >= static_cast<int>(offset.size())) continue;  // already broken: left as it was
+    v.byteOffset += offset[static_cast<std::size_t>(v.buffer)];
     v.buffer = 0;
   }
   m.buffers = {merged};
@@ -1066,26 +1116,68 @@ void embed_images(Model& m) {
   }
 }
 
-void serialize(Model& m, const std::string& path, const std::string& from_dir) {
+// The file's JSON as tinygltf serialises it, with the buffers' bytes left out (they are written
+// as .bin files or the GLB's binary chunk) and the objects it writes as null (an empty scene, say)
+// written as {}.
+nlohmann::json json_without_buffers(Model& m, std::vector<std::vector<unsigned char>>* data, const std::string& path) {
+  for (auto& b : m.buffers) {
+    data->push_back(std::move(b.data));
+    b.data.clear();
+  }
   tinygltf::TinyGLTF writer;
   writer.SetImageWriter(keep_image_uri, nullptr);
+  std::ostringstream s(std::ios::out | std::ios::binary);
+  if (!writer.WriteGltfSceneToStream(&m, s, false, false)) throw std::runtime_error(path + ": the glTF writer failed");
+  nlohmann::json j = nlohmann::json::parse(s.str());
+  for (auto& [key, value] : j.items())
+    if (value.is_array())
+      for (auto& element : value)
+        if (element.is_null()) element = nlohmann::json::object();
+  for (std::size_t i = 0; i < data->size(); ++i) {
+    j["buffers"][i].erase("uri");
+    j["buffers"][i]["byteLength"] = (*data)[i].size();
+  }
+  return j;
+}
+
+void write_glb(const std::string& path, const nlohmann::json& j, const std::vector<unsigned char>& bin) {
+  std::string json = j.dump();
+  while (json.size() % 4) json += ' ';
+  const std::size_t bin_padded = (bin.size() + 3) / 4 * 4;
+  const auto u32 = [](std::string& s, std::size_t v) {
+    for (int k = 0; k < 4; ++k) s += static_cast<char>((v >> (8 * k)) & 0xFF);
+  };
+  std::string head = "glTF";
+  u32(head, 2);
+  u32(head, 12 + 8 + json.size() + (bin.empty() ? 0 : 8 + bin_padded));
+  u32(head, json.size());
+  head += "JSON";
+  write_file_atomically(path, [&](std::ostream& o) {
+    o << head << json;
+    if (bin.empty()) return;
+    std::string chunk;
+    u32(chunk, bin_padded);
+    chunk += std::string("BIN\0", 4);
+    o << chunk;
+    o.write(reinterpret_cast<const char*>(bin.data()), static_cast<std::streamsize>(bin.size()));
+    o << std::string(bin_padded - bin.size(), '\0');
+  });
+}
+
+void serialize(Model& m, const std::string& path, const std::string& from_dir) {
   const fs::path out = path;
   const fs::path dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
-  if (mesh_format_from_path(path) == MeshFormat::Gltf) copy_images(m, from_dir, dir);
-  std::ostringstream s(std::ios::out | std::ios::binary);
+  std::vector<std::vector<unsigned char>> data;
   if (mesh_format_from_path(path) == MeshFormat::Glb) {
     merge_buffers(m);
     embed_images(m);
-    if (!writer.WriteGltfSceneToStream(&m, s, false, true)) throw std::runtime_error(path + ": the glTF writer failed");
-    const std::string bytes = s.str();
-    write_file_atomically(path,
-                          [&](std::ostream& o) { o.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
+    const nlohmann::json j = json_without_buffers(m, &data, path);
+    write_glb(path, j, data.empty() ? std::vector<unsigned char>{} : data[0]);
     return;
   }
-  // Buffers become <stem>.bin, <stem>_1.bin, ... beside the .gltf, written first; the JSON is
-  // serialised without their bytes and given their names.
-  // A name that the asset read still refers to (its own .bin, an image) gets a suffix: the
-  // user's input stays whole.
+  copy_images(m, from_dir, dir);
+  // Buffers become <stem>.bin, <stem>_1.bin, ... beside the .gltf, written first. A name that the
+  // asset read still refers to (its own .bin, an image) gets a suffix: the user's input stays whole.
   std::set<fs::path> taken;
   std::error_code ec;
   if (!from_dir.empty()) {
@@ -1096,21 +1188,12 @@ void serialize(Model& m, const std::string& path, const std::string& from_dir) {
       if (!im.uri.empty() && !is_data_uri(im.uri))
         taken.insert(fs::weakly_canonical(fs::path(from_dir) / percent_decoded(im.uri), ec));
   }
-  std::vector<std::vector<unsigned char>> data;
-  std::vector<std::string> names;
-  for (std::size_t i = 0; i < m.buffers.size(); ++i) {
+  nlohmann::json j = json_without_buffers(m, &data, path);
+  for (std::size_t i = 0; i < data.size(); ++i) {
     std::string name = out.stem().string() + (i ? "_" + std::to_string(i) : "");
     while (taken.count(fs::weakly_canonical(dir / (name + ".bin"), ec))) name += "_semcage";
-    names.push_back(name + ".bin");
-    data.push_back(std::move(m.buffers[i].data));
-    m.buffers[i].data.clear();
-    write_bytes((dir / names.back()).string(), data.back());
-  }
-  if (!writer.WriteGltfSceneToStream(&m, s, true, false)) throw std::runtime_error(path + ": the glTF writer failed");
-  nlohmann::json j = nlohmann::json::parse(s.str());
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    j["buffers"][i]["uri"] = names[i];
-    j["buffers"][i]["byteLength"] = data[i].size();
+    write_bytes((dir / (name + ".bin")).string(), data[i]);
+    j["buffers"][i]["uri"] = name + ".bin";
   }
   const std::string text = j.dump(2) + "\n";
   write_file_atomically(path,
