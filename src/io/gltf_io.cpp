@@ -1,5 +1,5 @@
-// glTF 2.0 in and out, through tinygltf (libtinygltf-dev): the one translation unit that includes
-// its header.
+// glTF 2.0 in and out, through tinygltf (libtinygltf-dev), whose header only this file and
+// assimp_import.cpp include (through io/gltf_asset.h).
 //
 // Reading flattens the default scene into one world-space Mesh (the order is documented in
 // mesh_io.h) and keeps the whole parsed file. Writing starts from that file and changes only what
@@ -7,8 +7,6 @@
 // a morph target, one more target per primitive), their min/max, and the parts in the top-level
 // extras. Images are never decoded or re-encoded: their bytes stay where they were (a buffer, a
 // data URI or a file beside the asset).
-
-#include <tiny_gltf.h>
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -26,28 +24,13 @@
 #include <sys/stat.h>
 
 #include "io/deformation_gradient.h"
+#include "io/gltf_asset.h"
 #include "io/gltf_io.h"
 #include "io/text_reader.h"
 #include "semcage/core/memory.h"
 #include "semcage/io/atomic_file.h"
 
 namespace semcage::io {
-
-// The vertices one node places: the elements of one POSITION accessor, in world space.
-struct GltfBlock {
-  int node = -1;
-  int accessor = -1;
-  Eigen::Matrix4d world = Eigen::Matrix4d::Identity();
-  Eigen::Index first = 0, count = 0;  ///< rows of the mesh
-  std::vector<int> primitives;        ///< of the node's mesh, in order, that use the accessor
-};
-
-struct GltfAsset {
-  tinygltf::Model model;
-  std::string dir;  ///< the folder relative URIs resolve against (empty: read from memory)
-  std::vector<GltfBlock> blocks;
-  Mesh rest;  ///< the mesh as read (world space)
-};
 
 namespace {
 
@@ -517,6 +500,11 @@ Mesh read_gltf(std::string_view bytes, bool binary, const std::string& base_dir,
                                (draco ? " (it uses KHR_draco_mesh_compression, which this build cannot decode)" : ""));
   }
   refuse_unsupported(asset->model, name);
+  return adopt_gltf(std::move(asset), binary ? MeshFormat::Glb : MeshFormat::Gltf, name, info, source);
+}
+
+Mesh adopt_gltf(std::shared_ptr<GltfAsset> asset, MeshFormat format, const std::string& name, MeshReadInfo* info,
+                MeshSource* source) {
   Flattener flat{*asset, name, info, {}, {}};
   std::vector<bool> on_path(asset->model.nodes.size(), false);
   for (const int root : scene_roots(asset->model, name)) flat.visit(root, Eigen::Matrix4d::Identity(), on_path);
@@ -526,7 +514,7 @@ Mesh read_gltf(std::string_view bytes, bool binary, const std::string& base_dir,
   mesh.F.resize(static_cast<Eigen::Index>(flat.F.size()), 3);
   for (std::size_t f = 0; f < flat.F.size(); ++f) mesh.F.row(static_cast<Eigen::Index>(f)) = flat.F[f].transpose();
   asset->rest = mesh;
-  source->format = binary ? MeshFormat::Glb : MeshFormat::Gltf;
+  source->format = format;
   source->text.clear();
   source->parts = read_parts(asset->model, mesh.num_faces(), name);
   source->gltf = std::move(asset);

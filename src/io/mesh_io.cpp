@@ -769,6 +769,11 @@ void append_vertices(std::string& s, const Mesh& mesh) {
 // ---------------------------------------------------------------------------------------------
 // Public API
 
+const char* assimp_extensions() {
+  return ".fbx .dae .3ds .stl .x3d .x .lwo .lws .ase .ms3d .b3d .ac .md2 .md3 .md5mesh .smd .3mf .dxf .cob .irrmesh "
+         ".ogex .q3o .nff";
+}
+
 MeshFormat mesh_format_from_path(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
@@ -778,8 +783,11 @@ MeshFormat mesh_format_from_path(const std::string& path) {
   if (ext == ".ply") return MeshFormat::Ply;
   if (ext == ".gltf") return MeshFormat::Gltf;
   if (ext == ".glb") return MeshFormat::Glb;
+  if (!ext.empty() && (std::string(assimp_extensions()) + " ").find(ext + " ") != std::string::npos)
+    return MeshFormat::Assimp;
   throw InputError(path, "unknown mesh format " + quote(ext.empty() ? std::string("(none)") : ext) +
-                             " (supported: .obj, .off, .ply, .gltf, .glb)");
+                             " (supported: .obj, .off, .ply, .gltf, .glb; through Assimp: " + assimp_extensions() +
+                             ")");
 }
 
 Mesh read_obj(std::istream& in, const std::string& name, MeshReadInfo* info) {
@@ -802,9 +810,10 @@ Mesh read_ply(std::istream& in, const std::string& name, MeshReadInfo* info) {
 
 Mesh read_mesh(const std::string& path, MeshReadInfo* info, MeshSource* source) {
   const MeshFormat format = mesh_format_from_path(path);
-  if (format == MeshFormat::Gltf || format == MeshFormat::Glb) {
+  if (format == MeshFormat::Gltf || format == MeshFormat::Glb || format == MeshFormat::Assimp) {
     MeshSource ignored;
-    return read_gltf_file(path, info, source ? source : &ignored);
+    return format == MeshFormat::Assimp ? read_with_assimp(path, info, source ? source : &ignored)
+                                        : read_gltf_file(path, info, source ? source : &ignored);
   }
   if (source && format == MeshFormat::Obj) {
     std::ifstream in(path, std::ios::binary);
@@ -834,6 +843,7 @@ Mesh read_mesh(const std::string& path, MeshReadInfo* info) {
       return read_ply(in, path, info);
     case MeshFormat::Gltf:
     case MeshFormat::Glb:
+    case MeshFormat::Assimp:
       break;
   }
   return read_mesh(path, info, nullptr);
@@ -911,12 +921,21 @@ void write_ply(std::ostream& out, const Mesh& mesh, PlyEncoding encoding) {
   out.write(s.data(), static_cast<std::streamsize>(s.size()));
 }
 
+namespace {
+[[noreturn]] void refuse_assimp_output(const std::string& path) {
+  throw InputError(path,
+                   "semcage reads this format through Assimp but does not write it: save as .gltf or .glb "
+                   "(every attribute kept), or .obj, .off, .ply");
+}
+}  // namespace
+
 void write_mesh(const std::string& path, const Mesh& mesh, const MeshSource& source) {
   write_mesh(path, mesh, source, MeshWriteOptions{source.parts ? &*source.parts : nullptr});
 }
 
 void write_mesh(const std::string& path, const Mesh& mesh, const MeshSource& source, const MeshWriteOptions& options) {
   const MeshFormat format = mesh_format_from_path(path);  // InputError is a runtime_error
+  if (format == MeshFormat::Assimp) refuse_assimp_output(path);
   if (format == MeshFormat::Gltf || format == MeshFormat::Glb) return write_gltf_file(path, mesh, source, options);
   if (source.empty() || source.format != MeshFormat::Obj || format != MeshFormat::Obj) return write_mesh(path, mesh);
   write_file_atomically(path, [&](std::ostream& out) { write_obj_keeping(out, mesh, source.text); });
@@ -924,6 +943,7 @@ void write_mesh(const std::string& path, const Mesh& mesh, const MeshSource& sou
 
 void write_mesh(const std::string& path, const Mesh& mesh) {
   const MeshFormat format = mesh_format_from_path(path);  // InputError is a runtime_error
+  if (format == MeshFormat::Assimp) refuse_assimp_output(path);
   if (format == MeshFormat::Gltf || format == MeshFormat::Glb) return write_gltf_file(path, mesh, MeshSource{}, {});
   write_file_atomically(path, [&](std::ostream& out) {
     switch (format) {
@@ -938,7 +958,8 @@ void write_mesh(const std::string& path, const Mesh& mesh) {
         break;
       case MeshFormat::Gltf:
       case MeshFormat::Glb:
-        break;  // written above
+      case MeshFormat::Assimp:
+        break;  // written (or refused) above
     }
   });
 }

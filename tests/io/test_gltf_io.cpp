@@ -426,5 +426,35 @@ TEST(GltfIo, ImagesGoWithTheAssetToAnotherFolder) {
   EXPECT_TRUE(fs::exists(dir / "sub" / b.images[0].uri));
 }
 
+// Other formats come in through Assimp and go out as glTF with what they carry: spider.fbx's
+// texture coordinates, normals and the materials its OBJ twin's spider.mtl names. (Its textures are
+// named by paths of the authoring machine and are not beside it: left out, noted.)
+TEST(GltfIo, AnFbxSceneIsSavedAsGltfWithItsAttributes) {
+  SEMCAGE_REQUIRE_ASSIMP_MODELS();
+  const fs::path dir = scratch("fbx");
+  MeshSource source;
+  const Mesh rest = read(test::kAssimpModels + "/FBX/spider.fbx", &source);
+  ASSERT_EQ(source.format, MeshFormat::Assimp);
+  EXPECT_EQ(rest.F.rows(), read(test::kAssimpModels + "/OBJ/spider.obj").F.rows()) << "the same spider";
+  const Mesh edited = moved(rest, some_similarity());
+  for (const std::string name : {"spider.glb", "spider.gltf"}) {
+    const std::string out = (dir / name).string();
+    write_mesh(out, edited, source);
+    EXPECT_VALID_GLTF(out);
+    EXPECT_LT((read(out).V - edited.V).cwiseAbs().maxCoeff(), 1e-6 * edited.V.cwiseAbs().maxCoeff());
+    const tinygltf::Model b = load(out);
+    std::set<std::string> materials;
+    for (const auto& mat : b.materials) materials.insert(mat.name);
+    for (const std::string mtl :
+         {"Skin", "HLeibTex", "BeinTex", "Augentex"})  // spider.mtl's, but Brusttex: not in the FBX
+      EXPECT_TRUE(materials.count(mtl)) << mtl << " of spider.mtl";
+    std::size_t with_uv = 0;
+    for (const auto& mesh : b.meshes)
+      for (const auto& p : mesh.primitives) with_uv += p.attributes.count("TEXCOORD_0") && p.attributes.count("NORMAL");
+    EXPECT_GT(with_uv, 0u);
+  }
+  EXPECT_THROW(write_mesh((dir / "spider.fbx").string(), edited, source), InputError) << "Assimp is read only";
+}
+
 }  // namespace
 }  // namespace semcage::io

@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <string>
 
 #include "semcage/io/mesh_io.h"
@@ -71,6 +72,45 @@ TEST(ReaderCorpus, EveryFileOfAssimpsTestModelsLoadsOrIsRefusedNamingIt) {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   EXPECT_LT(usage.ru_maxrss, 512L * 1024) << "KiB at the peak: a hostile header made a reader allocate";
+}
+
+// The same files through read_mesh, each by its own extension: OBJ, OFF and PLY by semcage's
+// readers, glTF by tinygltf, the rest (FBX, COLLADA, 3DS, ...) by Assimp. Each loads or is
+// refused naming the file; a loaded mesh has indices the program can trust.
+TEST(ReaderCorpus, EveryMeshFileLoadsByItsExtensionOrIsRefusedNamingIt) {
+  SEMCAGE_REQUIRE_ASSIMP_MODELS();
+  std::size_t meshes = 0, loaded = 0, through_assimp = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(kPackage + "/models")) {
+    if (!entry.is_regular_file()) continue;
+    const std::string path = entry.path().string();
+    io::MeshFormat format;
+    try {
+      format = io::mesh_format_from_path(path);
+    } catch (const InputError&) {
+      continue;  // a texture, a material library, a text file
+    }
+    ++meshes;
+    SCOPED_TRACE(path);
+    try {
+      io::MeshSource source;
+      const Mesh m = io::read_mesh(path, nullptr, &source);
+      for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+        for (int k = 0; k < 3; ++k) ASSERT_TRUE(m.F(f, k) >= 0 && m.F(f, k) < m.V.rows());
+      EXPECT_TRUE(m.V.allFinite());
+      ++loaded;
+      through_assimp += format == io::MeshFormat::Assimp && m.F.rows() > 0;
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(path + ":", 0), 0u) << "the message names the file: " << e.what();
+    }
+  }
+  EXPECT_GT(meshes, 250u);  // 292 in Debian 12's package
+  EXPECT_GT(loaded, meshes / 2);
+  EXPECT_GT(through_assimp, 100u) << "FBX, COLLADA, 3DS, STL, X3D, ... read through Assimp";
+  std::cout << meshes << " mesh files: " << loaded << " loaded (" << through_assimp
+            << " with triangles through Assimp)\n";
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  EXPECT_LT(usage.ru_maxrss, 1024L * 1024) << "KiB at the peak";
 }
 
 // What the package's malformed files are refused for: each message says what is wrong.

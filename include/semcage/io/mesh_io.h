@@ -40,7 +40,12 @@
 
 namespace semcage::io {
 
-enum class MeshFormat { Obj, Off, Ply, Gltf, Glb };
+/// Assimp: read only (FBX, COLLADA, 3DS, STL, X3D, ...; see assimp_extensions()), through a glTF
+/// model of the scene: saving goes to glTF (every attribute kept) or OBJ, OFF, PLY (positions).
+enum class MeshFormat { Obj, Off, Ply, Gltf, Glb, Assimp };
+
+/// The extensions read through Assimp, as ".fbx .dae ..." (a static string).
+const char* assimp_extensions();
 
 struct MeshReadInfo {
   std::size_t polygons_triangulated = 0;  ///< input faces with more than 3 corners
@@ -74,7 +79,8 @@ struct MeshWriteOptions {
   const Mesh* cage = nullptr;  ///< also written, as a node named "semcage_cage" (world space)
 };
 
-/// The format of `path` from its extension (.obj, .off, .ply, .gltf, .glb; case-insensitive).
+/// The format of `path` from its extension (.obj, .off, .ply, .gltf, .glb, or one of
+/// assimp_extensions(); case-insensitive).
 /// Throws InputError(path) for any other extension (or none), naming the ones supported.
 MeshFormat mesh_format_from_path(const std::string& path);
 
