@@ -52,6 +52,12 @@ if(TARGET semcage_vr)
     SEMCAGE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/data/sample")
 endif()
 
+# semcage_io_bench: loading and saving a 1M-triangle .glb against the same geometry as binary PLY,
+# in the same run (ratio; target <= 2).
+#   ./build/bench/semcage_io_bench
+add_executable(semcage_io_bench bench_mesh_io.cpp)
+target_link_libraries(semcage_io_bench PRIVATE semcage_io semcage_core benchmark::benchmark)
+
 # semcage_green_bench: Green coordinates (a plain single-threaded transcription of Lipman et al.
 # 2008, Algorithm 1, and semcage::green_coordinates side by side, reported as their ratio, for
 # each kernel on 1 and 2 threads), on points inside the cage (docs/performance.md):

@@ -9,6 +9,8 @@ Annotations are written by region, in the authors' .triant schema, with a three-
     python3 scripts/make_sample.py data/sample
 """
 import json
+import struct
+import zlib
 import math
 import os
 import sys
@@ -87,11 +89,101 @@ def write_off(path, verts, faces):
             f.write("3 %d %d %d\n" % (a, b, c))
 
 
+def png(width, height, pixel):
+    """A PNG (8-bit RGB) of pixel(x, y) -> (r, g, b), with the standard library alone."""
+    rows = b"".join(b"\0" + bytes(c for x in range(width) for c in pixel(x, y)) for y in range(height))
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+    header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(rows, 9)) + chunk(b"IEND", b"")
+
+
+def checker(x, y):
+    """The sample's texture: an 8 x 8 checker of two warm colours, darker towards the bottom."""
+    shade = 1.0 - 0.35 * y / 127.0
+    base = (236, 190, 120) if ((x // 16) + (y // 16)) % 2 == 0 else (176, 96, 64)
+    return tuple(int(c * shade) for c in base)
+
+
+def write_glb(path, verts, faces, texture):
+    """The critter as a textured glTF 2.0 binary: the same vertices and triangles as critter.off, in
+    the same order (so critter.triant and its weights apply), per-vertex normals, texture
+    coordinates by a planar projection seen from the front (no seam), and the texture embedded."""
+    normals = [[0.0, 0.0, 0.0] for _ in verts]
+    for a, b, c in faces:
+        e1 = [verts[b][k] - verts[a][k] for k in range(3)]
+        e2 = [verts[c][k] - verts[a][k] for k in range(3)]
+        n = (e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0])
+        for v in (a, b, c):
+            for k in range(3):
+                normals[v][k] += n[k]
+    normals = [normalize(tuple(n)) for n in normals]
+    lo = [min(v[k] for v in verts) for k in range(3)]
+    hi = [max(v[k] for v in verts) for k in range(3)]
+    uvs = [((v[0] - lo[0]) / (hi[0] - lo[0]), 1.0 - (v[1] - lo[1]) / (hi[1] - lo[1])) for v in verts]
+    blobs = [
+        b"".join(struct.pack("<3f", *v) for v in verts),
+        b"".join(struct.pack("<3f", *n) for n in normals),
+        b"".join(struct.pack("<2f", *t) for t in uvs),
+        b"".join(struct.pack("<3I", *f) for f in faces),
+        texture,
+    ]
+    views, data = [], b""
+    for i, blob in enumerate(blobs):
+        data += b"\0" * (-len(data) % 4)
+        view = {"buffer": 0, "byteOffset": len(data), "byteLength": len(blob)}
+        if i < 3:
+            view["target"] = 34962
+        elif i == 3:
+            view["target"] = 34963
+        views.append(view)
+        data += blob
+    data += b"\0" * (-len(data) % 4)
+    n = len(verts)
+    flo = [struct.unpack("<f", struct.pack("<f", x))[0] for x in lo]
+    fhi = [struct.unpack("<f", struct.pack("<f", x))[0] for x in hi]
+    gltf = {
+        "asset": {"version": "2.0", "generator": "semcage scripts/make_sample.py"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"name": "critter", "mesh": 0}],
+        "meshes": [{"name": "critter", "primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2},
+                                                        "indices": 3, "material": 0}]}],
+        "materials": [{"name": "checker", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0},
+                                                                   "metallicFactor": 0.0, "roughnessFactor": 0.8}}],
+        "textures": [{"source": 0, "sampler": 0}],
+        "samplers": [{"magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497}],
+        "images": [{"bufferView": 4, "mimeType": "image/png"}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": n, "type": "VEC3", "min": flo, "max": fhi},
+            {"bufferView": 1, "componentType": 5126, "count": n, "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5126, "count": n, "type": "VEC2"},
+            {"bufferView": 3, "componentType": 5125, "count": 3 * len(faces), "type": "SCALAR"},
+        ],
+        "bufferViews": views,
+        "buffers": [{"byteLength": len(data)}],
+    }
+    js = json.dumps(gltf, separators=(",", ":")).encode()
+    js += b" " * (-len(js) % 4)
+    total = 12 + 8 + len(js) + 8 + len(data)
+    with open(path, "wb") as f:
+        f.write(b"glTF" + struct.pack("<II", 2, total))
+        f.write(struct.pack("<I", len(js)) + b"JSON" + js)
+        f.write(struct.pack("<I", len(data)) + b"BIN\0" + data)
+
+
 def main(out):
     os.makedirs(out, exist_ok=True)
     dirs, faces = icosphere(4)
     verts = [shape(d) for d in dirs]
     write_off(os.path.join(out, "critter.off"), verts, faces)
+    # The same critter, textured: read back from the OFF's text so both files hold the same numbers.
+    with open(os.path.join(out, "critter.off")) as f:
+        lines = f.read().split("\n")[3:3 + len(verts)]
+    write_glb(os.path.join(out, "critter.glb"), [tuple(float(x) for x in l.split()) for l in lines], faces,
+              png(128, 128, checker))
 
     cdirs, cfaces = icosphere(1)
     cage = [shape(d, inflate=0.3) for d in cdirs]

@@ -73,7 +73,8 @@ clang_build() {
     -DSEMCAGE_BUILD_GL=OFF
 }
 sanitized_tests() {
-  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 run_tests build-clang
+  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp" \
+    run_tests build-clang
 }
 fuzz_one() {  # fuzz_one BUILD/fuzz/fuzz_NAME: 20 s of libFuzzer from its seeds, the last lines of its report
   local f="$1" name status=0

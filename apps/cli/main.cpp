@@ -274,10 +274,19 @@ int cmd_demo(const std::string& sample_dir, const std::string& out_dir) {
   std::filesystem::create_directories(out_dir);
   const std::string script = sample_dir + "/demo.script";
   std::cout << "\nrunning " << script << "\n";
-  const int rc = cmd_edit(p, script, out_dir + "/critter_edited.obj", out_dir + "/critter_edited.triant",
-                          out_dir + "/critter_cage_edited.obj", true);
+  int rc = cmd_edit(p, script, out_dir + "/critter_edited.obj", out_dir + "/critter_edited.triant",
+                    out_dir + "/critter_cage_edited.obj", true);
+  if (rc != 0) return rc;
+  // The same edit of the textured glTF twin (the same vertices and triangles): the asset with its
+  // texture, normals moved with the surface, parts in its extras.
+  in.paths.mesh = sample_dir + "/critter.glb";
+  if (std::filesystem::exists(in.paths.mesh)) {
+    std::cout << "\nthe same edit of " << in.paths.mesh << "\n";
+    rc = cmd_edit(load(in), script, out_dir + "/critter_edited.glb", "", "", false);
+  }
   if (rc == 0)
-    std::cout << "wrote " << out_dir << "/critter_edited.obj, critter_edited.triant, critter_cage_edited.obj\n";
+    std::cout << "wrote " << out_dir
+              << "/critter_edited.obj, critter_edited.glb, critter_edited.triant, critter_cage_edited.obj\n";
   return rc;
 }
 

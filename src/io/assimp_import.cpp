@@ -22,51 +22,9 @@
 namespace semcage::io {
 namespace {
 
-// Appends `count` elements of `components` floats to buffer 0 as an accessor of `type`.
-int add_floats(tinygltf::Model& m, const std::vector<float>& x, int type, int components, bool bounds) {
-  std::vector<unsigned char>& data = m.buffers[0].data;
-  while (data.size() % 4) data.push_back(0);
-  tinygltf::BufferView view;
-  view.buffer = 0;
-  view.byteOffset = data.size();
-  view.byteLength = x.size() * 4;
-  view.target = TINYGLTF_TARGET_ARRAY_BUFFER;
-  if (!x.empty())
-    data.insert(data.end(), reinterpret_cast<const unsigned char*>(x.data()),
-                reinterpret_cast<const unsigned char*>(x.data()) + view.byteLength);
-  m.bufferViews.push_back(view);
-  tinygltf::Accessor a;
-  a.bufferView = static_cast<int>(m.bufferViews.size()) - 1;
-  a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-  a.type = type;
-  a.count = x.size() / static_cast<std::size_t>(components);
-  if (bounds && a.count) {
-    a.minValues.assign(static_cast<std::size_t>(components), std::numeric_limits<double>::infinity());
-    a.maxValues.assign(static_cast<std::size_t>(components), -std::numeric_limits<double>::infinity());
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      const auto k = i % static_cast<std::size_t>(components);
-      a.minValues[k] = std::min(a.minValues[k], static_cast<double>(x[i]));
-      a.maxValues[k] = std::max(a.maxValues[k], static_cast<double>(x[i]));
-    }
-  }
-  m.accessors.push_back(a);
-  return static_cast<int>(m.accessors.size()) - 1;
-}
-
 int add_indices(tinygltf::Model& m, const std::vector<std::uint32_t>& idx) {
-  std::vector<unsigned char>& data = m.buffers[0].data;
-  while (data.size() % 4) data.push_back(0);
-  tinygltf::BufferView view;
-  view.buffer = 0;
-  view.byteOffset = data.size();
-  view.byteLength = idx.size() * 4;
-  view.target = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
-  if (!idx.empty())
-    data.insert(data.end(), reinterpret_cast<const unsigned char*>(idx.data()),
-                reinterpret_cast<const unsigned char*>(idx.data()) + view.byteLength);
-  m.bufferViews.push_back(view);
   tinygltf::Accessor a;
-  a.bufferView = static_cast<int>(m.bufferViews.size()) - 1;
+  a.bufferView = append_view(m, idx.data(), idx.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
   a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
   a.type = TINYGLTF_TYPE_SCALAR;
   a.count = idx.size();
@@ -87,7 +45,7 @@ std::optional<tinygltf::Primitive> primitive_of(tinygltf::Model& m, const aiMesh
   std::vector<float> x;
   for (unsigned i = 0; i < mesh.mNumVertices; ++i)
     for (int k = 0; k < 3; ++k) x.push_back(mesh.mVertices[i][k]);
-  p.attributes["POSITION"] = add_floats(m, x, TINYGLTF_TYPE_VEC3, 3, true);
+  p.attributes["POSITION"] = append_accessor(m, x, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
   if (mesh.mNormals) {
     x.clear();
     for (unsigned i = 0; i < mesh.mNumVertices; ++i) {
@@ -96,7 +54,7 @@ std::optional<tinygltf::Primitive> primitive_of(tinygltf::Model& m, const aiMesh
       if (len > 0) n /= len;  // glTF normals are unit vectors
       for (int k = 0; k < 3; ++k) x.push_back(n[k]);
     }
-    p.attributes["NORMAL"] = add_floats(m, x, TINYGLTF_TYPE_VEC3, 3, false);
+    p.attributes["NORMAL"] = append_accessor(m, x, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
   }
   for (unsigned t = 0; t < AI_MAX_NUMBER_OF_TEXTURECOORDS && mesh.mTextureCoords[t]; ++t) {
     x.clear();
@@ -104,14 +62,15 @@ std::optional<tinygltf::Primitive> primitive_of(tinygltf::Model& m, const aiMesh
       x.push_back(mesh.mTextureCoords[t][i].x);
       x.push_back(mesh.mTextureCoords[t][i].y);
     }
-    p.attributes["TEXCOORD_" + std::to_string(t)] = add_floats(m, x, TINYGLTF_TYPE_VEC2, 2, false);
+    p.attributes["TEXCOORD_" + std::to_string(t)] =
+        append_accessor(m, x, TINYGLTF_TYPE_VEC2, TINYGLTF_TARGET_ARRAY_BUFFER, false);
   }
   if (mesh.mColors[0]) {
     x.clear();
     for (unsigned i = 0; i < mesh.mNumVertices; ++i)
       for (const float c : {mesh.mColors[0][i].r, mesh.mColors[0][i].g, mesh.mColors[0][i].b, mesh.mColors[0][i].a})
         x.push_back(std::clamp(c, 0.0f, 1.0f));
-    p.attributes["COLOR_0"] = add_floats(m, x, TINYGLTF_TYPE_VEC4, 4, false);
+    p.attributes["COLOR_0"] = append_accessor(m, x, TINYGLTF_TYPE_VEC4, TINYGLTF_TARGET_ARRAY_BUFFER, false);
   }
   p.indices = add_indices(m, idx);
   return p;

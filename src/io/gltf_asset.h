@@ -29,6 +29,15 @@ struct GltfAsset {
   Mesh rest;  ///< the mesh as read (world space)
 };
 
+/// Appends `size` bytes to buffer 0 (made if there is none), 4-aligned, as a new buffer view with
+/// `target` (0: none); returns the view's index.
+int append_view(tinygltf::Model& m, const void* bytes, std::size_t size, int target);
+/// Appends `values` (count x the type's components floats) as a new accessor of `type` (a
+/// TINYGLTF_TYPE_) in a new view; min and max are filled when `bounds`. Returns its index.
+int append_accessor(tinygltf::Model& m, const std::vector<float>& values, int type, int target, bool bounds);
+/// "image/png" or "image/jpeg" by the file's extension (any case); empty for others.
+std::string mime_type_of(const std::string& path);
+
 /// The mesh of `asset->model` (its default scene flattened, as mesh_io.h describes), filling
 /// `source` (not null) with the asset and the parts in its extras; `format` is what the source
 /// records. Throws InputError(name) for bad geometry, as read_gltf.

@@ -531,11 +531,6 @@ Mesh read_gltf_file(const std::string& path, MeshReadInfo* info, MeshSource* sou
   return read_gltf(bytes, binary, dir, path, info, source);
 }
 
-namespace {
-
-// ---------------------------------------------------------------------------------------------
-// Writing
-
 // Appends `size` bytes to buffer 0 as a new buffer view; returns its index.
 int append_view(Model& m, const void* bytes, std::size_t size, int target) {
   if (m.buffers.empty()) m.buffers.emplace_back();
@@ -572,6 +567,18 @@ int append_accessor(Model& m, const std::vector<float>& values, int type, int ta
   m.accessors.push_back(a);
   return static_cast<int>(m.accessors.size()) - 1;
 }
+
+std::string mime_type_of(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".png" ? "image/png" : ext == ".jpg" || ext == ".jpeg" ? "image/jpeg" : "";
+}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Writing
 
 // A triangle primitive of `mesh` (positions and 32-bit indices) appended to the file.
 tinygltf::Primitive append_triangles(Model& m, const Mesh& mesh) {
@@ -1084,23 +1091,10 @@ void merge_buffers(Model& m) {
 void embed_images(Model& m) {
   for (auto& image : m.images) {
     if (image.bufferView >= 0 || !image.as_is || image.image.empty()) continue;
-    if (image.mimeType.empty()) {
-      const std::string ext = fs::path(percent_decoded(image.uri)).extension().string();
-      if (ext == ".png" || ext == ".PNG") image.mimeType = "image/png";
-      if (ext == ".jpg" || ext == ".jpeg" || ext == ".JPG" || ext == ".JPEG") image.mimeType = "image/jpeg";
-      if (image.mimeType.empty()) continue;  // stays an external file
-    }
+    if (image.mimeType.empty()) image.mimeType = mime_type_of(percent_decoded(image.uri));
+    if (image.mimeType.empty()) continue;  // stays an external file
     image.uri.clear();
-    if (m.buffers.empty()) m.buffers.emplace_back();
-    std::vector<unsigned char>& data = m.buffers[0].data;
-    while (data.size() % 4) data.push_back(0);
-    tinygltf::BufferView view;
-    view.buffer = 0;
-    view.byteOffset = data.size();
-    view.byteLength = image.image.size();
-    data.insert(data.end(), image.image.begin(), image.image.end());
-    m.bufferViews.push_back(view);
-    image.bufferView = static_cast<int>(m.bufferViews.size()) - 1;
+    image.bufferView = append_view(m, image.image.data(), image.image.size(), 0);
   }
 }
 

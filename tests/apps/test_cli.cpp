@@ -480,6 +480,20 @@ TEST(Cli, DemoRunsOnTheBundledSample) {
   EXPECT_EQ(edited.F, rest.F);
   EXPECT_GT((edited.V - rest.V).cwiseAbs().maxCoeff(), 0.1);
   EXPECT_TRUE(std::filesystem::exists(out + "/critter_edited.triant"));
+  // The textured twin, edited the same: valid glTF, the same shape (to float precision), its
+  // texture and texture coordinates kept, the parts in its extras.
+  const std::string glb = out + "/critter_edited.glb";
+  EXPECT_EQ(std::system(("node " SEMCAGE_GLTF_VALIDATOR " " + glb + " > /dev/null").c_str()), 0);
+  io::MeshSource source;
+  const Mesh textured = io::read_mesh(glb, nullptr, &source);
+  EXPECT_EQ(textured.F, rest.F);
+  EXPECT_LT((textured.V - edited.V).cwiseAbs().maxCoeff(), 1e-5);
+  ASSERT_TRUE(source.parts);
+  EXPECT_EQ(source.parts->annotations.size(), 8u);
+  std::ifstream in(glb, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(bytes.find("\x89PNG"), std::string::npos) << "the texture is in the file";
+  EXPECT_NE(bytes.find("TEXCOORD_0"), std::string::npos);
 }
 
 }  // namespace semcage
