@@ -34,6 +34,7 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(TinyGLTF 2.7 REQUIRED)  # glTF 2.0 (libtinygltf-dev), in src/io/gltf_io.cpp only
+find_library(SEMCAGE_STB stb REQUIRED)  # stb_image (libstb-dev): decodes textures for display
 find_package(assimp 5 REQUIRED)  # other formats, read only (libassimp-dev), in src/io/assimp_import.cpp only
 find_package(Threads REQUIRED)
 
@@ -70,8 +71,9 @@ add_library(semcage_io
   src/io/obj_keeping.cpp
   src/io/gltf_io.cpp
   src/io/assimp_import.cpp
+  src/io/asset_look.cpp
 )
-target_link_libraries(semcage_io PUBLIC semcage_core PRIVATE nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF assimp::assimp)
+target_link_libraries(semcage_io PUBLIC semcage_core PRIVATE nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF assimp::assimp ${SEMCAGE_STB})
 target_include_directories(semcage_io PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 # What the front ends show and how pointers pick, without GL: colours, camera, trackball, picking.

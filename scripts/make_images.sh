@@ -16,6 +16,12 @@ shot $sample/critter.off $sample/critter_cage.off -a $sample/critter.triant --le
   --screenshot $out/critter_level1.png
 shot $sample/critter.off $sample/critter_cage.off -a $sample/critter.triant --level 2 --yaw 20 --pitch 10 \
   -s $sample/demo.script --screenshot $out/critter_edited.png
+# The textured twin (critter.glb) after the same edit, as its author made it and in part colours.
+shot $sample/critter.glb $sample/critter_cage.off -a $sample/critter.triant --level 2 --yaw 20 --pitch 10 \
+  -s $sample/demo.script --screenshot $out/critter_glb_textured.png
+echo "hide texture" | cat $sample/demo.script - > "${TMPDIR:-/tmp}/semcage_parts.script"
+shot $sample/critter.glb $sample/critter_cage.off -a $sample/critter.triant --level 2 --yaw 20 --pitch 10 \
+  -s "${TMPDIR:-/tmp}/semcage_parts.script" --screenshot $out/critter_glb_parts.png
 
 # The scripted hand session (semcage gestures demo): the drag, then the two-hand rotation.
 cli="$(dirname "$editor")/../cli/semcage"

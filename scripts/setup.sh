@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 mode="${1:-demo}"
 
 packages=(cmake g++ make ninja-build pkg-config python3 ccache clang-format-14
-          libeigen3-dev nlohmann-json3-dev libcli11-dev libpng-dev libtinygltf-dev libassimp-dev
+          libeigen3-dev nlohmann-json3-dev libcli11-dev libpng-dev libtinygltf-dev libassimp-dev libstb-dev
           libglfw3-dev libimgui-dev python3-glad libegl-dev libegl1-mesa-dev libgl1-mesa-dri
           libgtest-dev libgmock-dev libbenchmark-dev
           clang-14 libclang-rt-14-dev

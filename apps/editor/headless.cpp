@@ -89,6 +89,8 @@ void render_screenshot(const Options& o, EditSession& session, const io::Project
   renderer.options.point_radius = static_cast<float>(o.point_size * bounding_box_diagonal(project.mesh.V));
   renderer.options.show_cage = session.view().cage_visible && !o.hide_cage;
   renderer.options.show_control_points = session.view().control_points_visible && !o.hide_points;
+  if (const auto look = io::asset_look(project.mesh_source); look && look->has_look()) renderer.set_asset_look(*look);
+  renderer.options.asset_look = session.view().texture_visible;
   if (o.heat_map >= 0) {
     if (o.heat_map >= project.cage.num_vertices())
       throw InputError("--heat-map", "control point " + std::to_string(o.heat_map) + " out of range (0.." +

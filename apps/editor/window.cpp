@@ -141,6 +141,11 @@ void view_panel(Editor& ed, Ui& ui, EditSession& s, render::SessionRenderer* ren
   if (ImGui::Checkbox("cage", &cage)) ed.run(cage ? "show cage" : "hide cage");
   ImGui::SameLine();
   if (ImGui::Checkbox("control points", &points)) ed.run(points ? "show control points" : "hide control points");
+  if (renderer && renderer->has_asset_look()) {
+    ImGui::SameLine();
+    bool texture = s.view().texture_visible;
+    if (ImGui::Checkbox("texture (T)", &texture)) ed.run(texture ? "show texture" : "hide texture");
+  }
   float size = static_cast<float>(ed.point_size * 100);
   if (ImGui::SliderFloat("point size (% of diagonal)", &size, 0.2f, 6.f, "%.1f")) ed.point_size = size / 100;
   if (ImGui::Checkbox("weights heat map of point", &ui.heat_map) && renderer)
@@ -419,6 +424,8 @@ void on_key(GLFWwindow* w, int key, int, int action, int mods) {
     ed.run(ed.session()->view().cage_visible ? "hide cage" : "show cage");
   else if (key == GLFW_KEY_P && ed.loaded())
     ed.run(ed.session()->view().control_points_visible ? "hide control points" : "show control points");
+  else if (key == GLFW_KEY_T && ed.loaded())
+    ed.run(ed.session()->view().texture_visible ? "hide texture" : "show texture");
   else if (key == GLFW_KEY_F && ed.loaded())
     ed.camera.frame(ed.session()->deformed_vertices());
   else if (key == GLFW_KEY_SEMICOLON || key == GLFW_KEY_SLASH || key == GLFW_KEY_TAB)
@@ -572,6 +579,9 @@ void follow_session(Editor& ed, Ui& ui, std::unique_ptr<render::SessionRenderer>
   if (!ed.loaded() || ed.session() == rendered) return;
   renderer = std::make_unique<render::SessionRenderer>(*ed.session());
   rendered = ed.session();
+  if (ed.project())
+    if (const auto look = io::asset_look(ed.project()->mesh_source); look && look->has_look())
+      renderer->set_asset_look(*look);
   // Another model (or cage): the heat map's point must be one of its control points.
   ui.heat_point = std::clamp(ui.heat_point, 0, static_cast<int>(ed.session()->rest_cage().num_vertices()) - 1);
   if (ui.heat_map) renderer->set_heat_map(*ed.session(), ui.heat_point);
@@ -587,6 +597,7 @@ void draw_view(Editor& ed, render::SessionRenderer* renderer, int samples,
     renderer->set_capsules(ed.hands() ? ed.hands()->capsules() : std::vector<view::Capsule>{});
     renderer->options.show_cage = s.view().cage_visible;
     renderer->options.show_control_points = s.view().control_points_visible;
+    renderer->options.asset_look = s.view().texture_visible;
     renderer->options.point_radius = static_cast<float>(ed.point_size * bounding_box_diagonal(s.rest_mesh().V));
     // Multisampled into our own target and resolved, or straight into the window.
     if (samples > 0 && (!msaa || msaa->width() != fw || msaa->height() != fh))

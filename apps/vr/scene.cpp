@@ -176,6 +176,8 @@ bool Scene::start_listening() {
 
 void Scene::start_rendering() {
   renderer_ = std::make_unique<render::SessionRenderer>(*session_);
+  if (const auto look = io::asset_look(project_.mesh_source); look && look->has_look())
+    renderer_->set_asset_look(*look);
   panel_ = std::make_unique<render::TextPanel>(kPanelColumns, 6);
   panel_changed_ = true;
 }
@@ -274,6 +276,7 @@ void Scene::prepare_draw() {
   renderer_->sync(*session_);
   renderer_->options.show_cage = session_->view().cage_visible;  // "hide cage", "show control points"
   renderer_->options.show_control_points = session_->view().control_points_visible;
+  renderer_->options.asset_look = session_->view().texture_visible;  // "hide texture": the part colours
   // The renderer draws control points and capsules as ray-cast impostors in view space, so
   // their radii are in view-space units: here metres, since the view is the eye's (rigid) times
   // the model's placement (which scales model units to metres).

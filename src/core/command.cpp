@@ -244,8 +244,10 @@ Command parse(Parser& p) {
       c.view = ViewItem::ControlPoints;
     } else if (p.accept("points"))
       c.view = ViewItem::ControlPoints;
+    else if (p.accept("texture") || p.accept("textures"))
+      c.view = ViewItem::Texture;
     else
-      p.fail("expected 'cage' or 'control points' after '" + verb + "'");
+      p.fail("expected 'cage', 'control points' or 'texture' after '" + verb + "'");
   } else if (verb == "stop") {
     c.kind = CommandKind::Stop;
   } else {
@@ -340,8 +342,10 @@ std::string to_string(const Command& c) {
     }
     case CommandKind::Show:
     case CommandKind::Hide:
-      return std::string(c.kind == CommandKind::Show ? "show " : "hide ") +
-             (c.view == ViewItem::Cage ? "cage" : "control points");
+      return std::string(c.kind == CommandKind::Show ? "show " : "hide ") + (c.view == ViewItem::Cage ? "cage"
+                                                                             : c.view == ViewItem::ControlPoints
+                                                                                 ? "control points"
+                                                                                 : "texture");
     case CommandKind::Stop:
       return "stop";
   }

@@ -259,7 +259,9 @@ CommandResult EditSession::apply(const Command& c, const std::string& source, st
     case CommandKind::Show:
     case CommandKind::Hide: {
       const bool show = c.kind == CommandKind::Show;
-      (c.view == ViewItem::Cage ? view_.cage_visible : view_.control_points_visible) = show;
+      (c.view == ViewItem::Cage            ? view_.cage_visible
+       : c.view == ViewItem::ControlPoints ? view_.control_points_visible
+                                           : view_.texture_visible) = show;
       return {label, false};
     }
     case CommandKind::Stop:

@@ -26,8 +26,14 @@ struct GltfAsset {
   tinygltf::Model model;
   std::string dir;  ///< the folder relative URIs resolve against (empty: read from memory)
   std::vector<GltfBlock> blocks;
-  Mesh rest;  ///< the mesh as read (world space)
+  Mesh rest;                       ///< the mesh as read (world space)
+  std::vector<int> face_material;  ///< #F: the material of each face's primitive (-1: none)
 };
+
+/// Accessor `index` of `m` as count x components doubles (row major; normalized integers mapped to
+/// [0, 1] or [-1, 1], sparse substitutions applied), every byte checked against its view and
+/// buffer. Throws InputError(name, "accessor N: ...") for one that overruns its data.
+std::vector<double> read_accessor(const tinygltf::Model& m, int index, const std::string& name);
 
 /// Appends `size` bytes to buffer 0 (made if there is none), 4-aligned, as a new buffer view with
 /// `target` (0: none); returns the view's index.

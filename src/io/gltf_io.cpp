@@ -138,6 +138,8 @@ const unsigned char* view_data(const Model& m, int view_index, std::size_t offse
   return data.data() + view.byteOffset + offset;
 }
 
+}  // namespace
+
 // Accessor `index` as count x components doubles (row major), sparse substitutions applied.
 std::vector<double> read_accessor(const Model& m, int index, const std::string& name) {
   const std::string what = "accessor " + std::to_string(index);
@@ -182,6 +184,8 @@ std::vector<double> read_accessor(const Model& m, int index, const std::string& 
   }
   return out;
 }
+
+namespace {
 
 // ---------------------------------------------------------------------------------------------
 // Reading: nodes, primitives, the flattened mesh
@@ -298,9 +302,12 @@ struct Flattener {
       if (fresh) add_block(node, pos->second, world, what);
       GltfBlock& b = asset.blocks[it->second];
       b.primitives.push_back(static_cast<int>(pi));
-      for (const auto& t : primitive_triangles(m, p, static_cast<std::size_t>(b.count), what, name))
+      const int material = p.material >= 0 && p.material < static_cast<int>(m.materials.size()) ? p.material : -1;
+      for (const auto& t : primitive_triangles(m, p, static_cast<std::size_t>(b.count), what, name)) {
+        asset.face_material.push_back(material);
         F.emplace_back(static_cast<int>(b.first + t[0]), static_cast<int>(b.first + t[1]),
                        static_cast<int>(b.first + t[2]));
+      }
     }
   }
 
@@ -1017,6 +1024,7 @@ std::shared_ptr<GltfAsset> asset_of(const Mesh& mesh) {
   m.asset.generator = "semcage";
   asset->rest.V = mesh.V.cast<float>().cast<double>();
   asset->rest.F = mesh.F;
+  asset->face_material.assign(static_cast<std::size_t>(mesh.F.rows()), -1);
   m.scenes.emplace_back();
   m.defaultScene = 0;
   if (mesh.F.rows() == 0) return asset;  // an empty scene: glTF has no empty accessors

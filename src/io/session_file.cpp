@@ -80,6 +80,7 @@ void restore_session(EditSession& s, const Project& project, const SessionFile& 
   run("discard all");
   for (const int j : f.selection) run("select point " + std::to_string(j));
   run(f.view.cage_visible ? "show cage" : "hide cage");
+  run(f.view.texture_visible ? "show texture" : "hide texture");
   run(f.view.control_points_visible ? "show control points" : "hide control points");
 }
 
@@ -108,7 +109,9 @@ void write_session(const std::string& path, const SessionFile& f) {
   j["part_thresholds"] = f.part_thresholds;
   j["selection"] = f.selection;
   j["position"] = f.position;
-  j["view"] = {{"cage", f.view.cage_visible}, {"control_points", f.view.control_points_visible}};
+  j["view"] = {{"cage", f.view.cage_visible},
+               {"control_points", f.view.control_points_visible},
+               {"texture", f.view.texture_visible}};
   if (!f.coordinates.empty()) j["coordinates"] = f.coordinates;
   if (f.coordinates == "harmonic") j["harmonic_resolution"] = f.harmonic_resolution;
   nlohmann::json history = nlohmann::json::array();
@@ -142,6 +145,7 @@ SessionFile read_session(const std::string& path) {
     f.selection = j.value("selection", std::vector<int>{});
     f.position = j.at("position").get<std::size_t>();
     f.view.cage_visible = j.at("view").value("cage", true);
+    f.view.texture_visible = j.at("view").value("texture", true);
     f.view.control_points_visible = j.at("view").value("control_points", true);
     f.coordinates = j.value("coordinates", std::string());
     if (!f.coordinates.empty() && !parse_coordinate_type(f.coordinates))

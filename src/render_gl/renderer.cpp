@@ -32,24 +32,44 @@ constexpr const char* kMeshVs = R"(#version 330 core
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
 layout(location = 2) in vec3 color;
+layout(location = 3) in vec2 uv;
+layout(location = 4) in vec4 tint;
 uniform mat4 view;
 uniform mat4 projection;
 out vec3 v_normal;
 out vec3 v_color;
+out vec2 v_uv;
+out vec4 v_tint;
 void main() {
   v_normal = mat3(view) * normal;
   v_color = color;
+  v_uv = uv;
+  v_tint = tint;
   gl_Position = projection * view * vec4(position, 1.0);
 })";
 
+// The asset's look: per face its material's base colour (texel 2f) and where its texture lies in
+// the atlas (texel 2f + 1: offset, size; size 0 for none), the texture repeated as glTF's default
+// sampler does, times the vertex colour.
 constexpr const char* kMeshFs = R"(#version 330 core
 in vec3 v_normal;
 in vec3 v_color;
+in vec2 v_uv;
+in vec4 v_tint;
 uniform samplerBuffer face_colors;
+uniform samplerBuffer face_looks;
+uniform sampler2D atlas;
 uniform bool heat_map;
+uniform bool asset_look;
 out vec4 frag;
+vec3 asset_color() {
+  vec4 c = texelFetch(face_looks, 2 * gl_PrimitiveID) * v_tint;
+  vec4 rect = texelFetch(face_looks, 2 * gl_PrimitiveID + 1);
+  if (rect.z > 0.0) c *= textureLod(atlas, rect.xy + fract(v_uv) * rect.zw, 0.0);
+  return c.rgb;
+}
 void main() {
-  vec3 base = heat_map ? v_color : texelFetch(face_colors, gl_PrimitiveID).rgb;
+  vec3 base = heat_map ? v_color : asset_look ? asset_color() : texelFetch(face_colors, gl_PrimitiveID).rgb;
   vec3 n = normalize(v_normal);
   float diffuse = abs(n.z);  // a headlight, two-sided
   frag = vec4(base * (0.28 + 0.72 * diffuse), 1.0);
@@ -337,6 +357,17 @@ Renderer::Renderer() {
   glBindBuffer(GL_ARRAY_BUFFER, mesh_colors_);
   glVertexAttribPointer(2, 3, GL_UNSIGNED_BYTE, GL_TRUE, 0, nullptr);
   glEnableVertexAttribArray(2);
+  glGenBuffers(1, &mesh_uv_);
+  glGenBuffers(1, &mesh_tint_);
+  glGenBuffers(1, &face_look_buffer_);
+  glGenTextures(1, &face_look_texture_);
+  glGenTextures(1, &atlas_);
+  glBindBuffer(GL_ARRAY_BUFFER, mesh_uv_);
+  glVertexAttribPointer(3, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glBindBuffer(GL_ARRAY_BUFFER, mesh_tint_);
+  glVertexAttribPointer(4, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0, nullptr);
+  glVertexAttrib2f(3, 0.0f, 0.0f);  // without an asset look: constants, no arrays to read past
+  glVertexAttrib4f(4, 1.0f, 1.0f, 1.0f, 1.0f);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, mesh_indices_);
 
   SEMCAGE_GL(glGenVertexArrays(1, &cage_vao_));
@@ -371,10 +402,12 @@ Renderer::Renderer() {
 }
 
 Renderer::~Renderer() {
-  const GLuint buffers[] = {mesh_positions_, mesh_normals_, mesh_colors_, mesh_indices_, face_color_buffer_,
-                            cage_positions_, cage_edges_,   instances_,   capsules_};
+  const GLuint buffers[] = {mesh_positions_,    mesh_normals_,   mesh_colors_, mesh_indices_,
+                            face_color_buffer_, cage_positions_, cage_edges_,  instances_,
+                            capsules_,          mesh_uv_,        mesh_tint_,   face_look_buffer_};
   glDeleteBuffers(static_cast<GLsizei>(std::size(buffers)), buffers);
-  glDeleteTextures(1, &face_color_texture_);
+  const GLuint textures[] = {face_color_texture_, face_look_texture_, atlas_};
+  glDeleteTextures(static_cast<GLsizei>(std::size(textures)), textures);
   const GLuint vaos[] = {mesh_vao_, cage_vao_, sphere_vao_, capsule_vao_};
   glDeleteVertexArrays(static_cast<GLsizei>(std::size(vaos)), vaos);
   glDeleteProgram(mesh_program_);
@@ -474,6 +507,119 @@ void Renderer::update_vertex_colors(const Colors& colors) {
   glBindBuffer(GL_ARRAY_BUFFER, 0);
 }
 
+namespace {
+
+// A texture halved (2 x 2 box filter) until both sides are at most `side`.
+Texture fit(Texture t, int side) {
+  while (t.width > side || t.height > side) {
+    Texture half;
+    half.width = std::max(1, t.width / 2);
+    half.height = std::max(1, t.height / 2);
+    half.rgba.resize(static_cast<std::size_t>(half.width) * half.height * 4);
+    for (int y = 0; y < half.height; ++y)
+      for (int x = 0; x < half.width; ++x)
+        for (int k = 0; k < 4; ++k) {
+          int sum = 0;
+          for (int dy = 0; dy < 2; ++dy)
+            for (int dx = 0; dx < 2; ++dx) {
+              const int sx = std::min(2 * x + dx, t.width - 1), sy = std::min(2 * y + dy, t.height - 1);
+              sum += t.rgba[(static_cast<std::size_t>(sy) * t.width + sx) * 4 + k];
+            }
+          half.rgba[(static_cast<std::size_t>(y) * half.width + x) * 4 + k] = static_cast<std::uint8_t>(sum / 4);
+        }
+    t = std::move(half);
+  }
+  return t;
+}
+
+struct Atlas {
+  Texture image;
+  std::vector<Eigen::Vector4f> rects;  ///< per texture: offset and size in [0, 1]
+};
+
+// The textures side by side in rows (tallest first), each at most `side` pixels a side (2048, halved
+// until the atlas is at most 8192 high), in one image at most 4096 wide: one texture unit and one
+// draw call for the whole asset.
+Atlas pack(const std::vector<Texture>& textures, int side = 2048) {
+  constexpr int kWidth = 4096, kHeight = 8192;
+  std::vector<Texture> fitted;
+  for (const Texture& t : textures) fitted.push_back(fit(t, side));
+  std::vector<std::size_t> order(fitted.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return fitted[a].height > fitted[b].height; });
+  std::vector<Eigen::Vector2i> at(fitted.size());
+  int x = 0, y = 0, row = 0, width = 1;
+  for (const std::size_t i : order) {
+    if (x + fitted[i].width > kWidth) x = 0, y += row, row = 0;
+    at[i] = {x, y};
+    x += fitted[i].width;
+    width = std::max(width, x);
+    row = std::max(row, fitted[i].height);
+  }
+  if (y + row > kHeight && side > 16) return pack(textures, side / 2);
+  Atlas out;
+  out.image.width = width;
+  out.image.height = std::max(1, y + row);
+  out.image.rgba.assign(static_cast<std::size_t>(out.image.width) * out.image.height * 4, 255);
+  for (std::size_t i = 0; i < fitted.size(); ++i) {
+    const Texture& t = fitted[i];
+    for (int r = 0; r < t.height; ++r)
+      std::copy_n(
+          t.rgba.begin() + static_cast<std::ptrdiff_t>(r) * t.width * 4, t.width * 4,
+          out.image.rgba.begin() + (static_cast<std::ptrdiff_t>(at[i].y() + r) * out.image.width + at[i].x()) * 4);
+    // Half a texel in from each edge, so bilinear filtering never reads a neighbour.
+    const float w = static_cast<float>(out.image.width), h = static_cast<float>(out.image.height);
+    out.rects.emplace_back((at[i].x() + 0.5f) / w, (at[i].y() + 0.5f) / h, (t.width - 1.0f) / w, (t.height - 1.0f) / h);
+  }
+  return out;
+}
+
+}  // namespace
+
+void Renderer::set_asset_look(const AssetLook& look) {
+  const auto nv = look.uv.rows();
+  glBindVertexArray(mesh_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, mesh_uv_);
+  SEMCAGE_GL(glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(look.uv.size() * sizeof(float)), look.uv.data(),
+                          GL_STATIC_DRAW));
+  glEnableVertexAttribArray(3);
+  glBindBuffer(GL_ARRAY_BUFFER, mesh_tint_);
+  SEMCAGE_GL(
+      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(look.tint.size()), look.tint.data(), GL_STATIC_DRAW));
+  glEnableVertexAttribArray(4);
+  glBindVertexArray(0);
+  const Atlas atlas = pack(look.textures);
+  std::vector<float> faces(8 * look.face_material.size(), 1.0f);
+  for (std::size_t f = 0; f < look.face_material.size(); ++f) {
+    const int m = look.face_material[f];
+    Eigen::Vector4f rect = Eigen::Vector4f::Zero();
+    if (m >= 0 && m < static_cast<int>(look.materials.size())) {
+      const AssetMaterial& mat = look.materials[static_cast<std::size_t>(m)];
+      std::copy(mat.base_color.begin(), mat.base_color.end(), faces.begin() + static_cast<std::ptrdiff_t>(8 * f));
+      if (mat.texture >= 0 && mat.texture < static_cast<int>(atlas.rects.size()))
+        rect = atlas.rects[static_cast<std::size_t>(mat.texture)];
+    }
+    std::copy(rect.data(), rect.data() + 4, faces.begin() + static_cast<std::ptrdiff_t>(8 * f + 4));
+  }
+  glBindBuffer(GL_TEXTURE_BUFFER, face_look_buffer_);
+  SEMCAGE_GL(glBufferData(GL_TEXTURE_BUFFER, static_cast<GLsizeiptr>(faces.size() * sizeof(float)), faces.data(),
+                          GL_STATIC_DRAW));
+  glBindTexture(GL_TEXTURE_BUFFER, face_look_texture_);
+  SEMCAGE_GL(glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, face_look_buffer_));
+  glBindBuffer(GL_TEXTURE_BUFFER, 0);
+  glBindTexture(GL_TEXTURE_2D, atlas_);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  SEMCAGE_GL(glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, atlas.image.width, atlas.image.height, 0, GL_RGBA,
+                          GL_UNSIGNED_BYTE, atlas.image.rgba.data()));
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glBindTexture(GL_TEXTURE_2D, 0);
+  has_asset_look_ = nv > 0 && look.face_material.size() == static_cast<std::size_t>(faces_.rows());
+}
+
 void Renderer::update_cage(const MatrixX3d& C, const std::vector<view::ControlPointLook>& looks,
                            const view::AppearanceOptions& appearance) {
   std::vector<float> positions(3 * static_cast<std::size_t>(C.rows()));
@@ -522,6 +668,13 @@ void Renderer::draw(const FrameTarget& target, const Eigen::Matrix4f& view, cons
   glUseProgram(mesh_program_);
   set_matrices(mesh_program_, view, projection);
   glUniform1i(glGetUniformLocation(mesh_program_, "heat_map"), o.heat_map ? 1 : 0);
+  glUniform1i(glGetUniformLocation(mesh_program_, "asset_look"), o.asset_look && has_asset_look_ ? 1 : 0);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_BUFFER, face_look_texture_);
+  glUniform1i(glGetUniformLocation(mesh_program_, "face_looks"), 1);
+  glActiveTexture(GL_TEXTURE2);
+  glBindTexture(GL_TEXTURE_2D, atlas_);
+  glUniform1i(glGetUniformLocation(mesh_program_, "atlas"), 2);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_BUFFER, face_color_texture_);
   glUniform1i(glGetUniformLocation(mesh_program_, "face_colors"), 0);

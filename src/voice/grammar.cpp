@@ -295,6 +295,8 @@ void add_fixed_phrases(Builder& b, const GrammarOptions& options) {
     b.fixed(verb + " cage", c);
     c.view = ViewItem::ControlPoints;
     b.fixed(verb + " control points", c);
+    c.view = ViewItem::Texture;
+    b.fixed(verb + " texture", c);
   }
   b.fixed("undo", make(CommandKind::Undo));
   b.fixed("redo", make(CommandKind::Redo));

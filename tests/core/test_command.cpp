@@ -108,7 +108,7 @@ TEST(Command, ErrorsNameLineAndWhatIsExpected) {
   EXPECT_NE(error_of("scale 0").find("> 0"), std::string::npos);
   EXPECT_NE(error_of("rotate 0 0 0 1 0 0").find("non-zero"), std::string::npos);
   EXPECT_NE(error_of("select part \"Index").find("unterminated quote"), std::string::npos);
-  EXPECT_NE(error_of("hide everything").find("'cage' or 'control points'"), std::string::npos);
+  EXPECT_NE(error_of("hide everything").find("'cage', 'control points' or 'texture'"), std::string::npos);
   EXPECT_NE(error_of("undo twice").find("unexpected 'twice'"), std::string::npos);
   EXPECT_NE(error_of("").find("empty command"), std::string::npos);
 }

@@ -554,7 +554,11 @@ TEST(MeshIoPath, FormatFromExtension) {
   EXPECT_EQ(io::mesh_format_from_path("a/b.obj"), io::MeshFormat::Obj);
   EXPECT_EQ(io::mesh_format_from_path("x.OFF"), io::MeshFormat::Off);
   EXPECT_EQ(io::mesh_format_from_path("dir.v2/x.PlY"), io::MeshFormat::Ply);
-  expect_input_error([] { io::mesh_format_from_path("model.stl"); }, {"model.stl:", "'.stl'", ".obj", ".off", ".ply"});
+  EXPECT_EQ(io::mesh_format_from_path("scan.STL"), io::MeshFormat::Assimp);
+  EXPECT_EQ(io::mesh_format_from_path("asset.gltf"), io::MeshFormat::Gltf);
+  EXPECT_EQ(io::mesh_format_from_path("asset.GLB"), io::MeshFormat::Glb);
+  expect_input_error([] { io::mesh_format_from_path("model.xyz"); },
+                     {"model.xyz:", "'.xyz'", ".obj", ".off", ".ply", ".gltf", ".fbx"});
   expect_input_error([] { io::mesh_format_from_path("model"); }, {"model:"});
 }
 

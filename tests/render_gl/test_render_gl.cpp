@@ -2,6 +2,7 @@
 // on pixels, against projections computed here.
 #include <Eigen/Geometry>
 
+#include "semcage/io/mesh_io.h"
 #include "semcage/io/project.h"
 #include "semcage/render_gl/headless.h"
 #include "semcage/render_gl/session_renderer.h"
@@ -17,9 +18,11 @@ struct Scene {
   io::Project project;
   std::unique_ptr<EditSession> session;
   view::OrbitCamera camera;
-  explicit Scene(const std::string& model) {
-    project = io::load_project({test::seed_path(model + ".obj"), test::seed_path(model + "_cage.obj"),
-                                test::seed_path(model + ".triant"), ""});
+  explicit Scene(const std::string& model)
+      : Scene(io::ProjectPaths{test::seed_path(model + ".obj"), test::seed_path(model + "_cage.obj"),
+                               test::seed_path(model + ".triant"), ""}) {}
+  explicit Scene(const io::ProjectPaths& paths) {
+    project = io::load_project(paths);
     session = std::make_unique<EditSession>(project.mesh, project.cage, project.weights.W, project.parts);
     camera.yaw = 0.2;
     camera.pitch = 0.1;
@@ -98,6 +101,52 @@ TEST(RenderGl, PartColoursAppearWhereThePartsAre) {
     EXPECT_GT(checked, 50) << model;
     EXPECT_GE(matched, 0.9 * checked) << model << ": " << matched << " of " << checked;
   }
+}
+
+// The bundled critter's textured twin shown as its author made it: where a face's centre shows,
+// the pixel is the sample's checker texture at that point (the colours scripts/make_sample.py
+// paints, computed here from the texture coordinates), shaded; with the look off, the part colours.
+TEST(RenderGl, TheAssetsTextureIsShownWhereItsCoordinatesSay) {
+  context();
+  const std::string dir = SEMCAGE_SAMPLE_DIR;
+  Scene s(io::ProjectPaths{dir + "/critter.glb", dir + "/critter_cage.off", dir + "/critter.triant", ""});
+  const std::optional<AssetLook> look = io::asset_look(s.project.mesh_source);
+  ASSERT_TRUE(look && look->has_look());
+  ASSERT_EQ(look->textures.size(), 1u);
+  SessionRenderer r(*s.session);
+  r.set_asset_look(*look);
+  ASSERT_TRUE(r.has_asset_look());
+  r.options.show_cage = false;
+  r.options.show_control_points = false;
+  r.options.asset_look = true;
+  const Image textured = s.render(r);
+  r.options.asset_look = false;
+  const Image parts = s.render(r);
+  const Mesh& m = s.project.mesh;
+  int checked = 0, matched = 0, differs = 0;
+  for (Eigen::Index f = 0; f < m.F.rows(); f += 7) {
+    const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+    const Eigen::Vector3d centre = (a + b + c) / 3, n = (b - a).cross(c - a).normalized();
+    if (std::abs(n.dot((s.camera.eye() - centre).normalized())) < 0.6) continue;
+    if (!s.visible(centre, 1e-6 * s.camera.distance)) continue;
+    const Eigen::Vector2f uv =
+        (look->uv.row(m.F(f, 0)) + look->uv.row(m.F(f, 1)) + look->uv.row(m.F(f, 2))).transpose() / 3.0f;
+    const double x = uv.x() * 128, y = uv.y() * 128;
+    // Away from the checker's edges (within 2 texels the pixel may show either square).
+    if (std::abs(x / 16 - std::round(x / 16)) * 16 < 2 || std::abs(y / 16 - std::round(y / 16)) * 16 < 2) continue;
+    const int tx = static_cast<int>(x), ty = static_cast<int>(y);
+    const double shade = 1.0 - 0.35 * ty / 127.0;
+    const bool light = ((tx / 16) + (ty / 16)) % 2 == 0;
+    const Rgb expected{static_cast<std::uint8_t>((light ? 236 : 176) * shade),
+                       static_cast<std::uint8_t>((light ? 190 : 96) * shade),
+                       static_cast<std::uint8_t>((light ? 120 : 64) * shade)};
+    ++checked;
+    matched += shaded_from(px(textured, s.pixel(centre)), expected);
+    differs += px(textured, s.pixel(centre)) != px(parts, s.pixel(centre));
+  }
+  EXPECT_GT(checked, 40);
+  EXPECT_GE(matched, 0.9 * checked) << matched << " of " << checked;
+  EXPECT_GE(differs, 0.9 * checked) << "the part colours are another look";
 }
 
 TEST(RenderGl, SelectedControlPointsAreRedAndHiddenOnesYellow) {

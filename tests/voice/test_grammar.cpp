@@ -40,6 +40,7 @@ show SH OW
 cage K EY JH
 control K AH N T R OW L
 points P OY N T S
+texture T EH K S CH ER
 undo AH N D UW
 redo R IY D UW
 reset R IY S EH T
@@ -147,6 +148,8 @@ TEST(VoiceGrammar, FixedVocabularyMapsToParseableCommands) {
   EXPECT_EQ(command_for(g, "previous level"), "previous level");
   EXPECT_EQ(command_for(g, "hide cage"), "hide cage");
   EXPECT_EQ(command_for(g, "show control points"), "show control points");
+  EXPECT_EQ(command_for(g, "hide texture"), "hide texture");
+  EXPECT_EQ(command_for(g, "show texture"), "show texture");
   EXPECT_EQ(command_for(g, "undo"), "undo");
   EXPECT_EQ(command_for(g, "redo"), "redo");
   EXPECT_EQ(command_for(g, "reset"), "reset");
@@ -155,7 +158,7 @@ TEST(VoiceGrammar, FixedVocabularyMapsToParseableCommands) {
   EXPECT_EQ(command_for(g, "select all"), "<none>");  // not in issue 4's list unless asked for
   EXPECT_EQ(command_for(g, "level ten"), "<none>");
   EXPECT_EQ(command_for(g, "level"), "<none>");
-  EXPECT_EQ(g.phrases.size(), 23u);
+  EXPECT_EQ(g.phrases.size(), 25u);
   // Every phrase's text parses back to exactly its command.
   for (const auto& p : g.phrases) {
     const std::string text = to_string(p.command);
@@ -295,7 +298,7 @@ TEST(VoiceGrammar, RealDictionaryCoversTheVocabularyAndTheSeedNames) {
   }
   const Grammar g = build_grammar(d, &h);
   EXPECT_TRUE(g.unspeakable.empty());
-  EXPECT_EQ(g.phrases.size(), 23u + 2u * h.parts.size());
+  EXPECT_EQ(g.phrases.size(), 25u + 2u * h.parts.size());
 }
 
 }  // namespace

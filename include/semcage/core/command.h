@@ -19,6 +19,7 @@
 //   save morph out.glb             glTF: the rest asset with the edit as one more morph target
 //   save mesh and cage out.glb     glTF: the deformed asset with the cage as a node
 //   hide cage | show cage | hide control points | show control points
+//   hide texture | show texture    the asset's own look (texture, colours) or the part colours
 //   stop                           end the current gesture or listening
 //
 // One command per line in scripts; '#' at the start of a line or followed by a space starts a
@@ -68,7 +69,7 @@ enum class Target {
 /// the rest mesh with the edit as a morph target, or the deformed mesh with the cage as a node.
 enum class SaveWhat { Mesh, Cage, Annotations, Weights, Morph, MeshAndCage };
 /// What `hide` and `show` act on.
-enum class ViewItem { Cage, ControlPoints };
+enum class ViewItem { Cage, ControlPoints, Texture };
 
 /// One command: `kind` and the fields it uses (each field says which kinds use it); the others
 /// keep their defaults.

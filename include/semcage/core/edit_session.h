@@ -34,6 +34,7 @@ Eigen::Matrix3d stretch_matrix(double s, const Eigen::Vector3d& axis);
 struct ViewState {
   bool cage_visible = true;
   bool control_points_visible = true;
+  bool texture_visible = true;  ///< the asset's own look where it has one; false: the part colours
 };
 
 /// What the front end hovers: a control point, a part, or nothing.

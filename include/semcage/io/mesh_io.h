@@ -34,6 +34,7 @@
 #include <string_view>
 #include <vector>
 
+#include "semcage/core/asset_look.h"
 #include "semcage/core/error.h"
 #include "semcage/core/mesh.h"
 #include "semcage/core/parts.h"
@@ -94,6 +95,11 @@ Mesh read_mesh(const std::string& path, MeshReadInfo* info = nullptr);
 /// read_mesh, also filling `source` (not null) with what write_mesh needs to keep the file's
 /// other attributes.
 Mesh read_mesh(const std::string& path, MeshReadInfo* info, MeshSource* source);
+
+/// How the asset `source` came from looks (texture coordinates, vertex colours, materials, decoded
+/// base colour textures), for display; nullopt for a source that keeps none (OBJ, PLY, OFF). A
+/// texture that cannot be decoded (or is larger than 8192 pixels a side) is left out. Throws nothing.
+std::optional<AssetLook> asset_look(const MeshSource& source);
 
 /// Reads a glTF from memory, as read_mesh reads a .gltf (binary: a .glb) file.
 ///   bytes     the file's bytes

@@ -13,6 +13,7 @@
 
 #include <glad/gl.h>
 
+#include "semcage/core/asset_look.h"
 #include "semcage/core/mesh.h"
 #include "semcage/view/appearance.h"
 
@@ -33,6 +34,7 @@ struct DrawOptions {
   bool show_control_points = true;
   bool show_hands = true;        ///< the capsules of update_capsules (tracked hands)
   bool heat_map = false;         ///< colour by update_vertex_colors instead of per-face colours
+  bool asset_look = false;       ///< the asset as its author made it (set_asset_look), not the parts
   float point_radius = 0.02f;    ///< world units (editors default to 2 % of the diagonal)
   float cage_line_width = 1.5f;  ///< pixels
   Rgb background{38, 40, 46};
@@ -58,6 +60,11 @@ public:
   void update_face_colors(const Colors& colors);
   /// Per-vertex colours (#V by 3) for the heat map, e.g. view::weight_heat_map.
   void update_vertex_colors(const Colors& colors);
+  /// The asset's own look (uv and tint #V rows, face_material #F): drawn instead of the part colours
+  /// when DrawOptions::asset_look is set. Its textures are packed into one atlas (each at most 2048
+  /// pixels a side). Call after set_topology, once per model.
+  void set_asset_look(const AssetLook& look);
+  bool has_asset_look() const { return has_asset_look_; }
   /// Cage positions (#C by 3) and how each control point looks.
   void update_cage(const MatrixX3d& C, const std::vector<view::ControlPointLook>& looks,
                    const view::AppearanceOptions& appearance = {});
@@ -72,6 +79,8 @@ public:
 private:
   GLuint mesh_vao_ = 0, mesh_positions_ = 0, mesh_normals_ = 0, mesh_colors_ = 0, mesh_indices_ = 0;
   GLuint face_color_buffer_ = 0, face_color_texture_ = 0;
+  GLuint mesh_uv_ = 0, mesh_tint_ = 0, face_look_buffer_ = 0, face_look_texture_ = 0, atlas_ = 0;
+  bool has_asset_look_ = false;
   GLuint cage_vao_ = 0, cage_positions_ = 0, cage_edges_ = 0;
   GLuint sphere_vao_ = 0, instances_ = 0;
   GLuint capsule_vao_ = 0, capsules_ = 0;

@@ -27,6 +27,9 @@ public:
   /// in [-1, #C).
   void set_heat_map(const EditSession& session, int control_point);
   int heat_map_point() const { return heat_point_; }  ///< -1: parts
+  /// The asset's own look (io::asset_look), shown when options.asset_look is set.
+  void set_asset_look(const AssetLook& look) { renderer_.set_asset_look(look); }
+  bool has_asset_look() const { return renderer_.has_asset_look(); }
   /// Tracked hands to draw with the session (model coordinates), e.g. HandReplay::capsules().
   void set_capsules(const std::vector<view::Capsule>& capsules) { renderer_.update_capsules(capsules); }
 
