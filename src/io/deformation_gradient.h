@@ -10,7 +10,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <array>
 #include <optional>
+#include <vector>
 
 namespace semcage::io {
 
@@ -41,6 +43,30 @@ inline std::optional<Eigen::Matrix3d> tangent_transform(const Eigen::Vector3d& a
   M->transpose().computeInverseWithCheck(J, invertible);
   if (!invertible) return std::nullopt;
   return J;
+}
+
+/// Vectors attached to vertices -- normals (covector: J^-T) or tangents (J) -- each moved by the
+/// gradient of every triangle around its vertex, averaged by the deformed triangles' areas, and
+/// renormalised. `rest` and `deformed` are the vertices, `faces` index them; a vector whose
+/// vertex is in no usable triangle (or that is zero or not finite) stays as it was.
+inline std::vector<Eigen::Vector3d> moved_vertex_vectors(const std::vector<Eigen::Vector3d>& rest,
+                                                         const std::vector<Eigen::Vector3d>& deformed,
+                                                         const std::vector<std::array<int, 3>>& faces,
+                                                         const std::vector<Eigen::Vector3d>& vectors, bool covector) {
+  std::vector<Eigen::Vector3d> sum(vectors.size(), Eigen::Vector3d::Zero());
+  for (const auto& [a, b, c] : faces) {
+    const auto M = covector ? normal_transform(rest[a], rest[b], rest[c], deformed[a], deformed[b], deformed[c])
+                            : tangent_transform(rest[a], rest[b], rest[c], deformed[a], deformed[b], deformed[c]);
+    if (!M) continue;
+    const double area = 0.5 * (deformed[b] - deformed[a]).cross(deformed[c] - deformed[a]).norm();
+    for (const int v : {a, b, c})
+      if (static_cast<std::size_t>(v) < vectors.size() && vectors[v].norm() > 0 && vectors[v].allFinite())
+        sum[v] += area * (*M * vectors[v]).normalized();
+  }
+  std::vector<Eigen::Vector3d> out = vectors;
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (sum[i].norm() > 0) out[i] = sum[i].normalized();
+  return out;
 }
 
 }  // namespace semcage::io

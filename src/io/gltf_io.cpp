@@ -667,26 +667,10 @@ struct BlockGeometry {
   bool changed = false;
 };
 
-// The vectors of a NORMAL (covectors: J^-T) or TANGENT (J) accessor moved with the block's
-// triangles, each averaged over the triangles around its vertex by deformed area (as for OBJ).
+// The vectors of a NORMAL (covectors) or TANGENT accessor moved with the block's triangles.
 std::vector<Eigen::Vector3d> moved_vectors(const BlockGeometry& g, const std::vector<Eigen::Vector3d>& vectors,
                                            bool covector) {
-  std::vector<Eigen::Vector3d> sum(vectors.size(), Eigen::Vector3d::Zero());
-  for (const auto& f : g.faces) {
-    const auto& [a, b, c] = f;
-    const auto M =
-        covector ? normal_transform(g.rest[a], g.rest[b], g.rest[c], g.deformed[a], g.deformed[b], g.deformed[c])
-                 : tangent_transform(g.rest[a], g.rest[b], g.rest[c], g.deformed[a], g.deformed[b], g.deformed[c]);
-    if (!M) continue;
-    const double area = 0.5 * (g.deformed[b] - g.deformed[a]).cross(g.deformed[c] - g.deformed[a]).norm();
-    for (const int v : f)
-      if (static_cast<std::size_t>(v) < vectors.size() && vectors[v].norm() > 0)
-        sum[v] += area * (*M * vectors[v]).normalized();
-  }
-  std::vector<Eigen::Vector3d> out = vectors;
-  for (std::size_t i = 0; i < out.size(); ++i)
-    if (sum[i].norm() > 0 && vectors[i].allFinite()) out[i] = sum[i].normalized();
-  return out;
+  return moved_vertex_vectors(g.rest, g.deformed, g.faces, vectors, covector);
 }
 
 struct GltfWriter {

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "semcage/core/error.h"
+#include "io/deformation_gradient.h"
 #include "io/gltf_io.h"
 #include "io/text_reader.h"
 
@@ -644,12 +645,18 @@ private:
   const std::string& name_;
 };
 
-Mesh read_ply_text(std::string_view text, const std::string& name, MeshReadInfo* info) {
+struct PlyHeader {
+  PlyFormat format = PlyFormat::Ascii;
+  std::vector<PlyElement> elements;
+  std::size_t data_offset = 0;  ///< byte offset of the first element's data
+  std::size_t data_line = 0;    ///< the line the data starts on (ascii)
+};
+
+PlyHeader read_ply_header(std::string_view text, const std::string& name) {
   require_text(text, name, /*binary_allowed=*/true);  // the body of a binary PLY is binary
   LineCursor cur(text);
   std::string_view line;
   if (!cur.next(line) || trim(line) != "ply") throw InputError(name, 1, "not a PLY file (first line must be 'ply')");
-
   std::optional<PlyFormat> format;
   std::vector<PlyElement> elements;
   bool ended = false;
@@ -707,27 +714,162 @@ Mesh read_ply_text(std::string_view text, const std::string& name, MeshReadInfo*
   if (!ended) throw InputError(name, cur.line_number(), "missing 'end_header'");
   if (!format) throw InputError(name, cur.line_number(), "missing 'format' line in PLY header");
 
+  return {*format, std::move(elements), cur.offset(), cur.line_number() + 1};
+}
+
+Mesh read_ply_text(std::string_view text, const std::string& name, MeshReadInfo* info) {
+  const PlyHeader header = read_ply_header(text, name);
+  const std::vector<PlyElement>& elements = header.elements;
   PlyTarget target;
   const PlyElement* vertex = nullptr;
   for (const PlyElement& e : elements)
     if (e.name == "vertex") vertex = &e;
-  if (!vertex) throw InputError(name, cur.line_number(), "PLY file has no 'vertex' element");
+  if (!vertex) throw InputError(name, header.data_line - 1, "PLY file has no 'vertex' element");
   target.num_vertices = vertex->count;
 
   std::vector<std::vector<Role>> roles;
   for (const PlyElement& e : elements) roles.push_back(roles_for(e, &e == vertex, e.name == "face", name));
 
-  if (*format == PlyFormat::Ascii) {
-    AsciiReader reader(text, cur.offset(), cur.line_number() + 1, name);
+  if (header.format == PlyFormat::Ascii) {
+    AsciiReader reader(text, header.data_offset, header.data_line, name);
     for (std::size_t i = 0; i < elements.size(); ++i) reader.read_element(elements[i], roles[i], target, info);
   } else {
-    const bool file_le = *format == PlyFormat::BinaryLE;
+    const bool file_le = header.format == PlyFormat::BinaryLE;
     const bool swap = file_le != (std::endian::native == std::endian::little);
-    BinaryReader reader(text, cur.offset(), swap, name);
+    BinaryReader reader(text, header.data_offset, swap, name);
     for (std::size_t i = 0; i < elements.size(); ++i) reader.read_element(elements[i], roles[i], target, info);
   }
   // Trailing bytes after the last element are tolerated (some writers pad).
   return make_mesh(target.coords, target.tris);
+}
+
+// ---------------------------------------------------------------------------------------------
+// A PLY written back as it was read (every element, property and type, comments, byte order),
+// with the edit: x y z of moved vertices, and nx ny nz moved by the deformation gradient (J^-T,
+// as for OBJ) where their faces moved; every other byte is the file's.
+
+// Where one vertex value lies in the file: bytes (binary) or a token (ascii); size 0: absent.
+struct Span {
+  std::size_t offset = 0, size = 0;
+};
+
+constexpr const char* kKept[6] = {"x", "y", "z", "nx", "ny", "nz"};
+
+struct PlyVertexLayout {
+  std::vector<std::array<Span, 6>> spans;  ///< per vertex: x y z nx ny nz
+  std::array<PlyType, 6> types{};
+  bool normals = false;
+};
+
+// The spans of the vertex element's values, walking every element before it. Empty when the data
+// ends early (it was read before, so it does not).
+PlyVertexLayout ply_vertex_layout(std::string_view text, const PlyHeader& h) {
+  PlyVertexLayout out;
+  const bool swap =
+      h.format != PlyFormat::Ascii && (h.format == PlyFormat::BinaryLE) != (std::endian::native == std::endian::little);
+  std::size_t pos = h.data_offset;
+  const auto token = [&]() -> Span {
+    while (pos < text.size() && std::isspace(static_cast<unsigned char>(text[pos]))) ++pos;
+    const std::size_t b = pos;
+    while (pos < text.size() && !std::isspace(static_cast<unsigned char>(text[pos]))) ++pos;
+    return {b, pos - b};
+  };
+  for (const PlyElement& e : h.elements) {
+    const bool vertex = e.name == "vertex";
+    std::array<int, 6> role;
+    role.fill(-1);
+    if (vertex)
+      for (std::size_t p = 0; p < e.props.size(); ++p)
+        for (int k = 0; k < 6; ++k)
+          if (!e.props[p].is_list && e.props[p].name == kKept[k])
+            role[static_cast<std::size_t>(k)] = static_cast<int>(p), out.types[k] = e.props[p].type;
+    out.normals = vertex ? role[3] >= 0 && role[4] >= 0 && role[5] >= 0 : out.normals;
+    for (std::int64_t r = 0; r < e.count; ++r) {
+      std::array<Span, 6> spans{};
+      for (std::size_t p = 0; p < e.props.size(); ++p) {
+        const PlyProperty& prop = e.props[p];
+        Span value;
+        if (h.format == PlyFormat::Ascii && prop.is_list) {
+          const Span c = token();
+          const auto n = parse_int(text.substr(c.offset, c.size));
+          if (!n || *n < 0) return {};
+          for (std::int64_t k = 0; k < *n; ++k) token();
+          continue;
+        }
+        if (h.format == PlyFormat::Ascii) {
+          value = token();
+          if (value.size == 0) return {};
+        } else if (prop.is_list) {
+          const std::size_t cs = type_size(prop.count_type);
+          if (pos + cs > text.size()) return {};
+          const std::int64_t n = decode(text.data() + pos, prop.count_type, swap).i;
+          pos += cs;
+          if (n < 0 || static_cast<std::uint64_t>(n) * type_size(prop.type) > text.size() - pos) return {};
+          pos += static_cast<std::size_t>(n) * type_size(prop.type);
+          continue;
+        } else {
+          value = {pos, type_size(prop.type)};
+          if (pos + value.size > text.size()) return {};
+          pos += value.size;
+        }
+        for (int k = 0; k < 6; ++k)
+          if (role[static_cast<std::size_t>(k)] == static_cast<int>(p)) spans[static_cast<std::size_t>(k)] = value;
+      }
+      if (vertex) out.spans.push_back(spans);
+    }
+    if (vertex) return out;
+  }
+  return out;
+}
+
+double value_at(std::string_view text, const Span& s, PlyType t, bool ascii, bool swap) {
+  if (ascii) return parse_double(text.substr(s.offset, s.size)).value_or(0.0);
+  return decode(text.data() + s.offset, t, swap).d;
+}
+
+// `v` in the property's type: as bytes in the file's order, or as ascii text.
+std::string encoded(double v, PlyType t, bool ascii, bool swap) {
+  constexpr double kFloatMax = std::numeric_limits<float>::max();
+  if (t == PlyType::Float32) v = std::clamp(v, -kFloatMax, kFloatMax);  // a float property holds no more
+  char buf[32];
+  if (ascii) {
+    const auto r = t == PlyType::Float32   ? std::to_chars(buf, buf + sizeof buf, static_cast<float>(v))
+                   : t == PlyType::Float64 ? std::to_chars(buf, buf + sizeof buf, v)
+                                           : std::to_chars(buf, buf + sizeof buf, std::llround(v));
+    return std::string(buf, r.ptr);
+  }
+  unsigned char b[8];
+  const auto put = [&](auto x) { std::memcpy(b, &x, sizeof x); };
+  const double c = std::isfinite(v) ? v : 0.0;
+  switch (t) {
+    case PlyType::Int8:
+      put(static_cast<std::int8_t>(std::clamp(std::llround(c), -128LL, 127LL)));
+      break;
+    case PlyType::Uint8:
+      put(static_cast<std::uint8_t>(std::clamp(std::llround(c), 0LL, 255LL)));
+      break;
+    case PlyType::Int16:
+      put(static_cast<std::int16_t>(std::clamp(std::llround(c), -32768LL, 32767LL)));
+      break;
+    case PlyType::Uint16:
+      put(static_cast<std::uint16_t>(std::clamp(std::llround(c), 0LL, 65535LL)));
+      break;
+    case PlyType::Int32:
+      put(static_cast<std::int32_t>(std::clamp(std::llround(c), -2147483648LL, 2147483647LL)));
+      break;
+    case PlyType::Uint32:
+      put(static_cast<std::uint32_t>(std::clamp(std::llround(c), 0LL, 4294967295LL)));
+      break;
+    case PlyType::Float32:
+      put(static_cast<float>(v));
+      break;
+    case PlyType::Float64:
+      put(v);
+      break;
+  }
+  const std::size_t n = type_size(t);
+  if (swap) std::reverse(b, b + n);
+  return std::string(reinterpret_cast<const char*>(b), n);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -815,13 +957,15 @@ Mesh read_mesh(const std::string& path, MeshReadInfo* info, MeshSource* source) 
     return format == MeshFormat::Assimp ? read_with_assimp(path, info, source ? source : &ignored)
                                         : read_gltf_file(path, info, source ? source : &ignored);
   }
-  if (source && format == MeshFormat::Obj) {
+  if (source && (format == MeshFormat::Obj || format == MeshFormat::Ply)) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(path, "cannot open file");
     if (info) *info = MeshReadInfo{};
+    *source = MeshSource{};
     source->format = format;
     source->text = read_all(in, path);
-    return read_obj_text(source->text, path, info);
+    return format == MeshFormat::Obj ? read_obj_text(source->text, path, info)
+                                     : read_ply_text(source->text, path, info);
   }
   if (source) {
     *source = MeshSource{};
@@ -929,6 +1073,62 @@ namespace {
 }
 }  // namespace
 
+void write_ply_keeping(std::ostream& out, const Mesh& deformed, std::string_view source) {
+  PlyHeader header;
+  Mesh rest;
+  try {
+    header = read_ply_header(source, "<ply>");
+    rest = read_ply_text(source, "<ply>", nullptr);
+  } catch (const InputError&) {
+    return write_ply(out, deformed);  // not a PLY semcage reads: nothing to keep
+  }
+  const PlyVertexLayout layout = ply_vertex_layout(source, header);
+  if (static_cast<Eigen::Index>(layout.spans.size()) != deformed.V.rows() || rest.V.rows() != deformed.V.rows() ||
+      rest.F != deformed.F)
+    return write_ply(out, deformed);
+  const bool ascii = header.format == PlyFormat::Ascii;
+  const bool swap = !ascii && (header.format == PlyFormat::BinaryLE) != (std::endian::native == std::endian::little);
+  const auto nv = static_cast<std::size_t>(rest.V.rows());
+  std::vector<bool> moved(nv, false), touched(nv, false);
+  for (std::size_t i = 0; i < nv; ++i)
+    moved[i] =
+        (rest.V.row(static_cast<Eigen::Index>(i)).array() != deformed.V.row(static_cast<Eigen::Index>(i)).array())
+            .any();
+  std::vector<std::array<int, 3>> faces;
+  for (Eigen::Index f = 0; f < rest.F.rows(); ++f) {
+    faces.push_back({rest.F(f, 0), rest.F(f, 1), rest.F(f, 2)});
+    if (moved[faces.back()[0]] || moved[faces.back()[1]] || moved[faces.back()[2]])
+      for (const int v : faces.back()) touched[static_cast<std::size_t>(v)] = true;
+  }
+  std::vector<Eigen::Vector3d> normals;
+  if (layout.normals) {
+    std::vector<Eigen::Vector3d> a(nv), b(nv), n(nv);
+    for (std::size_t i = 0; i < nv; ++i) {
+      a[i] = rest.V.row(static_cast<Eigen::Index>(i)).transpose();
+      b[i] = deformed.V.row(static_cast<Eigen::Index>(i)).transpose();
+      for (int k = 0; k < 3; ++k) n[i][k] = value_at(source, layout.spans[i][3 + k], layout.types[3 + k], ascii, swap);
+    }
+    normals = moved_vertex_vectors(a, b, faces, n, true);
+  }
+  // The file's bytes with the changed values put where theirs were (binary values keep their size,
+  // ascii tokens may not: the text is rebuilt between them).
+  std::string s;
+  s.reserve(source.size());
+  std::size_t copied = 0;
+  for (std::size_t i = 0; i < nv; ++i)
+    for (int k = 0; k < 6; ++k) {
+      const bool position = k < 3;
+      if (position ? !moved[i] : !(layout.normals && touched[i])) continue;
+      const Span& span = layout.spans[i][static_cast<std::size_t>(k)];
+      const double v = position ? deformed.V(static_cast<Eigen::Index>(i), k) : normals[i][k - 3];
+      s.append(source.substr(copied, span.offset - copied));
+      s += encoded(v, layout.types[static_cast<std::size_t>(k)], ascii, swap);
+      copied = span.offset + span.size;
+    }
+  s.append(source.substr(copied));
+  out.write(s.data(), static_cast<std::streamsize>(s.size()));
+}
+
 void write_mesh(const std::string& path, const Mesh& mesh, const MeshSource& source) {
   write_mesh(path, mesh, source, MeshWriteOptions{source.parts ? &*source.parts : nullptr});
 }
@@ -937,6 +1137,8 @@ void write_mesh(const std::string& path, const Mesh& mesh, const MeshSource& sou
   const MeshFormat format = mesh_format_from_path(path);  // InputError is a runtime_error
   if (format == MeshFormat::Assimp) refuse_assimp_output(path);
   if (format == MeshFormat::Gltf || format == MeshFormat::Glb) return write_gltf_file(path, mesh, source, options);
+  if (!source.text.empty() && source.format == MeshFormat::Ply && format == MeshFormat::Ply)
+    return write_file_atomically(path, [&](std::ostream& out) { write_ply_keeping(out, mesh, source.text); });
   if (source.empty() || source.format != MeshFormat::Obj || format != MeshFormat::Obj) return write_mesh(path, mesh);
   write_file_atomically(path, [&](std::ostream& out) { write_obj_keeping(out, mesh, source.text); });
 }

@@ -7,8 +7,9 @@
 // fan-triangulated around its first corner into n - 2 triangles, in place, so the faces after it
 // shift; files meant for annotations should therefore be triangle meshes already (info reports
 // how many polygons were split). Only positions and face corners become the Mesh; an OBJ's other
-// lines (texture coordinates, normals, materials, groups, colours) are kept in a MeshSource so
-// that write_mesh can write the asset back whole. PLY and OFF attributes are not kept yet.
+// lines (texture coordinates, normals, materials, groups, colours) and a PLY's other properties
+// are kept in a MeshSource so that write_mesh can write the asset back whole. OFF attributes are
+// not kept yet.
 //
 // Errors are InputError naming the file and line (or byte offset for binary PLY): bad numbers,
 // NaN/Inf coordinates, out-of-range or zero indices, faces with fewer than 3 corners, truncated
@@ -56,9 +57,9 @@ struct MeshReadInfo {
 struct GltfAsset;  ///< a glTF file as read (src/io/gltf_io.cpp)
 
 /// What a mesh file holds beyond its triangles, kept to write the user's asset back whole after
-/// an edit: for an OBJ, the file's text (every line but positions and normals is written back as
-/// it was); for glTF, the whole parsed file; empty for the formats whose attributes are not kept
-/// yet (PLY, OFF).
+/// an edit: for an OBJ or PLY, the file's bytes (everything but positions and normals is written
+/// back as it was); for glTF, the whole parsed file; empty for OFF, whose attributes are not kept
+/// yet.
 struct MeshSource {
   MeshFormat format = MeshFormat::Obj;
   std::string text;                       ///< the whole OBJ file as read; empty: nothing kept
@@ -132,8 +133,9 @@ enum class PlyEncoding { Ascii, BinaryLittleEndian };
 /// cannot be opened or written. The stream writers throw nothing; `out`'s state reports failure.
 void write_mesh(const std::string& path, const Mesh& mesh);
 /// write_mesh for a mesh read with `source` (mesh.V: its positions, deformed or not; the same #V):
-/// an OBJ written over an OBJ source is the source asset with the new positions, its normals
-/// moved with the surface (write_obj_keeping); any other pair is written as write_mesh does.
+/// an OBJ written over an OBJ source (a PLY over a PLY) is the source asset with the new positions,
+/// its normals moved with the surface (write_obj_keeping, write_ply_keeping); any other pair is
+/// written as write_mesh does.
 void write_mesh(const std::string& path, const Mesh& mesh, const MeshSource& source);
 /// write_mesh with what a glTF can also carry: a glTF written over a glTF source is that asset with
 /// the edit (options.gltf_export) -- normals and tangents moved by the deformation gradient as for
@@ -150,6 +152,13 @@ void write_mesh(const std::string& path, const Mesh& mesh, const MeshSource& sou
 /// exactly. Positions and normals that did not move are written digit for digit as they were.
 /// Throws nothing.
 void write_obj_keeping(std::ostream& out, const Mesh& deformed, std::string_view source);
+/// The PLY `source` (the bytes of the file `deformed` was read from: the same vertices and faces)
+/// with deformed.V as its positions: every element, property, type, comment and the byte order as
+/// they were; x y z of the vertices that moved written in their own type, and nx ny nz (when the
+/// vertex element has them) moved by J^-T where a face around them moved (as write_obj_keeping).
+/// Every other byte -- colours, texture coordinates, quality, other elements and lists -- is the
+/// file's, so an unedited PLY comes back byte for byte. Throws nothing.
+void write_ply_keeping(std::ostream& out, const Mesh& deformed, std::string_view source);
 void write_obj(std::ostream& out, const Mesh& mesh);
 void write_off(std::ostream& out, const Mesh& mesh);
 /// `encoding`: ascii or binary little endian (vertices as double, faces as uchar count, int32 indices).
