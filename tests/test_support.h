@@ -1,6 +1,7 @@
 #pragma once
 // Shared test helpers: where the seed data and samples are, small meshes built in code.
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -134,6 +135,24 @@ inline MatrixX3d points_inside(const Mesh& cage, int n, unsigned seed, int overs
   MatrixX3d P(static_cast<Eigen::Index>(keep.size()), 3);
   for (std::size_t i = 0; i < keep.size(); ++i) P.row(static_cast<Eigen::Index>(i)) = C.row(keep[i]);
   return P;
+}
+
+/// A similarity of space for edit tests: a translation, a rotation about a slanted axis, a uniform
+/// `scale`.
+inline Eigen::Affine3d similarity(double scale = 1.5) {
+  Eigen::Affine3d T = Eigen::Affine3d::Identity();
+  T.translate(Eigen::Vector3d(0.3, -1.2, 2.0));
+  T.rotate(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
+  T.scale(scale);
+  return T;
+}
+
+/// `mesh` with every vertex mapped by T.
+inline Mesh transformed(const Mesh& mesh, const Eigen::Affine3d& T) {
+  Mesh out = mesh;
+  for (Eigen::Index i = 0; i < mesh.V.rows(); ++i)
+    out.V.row(i) = (T * Eigen::Vector3d(mesh.V.row(i).transpose())).transpose();
+  return out;
 }
 
 inline Mesh icosahedron(double r = 1.0) {

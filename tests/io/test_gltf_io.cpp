@@ -81,21 +81,8 @@ Mesh read(const std::string& file, MeshSource* source = nullptr) {
   return read_mesh(file, nullptr, source ? source : &ignored);
 }
 
-// An affine map of space: a rotation about a slanted axis, a translation, a uniform scale.
-Eigen::Affine3d some_similarity() {
-  Eigen::Affine3d T = Eigen::Affine3d::Identity();
-  T.translate(Eigen::Vector3d(0.3, -1.2, 2.0));
-  T.rotate(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
-  T.scale(1.5);
-  return T;
-}
-
-Mesh moved(const Mesh& mesh, const Eigen::Affine3d& T) {
-  Mesh out = mesh;
-  for (Eigen::Index i = 0; i < out.V.rows(); ++i)
-    out.V.row(i) = (T * Eigen::Vector3d(mesh.V.row(i).transpose())).transpose();
-  return out;
-}
+Eigen::Affine3d some_similarity() { return test::similarity(1.5); }
+Mesh moved(const Mesh& mesh, const Eigen::Affine3d& T) { return test::transformed(mesh, T); }
 
 TEST(GltfIo, EveryGltfOfTheTestModelsLoadsOrIsRefusedNamingTheFile) {
   SEMCAGE_REQUIRE_ASSIMP_MODELS();

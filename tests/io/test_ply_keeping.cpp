@@ -29,20 +29,8 @@ std::string kept(const Mesh& mesh, const std::string& source) {
   return out.str();
 }
 
-Eigen::Affine3d similarity() {
-  Eigen::Affine3d T = Eigen::Affine3d::Identity();
-  T.translate(Eigen::Vector3d(0.5, -2.0, 1.0));
-  T.rotate(Eigen::AngleAxisd(0.9, Eigen::Vector3d(1, -2, 2).normalized()));
-  T.scale(1.3);
-  return T;
-}
-
-Mesh moved(const Mesh& m, const Eigen::Affine3d& T) {
-  Mesh out = m;
-  for (Eigen::Index i = 0; i < m.V.rows(); ++i)
-    out.V.row(i) = (T * Eigen::Vector3d(m.V.row(i).transpose())).transpose();
-  return out;
-}
+Eigen::Affine3d similarity() { return test::similarity(1.3); }
+Mesh moved(const Mesh& m, const Eigen::Affine3d& T) { return test::transformed(m, T); }
 
 TEST(PlyKeeping, AnUneditedPlyComesBackByteForByte) {
   SEMCAGE_REQUIRE_ASSIMP_MODELS();
