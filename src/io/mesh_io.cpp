@@ -322,6 +322,76 @@ Mesh read_off_text(std::string_view text, const std::string& name, MeshReadInfo*
 }
 
 // ---------------------------------------------------------------------------------------------
+// Writing a file back as it was read, with the edit (shared by the OFF and PLY keepers)
+
+// Where one value lies in a file: bytes (binary) or a token (text); size 0: absent.
+struct Span {
+  std::size_t offset = 0, size = 0;
+};
+
+// `source` with each span of `edits` (in increasing order, not overlapping) replaced by its text.
+std::string replaced(std::string_view source, const std::vector<std::pair<Span, std::string>>& edits) {
+  std::string s;
+  s.reserve(source.size());
+  std::size_t copied = 0;
+  for (const auto& [span, text] : edits) {
+    s.append(source.substr(copied, span.offset - copied));
+    s += text;
+    copied = span.offset + span.size;
+  }
+  s.append(source.substr(copied));
+  return s;
+}
+
+// The vertices whose position changed, and those in a face with one that did (their normals
+// move); `faces` gets the rest mesh's faces.
+std::pair<std::vector<bool>, std::vector<bool>> moved_and_touched(const Mesh& rest, const Mesh& deformed,
+                                                                  std::vector<std::array<int, 3>>& faces) {
+  const auto nv = static_cast<std::size_t>(rest.V.rows());
+  std::vector<bool> moved(nv, false), touched(nv, false);
+  for (std::size_t i = 0; i < nv; ++i)
+    moved[i] =
+        (rest.V.row(static_cast<Eigen::Index>(i)).array() != deformed.V.row(static_cast<Eigen::Index>(i)).array())
+            .any();
+  for (Eigen::Index f = 0; f < rest.F.rows(); ++f) {
+    faces.push_back({rest.F(f, 0), rest.F(f, 1), rest.F(f, 2)});
+    if (moved[faces.back()[0]] || moved[faces.back()[1]] || moved[faces.back()[2]])
+      for (const int v : faces.back()) touched[static_cast<std::size_t>(v)] = true;
+  }
+  return {moved, touched};
+}
+
+std::vector<Eigen::Vector3d> rows_of(const MatrixX3d& V) {
+  std::vector<Eigen::Vector3d> out(static_cast<std::size_t>(V.rows()));
+  for (Eigen::Index i = 0; i < V.rows(); ++i) out[static_cast<std::size_t>(i)] = V.row(i).transpose();
+  return out;
+}
+
+// Each OFF vertex line's x y z (and, for NOFF and its kin, nx ny nz) tokens; empty unless every
+// vertex has them.
+std::vector<std::array<Span, 6>> off_vertex_spans(std::string_view text, bool normals) {
+  OffLines in(text);
+  std::int64_t nv = 0;
+  try {
+    nv = read_off_counts(in, "<off>").first;
+  } catch (const InputError&) {
+    return {};
+  }
+  std::vector<std::array<Span, 6>> out;
+  std::string_view content;
+  for (std::int64_t i = 0; i < nv && in.next_content(content); ++i) {
+    std::array<Span, 6> spans{};
+    for (int k = 0; k < (normals ? 6 : 3); ++k) {
+      const std::string_view tok = next_token(content);
+      if (tok.empty()) return {};
+      spans[static_cast<std::size_t>(k)] = {static_cast<std::size_t>(tok.data() - text.data()), tok.size()};
+    }
+    out.push_back(spans);
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
 // PLY
 
 enum class PlyType { Int8, Uint8, Int16, Uint16, Int32, Uint32, Float32, Float64 };
@@ -748,11 +818,6 @@ Mesh read_ply_text(std::string_view text, const std::string& name, MeshReadInfo*
 // with the edit: x y z of moved vertices, and nx ny nz moved by the deformation gradient (J^-T,
 // as for OBJ) where their faces moved; every other byte is the file's.
 
-// Where one vertex value lies in the file: bytes (binary) or a token (ascii); size 0: absent.
-struct Span {
-  std::size_t offset = 0, size = 0;
-};
-
 constexpr const char* kKept[6] = {"x", "y", "z", "nx", "ny", "nz"};
 
 struct PlyVertexLayout {
@@ -957,15 +1022,16 @@ Mesh read_mesh(const std::string& path, MeshReadInfo* info, MeshSource* source) 
     return format == MeshFormat::Assimp ? read_with_assimp(path, info, source ? source : &ignored)
                                         : read_gltf_file(path, info, source ? source : &ignored);
   }
-  if (source && (format == MeshFormat::Obj || format == MeshFormat::Ply)) {
+  if (source && (format == MeshFormat::Obj || format == MeshFormat::Ply || format == MeshFormat::Off)) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(path, "cannot open file");
     if (info) *info = MeshReadInfo{};
     *source = MeshSource{};
     source->format = format;
     source->text = read_all(in, path);
-    return format == MeshFormat::Obj ? read_obj_text(source->text, path, info)
-                                     : read_ply_text(source->text, path, info);
+    return format == MeshFormat::Obj   ? read_obj_text(source->text, path, info)
+           : format == MeshFormat::Ply ? read_ply_text(source->text, path, info)
+                                       : read_off_text(source->text, path, info);
   }
   if (source) {
     *source = MeshSource{};
@@ -1089,43 +1155,64 @@ void write_ply_keeping(std::ostream& out, const Mesh& deformed, std::string_view
   const bool ascii = header.format == PlyFormat::Ascii;
   const bool swap = !ascii && (header.format == PlyFormat::BinaryLE) != (std::endian::native == std::endian::little);
   const auto nv = static_cast<std::size_t>(rest.V.rows());
-  std::vector<bool> moved(nv, false), touched(nv, false);
-  for (std::size_t i = 0; i < nv; ++i)
-    moved[i] =
-        (rest.V.row(static_cast<Eigen::Index>(i)).array() != deformed.V.row(static_cast<Eigen::Index>(i)).array())
-            .any();
   std::vector<std::array<int, 3>> faces;
-  for (Eigen::Index f = 0; f < rest.F.rows(); ++f) {
-    faces.push_back({rest.F(f, 0), rest.F(f, 1), rest.F(f, 2)});
-    if (moved[faces.back()[0]] || moved[faces.back()[1]] || moved[faces.back()[2]])
-      for (const int v : faces.back()) touched[static_cast<std::size_t>(v)] = true;
-  }
+  const auto [moved, touched] = moved_and_touched(rest, deformed, faces);
   std::vector<Eigen::Vector3d> normals;
   if (layout.normals) {
-    std::vector<Eigen::Vector3d> a(nv), b(nv), n(nv);
-    for (std::size_t i = 0; i < nv; ++i) {
-      a[i] = rest.V.row(static_cast<Eigen::Index>(i)).transpose();
-      b[i] = deformed.V.row(static_cast<Eigen::Index>(i)).transpose();
+    std::vector<Eigen::Vector3d> n(nv);
+    for (std::size_t i = 0; i < nv; ++i)
       for (int k = 0; k < 3; ++k) n[i][k] = value_at(source, layout.spans[i][3 + k], layout.types[3 + k], ascii, swap);
-    }
-    normals = moved_vertex_vectors(a, b, faces, n, true);
+    normals = moved_vertex_vectors(rows_of(rest.V), rows_of(deformed.V), faces, n, true);
   }
-  // The file's bytes with the changed values put where theirs were (binary values keep their size,
-  // ascii tokens may not: the text is rebuilt between them).
-  std::string s;
-  s.reserve(source.size());
-  std::size_t copied = 0;
+  // The changed values put where theirs were (binary values keep their size, ascii tokens may not).
+  std::vector<std::pair<Span, std::string>> edits;
   for (std::size_t i = 0; i < nv; ++i)
     for (int k = 0; k < 6; ++k) {
       const bool position = k < 3;
       if (position ? !moved[i] : !(layout.normals && touched[i])) continue;
-      const Span& span = layout.spans[i][static_cast<std::size_t>(k)];
       const double v = position ? deformed.V(static_cast<Eigen::Index>(i), k) : normals[i][k - 3];
-      s.append(source.substr(copied, span.offset - copied));
-      s += encoded(v, layout.types[static_cast<std::size_t>(k)], ascii, swap);
-      copied = span.offset + span.size;
+      edits.emplace_back(layout.spans[i][static_cast<std::size_t>(k)],
+                         encoded(v, layout.types[static_cast<std::size_t>(k)], ascii, swap));
     }
-  s.append(source.substr(copied));
+  const std::string s = replaced(source, edits);
+  out.write(s.data(), static_cast<std::streamsize>(s.size()));
+}
+
+void write_off_keeping(std::ostream& out, const Mesh& deformed, std::string_view source) {
+  Mesh rest;
+  try {
+    rest = read_off_text(source, "<off>", nullptr);
+  } catch (const InputError&) {
+    return write_off(out, deformed);
+  }
+  std::string_view first;
+  {
+    OffLines in(source);
+    std::string_view content;
+    if (in.next_content(content)) first = next_token(content);
+  }
+  const bool normals = is_off_keyword(first) && first.substr(0, first.size() - 3).find('N') != std::string_view::npos;
+  const std::vector<std::array<Span, 6>> spans = off_vertex_spans(source, normals);
+  if (static_cast<Eigen::Index>(spans.size()) != deformed.V.rows() || rest.V.rows() != deformed.V.rows() ||
+      rest.F != deformed.F)
+    return write_off(out, deformed);
+  const auto nv = static_cast<std::size_t>(rest.V.rows());
+  std::vector<std::array<int, 3>> faces;
+  const auto [moved, touched] = moved_and_touched(rest, deformed, faces);
+  std::vector<Eigen::Vector3d> n(nv, Eigen::Vector3d::Zero());
+  for (std::size_t i = 0; normals && i < nv; ++i)
+    for (int k = 0; k < 3; ++k)
+      n[i][k] = parse_double(source.substr(spans[i][3 + k].offset, spans[i][3 + k].size)).value_or(0.0);
+  if (normals) n = moved_vertex_vectors(rows_of(rest.V), rows_of(deformed.V), faces, n, true);
+  std::vector<std::pair<Span, std::string>> edits;
+  for (std::size_t i = 0; i < nv; ++i)
+    for (int k = 0; k < 6; ++k) {
+      if (k < 3 ? !moved[i] : !(normals && touched[i])) continue;
+      std::string number;
+      append_double(number, k < 3 ? deformed.V(static_cast<Eigen::Index>(i), k) : n[i][k - 3]);
+      edits.emplace_back(spans[i][static_cast<std::size_t>(k)], number);
+    }
+  const std::string s = replaced(source, edits);
   out.write(s.data(), static_cast<std::streamsize>(s.size()));
 }
 
@@ -1139,6 +1226,8 @@ void write_mesh(const std::string& path, const Mesh& mesh, const MeshSource& sou
   if (format == MeshFormat::Gltf || format == MeshFormat::Glb) return write_gltf_file(path, mesh, source, options);
   if (!source.text.empty() && source.format == MeshFormat::Ply && format == MeshFormat::Ply)
     return write_file_atomically(path, [&](std::ostream& out) { write_ply_keeping(out, mesh, source.text); });
+  if (!source.text.empty() && source.format == MeshFormat::Off && format == MeshFormat::Off)
+    return write_file_atomically(path, [&](std::ostream& out) { write_off_keeping(out, mesh, source.text); });
   if (source.empty() || source.format != MeshFormat::Obj || format != MeshFormat::Obj) return write_mesh(path, mesh);
   write_file_atomically(path, [&](std::ostream& out) { write_obj_keeping(out, mesh, source.text); });
 }

@@ -8,8 +8,8 @@
 // shift; files meant for annotations should therefore be triangle meshes already (info reports
 // how many polygons were split). Only positions and face corners become the Mesh; an OBJ's other
 // lines (texture coordinates, normals, materials, groups, colours) and a PLY's other properties
-// are kept in a MeshSource so that write_mesh can write the asset back whole. OFF attributes are
-// not kept yet.
+// and an OFF's colours and normals are kept in a MeshSource so that write_mesh can write the
+// asset back whole.
 //
 // Errors are InputError naming the file and line (or byte offset for binary PLY): bad numbers,
 // NaN/Inf coordinates, out-of-range or zero indices, faces with fewer than 3 corners, truncated
@@ -57,9 +57,8 @@ struct MeshReadInfo {
 struct GltfAsset;  ///< a glTF file as read (src/io/gltf_io.cpp)
 
 /// What a mesh file holds beyond its triangles, kept to write the user's asset back whole after
-/// an edit: for an OBJ or PLY, the file's bytes (everything but positions and normals is written
-/// back as it was); for glTF, the whole parsed file; empty for OFF, whose attributes are not kept
-/// yet.
+/// an edit: for an OBJ, PLY or OFF, the file's bytes (everything but positions and normals is
+/// written back as it was); for glTF, the whole parsed file.
 struct MeshSource {
   MeshFormat format = MeshFormat::Obj;
   std::string text;                       ///< the whole OBJ file as read; empty: nothing kept
@@ -159,6 +158,11 @@ void write_obj_keeping(std::ostream& out, const Mesh& deformed, std::string_view
 /// Every other byte -- colours, texture coordinates, quality, other elements and lists -- is the
 /// file's, so an unedited PLY comes back byte for byte. Throws nothing.
 void write_ply_keeping(std::ostream& out, const Mesh& deformed, std::string_view source);
+/// The OFF `source` (COFF, NOFF, STOFF and their combinations too) with deformed.V as its
+/// positions: every line and token as it was (colours, texture coordinates, face colours,
+/// comments), x y z of moved vertices replaced, NOFF's normals moved by J^-T where a face around
+/// them moved. Throws nothing.
+void write_off_keeping(std::ostream& out, const Mesh& deformed, std::string_view source);
 void write_obj(std::ostream& out, const Mesh& mesh);
 void write_off(std::ostream& out, const Mesh& mesh);
 /// `encoding`: ascii or binary little endian (vertices as double, faces as uchar count, int32 indices).
